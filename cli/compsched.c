@@ -1,0 +1,678 @@
+/* compsched: the command-line tool.  Thin: it parses arguments, calls the
+ * library through its public headers, and prints.  Bad input exits with
+ * status 2 and one line on stderr; nothing partial lands under an output
+ * name. */
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#if defined(__GLIBC__) || defined(__linux__)
+#include <malloc.h>
+#endif
+#include <math.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <compsched/compsched.h>
+
+#include "output.h"
+
+static const char *cmd = "compsched";
+
+static int fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int fail(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	fprintf(stderr, "%s: ", cmd);
+	vfprintf(stderr, fmt, ap);
+	fputc('\n', stderr);
+	va_end(ap);
+	return 2;
+}
+
+static int fail_err(const struct cs_err *e)
+{
+	return fail("%s", e->msg[0] ? e->msg : cs_status_str(e->status)) == 2 && e->status == CS_ENOMEM
+	               ? 1
+	               : 2;
+}
+
+static bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out)
+{
+	if (!s || !*s || *s == '+' || *s == ' ')
+		return false;
+	errno = 0;
+	char *end;
+	long long v = strtoll(s, &end, 10);
+	if (errno || *end || v < min || v > max)
+		return false;
+	*out = v;
+	return true;
+}
+
+static bool parse_double(const char *s, double *out)
+{
+	if (!s || !*s)
+		return false;
+	errno = 0;
+	char *end;
+	double v = strtod(s, &end);
+	if (errno || *end || !isfinite(v))
+		return false;
+	*out = v;
+	return true;
+}
+
+static int parse_ranks(const char *s, int32_t *out)
+{
+	int64_t v;
+	if (!parse_i64(s, INT64_MIN, INT64_MAX, &v))
+		return fail("-n: '%s' is not a rank count (an integer 1..%d)", s, (int)CS_MAX_RANKS);
+	if (v < 1 || v > CS_MAX_RANKS)
+		return fail("-n: %s is outside 1..%d", s, (int)CS_MAX_RANKS);
+	*out = (int32_t)v;
+	return 0;
+}
+
+/* "A..B" or "N" */
+static int parse_rank_range(const char *s, int32_t *lo, int32_t *hi)
+{
+	const char *dots = strstr(s, "..");
+	if (!dots) {
+		int rc = parse_ranks(s, lo);
+		*hi = *lo;
+		return rc;
+	}
+	char a[32];
+	size_t len = (size_t)(dots - s);
+	if (len == 0 || len >= sizeof a || dots[2] == '\0')
+		return fail("-n: '%s' is not a range A..B of rank counts", s);
+	memcpy(a, s, len);
+	a[len] = '\0';
+	int rc = parse_ranks(a, lo);
+	if (!rc)
+		rc = parse_ranks(dots + 2, hi);
+	if (!rc && *hi < *lo)
+		return fail("-n: the range %s is empty (%d > %d)", s, (int)*lo, (int)*hi);
+	return rc;
+}
+
+/* "WxH" or a pixel count (then width = P, height = 1) */
+static int parse_pixels(const char *s, int64_t *w, int64_t *h)
+{
+	if (!s)
+		return fail("-p: missing; give WxH or a pixel count");
+	const char *x = strchr(s, 'x');
+	if (!x) {
+		if (!parse_i64(s, 1, CS_MAX_PIXELS, w))
+			return fail("-p: '%s' is not WxH or a pixel count in 1..2^53", s);
+		*h = 1;
+		return 0;
+	}
+	char a[32];
+	size_t len = (size_t)(x - s);
+	if (len == 0 || len >= sizeof a)
+		return fail("-p: '%s' is not WxH", s);
+	memcpy(a, s, len);
+	a[len] = '\0';
+	if (!parse_i64(a, 1, CS_MAX_PIXELS, w) || !parse_i64(x + 1, 1, CS_MAX_PIXELS, h))
+		return fail("-p: '%s' is not WxH with positive integers", s);
+	if (*h > CS_MAX_PIXELS / *w)
+		return fail("-p: %s is more than 2^53 pixels", s);
+	return 0;
+}
+
+/* "reverse", "front" (the default) or a comma list of ranks */
+static int parse_order(const char *s, int32_t n, int32_t **out)
+{
+	*out = NULL;
+	if (!s || strcmp(s, "front") == 0)
+		return 0;
+	int32_t *o = malloc((size_t)n * sizeof *o);
+	if (!o)
+		return fail("out of memory");
+	if (strcmp(s, "reverse") == 0) {
+		for (int32_t i = 0; i < n; i++)
+			o[i] = n - 1 - i;
+		*out = o;
+		return 0;
+	}
+	int32_t k = 0;
+	const char *p = s;
+	while (*p) {
+		char tok[32];
+		const char *c = strchr(p, ',');
+		size_t len = c ? (size_t)(c - p) : strlen(p);
+		int64_t v;
+		if (len == 0 || len >= sizeof tok) {
+			free(o);
+			return fail("--order: '%s' is not a comma list of ranks", s);
+		}
+		memcpy(tok, p, len);
+		tok[len] = '\0';
+		if (!parse_i64(tok, 0, n - 1, &v)) {
+			free(o);
+			return fail("--order: '%s' is not a rank in 0..%d", tok, (int)n - 1);
+		}
+		if (k == n) {
+			free(o);
+			return fail("--order: more than %d ranks", (int)n);
+		}
+		o[k++] = (int32_t)v;
+		p = c ? c + 1 : p + len;
+		if (c && !*p) {
+			free(o);
+			return fail("--order: '%s' ends with a comma", s);
+		}
+	}
+	if (k != n) {
+		free(o);
+		return fail("--order: %d ranks listed, the schedule has %d", (int)k, (int)n);
+	}
+	*out = o;
+	return 0;
+}
+
+static int write_failed(const char *path)
+{
+	return fail("cannot write %s: %s", path ? path : "standard output", strerror(errno));
+}
+
+/* ---- plan ------------------------------------------------------------- */
+
+static const char *plan_help =
+	"usage: compsched plan -a ALGO -n N -p PIXELS [--order ORDER] [-o FILE]\n"
+	"Print the schedule of ALGO for N ranks and PIXELS (WxH or a count) as JSON.\n"
+	"  -a, --algorithm ALGO  see `compsched algorithms`\n"
+	"  -n, --ranks N         1..1048576\n"
+	"  -p, --pixels PIXELS   WxH (scanline order) or a pixel count\n"
+	"      --order ORDER     visibility order front to back: front (default: rank 0\n"
+	"                        in front), reverse, or a comma list of all N ranks\n"
+	"  -o, --output FILE     write FILE (whole or not at all) instead of stdout\n";
+
+struct plan_args {
+	const char *algorithm, *pixels, *order, *output, *ranks;
+};
+
+static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
+                         bool file_ok, const char **file)
+{
+	static const struct option opts[] = {
+		{"algorithm", required_argument, NULL, 'a'}, {"ranks", required_argument, NULL, 'n'},
+		{"pixels", required_argument, NULL, 'p'},    {"order", required_argument, NULL, 'O'},
+		{"output", required_argument, NULL, 'o'},    {"help", no_argument, NULL, 'h'},
+		{NULL, 0, NULL, 0}};
+	int c;
+	opterr = 0;
+	optind = 1;
+	while ((c = getopt_long(argc, argv, ":a:n:p:o:h", opts, NULL)) != -1) {
+		switch (c) {
+		case 'a': a->algorithm = optarg; break;
+		case 'n': a->ranks = optarg; break;
+		case 'p': a->pixels = optarg; break;
+		case 'O': a->order = optarg; break;
+		case 'o': a->output = optarg; break;
+		case 'h': fputs(help, stdout); return -1;
+		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
+		default: return fail("unknown option %s; see --help", argv[optind - 1]);
+		}
+	}
+	if (file_ok && optind < argc)
+		*file = argv[optind++];
+	if (optind < argc)
+		return fail("unexpected argument '%s'; see --help", argv[optind]);
+	return 0;
+}
+
+static int make_schedule(const struct plan_args *a, cs_schedule **s)
+{
+	if (!a->algorithm)
+		return fail("-a ALGO is required; see `compsched algorithms`");
+	if (!a->ranks)
+		return fail("-n N is required");
+	int32_t n;
+	int64_t w, h;
+	int rc = parse_ranks(a->ranks, &n);
+	if (!rc)
+		rc = parse_pixels(a->pixels, &w, &h);
+	int32_t *order = NULL;
+	if (!rc)
+		rc = parse_order(a->order, n, &order);
+	if (rc)
+		return rc;
+	struct cs_err err;
+	struct cs_plan_params p = {a->algorithm, n, w, h, order};
+	enum cs_status st = cs_plan(&p, s, &err);
+	free(order);
+	return st == CS_OK ? 0 : fail_err(&err);
+}
+
+static int cmd_plan(int argc, char **argv)
+{
+	struct plan_args a = {0};
+	int rc = get_plan_opts(argc, argv, &a, plan_help, false, NULL);
+	if (rc)
+		return rc < 0 ? 0 : rc;
+	cs_schedule *s = NULL;
+	if ((rc = make_schedule(&a, &s)))
+		return rc;
+	struct output o;
+	if (!output_open(&o, a.output)) {
+		cs_schedule_free(s);
+		return write_failed(a.output);
+	}
+	struct cs_err err;
+	enum cs_status st = cs_schedule_write_json(s, o.f, &err);
+	cs_schedule_free(s);
+	if (st != CS_OK) {
+		output_abort(&o);
+		return fail_err(&err);
+	}
+	return output_commit(&o) ? 0 : write_failed(a.output);
+}
+
+/* ---- validate --------------------------------------------------------- */
+
+static const char *validate_help =
+	"usage: compsched validate FILE|-\n"
+	"Load a schedule and check every rule of the format; print a one-line\n"
+	"summary and exit 0, or name the first offending field and exit 2.\n";
+
+static int load_arg(const char *file, cs_schedule **s)
+{
+	if (!file)
+		return fail("a schedule FILE (or - for standard input) is required");
+	struct cs_err err;
+	return cs_schedule_load(file, s, &err) == CS_OK ? 0 : fail_err(&err);
+}
+
+static int cmd_validate(int argc, char **argv)
+{
+	struct plan_args a = {0};
+	const char *file = NULL;
+	int rc = get_plan_opts(argc, argv, &a, validate_help, true, &file);
+	if (rc)
+		return rc < 0 ? 0 : rc;
+	if (a.algorithm || a.ranks || a.pixels || a.order || a.output)
+		return fail("validate takes only a FILE; see --help");
+	cs_schedule *s;
+	if ((rc = load_arg(file, &s)))
+		return rc;
+	size_t nm = 0;
+	for (int32_t i = 1; i <= cs_schedule_stages(s); i++) {
+		size_t c;
+		cs_schedule_messages(s, i, &c);
+		nm += c;
+	}
+	printf("%s: valid %s schedule, %d ranks, %" PRId64 " pixels, %d stages, %zu messages\n",
+	       strcmp(file, "-") ? file : "stdin", cs_schedule_algorithm(s), (int)cs_schedule_ranks(s),
+	       cs_schedule_pixels(s), (int)cs_schedule_stages(s), nm);
+	cs_schedule_free(s);
+	return 0;
+}
+
+/* ---- cost ------------------------------------------------------------- */
+
+static const char *cost_help =
+	"usage: compsched cost FILE|- [MODEL]\n"
+	"       compsched cost -a ALGO -n N -p PIXELS [--order ORDER] [MODEL]\n"
+	"Per-stage cost table and totals of the paper's model (section 4.1).\n"
+	"MODEL options (equation 10), defaults resembling the paper's Cray XT4:\n"
+	"  --latency S      l_sendrecv, seconds per send or receive (7e-6)\n"
+	"  --bandwidth B    B_sendrecv, bytes per second (1.6e9)\n"
+	"  --blend-rate B   B_blend, bytes of input pixels blended per second (1.2e9)\n"
+	"  --bpp N          bytes per pixel (16: RGBA float32)\n";
+
+static int cmd_cost(int argc, char **argv)
+{
+	static const struct option opts[] = {
+		{"algorithm", required_argument, NULL, 'a'}, {"ranks", required_argument, NULL, 'n'},
+		{"pixels", required_argument, NULL, 'p'},    {"order", required_argument, NULL, 'O'},
+		{"latency", required_argument, NULL, 'L'},   {"bandwidth", required_argument, NULL, 'B'},
+		{"blend-rate", required_argument, NULL, 'R'}, {"bpp", required_argument, NULL, 'b'},
+		{"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
+	struct plan_args a = {0};
+	struct cs_net net = cs_net_default();
+	int c;
+	opterr = 0;
+	optind = 1;
+	while ((c = getopt_long(argc, argv, ":a:n:p:h", opts, NULL)) != -1) {
+		double *dst = NULL;
+		switch (c) {
+		case 'a': a.algorithm = optarg; break;
+		case 'n': a.ranks = optarg; break;
+		case 'p': a.pixels = optarg; break;
+		case 'O': a.order = optarg; break;
+		case 'L': dst = &net.latency; break;
+		case 'B': dst = &net.bandwidth; break;
+		case 'R': dst = &net.blend_rate; break;
+		case 'b': dst = &net.bytes_per_pixel; break;
+		case 'h': fputs(cost_help, stdout); return 0;
+		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
+		default: return fail("unknown option %s; see --help", argv[optind - 1]);
+		}
+		if (dst && (!parse_double(optarg, dst) || *dst < 0 || (*dst == 0 && c != 'L')))
+			return fail("%s: '%s' is not a %s number", argv[optind - 2 >= 0 ? optind - 2 : 0],
+			            optarg, c == 'L' ? "non-negative" : "positive");
+	}
+	const char *file = optind < argc ? argv[optind++] : NULL;
+	if (optind < argc)
+		return fail("unexpected argument '%s'; see --help", argv[optind]);
+	cs_schedule *s = NULL;
+	int rc;
+	if (file && (a.algorithm || a.ranks || a.pixels || a.order))
+		return fail("give either a schedule FILE or -a/-n/-p, not both");
+	if ((rc = file ? load_arg(file, &s) : make_schedule(&a, &s)))
+		return rc;
+	struct cs_err err;
+	cs_cost *cost;
+	struct cs_prediction pr;
+	if (cs_cost_create(s, &cost, &err) != CS_OK) {
+		cs_schedule_free(s);
+		return fail_err(&err);
+	}
+	if (cs_cost_predict(cost, &net, &pr, &err) != CS_OK) {
+		cs_cost_free(cost);
+		cs_schedule_free(s);
+		return fail_err(&err);
+	}
+	const double p = (double)cs_schedule_pixels(s);
+	printf("%s, %d ranks, %" PRId64 " pixels (%" PRId64 "x%" PRId64 ")\n", cs_schedule_algorithm(s),
+	       (int)cs_schedule_ranks(s), cs_schedule_pixels(s), cs_schedule_width(s),
+	       cs_schedule_height(s));
+	printf("%5s %9s %6s %6s %9s %11s %11s %11s %11s\n", "stage", "messages", "nsend", "nrecv",
+	       "partners", "psend/P", "precv/P", "psendrecv/P", "pblend/P");
+	const struct cs_cost_totals *t = cs_cost_totals(cost);
+	for (int32_t i = 1; i <= t->stages; i++) {
+		const struct cs_stage_cost *sc = cs_cost_stage(cost, i);
+		printf("%5d %9zu %6d %6d %9d %11.6f %11.6f %11.6f %11.6f\n", (int)i, sc->messages,
+		       (int)sc->max_nsend, (int)sc->max_nrecv, (int)sc->max_partners,
+		       (double)sc->max_psend / p, (double)sc->max_precv / p,
+		       (double)sc->max_psendrecv / p, (double)sc->max_pblend / p);
+	}
+	printf("per-stage maxima are over ranks; totals sum them over stages (equation 9)\n");
+	printf("Nsendrecv %" PRId64 "   Psendrecv %.6f P   Pblend %.6f P\n", t->nsendrecv,
+	       (double)t->psendrecv / p, (double)t->pblend / p);
+	printf("busiest rank: Nsendrecv %" PRId64 "   Psendrecv %.6f P   Pblend %.6f P\n",
+	       t->rank_nsendrecv, (double)t->rank_psendrecv / p, (double)t->rank_pblend / p);
+	printf("network: %zu messages, %.6f P moved in all\n", t->messages,
+	       (double)t->pixels_moved / p);
+	printf("model: l_sendrecv %g s, B_sendrecv %g B/s, B_blend %g B/s, %g bytes/pixel\n",
+	       net.latency, net.bandwidth, net.blend_rate, net.bytes_per_pixel);
+	printf("T_comp (equation 10) %.6f s = latency %.6f + transfer %.6f + blend %.6f\n", pr.t_comp,
+	       pr.t_latency, pr.t_transfer, pr.t_blend);
+	printf("T_comp of the slowest rank (equation 8) %.6f s\n", pr.t_comp_rank);
+	cs_cost_free(cost);
+	cs_schedule_free(s);
+	return fflush(stdout) == 0 ? 0 : write_failed(NULL);
+}
+
+/* ---- sweep ------------------------------------------------------------ */
+
+static const char *sweep_help =
+	"usage: compsched sweep -a ALGO[,ALGO...] -n A..B -p PIXELS [--format tsv|csv]\n"
+	"                       [-o FILE] [--summary]\n"
+	"One header row, then one row per algorithm and N.  A rank count an algorithm\n"
+	"cannot plan (binary-swap and a non-power of two) is skipped in a range and\n"
+	"refused when it is the only one.  psendrecv and pblend are multiples of P.\n"
+	"  --summary  print per-algorithm figures (max and mean of psendrecv and\n"
+	"             pblend, nsendrecv against ceil(log2 N)); with -o the table goes\n"
+	"             to FILE and the summary to stdout, without -o only the summary\n"
+	"             is printed\n";
+
+struct summary {
+	const char *algorithm;
+	int count;
+	double psr_max, psr_sum, pb_max, pb_sum, nsr_ratio_sum;
+	int32_t psr_at, pb_at, nsr_max_at;
+	int64_t nsr_max;
+	int64_t partner_hist[6]; /* per-stage maxima 1, 2, 3, 4, 5+ (index 0 unused) */
+	int64_t stage_count;
+};
+
+static void print_summary(const struct summary *u, int32_t lo, int32_t hi, int64_t pixels)
+{
+	printf("%s, N = %d..%d, P = %" PRId64 ": %d schedules with at least one stage\n",
+	       u->algorithm, (int)lo, (int)hi, pixels, u->count);
+	if (u->count == 0)
+		return;
+	printf("  psendrecv: max %.4f P (N = %d), mean %.4f P\n", u->psr_max, (int)u->psr_at,
+	       u->psr_sum / u->count);
+	printf("  pblend:    max %.4f P (N = %d), mean %.4f P\n", u->pb_max, (int)u->pb_at,
+	       u->pb_sum / u->count);
+	printf("  nsendrecv: max %" PRId64 " (N = %d), mean %.4f x ceil(log2 N)\n", u->nsr_max,
+	       (int)u->nsr_max_at, u->nsr_ratio_sum / u->count);
+	printf("  per-stage partner maxima over %" PRId64 " stages:", u->stage_count);
+	for (int k = 1; k <= 5; k++)
+		if (u->partner_hist[k])
+			printf(" %s%d: %.1f%%", k == 5 ? ">=" : "", k,
+			       100.0 * (double)u->partner_hist[k] / (double)u->stage_count);
+	printf("\n");
+}
+
+static int cmd_sweep(int argc, char **argv)
+{
+	static const struct option opts[] = {
+		{"algorithm", required_argument, NULL, 'a'}, {"ranks", required_argument, NULL, 'n'},
+		{"pixels", required_argument, NULL, 'p'},    {"format", required_argument, NULL, 'f'},
+		{"output", required_argument, NULL, 'o'},    {"summary", no_argument, NULL, 's'},
+		{"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
+	const char *algs = NULL, *ranks = NULL, *pixels = NULL, *format = "tsv", *output = NULL;
+	bool summary = false;
+	int c;
+	opterr = 0;
+	optind = 1;
+	while ((c = getopt_long(argc, argv, ":a:n:p:o:h", opts, NULL)) != -1) {
+		switch (c) {
+		case 'a': algs = optarg; break;
+		case 'n': ranks = optarg; break;
+		case 'p': pixels = optarg; break;
+		case 'f': format = optarg; break;
+		case 'o': output = optarg; break;
+		case 's': summary = true; break;
+		case 'h': fputs(sweep_help, stdout); return 0;
+		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
+		default: return fail("unknown option %s; see --help", argv[optind - 1]);
+		}
+	}
+	if (optind < argc)
+		return fail("unexpected argument '%s'; see --help", argv[optind]);
+	if (!algs)
+		return fail("-a ALGO[,ALGO...] is required; see `compsched algorithms`");
+	if (!ranks)
+		return fail("-n A..B is required");
+	bool csv = strcmp(format, "csv") == 0;
+	if (!csv && strcmp(format, "tsv") != 0)
+		return fail("--format: '%s' is neither tsv nor csv", format);
+	int32_t lo, hi;
+	int64_t w, h;
+	int rc = parse_rank_range(ranks, &lo, &hi);
+	if (!rc)
+		rc = parse_pixels(pixels, &w, &h);
+	if (rc)
+		return rc;
+
+	/* the algorithm list, checked before any output */
+	char *list = strdup(algs);
+	if (!list)
+		return fail("out of memory");
+	const char *names[64];
+	int nalg = 0;
+	for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok;
+	     tok = strtok_r(NULL, ",", &save)) {
+		struct cs_err err;
+		if (nalg == 64 || cs_algorithm_supports(tok, 1, &err) != CS_OK) {
+			free(list);
+			return nalg == 64 ? fail("-a: too many algorithms") : fail_err(&err);
+		}
+		if (lo == hi && cs_algorithm_supports(tok, lo, &err) != CS_OK) {
+			free(list);
+			return fail_err(&err);
+		}
+		names[nalg++] = tok;
+	}
+	if (nalg == 0) {
+		free(list);
+		return fail("-a: no algorithm named");
+	}
+
+	struct output o = {.f = NULL};
+	bool table = output || !summary;
+	if (table && !output_open(&o, output)) {
+		free(list);
+		return write_failed(output);
+	}
+	const char sep = csv ? ',' : '\t';
+	if (table)
+		fprintf(o.f,
+		        "algorithm%cranks%cstages%cmax_partners_per_stage%cnsendrecv%cpsendrecv%cpblend"
+		        "%crank_nsendrecv%crank_psendrecv%crank_pblend%cmessages%cpixels_moved%ct_comp%c"
+		        "t_comp_rank\n",
+		        sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep);
+	struct summary *sums = calloc((size_t)nalg, sizeof *sums);
+	char *partners = malloc(16 * 64);
+	if (!sums || !partners) {
+		rc = fail("out of memory");
+		goto out;
+	}
+	const struct cs_net net = cs_net_default();
+	for (int ai = 0; ai < nalg; ai++) {
+		struct summary *u = &sums[ai];
+		u->algorithm = names[ai];
+		for (int32_t n = lo; n <= hi; n++) {
+			struct cs_err err;
+			if (cs_algorithm_supports(names[ai], n, NULL) != CS_OK)
+				continue;
+			struct cs_plan_params pp = {names[ai], n, w, h, NULL};
+			cs_schedule *s;
+			cs_cost *cost;
+			struct cs_prediction pr;
+			if (cs_plan(&pp, &s, &err) != CS_OK) {
+				rc = fail_err(&err);
+				goto out;
+			}
+			if (cs_cost_create(s, &cost, &err) != CS_OK) {
+				cs_schedule_free(s);
+				rc = fail_err(&err);
+				goto out;
+			}
+			cs_cost_predict(cost, &net, &pr, NULL);
+			const struct cs_cost_totals *t = cs_cost_totals(cost);
+			const double p = (double)cs_schedule_pixels(s);
+			size_t len = 0;
+			partners[0] = '\0';
+			for (int32_t i = 1; i <= t->stages; i++) {
+				int32_t mp = cs_cost_stage(cost, i)->max_partners;
+				len += (size_t)snprintf(partners + len, 16 * 64 - len, "%s%d", i > 1 ? "," : "",
+				                        (int)mp);
+				u->partner_hist[mp >= 5 ? 5 : mp]++;
+				u->stage_count++;
+			}
+			const double psr = (double)t->psendrecv / p, pb = (double)t->pblend / p;
+			if (t->stages > 0) {
+				int32_t clog = 0;
+				while (((int64_t)1 << clog) < n)
+					clog++;
+				if (u->count == 0 || psr > u->psr_max)
+					u->psr_max = psr, u->psr_at = n;
+				if (u->count == 0 || pb > u->pb_max)
+					u->pb_max = pb, u->pb_at = n;
+				if (u->count == 0 || t->nsendrecv > u->nsr_max)
+					u->nsr_max = t->nsendrecv, u->nsr_max_at = n;
+				u->psr_sum += psr;
+				u->pb_sum += pb;
+				u->nsr_ratio_sum += (double)t->nsendrecv / clog;
+				u->count++;
+			}
+			if (table)
+				fprintf(o.f,
+				        "%s%c%d%c%d%c%s%s%s%c%" PRId64 "%c%.6f%c%.6f%c%" PRId64
+				        "%c%.6f%c%.6f%c%zu%c%.6f%c%.6g%c%.6g\n",
+				        names[ai], sep, (int)n, sep, (int)t->stages, sep,
+				        csv && t->stages > 1 ? "\"" : "", partners,
+				        csv && t->stages > 1 ? "\"" : "", sep, t->nsendrecv, sep, psr, sep, pb, sep,
+				        t->rank_nsendrecv, sep, (double)t->rank_psendrecv / p, sep,
+				        (double)t->rank_pblend / p, sep, t->messages, sep,
+				        (double)t->pixels_moved / p, sep, pr.t_comp, sep, pr.t_comp_rank);
+			cs_cost_free(cost);
+			cs_schedule_free(s);
+		}
+	}
+	if (table && !output_commit(&o)) {
+		rc = write_failed(output);
+		goto out;
+	}
+	table = false;
+	if (summary)
+		for (int ai = 0; ai < nalg; ai++)
+			print_summary(&sums[ai], lo, hi, w * h);
+out:
+	if (table)
+		output_abort(&o);
+	free(sums);
+	free(partners);
+	free(list);
+	return rc;
+}
+
+/* ---- main ------------------------------------------------------------- */
+
+static const char *main_help =
+	"usage: compsched COMMAND [OPTIONS]\n"
+	"Image compositing schedules for sort-last parallel rendering, as data.\n"
+	"Commands:\n"
+	"  plan        print the schedule of an algorithm as JSON\n"
+	"  validate    check a schedule file against every rule of the format\n"
+	"  cost        per-stage costs and the paper's predicted time for a schedule\n"
+	"  sweep       cost figures for algorithms over a range of rank counts\n"
+	"  algorithms  list the algorithms\n"
+	"`compsched COMMAND --help` describes each command.\n";
+
+static int cmd_algorithms(int argc, char **argv)
+{
+	(void)argv;
+	if (argc > 1)
+		return fail("algorithms takes no arguments");
+	for (size_t i = 0; i < cs_algorithm_count(); i++)
+		printf("%-20s %s\n", cs_algorithm_name(i), cs_algorithm_summary(i));
+	return 0;
+}
+
+int main(int argc, char **argv)
+{
+#ifdef M_TRIM_THRESHOLD
+	/* A sweep plans and frees thousands of schedules of megabytes each; with
+	 * glibc's defaults every one comes from fresh mmap'd or trimmed pages and
+	 * page faults cost more than the planning (BENCHMARKS.md). */
+	mallopt(M_MMAP_THRESHOLD, 32 << 20); /* glibc's maximum on 64-bit */
+	mallopt(M_TRIM_THRESHOLD, 1 << 30);
+	mallopt(M_TOP_PAD, 64 << 20);
+#endif
+	if (argc < 2)
+		return fail("a command is required; see --help");
+	const char *c = argv[1];
+	if (strcmp(c, "--help") == 0 || strcmp(c, "-h") == 0 || strcmp(c, "help") == 0) {
+		fputs(main_help, stdout);
+		return 0;
+	}
+	if (strcmp(c, "--version") == 0) {
+		printf("compsched %s\n", COMPSCHED_VERSION);
+		return 0;
+	}
+	static const struct {
+		const char *name;
+		int (*run)(int, char **);
+	} cmds[] = {{"plan", cmd_plan}, {"validate", cmd_validate}, {"cost", cmd_cost},
+	            {"sweep", cmd_sweep}, {"algorithms", cmd_algorithms}};
+	for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+		if (strcmp(c, cmds[i].name) == 0) {
+			static char name[64];
+			snprintf(name, sizeof name, "compsched %s", c);
+			cmd = name;
+			return cmds[i].run(argc - 1, argv + 1);
+		}
+	return fail("unknown command '%s'; see --help", c);
+}

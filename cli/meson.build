@@ -1,0 +1,3 @@
+compsched_exe = executable('compsched', 'compsched.c', 'output.c',
+  dependencies : [compsched_dep],
+  install : true)

@@ -1,0 +1,14 @@
+/* compsched: compositing schedules as data.  The umbrella header; a program
+ * built with `pkg-config --cflags --libs compsched` includes this. */
+#ifndef COMPSCHED_H
+#define COMPSCHED_H
+
+#include <compsched/status.h>
+#include <compsched/schedule.h>
+#include <compsched/planner.h>
+#include <compsched/json.h>
+#include <compsched/cost.h>
+
+#define COMPSCHED_VERSION "0.1.0"
+
+#endif

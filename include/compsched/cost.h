@@ -1,0 +1,86 @@
+/* compsched: the paper's cost model (section 4.1, equations 1-10).
+ *
+ * Per stage i and rank r: nsend and nrecv (distinct partners), psend and
+ * precv (pixels), pblend (pixels entering the rank's blends: the sum over
+ * its blend records of length x number of sources).  Aggregates follow
+ * equation 9, taking at each stage the maximum over ranks (section 4.4's
+ * worst case) and summing over stages.
+ *
+ * Ownership: cs_cost_create() hands the caller a new cs_cost, released with
+ * cs_cost_free(); it does not keep the schedule.  Returned pointers point
+ * into the cs_cost. */
+#ifndef COMPSCHED_COST_H
+#define COMPSCHED_COST_H
+
+#include <compsched/schedule.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct cs_rank_cost {
+	int32_t nsend, nrecv;
+	int64_t psend, precv, pblend;
+};
+
+struct cs_stage_cost {
+	int32_t stage;
+	size_t messages;
+	int32_t max_nsend, max_nrecv;
+	int32_t max_partners;   /* max over ranks of max(nsend, nrecv) */
+	int64_t max_psend, max_precv;
+	int64_t max_psendrecv;  /* max over ranks of max(psend, precv) */
+	int64_t max_pblend;
+	int64_t pixels_moved;   /* sum over messages: traffic on the network */
+};
+
+struct cs_cost_totals {
+	int32_t stages;
+	/* Equation 9: per-stage maxima summed over stages. */
+	int64_t nsendrecv, psendrecv, pblend;
+	/* The busiest single rank: max over ranks of that rank's own sums. */
+	int64_t rank_nsendrecv, rank_psendrecv, rank_pblend;
+	int64_t pixels_moved;
+	size_t messages;
+};
+
+/* Machine parameters of equation 10.  Bytes per pixel turn pixel counts
+ * into bytes; bandwidths are in bytes per second. */
+struct cs_net {
+	double latency;          /* l_sendrecv, seconds per send or receive */
+	double bandwidth;        /* B_sendrecv, bytes per second */
+	double blend_rate;       /* B_blend, bytes of input pixels blended per second */
+	double bytes_per_pixel;  /* 16 for RGBA float32 */
+};
+
+/* Defaults resembling the paper's Cray XT4 (SeaStar2, 2.6 GHz Opteron):
+ * 7 us per message, 1.6 GB/s, 1.2 GB/s of blend input, 16 bytes/pixel. */
+CS_API struct cs_net cs_net_default(void);
+
+struct cs_prediction {
+	double t_latency, t_transfer, t_blend;
+	double t_comp;      /* equation 10: the upper bound from the aggregates */
+	double t_comp_rank; /* equation 8's first line: the slowest rank's sum of
+	                       per-stage max(send, receive) plus blend time */
+};
+
+typedef struct cs_cost cs_cost;
+
+CS_API enum cs_status cs_cost_create(const cs_schedule *s, cs_cost **out, struct cs_err *err);
+CS_API void cs_cost_free(cs_cost *cost);
+
+CS_API int32_t cs_cost_ranks(const cs_cost *c);
+CS_API int64_t cs_cost_pixels(const cs_cost *c);
+CS_API const struct cs_cost_totals *cs_cost_totals(const cs_cost *c);
+/* stage in 1..totals->stages; NULL outside. */
+CS_API const struct cs_stage_cost *cs_cost_stage(const cs_cost *c, int32_t stage);
+/* The N per-rank records of one stage; NULL outside. */
+CS_API const struct cs_rank_cost *cs_cost_stage_ranks(const cs_cost *c, int32_t stage);
+
+CS_API enum cs_status cs_cost_predict(const cs_cost *c, const struct cs_net *net,
+                                      struct cs_prediction *out, struct cs_err *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

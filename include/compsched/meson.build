@@ -1,0 +1,2 @@
+install_headers('compsched.h', 'status.h', 'schedule.h', 'planner.h', 'json.h', 'cost.h',
+  subdir : 'compsched')

@@ -1,0 +1,38 @@
+/* compsched: the planner, one algorithm per file behind one interface.
+ *
+ * Ownership: cs_plan() hands the caller a new schedule in *out, to be
+ * released with cs_schedule_free().  The params struct and the order array
+ * it points to stay the caller's and are copied. */
+#ifndef COMPSCHED_PLANNER_H
+#define COMPSCHED_PLANNER_H
+
+#include <compsched/schedule.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct cs_plan_params {
+	const char *algorithm;  /* a name from cs_algorithm_name() */
+	int32_t ranks;          /* N, 1..CS_MAX_RANKS */
+	int64_t width, height;  /* P = width x height, 1..CS_MAX_PIXELS */
+	const int32_t *order;   /* visibility order front to back, N ranks; NULL: 0..N-1 */
+};
+
+CS_API enum cs_status cs_plan(const struct cs_plan_params *params, cs_schedule **out,
+                              struct cs_err *err);
+
+/* The algorithms, for listing: index 0..cs_algorithm_count()-1.  Names and
+ * summaries are static strings. */
+CS_API size_t cs_algorithm_count(void);
+CS_API const char *cs_algorithm_name(size_t index);
+CS_API const char *cs_algorithm_summary(size_t index);
+
+/* CS_OK when `name` can plan N ranks; CS_EINVAL for an unknown name,
+ * CS_EUNSUPPORTED (with the alternatives in err->msg) when N does not fit. */
+CS_API enum cs_status cs_algorithm_supports(const char *name, int32_t ranks, struct cs_err *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

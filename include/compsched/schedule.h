@@ -1,0 +1,115 @@
+/* compsched: the schedule model.
+ *
+ * A schedule says, for N ranks compositing an image of P pixels in scanline
+ * order, which rank sends which pixel range to which rank at each stage and
+ * which ranks' data each rank blends, in visibility order.  Ranks are
+ * 0..N-1 (rank r is the paper's processor r+1); pixel ranges are half-open
+ * [begin, end) with 64-bit indices; stages count from 1 as in the paper.
+ *
+ * Semantics (the validator enforces them):
+ *  - before stage 1 every rank holds [0, P) of its own partial image;
+ *  - the messages of a stage read what the sender held before the stage;
+ *  - a blend record covers [begin, end) with constant sources listed front
+ *    to back (the rank itself included when it contributes); after a stage a
+ *    rank holds exactly what its blend records produced, and a rank with no
+ *    record in a stage keeps what it held;
+ *  - `final` is the ownership after the last stage and partitions [0, P).
+ *
+ * Ownership: a cs_schedule is immutable once made by the planner or the JSON
+ * loader; every pointer returned by an accessor points into the schedule and
+ * stays valid until cs_schedule_free().  The caller never frees them. */
+#ifndef COMPSCHED_SCHEDULE_H
+#define COMPSCHED_SCHEDULE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <compsched/status.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Limits: ranks fit comfortably in int32 and pixel indices stay exact in the
+ * JSON numbers (IEEE doubles) that every JSON reader uses. */
+#define CS_MAX_RANKS  ((int32_t)1 << 20)
+#define CS_MAX_PIXELS ((int64_t)1 << 53)
+
+struct cs_range {
+	int64_t begin, end;
+};
+
+struct cs_message {
+	int32_t src, dst;
+	int64_t begin, end;
+};
+
+struct cs_blend {
+	int32_t rank;
+	uint32_t nsources;
+	int64_t begin, end;
+	const int32_t *sources; /* nsources ranks, front to back */
+};
+
+/* A group of one stage: its ranks in image-partition assignment order and the
+ * piece each entry is responsible for after the stage.  A rank may appear
+ * more than once (padded binary swap lets one rank stand in for empty tree
+ * slots); an empty range means the entry holds nothing afterwards. */
+struct cs_group {
+	uint32_t size;
+	const int32_t *ranks;
+	const struct cs_range *ranges;
+};
+
+struct cs_piece {
+	int32_t rank;
+	int64_t begin, end;
+};
+
+/* The compositing tree.  A leaf (stage 0, group -1) is one rank; an internal
+ * node names the group, in stages[stage].groups, formed when its children
+ * merge.  Leaves read left to right give the visibility order. */
+struct cs_tree_node {
+	int32_t stage;
+	int32_t group;
+	int32_t rank;            /* leaves only; -1 for internal nodes */
+	uint32_t nchildren;
+	const uint32_t *children; /* indices into the node array */
+};
+
+typedef struct cs_schedule cs_schedule;
+
+/* NULL is accepted. */
+CS_API void cs_schedule_free(cs_schedule *schedule);
+
+CS_API const char *cs_schedule_algorithm(const cs_schedule *s);
+CS_API int32_t cs_schedule_ranks(const cs_schedule *s);
+CS_API int64_t cs_schedule_width(const cs_schedule *s);
+CS_API int64_t cs_schedule_height(const cs_schedule *s);
+CS_API int64_t cs_schedule_pixels(const cs_schedule *s);
+/* The visibility order, front to back: N ranks. */
+CS_API const int32_t *cs_schedule_order(const cs_schedule *s);
+CS_API int32_t cs_schedule_stages(const cs_schedule *s);
+
+/* Per-stage records, stage in 1..cs_schedule_stages(); *count receives the
+ * number of records.  An out-of-range stage gives NULL and *count = 0. */
+CS_API const struct cs_group *cs_schedule_groups(const cs_schedule *s, int32_t stage, size_t *count);
+CS_API const struct cs_message *cs_schedule_messages(const cs_schedule *s, int32_t stage, size_t *count);
+CS_API const struct cs_blend *cs_schedule_blends(const cs_schedule *s, int32_t stage, size_t *count);
+
+CS_API const struct cs_piece *cs_schedule_final(const cs_schedule *s, size_t *count);
+CS_API const struct cs_tree_node *cs_schedule_tree(const cs_schedule *s, size_t *count, uint32_t *root);
+
+/* Check every rule of the model above: field ranges, messages that read data
+ * the sender holds, blends whose sources' data has arrived and whose sources
+ * are depth-adjacent layers in front-to-back order, groups that agree with
+ * the data each rank holds, a tree whose leaves are the visibility order and
+ * whose nodes name every group once, and a final list that partitions
+ * [0, P) into fully composited pieces.  On failure err->msg names the field
+ * by its JSON path, e.g. "stages[2].messages[17].end: 1048577 > pixels". */
+CS_API enum cs_status cs_schedule_validate(const cs_schedule *s, struct cs_err *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,47 @@
+project('compsched', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>= 1.0.0',
+  default_options : [
+    'c_std=c17',
+    'warning_level=3',
+    'buildtype=debugoptimized',
+    'default_library=both',
+  ])
+
+cc = meson.get_compiler('c')
+add_project_arguments(cc.get_supported_arguments([
+    '-Wshadow', '-Wconversion', '-Wsign-conversion', '-Wstrict-prototypes',
+    '-Wmissing-prototypes', '-Wformat=2', '-Wundef', '-D_POSIX_C_SOURCE=200809L',
+  ]), language : 'c')
+
+m_dep = cc.find_library('m', required : false)
+cjson_dep = dependency('libcjson')
+check_dep = dependency('check', required : get_option('tests'))
+
+inc = include_directories('include')
+subdir('include/compsched')
+subdir('planner')
+
+libcompsched = library('compsched', planner_sources,
+  include_directories : [inc, include_directories('planner')],
+  dependencies : [cjson_dep, m_dep],
+  gnu_symbol_visibility : 'hidden',
+  c_args : ['-DCS_BUILDING_LIBRARY'],
+  version : meson.project_version(),
+  install : true)
+
+compsched_dep = declare_dependency(link_with : libcompsched, include_directories : inc)
+
+pkg = import('pkgconfig')
+pkg.generate(libcompsched,
+  name : 'compsched',
+  description : 'Image compositing schedules for sort-last parallel rendering',
+  subdirs : [],
+  libraries_private : [m_dep])
+
+subdir('cli')
+if check_dep.found()
+  subdir('tests')
+endif
+subdir('bench')

@@ -1,0 +1,59 @@
+/* Direct send: Neumann, IEEE CG&A 14(4), 1994, as the 2-3 swap paper
+ * describes it in sections 3.1 and 4.2.  One stage: rank p owns piece p of
+ * [0, P) split N ways, every other rank sends it that piece, and it blends
+ * all N layers in visibility order.  N = 1 needs no stage.
+ *
+ * Details we chose: pieces follow rank numbers (not depth), as the paper's
+ * "the processor responsible for compositing that image partition" leaves
+ * the assignment free and rank order is what direct-send codes use. */
+#include <stdlib.h>
+
+#include "internal.h"
+
+static enum cs_status plan(cs_schedule *s, struct cs_err *err)
+{
+	const int32_t n = s->nranks;
+	const int64_t p = s->pixels;
+	if (n == 1) {
+		cs__add_leaf(s, s->order[0]);
+		cs__add_final(s, s->order[0], 0, p);
+		return CS_OK;
+	}
+	int32_t *ranks = malloc((size_t)n * sizeof *ranks);
+	uint32_t *leaf = malloc((size_t)n * sizeof *leaf);
+	struct cs_range *ranges = malloc((size_t)n * sizeof *ranges);
+	if (!ranks || !leaf || !ranges) {
+		free(ranks);
+		free(leaf);
+		free(ranges);
+		return cs__fail(err, CS_ENOMEM, "out of memory planning %d ranks", (int)n);
+	}
+	cs__set_stages(s, 1);
+	for (int32_t r = 0; r < n; r++) {
+		ranks[r] = r;
+		ranges[r] = cs__piece(r, n, p);
+		leaf[r] = cs__add_leaf(s, s->order[r]);
+	}
+	cs__add_group(s, 1, (uint32_t)n, ranks, ranges);
+	for (int32_t dst = 0; dst < n; dst++) {
+		if (ranges[dst].begin == ranges[dst].end)
+			continue;
+		for (int32_t src = 0; src < n; src++)
+			if (src != dst)
+				cs__add_message(s, 1, src, dst, ranges[dst].begin, ranges[dst].end);
+		cs__add_blend(s, 1, dst, ranges[dst].begin, ranges[dst].end, (uint32_t)n, s->order);
+		cs__add_final(s, dst, ranges[dst].begin, ranges[dst].end);
+	}
+	cs__add_node(s, 1, 0, (uint32_t)n, leaf);
+	free(ranks);
+	free(leaf);
+	free(ranges);
+	return CS_OK;
+}
+
+const struct cs_algorithm cs_algo_direct_send = {
+	.name = "direct-send",
+	.summary = "direct send (Neumann 1994): one stage, every rank sends piece p to rank p",
+	.supports = NULL,
+	.plan = plan,
+};

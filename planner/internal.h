@@ -1,0 +1,156 @@
+/* Library-internal declarations shared by the planner files: the schedule
+ * representation, the builder the algorithms and the JSON loader fill in,
+ * and the algorithm interface table.  Not installed. */
+#ifndef COMPSCHED_INTERNAL_H
+#define COMPSCHED_INTERNAL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <compsched/planner.h>
+#include <compsched/schedule.h>
+
+#if defined(__GNUC__)
+#define CS_PRINTF(f, a) __attribute__((format(printf, f, a)))
+#else
+#define CS_PRINTF(f, a)
+#endif
+
+/* Fill err (if any) and return status, so callers can `return cs__fail(...)`. */
+enum cs_status cs__fail(struct cs_err *err, enum cs_status status, const char *fmt, ...)
+	CS_PRINTF(3, 4);
+
+/* A growable array of fixed-size elements. */
+struct cs_vec {
+	void *data;
+	size_t len, cap, elem;
+};
+void cs_vec_init(struct cs_vec *v, size_t elem);
+void cs_vec_free(struct cs_vec *v);
+/* Append one element; NULL when out of memory. */
+void *cs_vec_push(struct cs_vec *v);
+bool cs_vec_reserve(struct cs_vec *v, size_t cap);
+
+/* Bump allocator for variable-length parts (blend sources, group entries,
+ * tree children) whose addresses must not move while the schedule grows. */
+struct cs_arena_block;
+struct cs_arena {
+	struct cs_arena_block *head;
+};
+void *cs_arena_alloc(struct cs_arena *a, size_t bytes);
+void cs_arena_free(struct cs_arena *a);
+
+struct cs_stage_data {
+	struct cs_vec groups;   /* struct cs_group */
+	struct cs_vec messages; /* struct cs_message */
+	struct cs_vec blends;   /* struct cs_blend */
+};
+
+struct cs_schedule {
+	char *algorithm;
+	int32_t nranks;
+	int64_t width, height, pixels;
+	int32_t *order;
+	int32_t nstages;
+	struct cs_stage_data *stages;
+	struct cs_vec final;    /* struct cs_piece */
+	struct cs_vec nodes;    /* struct cs_tree_node */
+	uint32_t root;
+	struct cs_arena arena;
+	bool oom;               /* sticky: a builder call ran out of memory */
+};
+
+/* Builder.  Calls never fail individually: an allocation failure sets
+ * s->oom and cs__finish() reports it, which keeps algorithm code linear. */
+cs_schedule *cs__schedule_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
+                              const int32_t *order);
+void cs__set_stages(cs_schedule *s, int32_t nstages);
+void cs__add_group(cs_schedule *s, int32_t stage, uint32_t size, const int32_t *ranks,
+                   const struct cs_range *ranges);
+void cs__add_message(cs_schedule *s, int32_t stage, int32_t src, int32_t dst, int64_t begin,
+                     int64_t end);
+void cs__add_blend(cs_schedule *s, int32_t stage, int32_t rank, int64_t begin, int64_t end,
+                   uint32_t nsources, const int32_t *sources);
+void cs__add_final(cs_schedule *s, int32_t rank, int64_t begin, int64_t end);
+/* Returns the new node's index. */
+uint32_t cs__add_leaf(cs_schedule *s, int32_t rank);
+uint32_t cs__add_node(cs_schedule *s, int32_t stage, int32_t group, uint32_t nchildren,
+                      const uint32_t *children);
+/* Sort every record list into canonical order (messages by src, dst,
+ * begin; blends by rank, begin; final by begin) and merge contiguous
+ * records that differ only in their range.  The planner calls it so that
+ * output is deterministic whatever order an algorithm emitted in; the
+ * loader does not, so a file's order survives a round trip. */
+void cs__canonicalize(cs_schedule *s);
+enum cs_status cs__finish(cs_schedule *s, struct cs_err *err);
+
+/* Piece k of [0, P) split among M: [floor(kP/M), floor((k+1)P/M)), computed
+ * without 128-bit products (k*rem < M^2 <= 2^40). */
+static inline int64_t cs__cut(int64_t k, int64_t m, int64_t p)
+{
+	return k * (p / m) + (k * (p % m)) / m;
+}
+static inline struct cs_range cs__piece(int64_t k, int64_t m, int64_t p)
+{
+	struct cs_range r = {cs__cut(k, m, p), cs__cut(k + 1, m, p)};
+	return r;
+}
+
+/* floor(log2 n) for n >= 1. */
+static inline int32_t cs__log2_floor(int64_t n)
+{
+	int32_t k = 0;
+	while (n > 1) {
+		n >>= 1;
+		k++;
+	}
+	return k;
+}
+
+/* The interface every algorithm file implements: IceT's one-signature
+ * strategy table, adapted to emit data instead of sending pixels. */
+struct cs_algorithm {
+	const char *name;
+	const char *summary;
+	/* NULL when any N >= 1 works; else CS_OK or CS_EUNSUPPORTED with a
+	 * message naming the alternatives. */
+	enum cs_status (*supports)(int32_t nranks, struct cs_err *err);
+	/* Fill s (created with the right N, P and order) with stages, tree and
+	 * final ownership.  The caller canonicalizes and finishes. */
+	enum cs_status (*plan)(cs_schedule *s, struct cs_err *err);
+};
+
+extern const struct cs_algorithm cs_algo_two_three_swap;
+extern const struct cs_algorithm cs_algo_binary_swap;
+extern const struct cs_algorithm cs_algo_reduced_binary_swap;
+extern const struct cs_algorithm cs_algo_padded_binary_swap;
+extern const struct cs_algorithm cs_algo_direct_send;
+
+/* Depth position of a rank: where it stands in s->order. */
+int32_t *cs__depth_of(const cs_schedule *s);
+
+/* Binary swap's image-piece index for depth slot `slot` after `level`
+ * halvings: the low `level` bits of slot, reversed.  Shared by the three
+ * binary-swap variants, which differ only in which slots hold ranks. */
+static inline int64_t cs__bitrev(int64_t slot, int32_t level)
+{
+	int64_t r = 0;
+	for (int32_t b = 0; b < level; b++)
+		r = (r << 1) | ((slot >> b) & 1);
+	return r;
+}
+
+
+/* Binary swap over 2^levels depth slots, of which the first `nreal` hold
+ * data, as stages first_stage..first_stage+levels-1 (already allocated with
+ * cs__set_stages).  slot_rank[s] is the rank that does slot s's work (for an
+ * empty slot, the rank standing in for it); slot_node[s] is the tree node of
+ * each real slot.  Adds the groups, messages, blends, tree nodes above the
+ * slots, and the final ownership.  Shared by the three binary-swap variants
+ * (binary_swap.c). */
+enum cs_status cs__binary_swap_plan(cs_schedule *s, int32_t levels, int64_t nreal,
+                                    int32_t first_stage, const int32_t *slot_rank,
+                                    const uint32_t *slot_node, struct cs_err *err);
+
+#endif

@@ -1,0 +1,330 @@
+/* The schedule model: builder, canonical order, accessors. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+cs_schedule *cs__schedule_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
+                              const int32_t *order)
+{
+	cs_schedule *s = calloc(1, sizeof *s);
+	if (!s)
+		return NULL;
+	size_t alen = strlen(algorithm);
+	s->algorithm = malloc(alen + 1);
+	s->order = malloc((size_t)nranks * sizeof *s->order);
+	if (!s->algorithm || !s->order) {
+		cs_schedule_free(s);
+		return NULL;
+	}
+	memcpy(s->algorithm, algorithm, alen + 1);
+	s->nranks = nranks;
+	s->width = width;
+	s->height = height;
+	s->pixels = width * height;
+	for (int32_t i = 0; i < nranks; i++)
+		s->order[i] = order ? order[i] : i;
+	cs_vec_init(&s->final, sizeof(struct cs_piece));
+	cs_vec_init(&s->nodes, sizeof(struct cs_tree_node));
+	return s;
+}
+
+void cs_schedule_free(cs_schedule *s)
+{
+	if (!s)
+		return;
+	for (int32_t i = 0; i < s->nstages; i++) {
+		cs_vec_free(&s->stages[i].groups);
+		cs_vec_free(&s->stages[i].messages);
+		cs_vec_free(&s->stages[i].blends);
+	}
+	free(s->stages);
+	cs_vec_free(&s->final);
+	cs_vec_free(&s->nodes);
+	cs_arena_free(&s->arena);
+	free(s->algorithm);
+	free(s->order);
+	free(s);
+}
+
+void cs__set_stages(cs_schedule *s, int32_t nstages)
+{
+	if (nstages <= 0)
+		return;
+	s->stages = calloc((size_t)nstages, sizeof *s->stages);
+	if (!s->stages) {
+		s->oom = true;
+		return;
+	}
+	s->nstages = nstages;
+	for (int32_t i = 0; i < nstages; i++) {
+		cs_vec_init(&s->stages[i].groups, sizeof(struct cs_group));
+		cs_vec_init(&s->stages[i].messages, sizeof(struct cs_message));
+		cs_vec_init(&s->stages[i].blends, sizeof(struct cs_blend));
+	}
+}
+
+static struct cs_stage_data *stage_at(cs_schedule *s, int32_t stage)
+{
+	if (stage < 1 || stage > s->nstages) {
+		s->oom = true; /* a planner bug; reported as failure, never ignored */
+		return NULL;
+	}
+	return &s->stages[stage - 1];
+}
+
+static void *arena_copy(cs_schedule *s, const void *src, size_t bytes)
+{
+	void *p = cs_arena_alloc(&s->arena, bytes);
+	if (!p) {
+		s->oom = true;
+		return NULL;
+	}
+	if (bytes)
+		memcpy(p, src, bytes);
+	return p;
+}
+
+void cs__add_group(cs_schedule *s, int32_t stage, uint32_t size, const int32_t *ranks,
+                   const struct cs_range *ranges)
+{
+	struct cs_stage_data *st = stage_at(s, stage);
+	if (!st)
+		return;
+	struct cs_group *g = cs_vec_push(&st->groups);
+	if (!g) {
+		s->oom = true;
+		return;
+	}
+	g->size = size;
+	g->ranks = arena_copy(s, ranks, size * sizeof *ranks);
+	g->ranges = arena_copy(s, ranges, size * sizeof *ranges);
+}
+
+void cs__add_message(cs_schedule *s, int32_t stage, int32_t src, int32_t dst, int64_t begin,
+                     int64_t end)
+{
+	struct cs_stage_data *st = stage_at(s, stage);
+	if (!st)
+		return;
+	struct cs_message *m = cs_vec_push(&st->messages);
+	if (!m) {
+		s->oom = true;
+		return;
+	}
+	*m = (struct cs_message){src, dst, begin, end};
+}
+
+void cs__add_blend(cs_schedule *s, int32_t stage, int32_t rank, int64_t begin, int64_t end,
+                   uint32_t nsources, const int32_t *sources)
+{
+	struct cs_stage_data *st = stage_at(s, stage);
+	if (!st)
+		return;
+	struct cs_blend *b = cs_vec_push(&st->blends);
+	if (!b) {
+		s->oom = true;
+		return;
+	}
+	*b = (struct cs_blend){rank, nsources, begin, end,
+	                       arena_copy(s, sources, nsources * sizeof *sources)};
+}
+
+void cs__add_final(cs_schedule *s, int32_t rank, int64_t begin, int64_t end)
+{
+	struct cs_piece *p = cs_vec_push(&s->final);
+	if (!p) {
+		s->oom = true;
+		return;
+	}
+	*p = (struct cs_piece){rank, begin, end};
+}
+
+uint32_t cs__add_leaf(cs_schedule *s, int32_t rank)
+{
+	uint32_t i = cs__add_node(s, 0, -1, 0, NULL);
+	if (i != UINT32_MAX)
+		((struct cs_tree_node *)s->nodes.data)[i].rank = rank;
+	return i;
+}
+
+uint32_t cs__add_node(cs_schedule *s, int32_t stage, int32_t group, uint32_t nchildren,
+                      const uint32_t *children)
+{
+	struct cs_tree_node *n = cs_vec_push(&s->nodes);
+	if (!n) {
+		s->oom = true;
+		return UINT32_MAX;
+	}
+	*n = (struct cs_tree_node){stage, group, -1, nchildren,
+	                           arena_copy(s, children, nchildren * sizeof *children)};
+	s->root = (uint32_t)(s->nodes.len - 1); /* the last node added is the root */
+	return s->root;
+}
+
+static bool same_sources(const struct cs_blend *x, const struct cs_blend *y)
+{
+	return x->nsources == y->nsources &&
+	       memcmp(x->sources, y->sources, x->nsources * sizeof *x->sources) == 0;
+}
+
+static bool message_before(const struct cs_message *x, const struct cs_message *y)
+{
+	return x->dst != y->dst ? x->dst < y->dst : x->begin < y->begin;
+}
+
+/* Canonical order by a rank key: a stable counting sort on the key (O(n + N),
+ * where a comparison sort of millions of records dominated whole sweeps),
+ * then insertion sort inside each key's bucket, which holds a handful of
+ * records and is usually sorted already. */
+#define CS_BUCKET_SORT(name, type, key, before)                                       \
+	static bool name(type *v, size_t n, int32_t nkeys, size_t *count, type *tmp)     \
+	{                                                                                \
+		memset(count, 0, ((size_t)nkeys + 1) * sizeof *count);                       \
+		for (size_t i = 0; i < n; i++)                                               \
+			count[v[i].key + 1]++;                                                   \
+		for (int32_t k = 0; k < nkeys; k++)                                          \
+			count[k + 1] += count[k];                                                \
+		for (size_t i = 0; i < n; i++)                                               \
+			tmp[count[v[i].key]++] = v[i];                                           \
+		for (size_t i = 1; i < n; i++) {                                             \
+			type x = tmp[i];                                                         \
+			size_t j = i;                                                            \
+			for (; j > 0 && tmp[j - 1].key == x.key && before(&x, &tmp[j - 1]); j--) \
+				tmp[j] = tmp[j - 1];                                                 \
+			tmp[j] = x;                                                              \
+		}                                                                            \
+		memcpy(v, tmp, n * sizeof *v);                                               \
+		return true;                                                                 \
+	}
+
+static bool blend_before(const struct cs_blend *x, const struct cs_blend *y)
+{
+	return x->begin < y->begin;
+}
+
+CS_BUCKET_SORT(sort_messages, struct cs_message, src, message_before)
+CS_BUCKET_SORT(sort_blends, struct cs_blend, rank, blend_before)
+
+static int cmp_piece(const void *a, const void *b)
+{
+	const struct cs_piece *x = a, *y = b;
+	return (x->begin > y->begin) - (x->begin < y->begin);
+}
+
+void cs__canonicalize(cs_schedule *s)
+{
+	size_t most = 0;
+	for (int32_t i = 0; i < s->nstages; i++) {
+		size_t m = s->stages[i].messages.len, b = s->stages[i].blends.len;
+		most = m > most ? m : most;
+		most = b > most ? b : most;
+	}
+	size_t elem = sizeof(struct cs_message) > sizeof(struct cs_blend) ? sizeof(struct cs_message)
+	                                                                   : sizeof(struct cs_blend);
+	void *tmp = malloc((most ? most : 1) * elem);
+	size_t *count = malloc(((size_t)s->nranks + 1) * sizeof *count);
+	if (!tmp || !count) {
+		free(tmp);
+		free(count);
+		s->oom = true;
+		return;
+	}
+	for (int32_t i = 0; i < s->nstages; i++) {
+		struct cs_vec *mv = &s->stages[i].messages;
+		struct cs_message *m = mv->data;
+		sort_messages(m, mv->len, s->nranks, count, tmp);
+		size_t k = 0;
+		for (size_t j = 0; j < mv->len; j++) {
+			if (k > 0 && m[k - 1].src == m[j].src && m[k - 1].dst == m[j].dst &&
+			    m[k - 1].end == m[j].begin)
+				m[k - 1].end = m[j].end;
+			else
+				m[k++] = m[j];
+		}
+		mv->len = k;
+
+		struct cs_vec *bv = &s->stages[i].blends;
+		struct cs_blend *b = bv->data;
+		sort_blends(b, bv->len, s->nranks, count, tmp);
+		k = 0;
+		for (size_t j = 0; j < bv->len; j++) {
+			if (k > 0 && b[k - 1].rank == b[j].rank && b[k - 1].end == b[j].begin &&
+			    same_sources(&b[k - 1], &b[j]))
+				b[k - 1].end = b[j].end;
+			else
+				b[k++] = b[j];
+		}
+		bv->len = k;
+	}
+	free(tmp);
+	free(count);
+	struct cs_piece *f = s->final.data;
+	if (s->final.len > 1)
+		qsort(f, s->final.len, sizeof *f, cmp_piece);
+	size_t k = 0;
+	for (size_t j = 0; j < s->final.len; j++) {
+		if (k > 0 && f[k - 1].rank == f[j].rank && f[k - 1].end == f[j].begin)
+			f[k - 1].end = f[j].end;
+		else
+			f[k++] = f[j];
+	}
+	s->final.len = k;
+}
+
+enum cs_status cs__finish(cs_schedule *s, struct cs_err *err)
+{
+	if (s->oom)
+		return cs__fail(err, CS_ENOMEM, "out of memory while building the schedule");
+	return CS_OK;
+}
+
+int32_t *cs__depth_of(const cs_schedule *s)
+{
+	int32_t *d = malloc((size_t)s->nranks * sizeof *d);
+	if (d)
+		for (int32_t i = 0; i < s->nranks; i++)
+			d[s->order[i]] = i;
+	return d;
+}
+
+const char *cs_schedule_algorithm(const cs_schedule *s) { return s->algorithm; }
+int32_t cs_schedule_ranks(const cs_schedule *s) { return s->nranks; }
+int64_t cs_schedule_width(const cs_schedule *s) { return s->width; }
+int64_t cs_schedule_height(const cs_schedule *s) { return s->height; }
+int64_t cs_schedule_pixels(const cs_schedule *s) { return s->pixels; }
+const int32_t *cs_schedule_order(const cs_schedule *s) { return s->order; }
+int32_t cs_schedule_stages(const cs_schedule *s) { return s->nstages; }
+
+static const struct cs_vec *stage_vec(const cs_schedule *s, int32_t stage, size_t which)
+{
+	if (stage < 1 || stage > s->nstages)
+		return NULL;
+	const struct cs_stage_data *st = &s->stages[stage - 1];
+	return which == 0 ? &st->groups : which == 1 ? &st->messages : &st->blends;
+}
+
+#define CS_STAGE_ACCESSOR(fn, type, which)                                           \
+	const type *fn(const cs_schedule *s, int32_t stage, size_t *count)               \
+	{                                                                                \
+		const struct cs_vec *v = stage_vec(s, stage, which);                         \
+		*count = v ? v->len : 0;                                                     \
+		return v ? v->data : NULL;                                                   \
+	}
+CS_STAGE_ACCESSOR(cs_schedule_groups, struct cs_group, 0)
+CS_STAGE_ACCESSOR(cs_schedule_messages, struct cs_message, 1)
+CS_STAGE_ACCESSOR(cs_schedule_blends, struct cs_blend, 2)
+
+const struct cs_piece *cs_schedule_final(const cs_schedule *s, size_t *count)
+{
+	*count = s->final.len;
+	return s->final.data;
+}
+
+const struct cs_tree_node *cs_schedule_tree(const cs_schedule *s, size_t *count, uint32_t *root)
+{
+	*count = s->nodes.len;
+	if (root)
+		*root = s->root;
+	return s->nodes.data;
+}

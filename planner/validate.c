@@ -1,0 +1,715 @@
+/* The schedule validator: a symbolic run of the schedule.
+ *
+ * Instead of pixels, every rank holds segments [b, e) tagged with the run of
+ * layers (depth positions lo..hi) already composited into them.  Before
+ * stage 1 a rank holds [0, P) tagged with its own depth.  A message may only
+ * read a segment the sender holds; a blend may only read what its rank held
+ * or received; its sources, front to back, must be consecutive runs (over is
+ * associative but not commutative, so only adjacent layers may combine, in
+ * order); and each final piece must carry all N layers.  Every rule of
+ * schedule.h is checked, and an error names the field by its JSON path. */
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+struct seg {
+	int64_t b, e;
+	int32_t lo, hi;
+};
+
+/* A range keyed by two ranks, for sorting messages and blend inputs. */
+struct span {
+	int32_t a, c;
+	int64_t b, e;
+	size_t index;
+	int32_t aux;
+};
+
+struct holdings {
+	size_t *off; /* N+1 offsets into seg */
+	struct seg *seg;
+	size_t nseg;
+};
+
+struct vstate {
+	const cs_schedule *s;
+	struct cs_err *err;
+	int32_t n;
+	int64_t p;
+	int32_t *depth;
+	struct holdings cur, next;
+	int32_t *group_of;     /* per rank: group index in this stage, or -1 */
+	int32_t *group_stamp;  /* stage number when group_of was set */
+	int32_t *blend_stamp;  /* stage number when the rank had a blend record */
+};
+
+#define FAIL(v, ...) cs__fail((v)->err, CS_EINVALID, __VA_ARGS__)
+
+static int cmp_span(const void *x, const void *y)
+{
+	const struct span *a = x, *b = y;
+	if (a->a != b->a)
+		return a->a < b->a ? -1 : 1;
+	if (a->c != b->c)
+		return a->c < b->c ? -1 : 1;
+	return (a->b > b->b) - (a->b < b->b);
+}
+
+static int cmp_seg_begin(const void *x, const void *y)
+{
+	const struct span *a = x, *b = y;
+	if (a->a != b->a)
+		return a->a < b->a ? -1 : 1;
+	return (a->b > b->b) - (a->b < b->b);
+}
+
+/* First pixel of [b, e) not covered by the spans keyed (a, c) of a sorted,
+ * non-overlapping array; e when fully covered. */
+static int64_t uncovered(const struct span *v, size_t n, int32_t a, int32_t c, int64_t b, int64_t e)
+{
+	size_t lo = 0, hi = n;
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		const struct span *m = &v[mid];
+		if (m->a < a || (m->a == a && (m->c < c || (m->c == c && m->e <= b))))
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	int64_t cur = b;
+	for (size_t i = lo; i < n && v[i].a == a && v[i].c == c && cur < e; i++) {
+		if (v[i].b > cur)
+			return cur;
+		if (v[i].e > cur)
+			cur = v[i].e;
+	}
+	return cur < e ? cur : e;
+}
+
+enum query { Q_OK, Q_GAP, Q_MIXED };
+
+/* What rank r holds over [b, e): one run lo..hi throughout, a gap (*at is
+ * its first pixel), or several runs. */
+static enum query query(const struct holdings *h, int32_t r, int64_t b, int64_t e, int32_t *lo,
+                        int32_t *hi, int64_t *at)
+{
+	const struct seg *v = h->seg + h->off[r];
+	size_t n = h->off[r + 1] - h->off[r], l = 0, u = n;
+	while (l < u) {
+		size_t mid = l + (u - l) / 2;
+		if (v[mid].e <= b)
+			l = mid + 1;
+		else
+			u = mid;
+	}
+	*at = b;
+	if (l == n || v[l].b > b)
+		return Q_GAP;
+	*lo = v[l].lo;
+	*hi = v[l].hi;
+	int64_t cur = v[l].e;
+	for (size_t i = l + 1; i < n && cur < e; i++) {
+		if (v[i].b != cur) {
+			*at = cur;
+			return Q_GAP;
+		}
+		if (v[i].lo != *lo || v[i].hi != *hi)
+			return Q_MIXED;
+		cur = v[i].e;
+	}
+	*at = cur;
+	return cur < e ? Q_GAP : Q_OK;
+}
+
+static enum cs_status describe_hold(struct vstate *v, enum query q, const char *path, int32_t r,
+                                    int64_t b, int64_t e, int64_t at, const char *when)
+{
+	if (q == Q_GAP)
+		return FAIL(v, "%s: rank %d holds no data at pixel %" PRId64 " of [%" PRId64 ", %" PRId64
+		               ") %s", path, (int)r, at, b, e, when);
+	return FAIL(v, "%s: rank %d's data over [%" PRId64 ", %" PRId64
+	               ") mixes differently composited parts %s; split the range", path, (int)r, b, e,
+	            when);
+}
+
+static enum cs_status check_range(struct vstate *v, const char *path, int64_t b, int64_t e,
+                                  bool allow_empty)
+{
+	if (b < 0)
+		return FAIL(v, "%s.begin: %" PRId64 " < 0", path, b);
+	if (e > v->p)
+		return FAIL(v, "%s.end: %" PRId64 " > pixels", path, e);
+	if (allow_empty ? e < b : e <= b)
+		return FAIL(v, "%s: range [%" PRId64 ", %" PRId64 ") is %s", path, b, e,
+		            e < b ? "reversed" : "empty");
+	return CS_OK;
+}
+
+static enum cs_status check_rank(struct vstate *v, const char *path, int32_t r)
+{
+	if (r < 0 || r >= v->n)
+		return FAIL(v, "%s: rank %d is outside 0..%d", path, (int)r, (int)v->n - 1);
+	return CS_OK;
+}
+
+static enum cs_status check_groups(struct vstate *v, int32_t stage, struct span **granges,
+                                   size_t *ngr)
+{
+	const int32_t si = stage - 1;
+	size_t ng;
+	const struct cs_group *g = cs_schedule_groups(v->s, stage, &ng);
+	size_t total = 0;
+	for (size_t i = 0; i < ng; i++)
+		total += g[i].size;
+	struct span *gr = malloc((total ? total : 1) * sizeof *gr);
+	if (!gr)
+		return cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+	size_t k = 0;
+	char path[128];
+	enum cs_status st = CS_OK;
+	for (size_t i = 0; i < ng && st == CS_OK; i++) {
+		if (g[i].size == 0) {
+			st = FAIL(v, "stages[%d].groups[%zu].order: empty group", (int)si, i);
+			break;
+		}
+		size_t first = k;
+		for (uint32_t j = 0; j < g[i].size && st == CS_OK; j++) {
+			const int32_t r = g[i].ranks[j];
+			snprintf(path, sizeof path, "stages[%d].groups[%zu].order[%u]", (int)si, i, j);
+			if ((st = check_rank(v, path, r)) != CS_OK)
+				break;
+			if (v->group_stamp[r] == stage && v->group_of[r] != (int32_t)i) {
+				st = FAIL(v, "%s: rank %d is also in groups[%d]", path, (int)r,
+				          (int)v->group_of[r]);
+				break;
+			}
+			v->group_stamp[r] = stage;
+			v->group_of[r] = (int32_t)i;
+			snprintf(path, sizeof path, "stages[%d].groups[%zu].ranges[%u]", (int)si, i, j);
+			if ((st = check_range(v, path, g[i].ranges[j].begin, g[i].ranges[j].end, true)) !=
+			    CS_OK)
+				break;
+			if (g[i].ranges[j].begin < g[i].ranges[j].end)
+				gr[k++] = (struct span){r, 0, g[i].ranges[j].begin, g[i].ranges[j].end, j, 0};
+		}
+		if (st != CS_OK)
+			break;
+		/* the pieces of one group are disjoint */
+		struct span tmp;
+		for (size_t a = first + 1; a < k; a++) /* insertion sort by begin: groups are small */
+			for (size_t b = a; b > first && gr[b - 1].b > gr[b].b; b--) {
+				tmp = gr[b];
+				gr[b] = gr[b - 1];
+				gr[b - 1] = tmp;
+			}
+		for (size_t a = first + 1; a < k; a++)
+			if (gr[a].b < gr[a - 1].e) {
+				st = FAIL(v, "stages[%d].groups[%zu].ranges[%zu]: overlaps ranges[%zu]", (int)si,
+				          i, gr[a].index, gr[a - 1].index);
+				break;
+			}
+	}
+	if (st != CS_OK) {
+		free(gr);
+		return st;
+	}
+	qsort(gr, k, sizeof *gr, cmp_seg_begin);
+	*granges = gr;
+	*ngr = k;
+	return CS_OK;
+}
+
+static bool in_group(const struct vstate *v, int32_t r, int32_t stage)
+{
+	return v->group_stamp[r] == stage;
+}
+
+static enum cs_status check_stage(struct vstate *v, int32_t stage)
+{
+	const int32_t si = stage - 1;
+	size_t nm, nb;
+	const struct cs_message *m = cs_schedule_messages(v->s, stage, &nm);
+	const struct cs_blend *bl = cs_schedule_blends(v->s, stage, &nb);
+	struct span *gr = NULL, *ms = NULL, *uses = NULL, *bs = NULL;
+	size_t ngr = 0, nuses = 0;
+	char path[128];
+	enum cs_status st = check_groups(v, stage, &gr, &ngr);
+	if (st != CS_OK)
+		return st;
+
+	ms = malloc((nm ? nm : 1) * sizeof *ms);
+	bs = malloc((nb ? nb : 1) * sizeof *bs);
+	size_t nsrc = 0;
+	for (size_t i = 0; i < nb; i++)
+		nsrc += bl[i].nsources;
+	uses = malloc((nsrc ? nsrc : 1) * sizeof *uses);
+	if (!ms || !bs || !uses) {
+		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+		goto out;
+	}
+
+	/* Messages read what the sender held before the stage. */
+	for (size_t i = 0; i < nm; i++) {
+		snprintf(path, sizeof path, "stages[%d].messages[%zu]", (int)si, i);
+		char sub[160];
+		snprintf(sub, sizeof sub, "%s.src", path);
+		if ((st = check_rank(v, sub, m[i].src)) != CS_OK)
+			goto out;
+		snprintf(sub, sizeof sub, "%s.dst", path);
+		if ((st = check_rank(v, sub, m[i].dst)) != CS_OK)
+			goto out;
+		if (m[i].src == m[i].dst) {
+			st = FAIL(v, "%s: rank %d sends to itself", path, (int)m[i].src);
+			goto out;
+		}
+		if ((st = check_range(v, path, m[i].begin, m[i].end, false)) != CS_OK)
+			goto out;
+		if (!in_group(v, m[i].src, stage) || !in_group(v, m[i].dst, stage)) {
+			st = FAIL(v, "%s: rank %d is in no group of stage %d", path,
+			          (int)(in_group(v, m[i].src, stage) ? m[i].dst : m[i].src), (int)stage);
+			goto out;
+		}
+		int32_t lo, hi;
+		int64_t at;
+		enum query q = query(&v->cur, m[i].src, m[i].begin, m[i].end, &lo, &hi, &at);
+		if (q == Q_GAP) {
+			st = describe_hold(v, q, path, m[i].src, m[i].begin, m[i].end, at,
+			                   "before the stage, so it cannot send it");
+			goto out;
+		}
+		ms[i] = (struct span){m[i].dst, m[i].src, m[i].begin, m[i].end, i, 0};
+	}
+	qsort(ms, nm, sizeof *ms, cmp_span);
+	for (size_t i = 1; i < nm; i++)
+		if (ms[i].a == ms[i - 1].a && ms[i].c == ms[i - 1].c && ms[i].b < ms[i - 1].e) {
+			st = FAIL(v, "stages[%d].messages[%zu]: overlaps messages[%zu] (same src and dst)",
+			          (int)si, ms[i].index > ms[i - 1].index ? ms[i].index : ms[i - 1].index,
+			          ms[i].index > ms[i - 1].index ? ms[i - 1].index : ms[i].index);
+			goto out;
+		}
+
+	/* Blends read the rank's own data or what arrived from the source. */
+	for (size_t i = 0; i < nb; i++) {
+		const struct cs_blend *b = &bl[i];
+		snprintf(path, sizeof path, "stages[%d].blends[%zu]", (int)si, i);
+		char sub[160];
+		snprintf(sub, sizeof sub, "%s.rank", path);
+		if ((st = check_rank(v, sub, b->rank)) != CS_OK)
+			goto out;
+		if ((st = check_range(v, path, b->begin, b->end, false)) != CS_OK)
+			goto out;
+		if (!in_group(v, b->rank, stage)) {
+			st = FAIL(v, "%s.rank: rank %d is in no group of stage %d", path, (int)b->rank,
+			          (int)stage);
+			goto out;
+		}
+		if (b->nsources == 0) {
+			st = FAIL(v, "%s.sources: empty", path);
+			goto out;
+		}
+		int32_t run_lo = 0, run_hi = 0;
+		for (uint32_t j = 0; j < b->nsources; j++) {
+			const int32_t src = b->sources[j];
+			snprintf(sub, sizeof sub, "%s.sources[%u]", path, j);
+			if ((st = check_rank(v, sub, src)) != CS_OK)
+				goto out;
+			for (uint32_t q2 = 0; q2 < j; q2++)
+				if (b->sources[q2] == src) {
+					st = FAIL(v, "%s: rank %d is listed twice", sub, (int)src);
+					goto out;
+				}
+			if (src != b->rank) {
+				int64_t gap = uncovered(ms, nm, b->rank, src, b->begin, b->end);
+				if (gap < b->end) {
+					st = FAIL(v, "%s: no message of stage %d brings rank %d's pixel %" PRId64
+					             " to rank %d", sub, (int)stage, (int)src, gap, (int)b->rank);
+					goto out;
+				}
+				uses[nuses++] = (struct span){b->rank, src, b->begin, b->end, i, 0};
+			}
+			int32_t lo, hi;
+			int64_t at;
+			enum query q = query(&v->cur, src, b->begin, b->end, &lo, &hi, &at);
+			if (q != Q_OK) {
+				st = describe_hold(v, q, sub, src, b->begin, b->end, at, "before the stage");
+				goto out;
+			}
+			if (j == 0) {
+				run_lo = lo;
+			} else if (lo != run_hi + 1) {
+				st = FAIL(v, "%s: rank %d brings layers %d..%d but the sources before it end at "
+				             "layer %d; sources must be consecutive layers, front to back",
+				          sub, (int)src, (int)lo, (int)hi, (int)run_hi);
+				goto out;
+			}
+			run_hi = hi;
+		}
+		bs[i] = (struct span){b->rank, run_lo, b->begin, b->end, i, run_hi};
+		v->blend_stamp[b->rank] = stage;
+	}
+
+	/* Every pixel sent is blended by its receiver. */
+	qsort(uses, nuses, sizeof *uses, cmp_span);
+	for (size_t i = 0; i < nm; i++) {
+		int64_t gap = uncovered(uses, nuses, m[i].dst, m[i].src, m[i].begin, m[i].end);
+		if (gap < m[i].end) {
+			st = FAIL(v, "stages[%d].messages[%zu]: pixel %" PRId64
+			             " reaches rank %d but no blend of stage %d uses it",
+			          (int)si, i, gap, (int)m[i].dst, (int)stage);
+			goto out;
+		}
+	}
+
+	/* After the stage: blend results replace a rank's data, others keep it. */
+	{
+		struct span *order = malloc((nb ? nb : 1) * sizeof *order);
+		if (!order) {
+			st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+			goto out;
+		}
+		memcpy(order, bs, nb * sizeof *bs);
+		qsort(order, nb, sizeof *order, cmp_seg_begin);
+		for (size_t i = 1; i < nb; i++)
+			if (order[i].a == order[i - 1].a && order[i].b < order[i - 1].e) {
+				size_t x = order[i].index, y = order[i - 1].index;
+				st = FAIL(v, "stages[%d].blends[%zu]: overlaps blends[%zu] (same rank %d)",
+				          (int)si, x > y ? x : y, x > y ? y : x, (int)order[i].a);
+				free(order);
+				goto out;
+			}
+		size_t total = 0;
+		for (int32_t r = 0; r < v->n; r++)
+			total += v->blend_stamp[r] == stage ? 0 : v->cur.off[r + 1] - v->cur.off[r];
+		total += nb;
+		struct seg *ns = malloc((total ? total : 1) * sizeof *ns);
+		if (!ns) {
+			free(order);
+			st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+			goto out;
+		}
+		size_t k = 0, bi = 0;
+		for (int32_t r = 0; r < v->n; r++) {
+			v->next.off[r] = k;
+			if (v->blend_stamp[r] == stage) {
+				for (; bi < nb && order[bi].a == r; bi++)
+					ns[k++] = (struct seg){order[bi].b, order[bi].e, order[bi].c, order[bi].aux};
+			} else {
+				size_t cnt = v->cur.off[r + 1] - v->cur.off[r];
+				memcpy(ns + k, v->cur.seg + v->cur.off[r], cnt * sizeof *ns);
+				k += cnt;
+			}
+		}
+		v->next.off[v->n] = k;
+		free(order);
+		free(v->cur.seg);
+		v->cur.seg = ns;
+		v->cur.nseg = k;
+		size_t *t = v->cur.off;
+		v->cur.off = v->next.off;
+		v->next.off = t;
+	}
+
+	/* Groups agree with the data: a rank's pieces are exactly what it holds. */
+	{
+		size_t gi = 0;
+		for (int32_t r = 0; r < v->n; r++) {
+			if (!in_group(v, r, stage))
+				continue;
+			const struct seg *hs = v->cur.seg + v->cur.off[r];
+			size_t nh = v->cur.off[r + 1] - v->cur.off[r], hi = 0;
+			while (gi < ngr && gr[gi].a < r)
+				gi++;
+			const size_t g0 = gi;
+			while (gi < ngr && gr[gi].a == r)
+				gi++;
+			if (g0 == gi) { /* only empty pieces: the rank retires */
+				if (v->blend_stamp[r] == stage) {
+					st = FAIL(v, "stages[%d].groups[%d]: rank %d has an empty piece but blends "
+					             "in stage %d", (int)si, (int)v->group_of[r], (int)r, (int)stage);
+					goto out;
+				}
+				continue;
+			}
+			/* walk both as merged interval lists */
+			size_t gj = g0;
+			while (gj < gi || hi < nh) {
+				int64_t gb = gj < gi ? gr[gj].b : -1, ge = gb;
+				while (gj < gi && gr[gj].b == ge)
+					ge = gr[gj++].e;
+				int64_t hb = hi < nh ? hs[hi].b : -1, he = hb;
+				while (hi < nh && hs[hi].b == he)
+					he = hs[hi++].e;
+				if (gb != hb || ge != he) {
+					st = FAIL(v, "stages[%d].groups[%d]: rank %d's pieces do not match what its "
+					             "blends leave it holding (%s [%" PRId64 ", %" PRId64 "))",
+					          (int)si, (int)v->group_of[r], (int)r,
+					          gb < 0 ? "it also holds" : "piece", gb < 0 ? hb : gb,
+					          gb < 0 ? he : ge);
+					goto out;
+				}
+			}
+		}
+	}
+out:
+	free(gr);
+	free(ms);
+	free(bs);
+	free(uses);
+	return st;
+}
+
+/* The tree: every node reached once, leaves in visibility order, each group
+ * named by exactly one node whose subtree holds the group's ranks. */
+static enum cs_status check_tree(struct vstate *v)
+{
+	size_t nn;
+	uint32_t root;
+	const struct cs_tree_node *t = cs_schedule_tree(v->s, &nn, &root);
+	if (nn == 0 || root >= nn)
+		return FAIL(v, "tree: missing");
+	struct frame {
+		uint32_t node, next;
+		int32_t first_leaf;
+	};
+	struct frame *stack = malloc(nn * sizeof *stack);
+	unsigned char *seen = calloc(nn, 1);
+	size_t ngroups = 0;
+	size_t *goff = malloc(((size_t)v->s->nstages + 1) * sizeof *goff);
+	unsigned char *gseen = NULL;
+	enum cs_status st = CS_OK;
+	if (stack && goff) {
+		for (int32_t i = 0; i < v->s->nstages; i++) {
+			size_t c;
+			cs_schedule_groups(v->s, i + 1, &c);
+			goff[i] = ngroups;
+			ngroups += c;
+		}
+		gseen = calloc(ngroups ? ngroups : 1, 1);
+	}
+	if (!stack || !seen || !goff || !gseen) {
+		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+		goto out;
+	}
+	char path[512];
+	size_t depth = 0;
+	int32_t leaves = 0;
+	stack[depth++] = (struct frame){root, 0, 0};
+	seen[root] = 1;
+	while (depth > 0) {
+		struct frame *f = &stack[depth - 1];
+		const struct cs_tree_node *x = &t[f->node];
+		/* the JSON path of the node on top, for messages */
+		int len = snprintf(path, sizeof path, "tree");
+		for (size_t d = 1; d < depth && len < (int)sizeof path - 24; d++)
+			len += snprintf(path + len, sizeof path - (size_t)len, ".children[%u]",
+			                stack[d - 1].next - 1);
+		if (f->next == 0) {
+			if (x->group < 0) {
+				if (x->nchildren != 0 || x->stage != 0) {
+					st = FAIL(v, "%s: a leaf has stage 0 and no children", path);
+					goto out;
+				}
+				char sub[540];
+				snprintf(sub, sizeof sub, "%s.rank", path);
+				if ((st = check_rank(v, sub, x->rank)) != CS_OK)
+					goto out;
+				if (leaves >= v->n || v->s->order[leaves] != x->rank) {
+					st = FAIL(v, "%s.rank: leaf %d is rank %d, but order[%d] is %d", path,
+					          (int)leaves, (int)x->rank, (int)leaves,
+					          leaves < v->n ? (int)v->s->order[leaves] : -1);
+					goto out;
+				}
+				leaves++;
+				depth--;
+				continue;
+			}
+			if (x->stage < 1 || x->stage > v->s->nstages) {
+				st = FAIL(v, "%s.stage: %d is outside 1..%d", path, (int)x->stage,
+				          (int)v->s->nstages);
+				goto out;
+			}
+			size_t ng;
+			cs_schedule_groups(v->s, x->stage, &ng);
+			if ((size_t)x->group >= ng) {
+				st = FAIL(v, "%s.group: stage %d has no group %d", path, (int)x->stage,
+				          (int)x->group);
+				goto out;
+			}
+			if (gseen[goff[x->stage - 1] + (size_t)x->group]++) {
+				st = FAIL(v, "%s.group: stages[%d].groups[%d] is named by two nodes", path,
+				          (int)x->stage - 1, (int)x->group);
+				goto out;
+			}
+			if (x->nchildren == 0) {
+				st = FAIL(v, "%s.children: an internal node needs children", path);
+				goto out;
+			}
+			f->first_leaf = leaves;
+		}
+		if (f->next < x->nchildren) {
+			uint32_t c = x->children[f->next++];
+			if (c >= nn || seen[c]) {
+				st = FAIL(v, "%s.children[%u]: %s", path, f->next - 1,
+				          c >= nn ? "no such node" : "node reached twice");
+				goto out;
+			}
+			if (t[c].stage >= x->stage) {
+				st = FAIL(v, "%s.children[%u].stage: %d is not below the parent's %d", path,
+				          f->next - 1, (int)t[c].stage, (int)x->stage);
+				goto out;
+			}
+			seen[c] = 1;
+			stack[depth++] = (struct frame){c, 0, 0};
+			continue;
+		}
+		/* all children done: the group's ranks lie in this subtree */
+		size_t ng;
+		const struct cs_group *g = cs_schedule_groups(v->s, x->stage, &ng);
+		const struct cs_group *grp = &g[x->group];
+		for (uint32_t j = 0; j < grp->size; j++) {
+			int32_t r = grp->ranks[j];
+			int32_t d = v->depth[r];
+			if (d < f->first_leaf || d >= leaves) {
+				st = FAIL(v, "stages[%d].groups[%d].order[%u]: rank %d is not a leaf under %s",
+				          (int)x->stage - 1, (int)x->group, j, (int)r, path);
+				goto out;
+			}
+		}
+		depth--;
+	}
+	if (leaves != v->n) {
+		st = FAIL(v, "tree: %d leaves for %d ranks", (int)leaves, (int)v->n);
+		goto out;
+	}
+	for (int32_t i = 0; i < v->s->nstages; i++) {
+		size_t c;
+		cs_schedule_groups(v->s, i + 1, &c);
+		for (size_t j = 0; j < c; j++)
+			if (!gseen[goff[i] + j]) {
+				st = FAIL(v, "stages[%d].groups[%zu]: no tree node names this group", (int)i, j);
+				goto out;
+			}
+	}
+out:
+	free(stack);
+	free(seen);
+	free(goff);
+	free(gseen);
+	return st;
+}
+
+static int cmp_final(const void *x, const void *y)
+{
+	const struct span *a = x, *b = y;
+	return (a->b > b->b) - (a->b < b->b);
+}
+
+static enum cs_status check_final(struct vstate *v)
+{
+	size_t nf;
+	const struct cs_piece *f = cs_schedule_final(v->s, &nf);
+	struct span *sorted = malloc((nf ? nf : 1) * sizeof *sorted);
+	if (!sorted)
+		return cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+	enum cs_status st = CS_OK;
+	char path[64];
+	for (size_t i = 0; i < nf && st == CS_OK; i++) {
+		snprintf(path, sizeof path, "final[%zu]", i);
+		char sub[80];
+		snprintf(sub, sizeof sub, "%s.rank", path);
+		if ((st = check_rank(v, sub, f[i].rank)) != CS_OK ||
+		    (st = check_range(v, path, f[i].begin, f[i].end, false)) != CS_OK)
+			break;
+		int32_t lo, hi;
+		int64_t at;
+		enum query q = query(&v->cur, f[i].rank, f[i].begin, f[i].end, &lo, &hi, &at);
+		if (q != Q_OK)
+			st = describe_hold(v, q, path, f[i].rank, f[i].begin, f[i].end, at,
+			                   "after the last stage");
+		else if (lo != 0 || hi != v->n - 1)
+			st = FAIL(v, "%s: rank %d's pixels [%" PRId64 ", %" PRId64
+			             ") hold layers %d..%d, not all of 0..%d", path, (int)f[i].rank,
+			          f[i].begin, f[i].end, (int)lo, (int)hi, (int)v->n - 1);
+		sorted[i] = (struct span){0, 0, f[i].begin, f[i].end, i, 0};
+	}
+	if (st == CS_OK) {
+		qsort(sorted, nf, sizeof *sorted, cmp_final);
+		int64_t cur = 0;
+		for (size_t i = 0; i < nf && st == CS_OK; i++) {
+			if (sorted[i].b < cur)
+				st = FAIL(v, "final[%zu]: overlaps final[%zu]", sorted[i].index,
+				          sorted[i - 1].index);
+			else if (sorted[i].b > cur)
+				st = FAIL(v, "final: pixels [%" PRId64 ", %" PRId64 ") are owned by no rank", cur,
+				          sorted[i].b);
+			cur = sorted[i].e;
+		}
+		if (st == CS_OK && cur < v->p)
+			st = FAIL(v, "final: pixels [%" PRId64 ", %" PRId64 ") are owned by no rank", cur,
+			          v->p);
+	}
+	free(sorted);
+	return st;
+}
+
+enum cs_status cs_schedule_validate(const cs_schedule *s, struct cs_err *err)
+{
+	if (!s)
+		return cs__fail(err, CS_EINVAL, "no schedule");
+	struct vstate v = {.s = s, .err = err, .n = s->nranks, .p = s->pixels};
+	if (v.n < 1 || v.n > CS_MAX_RANKS)
+		return FAIL(&v, "ranks: %d is outside 1..%d", (int)v.n, (int)CS_MAX_RANKS);
+	if (s->width < 1 || s->height < 1 || s->pixels != s->width * s->height ||
+	    s->pixels > CS_MAX_PIXELS)
+		return FAIL(&v, "pixels: %" PRId64 " is not width x height = %" PRId64 " x %" PRId64
+		                " within 1..2^53", s->pixels, s->width, s->height);
+	const size_t n = (size_t)v.n;
+	v.depth = malloc(n * sizeof *v.depth);
+	v.group_of = malloc(n * sizeof *v.group_of);
+	v.group_stamp = calloc(n, sizeof *v.group_stamp);
+	v.blend_stamp = calloc(n, sizeof *v.blend_stamp);
+	v.cur.off = malloc((n + 1) * sizeof *v.cur.off);
+	v.next.off = malloc((n + 1) * sizeof *v.next.off);
+	v.cur.seg = malloc(n * sizeof *v.cur.seg);
+	enum cs_status st = CS_OK;
+	if (!v.depth || !v.group_of || !v.group_stamp || !v.blend_stamp || !v.cur.off ||
+	    !v.next.off || !v.cur.seg) {
+		st = cs__fail(err, CS_ENOMEM, "out of memory validating");
+		goto out;
+	}
+	for (size_t i = 0; i < n; i++)
+		v.depth[i] = -1;
+	for (int32_t i = 0; i < v.n; i++) {
+		int32_t r = s->order[i];
+		if (r < 0 || r >= v.n || v.depth[r] >= 0) {
+			st = FAIL(&v, "order[%d]: %d is %s", (int)i, (int)r,
+			          r < 0 || r >= v.n ? "not a rank" : "listed twice");
+			goto out;
+		}
+		v.depth[r] = i;
+	}
+	for (int32_t r = 0; r < v.n; r++) {
+		v.cur.off[r] = (size_t)r;
+		v.cur.seg[r] = (struct seg){0, v.p, v.depth[r], v.depth[r]};
+	}
+	v.cur.off[n] = n;
+	v.cur.nseg = n;
+	for (int32_t stage = 1; stage <= s->nstages && st == CS_OK; stage++)
+		st = check_stage(&v, stage);
+	if (st == CS_OK)
+		st = check_tree(&v);
+	if (st == CS_OK)
+		st = check_final(&v);
+out:
+	free(v.depth);
+	free(v.group_of);
+	free(v.group_stamp);
+	free(v.blend_stamp);
+	free(v.cur.off);
+	free(v.next.off);
+	free(v.cur.seg);
+	return st;
+}
