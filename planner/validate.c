@@ -9,6 +9,7 @@
  * order); and each final piece must carry all N layers.  Every rule of
  * schedule.h is checked, and an error names the field by its JSON path. */
 #include <inttypes.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -44,6 +45,9 @@ struct vstate {
 	int32_t *group_of;     /* per rank: group index in this stage, or -1 */
 	int32_t *group_stamp;  /* stage number when group_of was set */
 	int32_t *blend_stamp;  /* stage number when the rank had a blend record */
+	size_t *count;         /* N+1 counters for sort_spans */
+	uint64_t *src_stamp;   /* per rank: the last blend (numbered across stages) listing it */
+	uint64_t blend_serial;
 };
 
 #define FAIL(v, ...) cs__fail((v)->err, CS_EINVALID, __VA_ARGS__)
@@ -66,27 +70,63 @@ static int cmp_seg_begin(const void *x, const void *y)
 	return (a->b > b->b) - (a->b < b->b);
 }
 
-/* First pixel of [b, e) not covered by the spans keyed (a, c) of a sorted,
- * non-overlapping array; e when fully covered. */
-static int64_t uncovered(const struct span *v, size_t n, int32_t a, int32_t c, int64_t b, int64_t e)
+/* Sort by (a, c, b): a stable counting sort on a (a rank) and a small sort
+ * inside each bucket.  Comparison sorts of million-record stages were most
+ * of the validator's time. */
+static bool sort_spans(struct span *v, size_t n, int32_t nkeys, size_t *count)
 {
-	size_t lo = 0, hi = n;
-	while (lo < hi) {
-		size_t mid = lo + (hi - lo) / 2;
-		const struct span *m = &v[mid];
-		if (m->a < a || (m->a == a && (m->c < c || (m->c == c && m->e <= b))))
-			lo = mid + 1;
-		else
-			hi = mid;
+	struct span *tmp = malloc((n ? n : 1) * sizeof *tmp);
+	if (!tmp)
+		return false;
+	memset(count, 0, ((size_t)nkeys + 1) * sizeof *count);
+	for (size_t i = 0; i < n; i++)
+		count[v[i].a + 1]++;
+	for (int32_t k = 0; k < nkeys; k++)
+		count[k + 1] += count[k];
+	for (size_t i = 0; i < n; i++)
+		tmp[count[v[i].a]++] = v[i];
+	for (size_t lo = 0; lo < n;) {
+		size_t hi = lo + 1;
+		while (hi < n && tmp[hi].a == tmp[lo].a)
+			hi++;
+		bool sorted = true;
+		for (size_t i = lo + 1; i < hi && sorted; i++)
+			sorted = cmp_span(&tmp[i - 1], &tmp[i]) <= 0;
+		if (!sorted)
+			qsort(tmp + lo, hi - lo, sizeof *tmp, cmp_span);
+		lo = hi;
 	}
-	int64_t cur = b;
-	for (size_t i = lo; i < n && v[i].a == a && v[i].c == c && cur < e; i++) {
-		if (v[i].b > cur)
-			return cur;
-		if (v[i].e > cur)
-			cur = v[i].e;
+	memcpy(v, tmp, n * sizeof *v);
+	free(tmp);
+	return true;
+}
+
+/* Is every span of x covered by the union of y's spans with the same key
+ * (a, c)?  Both sorted by (a, c, b); one linear merge.  Returns the index in
+ * x of the first span that is not, with *gap its first uncovered pixel, or
+ * nx. */
+static size_t uncovered(const struct span *x, size_t nx, const struct span *y, size_t ny,
+                        int64_t *gap)
+{
+	size_t j = 0;
+	for (size_t i = 0; i < nx; i++) {
+		const struct span *s = &x[i];
+		while (j < ny && (y[j].a < s->a || (y[j].a == s->a && (y[j].c < s->c ||
+		                                                     (y[j].c == s->c && y[j].e <= s->b)))))
+			j++;
+		int64_t cur = s->b;
+		for (size_t k = j; k < ny && y[k].a == s->a && y[k].c == s->c && cur < s->e; k++) {
+			if (y[k].b > cur)
+				break;
+			if (y[k].e > cur)
+				cur = y[k].e;
+		}
+		if (cur < s->e) {
+			*gap = cur;
+			return i;
+		}
 	}
-	return cur < e ? cur : e;
+	return nx;
 }
 
 enum query { Q_OK, Q_GAP, Q_MIXED };
@@ -135,24 +175,46 @@ static enum cs_status describe_hold(struct vstate *v, enum query q, const char *
 	            when);
 }
 
-static enum cs_status check_range(struct vstate *v, const char *path, int64_t b, int64_t e,
-                                  bool allow_empty)
+/* The checks below take the JSON path as a printf format and arguments, and
+ * format it only when the check fails: validation runs over millions of
+ * records, and formatting every path dominated its time. */
+static void vpath(char *buf, size_t size, const char *fmt, va_list ap)
 {
+	vsnprintf(buf, size, fmt, ap);
+}
+
+static enum cs_status check_range(struct vstate *v, int64_t b, int64_t e, bool allow_empty,
+                                  const char *fmt, ...) CS_PRINTF(5, 6);
+static enum cs_status check_range(struct vstate *v, int64_t b, int64_t e, bool allow_empty,
+                                  const char *fmt, ...)
+{
+	if (b >= 0 && e <= v->p && (allow_empty ? e >= b : e > b))
+		return CS_OK;
+	char path[160];
+	va_list ap;
+	va_start(ap, fmt);
+	vpath(path, sizeof path, fmt, ap);
+	va_end(ap);
 	if (b < 0)
 		return FAIL(v, "%s.begin: %" PRId64 " < 0", path, b);
 	if (e > v->p)
 		return FAIL(v, "%s.end: %" PRId64 " > pixels", path, e);
-	if (allow_empty ? e < b : e <= b)
-		return FAIL(v, "%s: range [%" PRId64 ", %" PRId64 ") is %s", path, b, e,
-		            e < b ? "reversed" : "empty");
-	return CS_OK;
+	return FAIL(v, "%s: range [%" PRId64 ", %" PRId64 ") is %s", path, b, e,
+	            e < b ? "reversed" : "empty");
 }
 
-static enum cs_status check_rank(struct vstate *v, const char *path, int32_t r)
+static enum cs_status check_rank(struct vstate *v, int32_t r, const char *fmt, ...)
+	CS_PRINTF(3, 4);
+static enum cs_status check_rank(struct vstate *v, int32_t r, const char *fmt, ...)
 {
-	if (r < 0 || r >= v->n)
-		return FAIL(v, "%s: rank %d is outside 0..%d", path, (int)r, (int)v->n - 1);
-	return CS_OK;
+	if (r >= 0 && r < v->n)
+		return CS_OK;
+	char path[160];
+	va_list ap;
+	va_start(ap, fmt);
+	vpath(path, sizeof path, fmt, ap);
+	va_end(ap);
+	return FAIL(v, "%s: rank %d is outside 0..%d", path, (int)r, (int)v->n - 1);
 }
 
 static enum cs_status check_groups(struct vstate *v, int32_t stage, struct span **granges,
@@ -168,7 +230,6 @@ static enum cs_status check_groups(struct vstate *v, int32_t stage, struct span 
 	if (!gr)
 		return cs__fail(v->err, CS_ENOMEM, "out of memory validating");
 	size_t k = 0;
-	char path[128];
 	enum cs_status st = CS_OK;
 	for (size_t i = 0; i < ng && st == CS_OK; i++) {
 		if (g[i].size == 0) {
@@ -178,19 +239,18 @@ static enum cs_status check_groups(struct vstate *v, int32_t stage, struct span 
 		size_t first = k;
 		for (uint32_t j = 0; j < g[i].size && st == CS_OK; j++) {
 			const int32_t r = g[i].ranks[j];
-			snprintf(path, sizeof path, "stages[%d].groups[%zu].order[%u]", (int)si, i, j);
-			if ((st = check_rank(v, path, r)) != CS_OK)
+			if ((st = check_rank(v, r, "stages[%d].groups[%zu].order[%u]", (int)si, i, j)) !=
+			    CS_OK)
 				break;
 			if (v->group_stamp[r] == stage && v->group_of[r] != (int32_t)i) {
-				st = FAIL(v, "%s: rank %d is also in groups[%d]", path, (int)r,
-				          (int)v->group_of[r]);
+				st = FAIL(v, "stages[%d].groups[%zu].order[%u]: rank %d is also in groups[%d]",
+				          (int)si, i, j, (int)r, (int)v->group_of[r]);
 				break;
 			}
 			v->group_stamp[r] = stage;
 			v->group_of[r] = (int32_t)i;
-			snprintf(path, sizeof path, "stages[%d].groups[%zu].ranges[%u]", (int)si, i, j);
-			if ((st = check_range(v, path, g[i].ranges[j].begin, g[i].ranges[j].end, true)) !=
-			    CS_OK)
+			if ((st = check_range(v, g[i].ranges[j].begin, g[i].ranges[j].end, true,
+			                      "stages[%d].groups[%zu].ranges[%u]", (int)si, i, j)) != CS_OK)
 				break;
 			if (g[i].ranges[j].begin < g[i].ranges[j].end)
 				gr[k++] = (struct span){r, 0, g[i].ranges[j].begin, g[i].ranges[j].end, j, 0};
@@ -253,22 +313,18 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 
 	/* Messages read what the sender held before the stage. */
 	for (size_t i = 0; i < nm; i++) {
-		snprintf(path, sizeof path, "stages[%d].messages[%zu]", (int)si, i);
-		char sub[160];
-		snprintf(sub, sizeof sub, "%s.src", path);
-		if ((st = check_rank(v, sub, m[i].src)) != CS_OK)
-			goto out;
-		snprintf(sub, sizeof sub, "%s.dst", path);
-		if ((st = check_rank(v, sub, m[i].dst)) != CS_OK)
+#define MPATH "stages[%d].messages[%zu]", (int)si, i
+		if ((st = check_rank(v, m[i].src, "stages[%d].messages[%zu].src", (int)si, i)) != CS_OK ||
+		    (st = check_rank(v, m[i].dst, "stages[%d].messages[%zu].dst", (int)si, i)) != CS_OK ||
+		    (st = check_range(v, m[i].begin, m[i].end, false, MPATH)) != CS_OK)
 			goto out;
 		if (m[i].src == m[i].dst) {
-			st = FAIL(v, "%s: rank %d sends to itself", path, (int)m[i].src);
+			st = FAIL(v, "stages[%d].messages[%zu]: rank %d sends to itself", (int)si, i,
+			          (int)m[i].src);
 			goto out;
 		}
-		if ((st = check_range(v, path, m[i].begin, m[i].end, false)) != CS_OK)
-			goto out;
 		if (!in_group(v, m[i].src, stage) || !in_group(v, m[i].dst, stage)) {
-			st = FAIL(v, "%s: rank %d is in no group of stage %d", path,
+			st = FAIL(v, "stages[%d].messages[%zu]: rank %d is in no group of stage %d", (int)si, i,
 			          (int)(in_group(v, m[i].src, stage) ? m[i].dst : m[i].src), (int)stage);
 			goto out;
 		}
@@ -276,13 +332,18 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 		int64_t at;
 		enum query q = query(&v->cur, m[i].src, m[i].begin, m[i].end, &lo, &hi, &at);
 		if (q == Q_GAP) {
+			snprintf(path, sizeof path, MPATH);
 			st = describe_hold(v, q, path, m[i].src, m[i].begin, m[i].end, at,
 			                   "before the stage, so it cannot send it");
 			goto out;
 		}
+#undef MPATH
 		ms[i] = (struct span){m[i].dst, m[i].src, m[i].begin, m[i].end, i, 0};
 	}
-	qsort(ms, nm, sizeof *ms, cmp_span);
+	if (!sort_spans(ms, nm, v->n, v->count)) {
+		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+		goto out;
+	}
 	for (size_t i = 1; i < nm; i++)
 		if (ms[i].a == ms[i - 1].a && ms[i].c == ms[i - 1].c && ms[i].b < ms[i - 1].e) {
 			st = FAIL(v, "stages[%d].messages[%zu]: overlaps messages[%zu] (same src and dst)",
@@ -294,71 +355,80 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 	/* Blends read the rank's own data or what arrived from the source. */
 	for (size_t i = 0; i < nb; i++) {
 		const struct cs_blend *b = &bl[i];
-		snprintf(path, sizeof path, "stages[%d].blends[%zu]", (int)si, i);
-		char sub[160];
-		snprintf(sub, sizeof sub, "%s.rank", path);
-		if ((st = check_rank(v, sub, b->rank)) != CS_OK)
-			goto out;
-		if ((st = check_range(v, path, b->begin, b->end, false)) != CS_OK)
+#define BPATH "stages[%d].blends[%zu]", (int)si, i
+		if ((st = check_rank(v, b->rank, "stages[%d].blends[%zu].rank", (int)si, i)) != CS_OK ||
+		    (st = check_range(v, b->begin, b->end, false, BPATH)) != CS_OK)
 			goto out;
 		if (!in_group(v, b->rank, stage)) {
-			st = FAIL(v, "%s.rank: rank %d is in no group of stage %d", path, (int)b->rank,
-			          (int)stage);
+			st = FAIL(v, "stages[%d].blends[%zu].rank: rank %d is in no group of stage %d",
+			          (int)si, i, (int)b->rank, (int)stage);
 			goto out;
 		}
 		if (b->nsources == 0) {
-			st = FAIL(v, "%s.sources: empty", path);
+			st = FAIL(v, "stages[%d].blends[%zu].sources: empty", (int)si, i);
 			goto out;
 		}
 		int32_t run_lo = 0, run_hi = 0;
+		const uint64_t serial = ++v->blend_serial;
 		for (uint32_t j = 0; j < b->nsources; j++) {
 			const int32_t src = b->sources[j];
-			snprintf(sub, sizeof sub, "%s.sources[%u]", path, j);
-			if ((st = check_rank(v, sub, src)) != CS_OK)
+#define SPATH "stages[%d].blends[%zu].sources[%u]", (int)si, i, j
+			if ((st = check_rank(v, src, SPATH)) != CS_OK)
 				goto out;
-			for (uint32_t q2 = 0; q2 < j; q2++)
-				if (b->sources[q2] == src) {
-					st = FAIL(v, "%s: rank %d is listed twice", sub, (int)src);
-					goto out;
-				}
-			if (src != b->rank) {
-				int64_t gap = uncovered(ms, nm, b->rank, src, b->begin, b->end);
-				if (gap < b->end) {
-					st = FAIL(v, "%s: no message of stage %d brings rank %d's pixel %" PRId64
-					             " to rank %d", sub, (int)stage, (int)src, gap, (int)b->rank);
-					goto out;
-				}
-				uses[nuses++] = (struct span){b->rank, src, b->begin, b->end, i, 0};
+			char sub[160];
+			if (v->src_stamp[src] == serial) {
+				snprintf(sub, sizeof sub, SPATH);
+				st = FAIL(v, "%s: rank %d is listed twice", sub, (int)src);
+				goto out;
 			}
+			v->src_stamp[src] = serial;
+			if (src != b->rank) /* checked against the messages below */
+				uses[nuses++] = (struct span){b->rank, src, b->begin, b->end, i, (int32_t)j};
 			int32_t lo, hi;
 			int64_t at;
 			enum query q = query(&v->cur, src, b->begin, b->end, &lo, &hi, &at);
 			if (q != Q_OK) {
+				snprintf(sub, sizeof sub, SPATH);
 				st = describe_hold(v, q, sub, src, b->begin, b->end, at, "before the stage");
 				goto out;
 			}
 			if (j == 0) {
 				run_lo = lo;
 			} else if (lo != run_hi + 1) {
+				snprintf(sub, sizeof sub, SPATH);
 				st = FAIL(v, "%s: rank %d brings layers %d..%d but the sources before it end at "
 				             "layer %d; sources must be consecutive layers, front to back",
 				          sub, (int)src, (int)lo, (int)hi, (int)run_hi);
 				goto out;
 			}
 			run_hi = hi;
+#undef SPATH
 		}
+#undef BPATH
 		bs[i] = (struct span){b->rank, run_lo, b->begin, b->end, i, run_hi};
 		v->blend_stamp[b->rank] = stage;
 	}
 
-	/* Every pixel sent is blended by its receiver. */
-	qsort(uses, nuses, sizeof *uses, cmp_span);
-	for (size_t i = 0; i < nm; i++) {
-		int64_t gap = uncovered(uses, nuses, m[i].dst, m[i].src, m[i].begin, m[i].end);
-		if (gap < m[i].end) {
+	/* Every pixel a blend takes from another rank arrived in a message of
+	 * this stage, and every pixel sent is blended by its receiver. */
+	if (!sort_spans(uses, nuses, v->n, v->count)) {
+		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+		goto out;
+	}
+	{
+		int64_t gap;
+		size_t i = uncovered(uses, nuses, ms, nm, &gap);
+		if (i < nuses) {
+			st = FAIL(v, "stages[%d].blends[%zu].sources[%d]: no message of stage %d brings rank "
+			             "%d's pixel %" PRId64 " to rank %d", (int)si, uses[i].index,
+			          (int)uses[i].aux, (int)stage, (int)uses[i].c, gap, (int)uses[i].a);
+			goto out;
+		}
+		i = uncovered(ms, nm, uses, nuses, &gap);
+		if (i < nm) {
 			st = FAIL(v, "stages[%d].messages[%zu]: pixel %" PRId64
 			             " reaches rank %d but no blend of stage %d uses it",
-			          (int)si, i, gap, (int)m[i].dst, (int)stage);
+			          (int)si, ms[i].index, gap, (int)ms[i].a, (int)stage);
 			goto out;
 		}
 	}
@@ -494,6 +564,15 @@ static enum cs_status check_tree(struct vstate *v)
 		goto out;
 	}
 	char path[512];
+	/* the JSON path of the node on top of the stack, formatted only for an
+	 * error message */
+#define TREE_PATH                                                                     \
+	do {                                                                              \
+		int len_ = snprintf(path, sizeof path, "tree");                               \
+		for (size_t d_ = 1; d_ < depth && len_ < (int)sizeof path - 24; d_++)         \
+			len_ += snprintf(path + len_, sizeof path - (size_t)len_, ".children[%u]", \
+			                 stack[d_ - 1].next - 1);                                 \
+	} while (0)
 	size_t depth = 0;
 	int32_t leaves = 0;
 	stack[depth++] = (struct frame){root, 0, 0};
@@ -501,22 +580,18 @@ static enum cs_status check_tree(struct vstate *v)
 	while (depth > 0) {
 		struct frame *f = &stack[depth - 1];
 		const struct cs_tree_node *x = &t[f->node];
-		/* the JSON path of the node on top, for messages */
-		int len = snprintf(path, sizeof path, "tree");
-		for (size_t d = 1; d < depth && len < (int)sizeof path - 24; d++)
-			len += snprintf(path + len, sizeof path - (size_t)len, ".children[%u]",
-			                stack[d - 1].next - 1);
 		if (f->next == 0) {
 			if (x->group < 0) {
 				if (x->nchildren != 0 || x->stage != 0) {
+					TREE_PATH;
 					st = FAIL(v, "%s: a leaf has stage 0 and no children", path);
 					goto out;
 				}
-				char sub[540];
-				snprintf(sub, sizeof sub, "%s.rank", path);
-				if ((st = check_rank(v, sub, x->rank)) != CS_OK)
+				TREE_PATH;
+				if ((st = check_rank(v, x->rank, "%s.rank", path)) != CS_OK)
 					goto out;
 				if (leaves >= v->n || v->s->order[leaves] != x->rank) {
+					TREE_PATH;
 					st = FAIL(v, "%s.rank: leaf %d is rank %d, but order[%d] is %d", path,
 					          (int)leaves, (int)x->rank, (int)leaves,
 					          leaves < v->n ? (int)v->s->order[leaves] : -1);
@@ -527,6 +602,7 @@ static enum cs_status check_tree(struct vstate *v)
 				continue;
 			}
 			if (x->stage < 1 || x->stage > v->s->nstages) {
+				TREE_PATH;
 				st = FAIL(v, "%s.stage: %d is outside 1..%d", path, (int)x->stage,
 				          (int)v->s->nstages);
 				goto out;
@@ -534,16 +610,19 @@ static enum cs_status check_tree(struct vstate *v)
 			size_t ng;
 			cs_schedule_groups(v->s, x->stage, &ng);
 			if ((size_t)x->group >= ng) {
+				TREE_PATH;
 				st = FAIL(v, "%s.group: stage %d has no group %d", path, (int)x->stage,
 				          (int)x->group);
 				goto out;
 			}
 			if (gseen[goff[x->stage - 1] + (size_t)x->group]++) {
+				TREE_PATH;
 				st = FAIL(v, "%s.group: stages[%d].groups[%d] is named by two nodes", path,
 				          (int)x->stage - 1, (int)x->group);
 				goto out;
 			}
 			if (x->nchildren == 0) {
+				TREE_PATH;
 				st = FAIL(v, "%s.children: an internal node needs children", path);
 				goto out;
 			}
@@ -552,11 +631,13 @@ static enum cs_status check_tree(struct vstate *v)
 		if (f->next < x->nchildren) {
 			uint32_t c = x->children[f->next++];
 			if (c >= nn || seen[c]) {
+				TREE_PATH;
 				st = FAIL(v, "%s.children[%u]: %s", path, f->next - 1,
 				          c >= nn ? "no such node" : "node reached twice");
 				goto out;
 			}
 			if (t[c].stage >= x->stage) {
+				TREE_PATH;
 				st = FAIL(v, "%s.children[%u].stage: %d is not below the parent's %d", path,
 				          f->next - 1, (int)t[c].stage, (int)x->stage);
 				goto out;
@@ -573,6 +654,7 @@ static enum cs_status check_tree(struct vstate *v)
 			int32_t r = grp->ranks[j];
 			int32_t d = v->depth[r];
 			if (d < f->first_leaf || d >= leaves) {
+				TREE_PATH;
 				st = FAIL(v, "stages[%d].groups[%d].order[%u]: rank %d is not a leaf under %s",
 				          (int)x->stage - 1, (int)x->group, j, (int)r, path);
 				goto out;
@@ -589,10 +671,12 @@ static enum cs_status check_tree(struct vstate *v)
 		cs_schedule_groups(v->s, i + 1, &c);
 		for (size_t j = 0; j < c; j++)
 			if (!gseen[goff[i] + j]) {
-				st = FAIL(v, "stages[%d].groups[%zu]: no tree node names this group", (int)i, j);
+				st = FAIL(v, "stages[%d].groups[%zu]: no tree node names this group",
+				          (int)i, j);
 				goto out;
 			}
 	}
+#undef TREE_PATH
 out:
 	free(stack);
 	free(seen);
@@ -618,10 +702,8 @@ static enum cs_status check_final(struct vstate *v)
 	char path[64];
 	for (size_t i = 0; i < nf && st == CS_OK; i++) {
 		snprintf(path, sizeof path, "final[%zu]", i);
-		char sub[80];
-		snprintf(sub, sizeof sub, "%s.rank", path);
-		if ((st = check_rank(v, sub, f[i].rank)) != CS_OK ||
-		    (st = check_range(v, path, f[i].begin, f[i].end, false)) != CS_OK)
+		if ((st = check_rank(v, f[i].rank, "final[%zu].rank", i)) != CS_OK ||
+		    (st = check_range(v, f[i].begin, f[i].end, false, "final[%zu]", i)) != CS_OK)
 			break;
 		int32_t lo, hi;
 		int64_t at;
@@ -671,11 +753,13 @@ enum cs_status cs_schedule_validate(const cs_schedule *s, struct cs_err *err)
 	v.group_of = malloc(n * sizeof *v.group_of);
 	v.group_stamp = calloc(n, sizeof *v.group_stamp);
 	v.blend_stamp = calloc(n, sizeof *v.blend_stamp);
+	v.src_stamp = calloc(n, sizeof *v.src_stamp);
+	v.count = malloc((n + 1) * sizeof *v.count);
 	v.cur.off = malloc((n + 1) * sizeof *v.cur.off);
 	v.next.off = malloc((n + 1) * sizeof *v.next.off);
 	v.cur.seg = malloc(n * sizeof *v.cur.seg);
 	enum cs_status st = CS_OK;
-	if (!v.depth || !v.group_of || !v.group_stamp || !v.blend_stamp || !v.cur.off ||
+	if (!v.depth || !v.group_of || !v.group_stamp || !v.blend_stamp || !v.src_stamp || !v.count || !v.cur.off ||
 	    !v.next.off || !v.cur.seg) {
 		st = cs__fail(err, CS_ENOMEM, "out of memory validating");
 		goto out;
@@ -708,6 +792,8 @@ out:
 	free(v.group_of);
 	free(v.group_stamp);
 	free(v.blend_stamp);
+	free(v.src_stamp);
+	free(v.count);
 	free(v.cur.off);
 	free(v.next.off);
 	free(v.cur.seg);

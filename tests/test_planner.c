@@ -1,0 +1,143 @@
+/* The planner module: the algorithm table, cs_plan()'s argument checks, and
+ * the invariants every algorithm owes for every N in 1..1024. */
+#include "common.h"
+
+static const int64_t sizes[][2] = {{1024, 1024}, {1000, 1}, {7, 1}};
+
+static bool supported(const char *alg, int32_t n)
+{
+	return cs_algorithm_supports(alg, n, NULL) == CS_OK;
+}
+
+/* _i indexes algorithm x image size */
+START_TEST(every_n_validates)
+{
+	const char *alg = cs_algorithm_name((size_t)_i / 3);
+	const int64_t *wh = sizes[_i % 3];
+	for (int32_t n = 1; n <= 1024; n++) {
+		if (!supported(alg, n))
+			continue;
+		cs_schedule *s = plan_ok(alg, n, wh[0], wh[1]);
+		REQUIRE_I(cs_schedule_ranks(s), ==, n);
+		REQUIRE_I(cs_schedule_pixels(s), ==, wh[0] * wh[1]);
+		validate_ok(s);
+		assert_final_partition(s);
+		assert_one_source_per_child(s);
+		/* no empty records anywhere */
+		for (int32_t st = 1; st <= cs_schedule_stages(s); st++) {
+			size_t nm, nb;
+			const struct cs_message *m = cs_schedule_messages(s, st, &nm);
+			const struct cs_blend *b = cs_schedule_blends(s, st, &nb);
+			for (size_t i = 0; i < nm; i++)
+				REQUIRE_I(m[i].begin, <, m[i].end);
+			for (size_t i = 0; i < nb; i++)
+				REQUIRE_I(b[i].begin, <, b[i].end);
+		}
+		cs_schedule_free(s);
+	}
+}
+END_TEST
+
+START_TEST(table_lists_the_paper_algorithms)
+{
+	const char *want[] = {"2-3-swap", "binary-swap", "reduced-binary-swap", "padded-binary-swap",
+	                      "direct-send"};
+	REQUIRE_I(cs_algorithm_count(), ==, 5);
+	for (size_t i = 0; i < 5; i++) {
+		ck_assert_str_eq(cs_algorithm_name(i), want[i]);
+		ck_assert_ptr_nonnull(cs_algorithm_summary(i));
+	}
+	ck_assert_ptr_null(cs_algorithm_name(5));
+}
+END_TEST
+
+START_TEST(bad_arguments_are_refused)
+{
+	struct cs_err err;
+	cs_schedule *s = (cs_schedule *)&err; /* must be reset to NULL */
+	struct cs_plan_params p = {"2-3-swap", 0, 4, 4, NULL};
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_EINVAL);
+	ck_assert_ptr_null(s);
+	ck_assert_ptr_nonnull(strstr(err.msg, "rank count 0"));
+	p.ranks = CS_MAX_RANKS + 1;
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_ELIMIT);
+	p.ranks = 4;
+	p.width = 0;
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_EINVAL);
+	p.width = (int64_t)1 << 30;
+	p.height = (int64_t)1 << 30;
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_ELIMIT);
+	p.width = p.height = 4;
+	p.algorithm = "quad-swap";
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_EINVAL);
+	ck_assert_ptr_nonnull(strstr(err.msg, "unknown algorithm 'quad-swap'"));
+	ck_assert_ptr_nonnull(strstr(err.msg, "2-3-swap"));
+	p.algorithm = "2-3-swap";
+	const int32_t dup[4] = {0, 1, 1, 3}, out_of_range[4] = {0, 1, 2, 4};
+	p.order = dup;
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_EINVAL);
+	ck_assert_ptr_nonnull(strstr(err.msg, "order[2]: 1 is repeated"));
+	p.order = out_of_range;
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_EINVAL);
+	ck_assert_ptr_null(s);
+}
+END_TEST
+
+/* A custom visibility order: leaves follow it, and blends list sources in
+ * it, for every algorithm (the validator checks layer adjacency). */
+START_TEST(custom_order_is_respected)
+{
+	const char *alg = cs_algorithm_name((size_t)_i);
+	for (int32_t n = 1; n <= 40; n++) {
+		if (!supported(alg, n))
+			continue;
+		int32_t *order = malloc((size_t)n * sizeof *order);
+		ck_assert_ptr_nonnull(order);
+		/* a fixed shuffle: multiply by a unit modulo n */
+		int32_t step = 1;
+		for (int32_t c = n / 2 + 1; c < n; c++) {
+			int32_t a = c, b = n;
+			while (b) {
+				int32_t t = a % b;
+				a = b;
+				b = t;
+			}
+			if (a == 1) {
+				step = c;
+				break;
+			}
+		}
+		for (int32_t i = 0; i < n; i++)
+			order[i] = (int32_t)(((int64_t)i * step + 3) % n);
+		cs_schedule *s = plan_order(alg, n, 97, 3, order);
+		validate_ok(s);
+		REQUIRE_T(memcmp(cs_schedule_order(s), order, (size_t)n * sizeof *order) == 0);
+		assert_one_source_per_child(s);
+		size_t nn;
+		uint32_t root;
+		const struct cs_tree_node *t = cs_schedule_tree(s, &nn, &root);
+		/* the front-most rank is the leftmost leaf */
+		uint32_t x = root;
+		while (t[x].nchildren)
+			x = t[x].children[0];
+		REQUIRE_I(t[x].rank, ==, order[0]);
+		cs_schedule_free(s);
+		free(order);
+	}
+}
+END_TEST
+
+int main(void)
+{
+	Suite *suite = suite_create("planner");
+	TCase *tc = tcase_create("every-n");
+	tcase_set_timeout(tc, 600);
+	tcase_add_loop_test(tc, every_n_validates, 0, (int)cs_algorithm_count() * 3);
+	suite_add_tcase(suite, tc);
+	tc = tcase_create("api");
+	tcase_add_test(tc, table_lists_the_paper_algorithms);
+	tcase_add_test(tc, bad_arguments_are_refused);
+	tcase_add_loop_test(tc, custom_order_is_respected, 0, (int)cs_algorithm_count());
+	suite_add_tcase(suite, tc);
+	return run_suite(suite);
+}
