@@ -559,8 +559,12 @@ enum cs_status cs_schedule_from_json(const char *text, size_t length, cs_schedul
 		if (at > text + length)
 			at = text + length;
 		locate(text, at, &line, &col);
+		/* nothing but blanks after the error: the text was cut short */
+		const char *rest = at;
+		while (rest < text + length && *rest && strchr(" \t\r\n", *rest))
+			rest++;
 		return cs__fail(err, CS_EPARSE, "malformed JSON at line %d, column %d%s", line, col,
-		                at >= text + length ? " (the input ends too early)" : "");
+		                rest >= text + length || !*rest ? " (the input ends too early)" : "");
 	}
 	const char *tail = end;
 	while (tail < text + length && *tail && strchr(" \t\r\n", *tail))

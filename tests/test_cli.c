@@ -1,0 +1,294 @@
+/* The compsched tool (cli/compsched.c), run as a user would: output, exit
+ * status, and one line on stderr for every bad input. */
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "common.h"
+
+struct run {
+	int status;
+	char *out, *err;
+};
+
+static char *slurp_fd(int fd)
+{
+	lseek(fd, 0, SEEK_SET);
+	size_t cap = 4096, len = 0;
+	char *buf = malloc(cap);
+	ck_assert_ptr_nonnull(buf);
+	ssize_t got;
+	while ((got = read(fd, buf + len, cap - len - 1)) > 0) {
+		len += (size_t)got;
+		if (cap - len < 2) {
+			cap *= 2;
+			buf = realloc(buf, cap);
+			ck_assert_ptr_nonnull(buf);
+		}
+	}
+	buf[len] = '\0';
+	close(fd);
+	return buf;
+}
+
+/* argv without the program; input (or NULL) is fed on stdin */
+static struct run run(const char *const *args, const char *input)
+{
+	const char *exe = getenv("COMPSCHED");
+	ck_assert_msg(exe != NULL, "COMPSCHED is not set");
+	char tin[] = "/tmp/cs-in-XXXXXX", tout[] = "/tmp/cs-out-XXXXXX", terr[] = "/tmp/cs-err-XXXXXX";
+	int in = mkstemp(tin), out = mkstemp(tout), err = mkstemp(terr);
+	ck_assert(in >= 0 && out >= 0 && err >= 0);
+	unlink(tin);
+	unlink(tout);
+	unlink(terr);
+	if (input)
+		ck_assert(write(in, input, strlen(input)) == (ssize_t)strlen(input));
+	lseek(in, 0, SEEK_SET);
+	const char *argv[32] = {exe};
+	int n = 1;
+	for (; args[n - 1]; n++)
+		argv[n] = args[n - 1];
+	argv[n] = NULL;
+	pid_t pid = fork();
+	ck_assert(pid >= 0);
+	if (pid == 0) {
+		dup2(in, 0);
+		dup2(out, 1);
+		dup2(err, 2);
+		execv(exe, (char *const *)argv);
+		_exit(127);
+	}
+	int st;
+	ck_assert(waitpid(pid, &st, 0) == pid);
+	close(in);
+	struct run r = {WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), slurp_fd(out),
+	                slurp_fd(err)};
+	return r;
+}
+
+static void done(struct run *r)
+{
+	free(r->out);
+	free(r->err);
+}
+
+#define ARGS(...) ((const char *const[]){__VA_ARGS__, NULL})
+
+/* status 2, nothing on stdout, exactly one line on stderr containing needle */
+static void bad(const char *const *args, const char *input, const char *needle)
+{
+	struct run r = run(args, input);
+	ck_assert_msg(r.status == 2, "%s ...: status %d, stderr '%s'", args[0], r.status, r.err);
+	ck_assert_str_eq(r.out, "");
+	size_t len = strlen(r.err);
+	ck_assert_msg(len > 0 && r.err[len - 1] == '\n' && strchr(r.err, '\n') == r.err + len - 1,
+	              "stderr is not one line: '%s'", r.err);
+	ck_assert_msg(strstr(r.err, needle) != NULL, "stderr '%s' lacks '%s'", r.err, needle);
+	done(&r);
+}
+
+static char *golden(int n)
+{
+	char path[512];
+	snprintf(path, sizeof path, "%s/schedules/2-3-swap-n%d-1024x1024.json", source_dir(), n);
+	return read_text(path);
+}
+
+START_TEST(plan_prints_the_golden_schedule)
+{
+	struct run r = run(ARGS("plan", "-a", "2-3-swap", "-n", "7", "-p", "1024x1024"), NULL);
+	ck_assert_int_eq(r.status, 0);
+	char *want = golden(7);
+	ck_assert_str_eq(r.out, want);
+	ck_assert_str_eq(r.err, "");
+	done(&r);
+	/* long options and a pixel count work the same */
+	r = run(ARGS("plan", "--algorithm", "2-3-swap", "--ranks", "7", "--pixels", "1024x1024"),
+	        NULL);
+	ck_assert_str_eq(r.out, want);
+	done(&r);
+	free(want);
+}
+END_TEST
+
+START_TEST(plan_writes_whole_files)
+{
+	char dir[] = "/tmp/cs-cli-XXXXXX";
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	char path[256];
+	snprintf(path, sizeof path, "%s/s.json", dir);
+	struct run r = run(ARGS("plan", "-a", "2-3-swap", "-n", "9", "-p", "1024x1024", "-o", path),
+	                   NULL);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_str_eq(r.out, "");
+	done(&r);
+	char *got = read_text(path), *want = golden(9);
+	ck_assert_str_eq(got, want);
+	struct stat st;
+	ck_assert_int_eq(stat(path, &st), 0);
+	ck_assert_int_eq(st.st_mode & 0444, 0444); /* not mkstemp's 0600 */
+	free(got);
+	free(want);
+	/* a failed plan leaves nothing under the output name */
+	char other[256];
+	snprintf(other, sizeof other, "%s/t.json", dir);
+	bad(ARGS("plan", "-a", "binary-swap", "-n", "6", "-p", "10", "-o", other), NULL,
+	    "power-of-two");
+	ck_assert_int_ne(access(other, F_OK), 0);
+	/* validate reads it back */
+	r = run(ARGS("validate", path), NULL);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "valid 2-3-swap schedule, 9 ranks, 1048576 pixels, 3 stages"));
+	done(&r);
+	unlink(path);
+	rmdir(dir);
+}
+END_TEST
+
+START_TEST(bad_input_exits_2_with_one_line)
+{
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "0", "-p", "10"), NULL, "-n: 0 is outside 1..1048576");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "2000000", "-p", "10"), NULL, "outside 1..1048576");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "x", "-p", "10"), NULL, "not a rank count");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "99999999999999999999", "-p", "10"), NULL,
+	    "not a rank count");
+	bad(ARGS("sweep", "-a", "2-3-swap", "-n", "1..", "-p", "10"), NULL, "not a range");
+	bad(ARGS("sweep", "-a", "2-3-swap", "-n", "5..2", "-p", "10"), NULL, "empty (5 > 2)");
+	bad(ARGS("plan", "-a", "quad-swap", "-n", "4", "-p", "10"), NULL, "unknown algorithm 'quad-swap'");
+	bad(ARGS("plan", "-a", "binary-swap", "-n", "6", "-p", "10"), NULL,
+	    "binary-swap needs a power-of-two rank count, got 6");
+	bad(ARGS("sweep", "-a", "binary-swap", "-n", "6", "-p", "10"), NULL, "power-of-two");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "4", "-p", "0"), NULL, "-p: '0'");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "4", "-p", "10x"), NULL, "-p: '10x'");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "4", "-p", "100000000x100000000"), NULL, "2^53");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "4"), NULL, "-p: missing");
+	bad(ARGS("plan", "-n", "4", "-p", "4"), NULL, "-a ALGO is required");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "3", "-p", "4", "--order", "0,1"), NULL,
+	    "2 ranks listed");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "3", "-p", "4", "--order", "0,1,1"), NULL,
+	    "order[2]: 1 is repeated");
+	bad(ARGS("plan", "-a", "2-3-swap", "-n", "3", "-p", "4", "-o", "/nonexistent/x.json"), NULL,
+	    "cannot write /nonexistent/x.json");
+	bad(ARGS("plan", "--frobnicate"), NULL, "unknown option --frobnicate");
+	bad(ARGS("plan", "-a"), NULL, "needs a value");
+	bad(ARGS("frobnicate"), NULL, "unknown command 'frobnicate'");
+	bad(ARGS("sweep", "-a", "2-3-swap", "-n", "2", "-p", "4", "--format", "xml"), NULL,
+	    "neither tsv nor csv");
+	bad(ARGS("cost", "-a", "2-3-swap", "-n", "2", "-p", "4", "--bandwidth", "0"), NULL,
+	    "not a positive number");
+	bad(ARGS("validate", "/nonexistent/s.json"), NULL, "cannot open /nonexistent/s.json");
+	bad(ARGS("validate", source_dir()), NULL, "Is a directory");
+	bad(ARGS("validate"), NULL, "FILE");
+	bad(ARGS("validate", "-"), "", "the input is empty");
+	bad(ARGS("validate", "-"), "{\"format\": \"compsched-schedule\", \"version\"", "malformed JSON");
+	bad(ARGS("validate", "-"), "{\"format\": \"compsched-schedule\", \"version\": 1, \"ranks\": \"5\"}",
+	    "algorithm: expected a non-empty string");
+}
+END_TEST
+
+START_TEST(validate_names_the_field)
+{
+	char *text = golden(5);
+	/* the first message's end beyond the image */
+	char *at = strstr(text, "\"end\": 1048576}");
+	ck_assert_ptr_nonnull(at);
+	memcpy(at, "\"end\": 1048577}", 15);
+	bad(ARGS("validate", "-"), text, "stages[0].messages[0].end: 1048577 > pixels");
+	bad(ARGS("cost", "-"), text, "stages[0].messages[0].end: 1048577 > pixels");
+	free(text);
+	text = golden(5);
+	struct run r = run(ARGS("validate", "-"), text);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_str_eq(r.out, "stdin: valid 2-3-swap schedule, 5 ranks, 1048576 pixels, 2 stages, "
+	                        "16 messages\n");
+	done(&r);
+	free(text);
+}
+END_TEST
+
+START_TEST(sweep_columns)
+{
+	struct run r = run(ARGS("sweep", "-a", "2-3-swap,binary-swap", "-n", "1..9", "-p", "1024x1024"),
+	                   NULL);
+	ck_assert_int_eq(r.status, 0);
+	const char *header = "algorithm\tranks\tstages\tmax_partners_per_stage\tnsendrecv\tpsendrecv\t"
+	                     "pblend\t";
+	ck_assert_int_eq(strncmp(r.out, header, strlen(header)), 0);
+	int lines = 0;
+	for (const char *p = r.out; *p; p++)
+		lines += *p == '\n';
+	ck_assert_int_eq(lines, 1 + 9 + 4); /* binary swap: 1, 2, 4, 8 */
+	/* Figure 1: two stages with at most two partners each; 2-3 swap N = 7 */
+	ck_assert_ptr_nonnull(strstr(r.out, "\n2-3-swap\t5\t2\t2,2\t4\t"));
+	ck_assert_ptr_nonnull(strstr(r.out, "\n2-3-swap\t7\t2\t2,4\t6\t"));
+	ck_assert_ptr_nonnull(strstr(r.out, "\nbinary-swap\t8\t3\t1,1,1\t3\t0.875000\t1.750000\t"));
+	ck_assert_ptr_nonnull(strstr(r.out, "\n2-3-swap\t1\t0\t\t0\t0.000000\t0.000000\t"));
+	done(&r);
+	r = run(ARGS("sweep", "-a", "2-3-swap", "-n", "7", "-p", "1024x1024", "--format", "csv"), NULL);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "\n2-3-swap,7,2,\"2,4\",6,"));
+	done(&r);
+	r = run(ARGS("sweep", "-a", "2-3-swap", "-n", "1..64", "-p", "1024x1024", "--summary"), NULL);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "2-3-swap, N = 1..64, P = 1048576: 63 schedules"));
+	ck_assert_ptr_nonnull(strstr(r.out, "psendrecv: max "));
+	ck_assert_ptr_null(strstr(r.out, "algorithm\t"));
+	done(&r);
+}
+END_TEST
+
+START_TEST(cost_table)
+{
+	struct run r = run(ARGS("cost", "-a", "2-3-swap", "-n", "5", "-p", "10", "--latency", "1",
+	                        "--bandwidth", "1", "--blend-rate", "1", "--bpp", "1"),
+	                   NULL);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "Nsendrecv 4   Psendrecv 1.100000 P   Pblend 1.600000 P"));
+	ck_assert_ptr_nonnull(strstr(r.out, "T_comp (equation 10) 31.000000 s"));
+	ck_assert_ptr_nonnull(strstr(r.out, "(equation 8) 29.000000 s"));
+	done(&r);
+	char *text = golden(9);
+	r = run(ARGS("cost", "-"), text);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "2-3-swap, 9 ranks, 1048576 pixels (1024x1024)"));
+	done(&r);
+	free(text);
+}
+END_TEST
+
+START_TEST(help_everywhere)
+{
+	const char *cmds[] = {"plan", "validate", "cost", "sweep"};
+	for (size_t i = 0; i < 4; i++) {
+		struct run r = run(ARGS(cmds[i], "--help"), NULL);
+		ck_assert_int_eq(r.status, 0);
+		ck_assert_ptr_nonnull(strstr(r.out, "usage: compsched "));
+		done(&r);
+	}
+	struct run r = run(ARGS("--help"), NULL);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "Commands:"));
+	done(&r);
+	r = run(ARGS("algorithms"), NULL);
+	ck_assert_ptr_nonnull(strstr(r.out, "padded-binary-swap"));
+	done(&r);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *suite = suite_create("cli");
+	TCase *tc = tcase_create("cli");
+	tcase_set_timeout(tc, 120);
+	tcase_add_test(tc, plan_prints_the_golden_schedule);
+	tcase_add_test(tc, plan_writes_whole_files);
+	tcase_add_test(tc, bad_input_exits_2_with_one_line);
+	tcase_add_test(tc, validate_names_the_field);
+	tcase_add_test(tc, sweep_columns);
+	tcase_add_test(tc, cost_table);
+	tcase_add_test(tc, help_everywhere);
+	suite_add_tcase(suite, tc);
+	return run_suite(suite);
+}
