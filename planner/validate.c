@@ -45,22 +45,12 @@ struct vstate {
 	int32_t *group_of;     /* per rank: group index in this stage, or -1 */
 	int32_t *group_stamp;  /* stage number when group_of was set */
 	int32_t *blend_stamp;  /* stage number when the rank had a blend record */
-	size_t *count;         /* N+1 counters for sort_spans */
+	size_t *count;         /* N+1 counters for sort_refs */
 	uint64_t *src_stamp;   /* per rank: the last blend (numbered across stages) listing it */
 	uint64_t blend_serial;
 };
 
 #define FAIL(v, ...) cs__fail((v)->err, CS_EINVALID, __VA_ARGS__)
-
-static int cmp_span(const void *x, const void *y)
-{
-	const struct span *a = x, *b = y;
-	if (a->a != b->a)
-		return a->a < b->a ? -1 : 1;
-	if (a->c != b->c)
-		return a->c < b->c ? -1 : 1;
-	return (a->b > b->b) - (a->b < b->b);
-}
 
 static int cmp_seg_begin(const void *x, const void *y)
 {
@@ -70,12 +60,44 @@ static int cmp_seg_begin(const void *x, const void *y)
 	return (a->b > b->b) - (a->b < b->b);
 }
 
-/* Sort by (a, c, b): a stable counting sort on a (a rank) and a small sort
- * inside each bucket.  Comparison sorts of million-record stages were most
- * of the validator's time. */
-static bool sort_spans(struct span *v, size_t n, int32_t nkeys, size_t *count)
+/* A message or blend input keyed by (a, c) = (receiving rank, sending
+ * rank) and begin; its end is read from the record (index i of an array
+ * of records `stride` bytes apart whose end field is at `end`), which keeps
+ * these indexes at 24 bytes: for a million-message stage they stay within
+ * the heap instead of fresh pages, whose faults cost more than the checks. */
+struct ref {
+	int32_t a, c;
+	int64_t b;
+	uint32_t i, j;
+};
+
+struct ends {
+	const char *base; /* address of record 0's end field */
+	size_t stride;
+};
+
+static int64_t end_of(const struct ends *e, const struct ref *r)
 {
-	struct span *tmp = malloc((n ? n : 1) * sizeof *tmp);
+	int64_t v;
+	memcpy(&v, e->base + r->i * e->stride, sizeof v);
+	return v;
+}
+
+static int cmp_ref(const void *x, const void *y)
+{
+	const struct ref *p = x, *q = y;
+	if (p->a != q->a)
+		return p->a < q->a ? -1 : 1;
+	if (p->c != q->c)
+		return p->c < q->c ? -1 : 1;
+	return (p->b > q->b) - (p->b < q->b);
+}
+
+/* Sort by (a, c, b): a stable counting sort on a (a rank), then a check
+ * that each bucket is in order, sorting it only when it is not. */
+static bool sort_refs(struct ref *v, size_t n, int32_t nkeys, size_t *count)
+{
+	struct ref *tmp = malloc((n ? n : 1) * sizeof *tmp);
 	if (!tmp)
 		return false;
 	memset(count, 0, ((size_t)nkeys + 1) * sizeof *count);
@@ -87,13 +109,11 @@ static bool sort_spans(struct span *v, size_t n, int32_t nkeys, size_t *count)
 		tmp[count[v[i].a]++] = v[i];
 	for (size_t lo = 0; lo < n;) {
 		size_t hi = lo + 1;
-		while (hi < n && tmp[hi].a == tmp[lo].a)
-			hi++;
 		bool sorted = true;
-		for (size_t i = lo + 1; i < hi && sorted; i++)
-			sorted = cmp_span(&tmp[i - 1], &tmp[i]) <= 0;
+		for (; hi < n && tmp[hi].a == tmp[lo].a; hi++)
+			sorted = sorted && cmp_ref(&tmp[hi - 1], &tmp[hi]) <= 0;
 		if (!sorted)
-			qsort(tmp + lo, hi - lo, sizeof *tmp, cmp_span);
+			qsort(tmp + lo, hi - lo, sizeof *tmp, cmp_ref);
 		lo = hi;
 	}
 	memcpy(v, tmp, n * sizeof *v);
@@ -101,27 +121,30 @@ static bool sort_spans(struct span *v, size_t n, int32_t nkeys, size_t *count)
 	return true;
 }
 
-/* Is every span of x covered by the union of y's spans with the same key
+/* Is every range of x covered by the union of y's ranges with the same key
  * (a, c)?  Both sorted by (a, c, b); one linear merge.  Returns the index in
- * x of the first span that is not, with *gap its first uncovered pixel, or
+ * x of the first range that is not, with *gap its first uncovered pixel, or
  * nx. */
-static size_t uncovered(const struct span *x, size_t nx, const struct span *y, size_t ny,
-                        int64_t *gap)
+static size_t uncovered(const struct ref *x, size_t nx, const struct ends *xe, const struct ref *y,
+                        size_t ny, const struct ends *ye, int64_t *gap)
 {
 	size_t j = 0;
 	for (size_t i = 0; i < nx; i++) {
-		const struct span *s = &x[i];
-		while (j < ny && (y[j].a < s->a || (y[j].a == s->a && (y[j].c < s->c ||
-		                                                     (y[j].c == s->c && y[j].e <= s->b)))))
+		const struct ref *s = &x[i];
+		const int64_t e = end_of(xe, s);
+		while (j < ny && (y[j].a < s->a ||
+		                  (y[j].a == s->a && (y[j].c < s->c ||
+		                                      (y[j].c == s->c && end_of(ye, &y[j]) <= s->b)))))
 			j++;
 		int64_t cur = s->b;
-		for (size_t k = j; k < ny && y[k].a == s->a && y[k].c == s->c && cur < s->e; k++) {
+		for (size_t k = j; k < ny && y[k].a == s->a && y[k].c == s->c && cur < e; k++) {
 			if (y[k].b > cur)
 				break;
-			if (y[k].e > cur)
-				cur = y[k].e;
+			int64_t ke = end_of(ye, &y[k]);
+			if (ke > cur)
+				cur = ke;
 		}
-		if (cur < s->e) {
+		if (cur < e) {
 			*gap = cur;
 			return i;
 		}
@@ -293,7 +316,13 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 	size_t nm, nb;
 	const struct cs_message *m = cs_schedule_messages(v->s, stage, &nm);
 	const struct cs_blend *bl = cs_schedule_blends(v->s, stage, &nb);
-	struct span *gr = NULL, *ms = NULL, *uses = NULL, *bs = NULL;
+	struct span *gr = NULL, *bs = NULL;
+	struct ref *ms = NULL, *uses = NULL;
+	const struct ends mend = {m ? (const char *)&m[0].end : NULL, sizeof *m};
+	const struct ends bend = {bl ? (const char *)&bl[0].end : NULL, sizeof *bl};
+	if (nm > UINT32_MAX || nb > UINT32_MAX)
+		return cs__fail(v->err, CS_ELIMIT, "stages[%d]: more than 2^32 records in one stage",
+		                (int)si);
 	size_t ngr = 0, nuses = 0;
 	char path[128];
 	enum cs_status st = check_groups(v, stage, &gr, &ngr);
@@ -338,17 +367,17 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 			goto out;
 		}
 #undef MPATH
-		ms[i] = (struct span){m[i].dst, m[i].src, m[i].begin, m[i].end, i, 0};
+		ms[i] = (struct ref){m[i].dst, m[i].src, m[i].begin, (uint32_t)i, 0};
 	}
-	if (!sort_spans(ms, nm, v->n, v->count)) {
+	if (!sort_refs(ms, nm, v->n, v->count)) {
 		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
 		goto out;
 	}
 	for (size_t i = 1; i < nm; i++)
-		if (ms[i].a == ms[i - 1].a && ms[i].c == ms[i - 1].c && ms[i].b < ms[i - 1].e) {
-			st = FAIL(v, "stages[%d].messages[%zu]: overlaps messages[%zu] (same src and dst)",
-			          (int)si, ms[i].index > ms[i - 1].index ? ms[i].index : ms[i - 1].index,
-			          ms[i].index > ms[i - 1].index ? ms[i - 1].index : ms[i].index);
+		if (ms[i].a == ms[i - 1].a && ms[i].c == ms[i - 1].c && ms[i].b < end_of(&mend, &ms[i - 1])) {
+			uint32_t x = ms[i].i, y = ms[i - 1].i;
+			st = FAIL(v, "stages[%d].messages[%u]: overlaps messages[%u] (same src and dst)",
+			          (int)si, x > y ? x : y, x > y ? y : x);
 			goto out;
 		}
 
@@ -383,7 +412,7 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 			}
 			v->src_stamp[src] = serial;
 			if (src != b->rank) /* checked against the messages below */
-				uses[nuses++] = (struct span){b->rank, src, b->begin, b->end, i, (int32_t)j};
+				uses[nuses++] = (struct ref){b->rank, src, b->begin, (uint32_t)i, j};
 			int32_t lo, hi;
 			int64_t at;
 			enum query q = query(&v->cur, src, b->begin, b->end, &lo, &hi, &at);
@@ -411,24 +440,24 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 
 	/* Every pixel a blend takes from another rank arrived in a message of
 	 * this stage, and every pixel sent is blended by its receiver. */
-	if (!sort_spans(uses, nuses, v->n, v->count)) {
+	if (!sort_refs(uses, nuses, v->n, v->count)) {
 		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
 		goto out;
 	}
 	{
 		int64_t gap;
-		size_t i = uncovered(uses, nuses, ms, nm, &gap);
+		size_t i = uncovered(uses, nuses, &bend, ms, nm, &mend, &gap);
 		if (i < nuses) {
-			st = FAIL(v, "stages[%d].blends[%zu].sources[%d]: no message of stage %d brings rank "
-			             "%d's pixel %" PRId64 " to rank %d", (int)si, uses[i].index,
-			          (int)uses[i].aux, (int)stage, (int)uses[i].c, gap, (int)uses[i].a);
+			st = FAIL(v, "stages[%d].blends[%u].sources[%u]: no message of stage %d brings rank "
+			             "%d's pixel %" PRId64 " to rank %d", (int)si, uses[i].i, uses[i].j,
+			          (int)stage, (int)uses[i].c, gap, (int)uses[i].a);
 			goto out;
 		}
-		i = uncovered(ms, nm, uses, nuses, &gap);
+		i = uncovered(ms, nm, &mend, uses, nuses, &bend, &gap);
 		if (i < nm) {
-			st = FAIL(v, "stages[%d].messages[%zu]: pixel %" PRId64
+			st = FAIL(v, "stages[%d].messages[%u]: pixel %" PRId64
 			             " reaches rank %d but no blend of stage %d uses it",
-			          (int)si, ms[i].index, gap, (int)ms[i].a, (int)stage);
+			          (int)si, ms[i].i, gap, (int)ms[i].a, (int)stage);
 			goto out;
 		}
 	}
