@@ -33,11 +33,11 @@ static int fail(const char *fmt, ...)
 	return 2;
 }
 
+/* Exit 2 for anything the input caused; 1 when the machine ran out of memory. */
 static int fail_err(const struct cs_err *e)
 {
-	return fail("%s", e->msg[0] ? e->msg : cs_status_str(e->status)) == 2 && e->status == CS_ENOMEM
-	               ? 1
-	               : 2;
+	fail("%s", e->msg[0] ? e->msg : cs_status_str(e->status));
+	return e->status == CS_ENOMEM ? 1 : 2;
 }
 
 static bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out)
@@ -355,7 +355,8 @@ static int cmd_cost(int argc, char **argv)
 		default: return fail("unknown option %s; see --help", argv[optind - 1]);
 		}
 		if (dst && (!parse_double(optarg, dst) || *dst < 0 || (*dst == 0 && c != 'L')))
-			return fail("%s: '%s' is not a %s number", argv[optind - 2 >= 0 ? optind - 2 : 0],
+			return fail("--%s: '%s' is not a %s number",
+			            c == 'L' ? "latency" : c == 'B' ? "bandwidth" : c == 'R' ? "blend-rate" : "bpp",
 			            optarg, c == 'L' ? "non-negative" : "positive");
 	}
 	const char *file = optind < argc ? argv[optind++] : NULL;

@@ -165,6 +165,22 @@ static inline char *json_of(const cs_schedule *s)
 	return text;
 }
 
+/* alg plans, for N ranks, the very schedule binary swap does: the JSON
+ * texts agree byte for byte after the "algorithm" field. */
+static inline void assert_same_as_binary_swap(const char *alg, int32_t n, int64_t w, int64_t h)
+{
+	cs_schedule *a = plan_ok(alg, n, w, h), *b = plan_ok("binary-swap", n, w, h);
+	char *ja = json_of(a), *jb = json_of(b);
+	const char *ra = strstr(ja, "\"ranks\""), *rb = strstr(jb, "\"ranks\"");
+	ck_assert(ra && rb);
+	ck_assert_msg(strcmp(ra, rb) == 0, "%s N=%d P=%lldx%lld differs from binary swap", alg, (int)n,
+	              (long long)w, (long long)h);
+	free(ja);
+	free(jb);
+	cs_schedule_free(a);
+	cs_schedule_free(b);
+}
+
 static inline char *read_text(const char *path)
 {
 	FILE *f = fopen(path, "rb");

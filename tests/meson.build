@@ -3,9 +3,23 @@ test_env.set('CS_SOURCE_DIR', meson.project_source_root())
 test_env.set('COMPSCHED', compsched_exe.full_path())
 test_env.set('CK_VERBOSITY', 'normal')
 
-foreach t : ['planner', 'two_three_swap', 'binary_swap', 'reduced_binary_swap',
-    'padded_binary_swap', 'direct_send', 'validate', 'json', 'cost', 'cli']
-  exe = executable('test_' + t, 'test_' + t + '.c',
-    dependencies : [compsched_dep, check_dep, cjson_dep])
-  test(t, exe, env : test_env, timeout : 1200, is_parallel : true)
+test_deps = [compsched_dep, check_dep, cjson_dep]
+
+# One file per module.  The planner's every-N sweep is split by algorithm
+# and image size so the longest test runs on every core.
+exe = executable('test_planner', 'test_planner.c', dependencies : test_deps)
+test('planner-api', exe, args : ['api'], env : test_env)
+foreach alg : ['2-3-swap', 'binary-swap', 'reduced-binary-swap', 'padded-binary-swap',
+               'direct-send']
+  foreach size : ['0', '1', '2']
+    test('planner-' + alg + '-' + ['1024x1024', '1000', '7'][size.to_int()], exe,
+      args : ['every-n', alg, size], env : test_env, timeout : 1200, is_parallel : true,
+      priority : alg == 'direct-send' ? 10 : 0)
+  endforeach
+endforeach
+
+foreach t : ['two_three_swap', 'binary_swap', 'reduced_binary_swap', 'padded_binary_swap',
+             'direct_send', 'validate', 'json', 'cost', 'cli']
+  exe = executable('test_' + t, 'test_' + t + '.c', dependencies : test_deps)
+  test(t, exe, env : test_env, timeout : 600, is_parallel : true)
 endforeach

@@ -127,17 +127,37 @@ START_TEST(custom_order_is_respected)
 }
 END_TEST
 
-int main(void)
+/* With no arguments, everything; "api", the API cases; "every-n ALGO I",
+ * one algorithm at image size I (0..2), so that Meson can spread the
+ * sweep, the suite's longest test, over the machine's cores. */
+int main(int argc, char **argv)
 {
 	Suite *suite = suite_create("planner");
-	TCase *tc = tcase_create("every-n");
-	tcase_set_timeout(tc, 600);
-	tcase_add_loop_test(tc, every_n_validates, 0, (int)cs_algorithm_count() * 3);
-	suite_add_tcase(suite, tc);
-	tc = tcase_create("api");
-	tcase_add_test(tc, table_lists_the_paper_algorithms);
-	tcase_add_test(tc, bad_arguments_are_refused);
-	tcase_add_loop_test(tc, custom_order_is_respected, 0, (int)cs_algorithm_count());
-	suite_add_tcase(suite, tc);
+	const bool all = argc < 2;
+	if (all || strcmp(argv[1], "every-n") == 0) {
+		int lo = 0, hi = (int)cs_algorithm_count() * 3;
+		if (!all) {
+			size_t a = 0;
+			while (a < cs_algorithm_count() && argc == 4 && strcmp(cs_algorithm_name(a), argv[2]))
+				a++;
+			if (argc != 4 || a == cs_algorithm_count() || atoi(argv[3]) < 0 || atoi(argv[3]) > 2) {
+				fprintf(stderr, "usage: test_planner [api | every-n ALGO 0|1|2]\n");
+				return 2;
+			}
+			lo = (int)a * 3 + atoi(argv[3]);
+			hi = lo + 1;
+		}
+		TCase *tc = tcase_create("every-n");
+		tcase_set_timeout(tc, 1200);
+		tcase_add_loop_test(tc, every_n_validates, lo, hi);
+		suite_add_tcase(suite, tc);
+	}
+	if (all || strcmp(argv[1], "api") == 0) {
+		TCase *tc = tcase_create("api");
+		tcase_add_test(tc, table_lists_the_paper_algorithms);
+		tcase_add_test(tc, bad_arguments_are_refused);
+		tcase_add_loop_test(tc, custom_order_is_respected, 0, (int)cs_algorithm_count());
+		suite_add_tcase(suite, tc);
+	}
 	return run_suite(suite);
 }

@@ -49,16 +49,8 @@ END_TEST
 
 START_TEST(power_of_two_is_binary_swap)
 {
-	for (int32_t n = 1; n <= 256; n *= 2) {
-		cs_schedule *a = plan_ok("reduced-binary-swap", n, 33, 3);
-		cs_schedule *b = plan_ok("binary-swap", n, 33, 3);
-		char *ja = json_of(a), *jb = json_of(b);
-		ck_assert_str_eq(strstr(ja, "\"ranks\""), strstr(jb, "\"ranks\""));
-		free(ja);
-		free(jb);
-		cs_schedule_free(a);
-		cs_schedule_free(b);
-	}
+	for (int32_t n = 1; n <= 256; n *= 2)
+		assert_same_as_binary_swap("reduced-binary-swap", n, 33, 3);
 }
 END_TEST
 

@@ -197,26 +197,8 @@ END_TEST
  * to binary swap" (section 3.3): the very same schedule, byte for byte. */
 START_TEST(reduces_to_binary_swap)
 {
-	const int64_t *wh = sizes[_i];
-	for (int32_t n = 1; n <= 1024; n *= 2) {
-		cs_schedule *a = plan_ok("2-3-swap", n, wh[0], wh[1]);
-		cs_schedule *b = plan_ok("binary-swap", n, wh[0], wh[1]);
-		char *ja = json_of(a), *jb = json_of(b);
-		const char *from = "\"algorithm\": \"2-3-swap\"";
-		char *at = strstr(ja, from);
-		ck_assert_ptr_nonnull(at);
-		size_t pre = (size_t)(at - ja);
-		char *fixed = malloc(strlen(ja) + 16);
-		ck_assert_ptr_nonnull(fixed);
-		sprintf(fixed, "%.*s\"algorithm\": \"binary-swap\"%s", (int)pre, ja, at + strlen(from));
-		REQUIRE(strcmp(fixed, jb) == 0, "N=%d P=%lld: 2-3 swap differs from binary swap",
-		              (int)n, (long long)(wh[0] * wh[1]));
-		free(fixed);
-		free(ja);
-		free(jb);
-		cs_schedule_free(a);
-		cs_schedule_free(b);
-	}
+	for (int32_t n = 1; n <= 1024; n *= 2)
+		assert_same_as_binary_swap("2-3-swap", n, sizes[_i][0], sizes[_i][1]);
 }
 END_TEST
 
