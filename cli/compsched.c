@@ -534,7 +534,8 @@ static int cmd_sweep(int argc, char **argv)
 		        "t_comp_rank\n",
 		        sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep);
 	struct summary *sums = calloc((size_t)nalg, sizeof *sums);
-	char *partners = malloc(16 * 64);
+	const size_t partners_size = 4096; /* planned schedules have at most 21 stages */
+	char *partners = malloc(partners_size);
 	if (!sums || !partners) {
 		rc = fail("out of memory");
 		goto out;
@@ -567,8 +568,9 @@ static int cmd_sweep(int argc, char **argv)
 			partners[0] = '\0';
 			for (int32_t i = 1; i <= t->stages; i++) {
 				int32_t mp = cs_cost_stage(cost, i)->max_partners;
-				len += (size_t)snprintf(partners + len, 16 * 64 - len, "%s%d", i > 1 ? "," : "",
-				                        (int)mp);
+				if (len < partners_size)
+					len += (size_t)snprintf(partners + len, partners_size - len, "%s%d",
+					                        i > 1 ? "," : "", (int)mp);
 				u->partner_hist[mp >= 5 ? 5 : mp]++;
 				u->stage_count++;
 			}

@@ -18,7 +18,8 @@
 
 /* ---- writer ---------------------------------------------------------- */
 
-static void write_tree(const cs_schedule *s, FILE *out)
+/* False when the tree is deeper than a valid one can be. */
+static bool write_tree(const cs_schedule *s, FILE *out)
 {
 	size_t nn;
 	uint32_t root;
@@ -27,12 +28,10 @@ static void write_tree(const cs_schedule *s, FILE *out)
 		uint32_t node, next;
 	};
 	/* depth is bounded by the stage count + 1 (stages fall towards leaves) */
-	struct frame *stack = malloc(((size_t)s->nstages + 2) * sizeof *stack);
-	if (!stack) {
-		errno = ENOMEM;
-		fputs("\n", out);
-		return;
-	}
+	const size_t cap = (size_t)s->nstages + 2;
+	struct frame *stack = malloc(cap * sizeof *stack);
+	if (!stack)
+		return false;
 	size_t depth = 0;
 	stack[depth++] = (struct frame){root, 0};
 	bool first = true;
@@ -63,6 +62,10 @@ static void write_tree(const cs_schedule *s, FILE *out)
 			fputs("\n", out);
 		}
 		if (f->next < x->nchildren) {
+			if (depth == cap) {
+				free(stack);
+				return false;
+			}
 			stack[depth++] = (struct frame){x->children[f->next++], 0};
 			continue;
 		}
@@ -76,6 +79,7 @@ static void write_tree(const cs_schedule *s, FILE *out)
 		}
 	}
 	free(stack);
+	return true;
 }
 
 enum cs_status cs_schedule_write_json(const cs_schedule *s, FILE *out, struct cs_err *err)
@@ -94,7 +98,9 @@ enum cs_status cs_schedule_write_json(const cs_schedule *s, FILE *out, struct cs
 	for (int32_t i = 0; i < s->nranks; i++)
 		fprintf(out, "%s%d", i ? ", " : "", (int)s->order[i]);
 	fputs("],\n  \"tree\": ", out);
-	write_tree(s, out);
+	if (!write_tree(s, out))
+		return cs__fail(err, CS_EINVALID, "tree: deeper than its %d stages allow, or out of memory",
+		                (int)s->nstages);
 	fputs(",\n  \"stages\": [", out);
 	for (int32_t st = 1; st <= s->nstages; st++) {
 		size_t ng, nm, nb;

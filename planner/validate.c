@@ -52,6 +52,12 @@ struct vstate {
 
 #define FAIL(v, ...) cs__fail((v)->err, CS_EINVALID, __VA_ARGS__)
 
+static int cmp_begin(const void *x, const void *y)
+{
+	const struct span *a = x, *b = y;
+	return (a->b > b->b) - (a->b < b->b);
+}
+
 static int cmp_seg_begin(const void *x, const void *y)
 {
 	const struct span *a = x, *b = y;
@@ -281,13 +287,11 @@ static enum cs_status check_groups(struct vstate *v, int32_t stage, struct span 
 		if (st != CS_OK)
 			break;
 		/* the pieces of one group are disjoint */
-		struct span tmp;
-		for (size_t a = first + 1; a < k; a++) /* insertion sort by begin: groups are small */
-			for (size_t b = a; b > first && gr[b - 1].b > gr[b].b; b--) {
-				tmp = gr[b];
-				gr[b] = gr[b - 1];
-				gr[b - 1] = tmp;
-			}
+		bool sorted = true;
+		for (size_t a = first + 1; a < k && sorted; a++)
+			sorted = gr[a - 1].b <= gr[a].b;
+		if (!sorted)
+			qsort(gr + first, k - first, sizeof *gr, cmp_begin);
 		for (size_t a = first + 1; a < k; a++)
 			if (gr[a].b < gr[a - 1].e) {
 				st = FAIL(v, "stages[%d].groups[%zu].ranges[%zu]: overlaps ranges[%zu]", (int)si,
