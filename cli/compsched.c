@@ -649,7 +649,8 @@ int main(int argc, char **argv)
 #ifdef M_TRIM_THRESHOLD
 	/* A sweep plans and frees thousands of schedules of megabytes each; with
 	 * glibc's defaults every one comes from fresh mmap'd or trimmed pages and
-	 * page faults cost more than the planning (BENCHMARKS.md). */
+	 * page faults cost more than the planning (seen with perf: most of the
+	 * time went to faults in the kernel). */
 	mallopt(M_MMAP_THRESHOLD, 32 << 20); /* glibc's maximum on 64-bit */
 	mallopt(M_TRIM_THRESHOLD, 1 << 30);
 	mallopt(M_TOP_PAD, 64 << 20);
