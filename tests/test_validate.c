@@ -250,6 +250,90 @@ START_TEST(planned_schedules_validate)
 }
 END_TEST
 
+/* Thousands of seeded random edits of valid schedules: each load either
+ * succeeds (then the schedule validated and writes back) or fails with one
+ * line naming a field; none crashes (the ASan run of the suite checks the
+ * memory side).  Issue 7 grows this into the full mutation test. */
+static uint64_t rng(uint64_t *s)
+{
+	*s ^= *s << 13;
+	*s ^= *s >> 7;
+	*s ^= *s << 17;
+	return *s;
+}
+
+static void collect(cJSON *x, cJSON **nums, size_t *nn, cJSON **arrs, size_t *na, size_t cap)
+{
+	for (cJSON *c = x->child; c; c = c->next) {
+		if (cJSON_IsNumber(c) && *nn < cap)
+			nums[(*nn)++] = c;
+		if (cJSON_IsArray(c) && cJSON_GetArraySize(c) > 0 && *na < cap)
+			arrs[(*na)++] = c;
+		collect(c, nums, nn, arrs, na, cap);
+	}
+}
+
+START_TEST(random_edits_never_crash)
+{
+	const char *algs[] = {"2-3-swap", "reduced-binary-swap", "padded-binary-swap", "direct-send",
+	                      "binary-swap"};
+	const int32_t ns[] = {7, 6, 5, 4, 8};
+	uint64_t seed = 0x2b992ddfa23249d6u + (uint64_t)_i;
+	size_t ok = 0, rejected = 0;
+	enum { CAP = 4096 };
+	cJSON **nums = malloc(CAP * sizeof *nums), **arrs = malloc(CAP * sizeof *arrs);
+	ck_assert(nums && arrs);
+	for (int round = 0; round < 600; round++) {
+		cJSON *d = doc_of(algs[_i], ns[_i], 12, 1);
+		size_t nn = 0, na = 0;
+		collect(d, nums, &nn, arrs, &na, CAP);
+		const double p = 12, vals[] = {-1, 0, 1, 2, p - 1, p, p + 1, 3, 9007199254740993.0,
+		                               1e300, 0.5, 4, 5, 6, 7};
+		switch (rng(&seed) % 4) {
+		case 0:
+		case 1: {
+			cJSON *x = nums[rng(&seed) % nn];
+			double v = rng(&seed) % 2 ? vals[rng(&seed) % (sizeof vals / sizeof vals[0])]
+			                          : x->valuedouble + (rng(&seed) % 2 ? 1 : -1);
+			cJSON_SetNumberValue(x, v);
+			break;
+		}
+		case 2: {
+			cJSON *a = arrs[rng(&seed) % na];
+			cJSON_DeleteItemFromArray(a, (int)(rng(&seed) % (uint64_t)cJSON_GetArraySize(a)));
+			break;
+		}
+		default: {
+			cJSON *a = arrs[rng(&seed) % na];
+			cJSON *item = cJSON_GetArrayItem(a, (int)(rng(&seed) % (uint64_t)cJSON_GetArraySize(a)));
+			cJSON_AddItemToArray(a, cJSON_Duplicate(item, 1));
+		}
+		}
+		char *text = cJSON_PrintUnformatted(d);
+		cs_schedule *s;
+		struct cs_err err;
+		if (cs_schedule_from_json(text, strlen(text), &s, &err) == CS_OK) {
+			validate_ok(s);
+			char *again = json_of(s);
+			free(again);
+			cs_schedule_free(s);
+			ok++;
+		} else {
+			REQUIRE(s == NULL && err.msg[0] && !strchr(err.msg, '\n'), "bad error: '%s'", err.msg);
+			rejected++;
+		}
+		free(text);
+		cJSON_Delete(d);
+	}
+	/* most single edits break a schedule; some (a duplicated leaf of a
+	 * group's order in padded swap, an edit to an ignored value) do not */
+	ck_assert_uint_gt(rejected, 400);
+	ck_assert_uint_eq(ok + rejected, 600);
+	free(nums);
+	free(arrs);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("validate");
@@ -276,6 +360,7 @@ int main(void)
 	tcase_add_test(tc, tree_errors);
 	tcase_add_test(tc, pixels_changed);
 	tcase_add_test(tc, planned_schedules_validate);
+	tcase_add_loop_test(tc, random_edits_never_crash, 0, 5);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }
