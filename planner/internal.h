@@ -127,9 +127,6 @@ extern const struct cs_algorithm cs_algo_reduced_binary_swap;
 extern const struct cs_algorithm cs_algo_padded_binary_swap;
 extern const struct cs_algorithm cs_algo_direct_send;
 
-/* Depth position of a rank: where it stands in s->order. */
-int32_t *cs__depth_of(const cs_schedule *s);
-
 /* Binary swap's image-piece index for depth slot `slot` after `level`
  * halvings: the low `level` bits of slot, reversed.  Shared by the three
  * binary-swap variants, which differ only in which slots hold ranks. */

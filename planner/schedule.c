@@ -279,15 +279,6 @@ enum cs_status cs__finish(cs_schedule *s, struct cs_err *err)
 	return CS_OK;
 }
 
-int32_t *cs__depth_of(const cs_schedule *s)
-{
-	int32_t *d = malloc((size_t)s->nranks * sizeof *d);
-	if (d)
-		for (int32_t i = 0; i < s->nranks; i++)
-			d[s->order[i]] = i;
-	return d;
-}
-
 const char *cs_schedule_algorithm(const cs_schedule *s) { return s->algorithm; }
 int32_t cs_schedule_ranks(const cs_schedule *s) { return s->nranks; }
 int64_t cs_schedule_width(const cs_schedule *s) { return s->width; }
