@@ -419,15 +419,18 @@ static const char *sweep_help =
 	"One header row, then one row per algorithm and N.  A rank count an algorithm\n"
 	"cannot plan (binary-swap and a non-power of two) is skipped in a range and\n"
 	"refused when it is the only one.  psendrecv and pblend are multiples of P.\n"
-	"  --summary  print per-algorithm figures (max and mean of psendrecv and\n"
-	"             pblend, nsendrecv against ceil(log2 N)); with -o the table goes\n"
-	"             to FILE and the summary to stdout, without -o only the summary\n"
-	"             is printed\n";
+	"  --summary  print per-algorithm figures: max and mean of psendrecv and\n"
+	"             pblend; the mean of nsendrecv over ceil(log2 N), as the paper's\n"
+	"             Table 1 and Figure 7 write it, and over the stage count\n"
+	"             floor(log2 N); the share of per-stage partner maxima.  With -o\n"
+	"             the table goes to FILE and the summary to stdout; without -o\n"
+	"             only the summary is printed\n";
 
 struct summary {
 	const char *algorithm;
 	int count;
-	double psr_max, psr_sum, pb_max, pb_sum, nsr_ratio_sum;
+	double psr_max, psr_sum, pb_max, pb_sum;
+	double nsr_ceil_sum, nsr_floor_sum; /* Nsendrecv / ceil(log2 N), / floor(log2 N) */
 	int32_t psr_at, pb_at, nsr_max_at;
 	int64_t nsr_max;
 	int64_t partner_hist[6]; /* per-stage maxima 1, 2, 3, 4, 5+ (index 0 unused) */
@@ -444,8 +447,9 @@ static void print_summary(const struct summary *u, int32_t lo, int32_t hi, int64
 	       u->psr_sum / u->count);
 	printf("  pblend:    max %.4f P (N = %d), mean %.4f P\n", u->pb_max, (int)u->pb_at,
 	       u->pb_sum / u->count);
-	printf("  nsendrecv: max %" PRId64 " (N = %d), mean %.4f x ceil(log2 N)\n", u->nsr_max,
-	       (int)u->nsr_max_at, u->nsr_ratio_sum / u->count);
+	printf("  nsendrecv: max %" PRId64 " (N = %d), mean %.4f x ceil(log2 N) (%.4f x floor(log2 N))\n",
+	       u->nsr_max, (int)u->nsr_max_at, u->nsr_ceil_sum / u->count,
+	       u->nsr_floor_sum / u->count);
 	printf("  per-stage partner maxima over %" PRId64 " stages:", u->stage_count);
 	for (int k = 1; k <= 5; k++)
 		if (u->partner_hist[k])
@@ -576,9 +580,11 @@ static int cmd_sweep(int argc, char **argv)
 			}
 			const double psr = (double)t->psendrecv / p, pb = (double)t->pblend / p;
 			if (t->stages > 0) {
-				int32_t clog = 0;
+				int32_t clog = 0, flog = 0;
 				while (((int64_t)1 << clog) < n)
 					clog++;
+				while (((int64_t)2 << flog) <= n)
+					flog++;
 				if (u->count == 0 || psr > u->psr_max)
 					u->psr_max = psr, u->psr_at = n;
 				if (u->count == 0 || pb > u->pb_max)
@@ -587,7 +593,8 @@ static int cmd_sweep(int argc, char **argv)
 					u->nsr_max = t->nsendrecv, u->nsr_max_at = n;
 				u->psr_sum += psr;
 				u->pb_sum += pb;
-				u->nsr_ratio_sum += (double)t->nsendrecv / clog;
+				u->nsr_ceil_sum += (double)t->nsendrecv / clog;
+				u->nsr_floor_sum += (double)t->nsendrecv / flog;
 				u->count++;
 			}
 			if (table)

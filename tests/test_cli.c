@@ -234,6 +234,9 @@ START_TEST(sweep_columns)
 	ck_assert_int_eq(r.status, 0);
 	ck_assert_ptr_nonnull(strstr(r.out, "2-3-swap, N = 1..64, P = 1048576: 63 schedules"));
 	ck_assert_ptr_nonnull(strstr(r.out, "psendrecv: max "));
+	/* N = 2..64: nsendrecv against both normalisations */
+	ck_assert_ptr_nonnull(strstr(r.out, " x ceil(log2 N) ("));
+	ck_assert_ptr_nonnull(strstr(r.out, " x floor(log2 N))\n"));
 	ck_assert_ptr_null(strstr(r.out, "algorithm\t"));
 	done(&r);
 }
