@@ -28,8 +28,10 @@ CS_API size_t cs_algorithm_count(void);
 CS_API const char *cs_algorithm_name(size_t index);
 CS_API const char *cs_algorithm_summary(size_t index);
 
-/* CS_OK when `name` can plan N ranks; CS_EINVAL for an unknown name,
- * CS_EUNSUPPORTED (with the alternatives in err->msg) when N does not fit. */
+/* CS_OK when `name` can plan N ranks; CS_EINVAL for an unknown name (the
+ * known ones in err->msg) or N < 1, CS_ELIMIT for N > CS_MAX_RANKS,
+ * CS_EUNSUPPORTED (with the alternatives in err->msg) when the algorithm
+ * cannot take this N. */
 CS_API enum cs_status cs_algorithm_supports(const char *name, int32_t ranks, struct cs_err *err);
 
 #ifdef __cplusplus
