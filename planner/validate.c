@@ -207,10 +207,6 @@ static enum cs_status describe_hold(struct vstate *v, enum query q, const char *
 /* The checks below take the JSON path as a printf format and arguments, and
  * format it only when the check fails: validation runs over millions of
  * records, and formatting every path dominated its time. */
-static void vpath(char *buf, size_t size, const char *fmt, va_list ap)
-{
-	vsnprintf(buf, size, fmt, ap);
-}
 
 static enum cs_status check_range(struct vstate *v, int64_t b, int64_t e, bool allow_empty,
                                   const char *fmt, ...) CS_PRINTF(5, 6);
@@ -222,7 +218,7 @@ static enum cs_status check_range(struct vstate *v, int64_t b, int64_t e, bool a
 	char path[160];
 	va_list ap;
 	va_start(ap, fmt);
-	vpath(path, sizeof path, fmt, ap);
+	vsnprintf(path, sizeof path, fmt, ap);
 	va_end(ap);
 	if (b < 0)
 		return FAIL(v, "%s.begin: %" PRId64 " < 0", path, b);
@@ -241,7 +237,7 @@ static enum cs_status check_rank(struct vstate *v, int32_t r, const char *fmt, .
 	char path[160];
 	va_list ap;
 	va_start(ap, fmt);
-	vpath(path, sizeof path, fmt, ap);
+	vsnprintf(path, sizeof path, fmt, ap);
 	va_end(ap);
 	return FAIL(v, "%s: rank %d is outside 0..%d", path, (int)r, (int)v->n - 1);
 }

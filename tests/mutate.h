@@ -37,12 +37,11 @@ static inline void set_int(cJSON *doc, const char *path, double v)
 	cJSON_SetNumberValue(at(doc, path), v);
 }
 
-/* Load the edited document: expect `status` and `needle` in the message. */
-static inline void expect(cJSON *doc, enum cs_status status, const char *needle)
+/* Load `text`: expect `status`, and on failure no schedule and one line
+ * holding `needle`. */
+static inline void expect_text(const char *text, enum cs_status status, const char *needle)
 {
-	char *text = cJSON_PrintUnformatted(doc);
-	ck_assert_ptr_nonnull(text);
-	cs_schedule *s = (cs_schedule *)text;
+	cs_schedule *s = (cs_schedule *)&s; /* must come back NULL on failure */
 	struct cs_err err;
 	enum cs_status st = cs_schedule_from_json(text, strlen(text), &s, &err);
 	ck_assert_msg(st == status, "expected %s, got %s: %s", cs_status_str(status),
@@ -50,12 +49,19 @@ static inline void expect(cJSON *doc, enum cs_status status, const char *needle)
 	if (status == CS_OK) {
 		ck_assert_ptr_nonnull(s);
 		cs_schedule_free(s);
-	} else {
-		ck_assert_ptr_null(s);
-		ck_assert_msg(strstr(err.msg, needle) != NULL, "message '%s' lacks '%s'", err.msg,
-		              needle);
-		ck_assert_ptr_null(strchr(err.msg, '\n'));
+		return;
 	}
+	ck_assert_ptr_null(s);
+	ck_assert_msg(strstr(err.msg, needle) != NULL, "message '%s' lacks '%s'", err.msg, needle);
+	ck_assert_ptr_null(strchr(err.msg, '\n'));
+}
+
+/* Load the edited document, as expect_text(). */
+static inline void expect(cJSON *doc, enum cs_status status, const char *needle)
+{
+	char *text = cJSON_PrintUnformatted(doc);
+	ck_assert_ptr_nonnull(text);
+	expect_text(text, status, needle);
 	free(text);
 }
 

@@ -64,17 +64,6 @@ START_TEST(round_trip)
 }
 END_TEST
 
-static void expect_text(const char *text, enum cs_status status, const char *needle)
-{
-	cs_schedule *s = (cs_schedule *)&s;
-	struct cs_err err;
-	enum cs_status st = cs_schedule_from_json(text, strlen(text), &s, &err);
-	ck_assert_msg(st == status, "'%s': expected %s, got %s (%s)", text, cs_status_str(status),
-	              cs_status_str(st), err.msg);
-	ck_assert_ptr_null(s);
-	ck_assert_msg(strstr(err.msg, needle) != NULL, "message '%s' lacks '%s'", err.msg, needle);
-}
-
 START_TEST(malformed_text)
 {
 	expect_text("", CS_EPARSE, "the input is empty");
