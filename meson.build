@@ -17,21 +17,28 @@ add_project_arguments(cc.get_supported_arguments([
 
 m_dep = cc.find_library('m', required : false)
 cjson_dep = dependency('libcjson')
+png_dep = dependency('libpng')
 check_dep = dependency('check', required : get_option('tests'))
 
 inc = include_directories('include')
 subdir('include/compsched')
 subdir('planner')
+subdir('simulator')
 
-libcompsched = library('compsched', planner_sources,
+libcompsched = library('compsched', planner_sources, simulator_sources,
   include_directories : [inc, include_directories('planner')],
-  dependencies : [cjson_dep, m_dep],
+  dependencies : [cjson_dep, png_dep, m_dep],
   gnu_symbol_visibility : 'hidden',
   c_args : ['-DCS_BUILDING_LIBRARY'],
   version : meson.project_version(),
   install : true)
 
 compsched_dep = declare_dependency(link_with : libcompsched, include_directories : inc)
+# Tests of library-internal modules link the static library, where hidden
+# symbols are still visible.
+internal_dep = declare_dependency(link_with : libcompsched.get_static_lib(),
+  include_directories : [inc, include_directories('planner', 'simulator')],
+  dependencies : [cjson_dep, png_dep, m_dep])
 
 pkg = import('pkgconfig')
 pkg.generate(libcompsched,

@@ -17,12 +17,12 @@
 
 #include <compsched/compsched.h>
 
+#include "cli.h"
 #include "output.h"
 
-static const char *cmd = "compsched";
+const char *cmd = "compsched";
 
-static int fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int fail(const char *fmt, ...)
+int fail(const char *fmt, ...)
 {
 	va_list ap;
 	va_start(ap, fmt);
@@ -34,13 +34,13 @@ static int fail(const char *fmt, ...)
 }
 
 /* Exit 2 for anything the input caused; 1 when the machine ran out of memory. */
-static int fail_err(const struct cs_err *e)
+int fail_err(const struct cs_err *e)
 {
 	fail("%s", e->msg[0] ? e->msg : cs_status_str(e->status));
 	return e->status == CS_ENOMEM ? 1 : 2;
 }
 
-static bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out)
+bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out)
 {
 	if (!s || !*s || *s == '+' || *s == ' ')
 		return false;
@@ -53,7 +53,7 @@ static bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out)
 	return true;
 }
 
-static bool parse_double(const char *s, double *out)
+bool parse_double(const char *s, double *out)
 {
 	if (!s || !*s)
 		return false;
@@ -66,7 +66,7 @@ static bool parse_double(const char *s, double *out)
 	return true;
 }
 
-static int parse_ranks(const char *s, int32_t *out)
+int parse_ranks(const char *s, int32_t *out)
 {
 	int64_t v;
 	if (!parse_i64(s, INT64_MIN, INT64_MAX, &v))
@@ -101,7 +101,7 @@ static int parse_rank_range(const char *s, int32_t *lo, int32_t *hi)
 }
 
 /* "WxH" or a pixel count (then width = P, height = 1) */
-static int parse_pixels(const char *s, int64_t *w, int64_t *h)
+int parse_pixels(const char *s, int64_t *w, int64_t *h)
 {
 	if (!s)
 		return fail("-p: missing; give WxH or a pixel count");
@@ -126,7 +126,7 @@ static int parse_pixels(const char *s, int64_t *w, int64_t *h)
 }
 
 /* "reverse", "front" (the default) or a comma list of ranks */
-static int parse_order(const char *s, int32_t n, int32_t **out)
+int parse_order(const char *s, int32_t n, int32_t **out)
 {
 	*out = NULL;
 	if (!s || strcmp(s, "front") == 0)
@@ -176,7 +176,7 @@ static int parse_order(const char *s, int32_t n, int32_t **out)
 	return 0;
 }
 
-static int write_failed(const char *path)
+int write_failed(const char *path)
 {
 	return fail("cannot write %s: %s", path ? path : "standard output", strerror(errno));
 }
@@ -677,7 +677,8 @@ int main(int argc, char **argv)
 		const char *name;
 		int (*run)(int, char **);
 	} cmds[] = {{"plan", cmd_plan}, {"validate", cmd_validate}, {"cost", cmd_cost},
-	            {"sweep", cmd_sweep}, {"algorithms", cmd_algorithms}};
+	            {"sweep", cmd_sweep}, {"simulate", cmd_simulate},
+	            {"algorithms", cmd_algorithms}};
 	for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
 		if (strcmp(c, cmds[i].name) == 0) {
 			static char name[64];

@@ -23,3 +23,6 @@ foreach t : ['two_three_swap', 'binary_swap', 'reduced_binary_swap', 'padded_bin
   exe = executable('test_' + t, 'test_' + t + '.c', dependencies : test_deps)
   test(t, exe, env : test_env, timeout : 600, is_parallel : true)
 endforeach
+
+exe = executable('test_step', 'test_step.c', dependencies : [internal_dep, check_dep])
+test('step', exe, env : test_env, timeout : 600, is_parallel : true)

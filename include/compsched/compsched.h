@@ -8,6 +8,8 @@
 #include <compsched/planner.h>
 #include <compsched/json.h>
 #include <compsched/cost.h>
+#include <compsched/simulate.h>
+#include <compsched/image.h>
 
 #define COMPSCHED_VERSION "0.1.0"
 

@@ -1,0 +1,30 @@
+/* Helpers the tool's commands share: one-line failures (exit status 2) and
+ * argument parsers that report what they reject. */
+#ifndef COMPSCHED_CLI_H
+#define COMPSCHED_CLI_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include <compsched/compsched.h>
+
+/* "compsched COMMAND", the prefix of every message. */
+extern const char *cmd;
+
+/* Print "cmd: message" on stderr; returns 2. */
+int fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* The error's message; 2, or 1 when the machine ran out of memory. */
+int fail_err(const struct cs_err *e);
+int write_failed(const char *path);
+
+bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out);
+bool parse_double(const char *s, double *out);
+/* These print their own message and return 2 on bad input, else 0. */
+int parse_ranks(const char *s, int32_t *out);
+int parse_pixels(const char *s, int64_t *w, int64_t *h);
+/* *out = NULL for the default (front) order; else n ranks, caller frees. */
+int parse_order(const char *s, int32_t n, int32_t **out);
+
+int cmd_simulate(int argc, char **argv);
+
+#endif

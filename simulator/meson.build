@@ -1,0 +1,7 @@
+simulator_sources = files(
+  'step.c',
+  'layers.c',
+  'simulate.c',
+  'npy.c',
+  'png.c',
+)

@@ -1,0 +1,111 @@
+/* The per-rank step of compositing, shared by every transport: pixel
+ * formats, sparse (run-length) spans, packing a message from a rank's held
+ * data, and executing one blend record.  The simulator supplies sources from
+ * its in-memory copies of messages; an MPI executor supplies them from its
+ * receive buffers.  Nothing here knows about windows, ranks or stages.
+ * Not installed. */
+#ifndef COMPSCHED_SIM_STEP_H
+#define COMPSCHED_SIM_STEP_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <compsched/simulate.h>
+
+/* An active run [b, e) of pixel offsets inside a buffer (a window, or a
+ * rank's whole image for a transport that does not window).  Run lists are
+ * sorted, disjoint and never adjacent (adjacent runs are merged), as in
+ * IceT's sparse images, where a run-length pair replaces a blank stretch. */
+struct cs_run {
+	uint32_t b, e;
+};
+
+/* Bytes of run-length header a sparse message carries per run: two 32-bit
+ * counts (blank, active), IceT's layout. */
+#define CS_RUN_HEADER_BYTES 8
+
+struct cs_runs {
+	struct cs_run *v;
+	size_t n, cap;
+};
+
+struct cs_bytes {
+	uint8_t *v;
+	size_t n, cap;
+};
+
+bool cs__runs_reserve(struct cs_runs *r, size_t cap);
+void cs__runs_free(struct cs_runs *r);
+bool cs__bytes_reserve(struct cs_bytes *b, size_t cap);
+void cs__bytes_free(struct cs_bytes *b);
+
+/* Append [b, e) to a run list, merging with the last run when adjacent.
+ * Capacity must have been reserved. */
+static inline void cs__runs_append(struct cs_runs *r, uint32_t b, uint32_t e)
+{
+	if (r->n && r->v[r->n - 1].e == b)
+		r->v[r->n - 1].e = e;
+	else
+		r->v[r->n++] = (struct cs_run){b, e};
+}
+
+/* A source of a blend: active runs and their pixels, in the storage format.
+ * dense: the pixels of offset x are at data + x * bpp (a rank's own buffer);
+ * packed: the pixels of the runs follow one another from data (a message). */
+struct cs_source {
+	const struct cs_run *runs;
+	size_t nruns;
+	const uint8_t *data;
+	bool packed;
+};
+
+/* Format conversions of n pixels (4 channels each). */
+void cs__decode(enum cs_format f, float *out, const uint8_t *in, size_t n);
+void cs__encode(enum cs_format f, uint8_t *out, const float *in, size_t n);
+uint16_t cs__float_to_half(float x);
+float cs__half_to_float(uint16_t h);
+
+/* front over back for n float32 pixels into out; out may be front or back
+ * itself (element-wise).  With opaque < 1 (the threshold 1 - epsilon), a
+ * pixel whose front alpha is >= opaque keeps the front value. */
+void cs__over(float *out, const float *front, const float *back, size_t n);
+void cs__over_cut(float *out, const float *front, const float *back, size_t n, float opaque);
+
+/* Pack the active pixels of a dense buffer within [b, e) as a message:
+ * the clipped runs are appended to *out_runs and their pixels to *out_data
+ * (both grown as needed).  Returns the active pixel count, -1 when out of
+ * memory. */
+int64_t cs__pack(size_t bpp, const struct cs_run *runs, size_t nruns, const uint8_t *dense,
+                 uint32_t b, uint32_t e, struct cs_runs *out_runs, struct cs_bytes *out_data);
+
+/* Index of the first run of a sorted list that ends after x. */
+size_t cs__runs_seek(const struct cs_run *runs, size_t nruns, uint32_t x);
+
+/* What a blend did: pixels entering it (each source's active pixels), and
+ * over operations performed. */
+struct cs_blend_count {
+	int64_t in_pixels, over_ops;
+};
+
+/* Scratch a blend needs; reused across calls so the hot loop allocates
+ * nothing once warm. */
+struct cs_blend_scratch {
+	float *acc;     /* float32 accumulator, dense over the buffer */
+	size_t acc_cap; /* pixels */
+	float *tmp;     /* decode space for one chunk */
+	struct cs_runs ra, rb;
+};
+void cs__blend_scratch_free(struct cs_blend_scratch *s);
+
+/* Execute one blend record over [b, e): fold sources[0..k) front to back
+ * ((s0 over s1) over s2 ...), skipping blank pixels of any source, in
+ * float32, and round once into the storage format at out (a dense buffer
+ * indexed by offset, which may be the data of a dense source: every source
+ * is read before the first write to out).  The result's runs replace
+ * nothing: they are appended to *out_runs.  Returns CS_ENOMEM or CS_OK. */
+enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size_t k, uint32_t b,
+                         uint32_t e, uint8_t *out, struct cs_runs *out_runs, float opaque,
+                         struct cs_blend_scratch *scratch, struct cs_blend_count *count);
+
+#endif

@@ -1,0 +1,246 @@
+/* The per-rank step (simulator/step.c): format conversions, the over
+ * operator, packing, and blend records against a per-pixel fold. */
+#include <math.h>
+
+#include "common.h"
+#include "step.h"
+
+START_TEST(half_round_trips_every_finite_half)
+{
+	for (uint32_t h = 0; h < 0x10000u; h++) {
+		if ((h & 0x7c00u) == 0x7c00u)
+			continue; /* Inf and NaN */
+		float f = cs__half_to_float((uint16_t)h);
+		REQUIRE(cs__float_to_half(f) == h, "half 0x%04x -> %a -> 0x%04x", h, (double)f,
+		        cs__float_to_half(f));
+	}
+}
+END_TEST
+
+START_TEST(half_rounds_to_nearest_even)
+{
+	/* 1 + 2^-11 lies halfway between 1 and 1 + 2^-10: ties go to even (1) */
+	ck_assert_uint_eq(cs__float_to_half(1.0f + 0x1p-11f), 0x3c00u);
+	/* 1 + 3 2^-11 is halfway between 1 + 2^-10 and 1 + 2^-9: even is 1 + 2^-9 */
+	ck_assert_uint_eq(cs__float_to_half(1.0f + 3 * 0x1p-11f), 0x3c02u);
+	ck_assert_uint_eq(cs__float_to_half(1.0f + 0x1p-11f + 0x1p-20f), 0x3c01u);
+	/* subnormal halves: 2^-24 is the smallest; half of it ties to 0 */
+	ck_assert_uint_eq(cs__float_to_half(0x1p-24f), 0x0001u);
+	ck_assert_uint_eq(cs__float_to_half(0x1p-25f), 0x0000u);
+	ck_assert_uint_eq(cs__float_to_half(3 * 0x1p-25f), 0x0002u);
+	ck_assert_uint_eq(cs__float_to_half(65504.0f), 0x7bffu);
+	ck_assert_uint_eq(cs__float_to_half(65520.0f), 0x7c00u);
+	ck_assert_uint_eq(cs__float_to_half(-2.0f), 0xc000u);
+	/* every float in [0, 1] on a fine grid rounds to a nearest half */
+	for (uint32_t i = 0; i <= 1u << 20; i++) {
+		float x = (float)i * 0x1p-20f;
+		float y = cs__half_to_float(cs__float_to_half(x));
+		uint16_t h = cs__float_to_half(x);
+		float up = cs__half_to_float((uint16_t)(h + 1)), dn = h ? cs__half_to_float((uint16_t)(h - 1)) : -1;
+		REQUIRE(fabsf(x - y) <= fabsf(x - up) && fabsf(x - y) <= fabsf(x - dn), "%a -> %a", (double)x,
+		        (double)y);
+	}
+}
+END_TEST
+
+START_TEST(unorm8_round_trips_and_rounds)
+{
+	uint8_t in[4 * 64], out[4 * 64];
+	float f[4 * 64];
+	for (int i = 0; i < 256; i++)
+		in[i] = (uint8_t)i;
+	cs__decode(CS_RGBA8, f, in, 64);
+	cs__encode(CS_RGBA8, out, f, 64);
+	ck_assert_mem_eq(in, out, sizeof in);
+	/* nearest: 0.5/255 above k/255 rounds up, just below it rounds down */
+	float v[4] = {0.5f / 255.0f + 1e-6f, 0.5f / 255.0f - 1e-6f, 1.0f, 0.0f};
+	uint8_t q[4];
+	cs__encode(CS_RGBA8, q, v, 1);
+	ck_assert_uint_eq(q[0], 1);
+	ck_assert_uint_eq(q[1], 0);
+	ck_assert_uint_eq(q[2], 255);
+	ck_assert_uint_eq(q[3], 0);
+}
+END_TEST
+
+START_TEST(over_is_the_premultiplied_operator)
+{
+	float f[8] = {0.1f, 0.2f, 0.3f, 0.5f, 0, 0, 0, 0};
+	float b[8] = {0.4f, 0.4f, 0.4f, 0.8f, 0.25f, 0.5f, 0.125f, 0.75f};
+	float o[8];
+	cs__over(o, f, b, 2);
+	ck_assert_float_eq(o[0], 0.1f + 0.5f * 0.4f);
+	ck_assert_float_eq(o[3], 0.5f + 0.5f * 0.8f);
+	/* a blank front is the identity, bit for bit */
+	ck_assert_mem_eq(o + 4, b + 4, 16);
+	cs__over(o, b, f + 4, 1);
+	ck_assert_mem_eq(o, b, 16);
+	/* the cut keeps an opaque-enough front */
+	cs__over_cut(o, b, f, 1, 0.75f);
+	ck_assert_mem_eq(o, b, 16);
+}
+END_TEST
+
+START_TEST(pack_clips_runs_and_copies_pixels)
+{
+	struct cs_run runs[3] = {{2, 5}, {8, 9}, {12, 20}};
+	float dense[4 * 20];
+	for (int i = 0; i < 80; i++)
+		dense[i] = (float)i;
+	struct cs_runs out = {0};
+	struct cs_bytes data = {0};
+	int64_t n = cs__pack(16, runs, 3, (const uint8_t *)dense, 4, 14, &out, &data);
+	ck_assert_int_eq(n, 1 + 1 + 2);
+	ck_assert_uint_eq(out.n, 3);
+	ck_assert_uint_eq(out.v[0].b, 4);
+	ck_assert_uint_eq(out.v[0].e, 5);
+	ck_assert_uint_eq(out.v[2].b, 12);
+	ck_assert_uint_eq(out.v[2].e, 14);
+	ck_assert_uint_eq(data.n, 4 * 16);
+	ck_assert_mem_eq(data.v, dense + 16, 16);
+	ck_assert_mem_eq(data.v + 16, dense + 32, 16);
+	ck_assert_mem_eq(data.v + 32, dense + 48, 32);
+	cs__runs_free(&out);
+	cs__bytes_free(&data);
+}
+END_TEST
+
+static uint64_t rng = 88172645463325252u;
+static uint32_t next(void)
+{
+	rng ^= rng << 13;
+	rng ^= rng >> 7;
+	rng ^= rng << 17;
+	return (uint32_t)rng;
+}
+
+/* Random run list inside [0, len) and random premultiplied pixels on it. */
+static void random_source(uint32_t len, struct cs_runs *r, float *dense)
+{
+	r->n = 0;
+	cs__runs_reserve(r, len + 1);
+	uint32_t x = next() % 4;
+	while (x < len) {
+		uint32_t e = x + 1 + next() % 9;
+		if (e > len)
+			e = len;
+		cs__runs_append(r, x, e);
+		for (uint32_t p = x; p < e; p++) {
+			float a = (float)(next() % 1000) / 1000.0f;
+			dense[4 * p + 3] = a;
+			for (uint32_t c = 0; c < 3; c++)
+				dense[4 * p + c] = a * (float)(next() % 1000) / 1000.0f;
+		}
+		x = e + next() % 5;
+	}
+}
+
+static bool in_runs(const struct cs_runs *r, uint32_t x)
+{
+	for (size_t i = 0; i < r->n; i++)
+		if (x >= r->v[i].b && x < r->v[i].e)
+			return true;
+	return false;
+}
+
+/* A blend record of k sources, some packed, one dense living in the output,
+ * against the per-pixel left fold over the active sources. */
+static void check_blend(size_t k, enum cs_format fmt)
+{
+	enum { LEN = 300 };
+	size_t bpp = cs_format_bytes(fmt);
+	struct cs_runs runs[8] = {0};
+	float *dense[8];
+	struct cs_source src[8];
+	struct cs_runs packed_runs[8] = {0};
+	struct cs_bytes packed[8] = {0};
+	uint8_t *stored[8];
+	size_t own = k / 2; /* this source lives in the output buffer */
+	for (size_t j = 0; j < k; j++) {
+		dense[j] = calloc(4 * LEN, sizeof(float));
+		stored[j] = calloc(LEN, bpp);
+		random_source(LEN, &runs[j], dense[j]);
+		cs__encode(fmt, stored[j], dense[j], LEN);
+		if (j == own) {
+			src[j] = (struct cs_source){runs[j].v, runs[j].n, stored[j], false};
+		} else {
+			ck_assert_int_ge(cs__pack(bpp, runs[j].v, runs[j].n, stored[j], 10, 290,
+			                          &packed_runs[j], &packed[j]), 0);
+			src[j] = (struct cs_source){packed_runs[j].v, packed_runs[j].n, packed[j].v, true};
+		}
+	}
+	/* expected: the fold of decoded stored values over the active sources */
+	float expect[4 * LEN];
+	bool active[LEN] = {0};
+	for (uint32_t x = 10; x < 290; x++) {
+		float acc[4] = {0};
+		bool any = false;
+		for (size_t j = 0; j < k; j++) {
+			if (!in_runs(&runs[j], x))
+				continue;
+			float v[4];
+			cs__decode(fmt, v, stored[j] + x * bpp, 1);
+			if (any)
+				cs__over(acc, acc, v, 1);
+			else
+				memcpy(acc, v, sizeof acc);
+			any = true;
+		}
+		active[x] = any;
+		memcpy(expect + 4 * x, acc, sizeof acc);
+	}
+	struct cs_runs out = {0};
+	struct cs_blend_scratch sc = {0};
+	struct cs_blend_count cnt = {0, 0};
+	uint8_t *outbuf = stored[own];
+	ck_assert_int_eq(cs__blend(fmt, src, k, 10, 290, outbuf, &out, 2.0f, &sc, &cnt), CS_OK);
+	for (uint32_t x = 10; x < 290; x++) {
+		REQUIRE(in_runs(&out, x) == active[x], "k=%zu x=%u: active %d", k, x, active[x]);
+		if (!active[x])
+			continue;
+		uint8_t want[16];
+		cs__encode(fmt, want, expect + 4 * x, 1);
+		REQUIRE(memcmp(outbuf + x * bpp, want, bpp) == 0, "k=%zu %s x=%u differs", k,
+		        cs_format_name(fmt), x);
+	}
+	/* runs sorted, disjoint, merged */
+	for (size_t i = 0; i < out.n; i++) {
+		REQUIRE_I(out.v[i].b, <, out.v[i].e);
+		if (i)
+			REQUIRE_I(out.v[i - 1].e, <, out.v[i].b);
+	}
+	cs__runs_free(&out);
+	cs__blend_scratch_free(&sc);
+	for (size_t j = 0; j < k; j++) {
+		free(dense[j]);
+		free(stored[j]);
+		cs__runs_free(&runs[j]);
+		cs__runs_free(&packed_runs[j]);
+		cs__bytes_free(&packed[j]);
+	}
+}
+
+START_TEST(blend_matches_the_per_pixel_fold)
+{
+	static const enum cs_format fmts[] = {CS_RGBA32F, CS_RGBA16F, CS_RGBA8};
+	for (int rep = 0; rep < 20; rep++)
+		for (size_t k = 1; k <= 8; k++)
+			for (int f = 0; f < 3; f++)
+				check_blend(k, fmts[f]);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *s = suite_create("step");
+	TCase *tc = tcase_create("step");
+	tcase_set_timeout(tc, 120);
+	tcase_add_test(tc, half_round_trips_every_finite_half);
+	tcase_add_test(tc, half_rounds_to_nearest_even);
+	tcase_add_test(tc, unorm8_round_trips_and_rounds);
+	tcase_add_test(tc, over_is_the_premultiplied_operator);
+	tcase_add_test(tc, pack_clips_runs_and_copies_pixels);
+	tcase_add_test(tc, blend_matches_the_per_pixel_fold);
+	suite_add_tcase(s, tc);
+	return run_suite(s);
+}
