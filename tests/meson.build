@@ -26,3 +26,13 @@ endforeach
 
 exe = executable('test_step', 'test_step.c', dependencies : [internal_dep, check_dep])
 test('step', exe, env : test_env, timeout : 600, is_parallel : true)
+
+exe = executable('test_simulate', 'test_simulate.c', dependencies : test_deps)
+test('simulate', exe, env : test_env, timeout : 1200, is_parallel : true)
+foreach alg : ['2-3-swap', 'binary-swap', 'reduced-binary-swap', 'padded-binary-swap',
+               'direct-send']
+  foreach size : ['small', 'large', 'edges']
+    test('simulate-' + alg + '-' + size, exe, args : [alg, size], env : test_env,
+      timeout : 1200, is_parallel : true, priority : alg == 'direct-send' ? 5 : 0)
+  endforeach
+endforeach
