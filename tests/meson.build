@@ -36,3 +36,6 @@ foreach alg : ['2-3-swap', 'binary-swap', 'reduced-binary-swap', 'padded-binary-
       timeout : 1200, is_parallel : true, priority : alg == 'direct-send' ? 5 : 0)
   endforeach
 endforeach
+
+exe = executable('test_layers', 'test_layers.c', dependencies : test_deps)
+test('layers', exe, env : test_env, timeout : 600, is_parallel : true)

@@ -263,8 +263,8 @@ END_TEST
 
 START_TEST(help_everywhere)
 {
-	const char *cmds[] = {"plan", "validate", "cost", "sweep"};
-	for (size_t i = 0; i < 4; i++) {
+	const char *cmds[] = {"plan", "validate", "cost", "sweep", "simulate"};
+	for (size_t i = 0; i < 5; i++) {
 		struct run r = run(ARGS(cmds[i], "--help"), NULL);
 		ck_assert_int_eq(r.status, 0);
 		ck_assert_ptr_nonnull(strstr(r.out, "usage: compsched "));
@@ -280,6 +280,87 @@ START_TEST(help_everywhere)
 }
 END_TEST
 
+static bool exists(const char *path) { return access(path, F_OK) == 0; }
+
+START_TEST(simulate_writes_image_png_and_report)
+{
+	char dir[] = "/tmp/cs-sim-XXXXXX";
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	char npy[256], png[256], tsv[256];
+	snprintf(npy, sizeof npy, "%s/out.npy", dir);
+	snprintf(png, sizeof png, "%s/out.png", dir);
+	snprintf(tsv, sizeof tsv, "%s/ranks.tsv", dir);
+	struct run r = run(ARGS("simulate", "-a", "2-3-swap", "-n", "5", "-p", "32x16", "--scene",
+	                        "bricks", "-o", npy, "--png", png, "--report", tsv),
+	                   NULL);
+	ck_assert_msg(r.status == 0, "status %d: %s", r.status, r.err);
+	ck_assert_str_eq(r.err, "");
+	ck_assert_ptr_nonnull(strstr(r.out, "2-3-swap, 5 ranks, 32x16, bricks, rgba32f"));
+	ck_assert_ptr_nonnull(strstr(r.out, "(within)"));
+	ck_assert_ptr_nonnull(strstr(r.out, "error of schedule vs float64: max "));
+	done(&r);
+	char *t = read_text(npy);
+	ck_assert_mem_eq(t, "\x93NUMPY", 6);
+	free(t);
+	t = read_text(png);
+	ck_assert_mem_eq(t, "\x89PNG", 4);
+	free(t);
+	t = read_text(tsv);
+	int lines = 0;
+	for (char *c = t; *c; c++)
+		lines += *c == '\n';
+	ck_assert_int_eq(lines, 1 + 2 * 5); /* header + 2 stages x 5 ranks */
+	free(t);
+	/* the file form runs the same schedule */
+	char js[256];
+	snprintf(js, sizeof js, "%s/s.json", dir);
+	r = run(ARGS("plan", "-a", "direct-send", "-n", "4", "-p", "8x8", "-o", js), NULL);
+	ck_assert_int_eq(r.status, 0);
+	done(&r);
+	r = run(ARGS("simulate", js, "--format", "rgba8", "--sequential"), NULL);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "direct-send, 4 ranks, 8x8, full, rgba8"));
+	ck_assert_ptr_nonnull(strstr(r.out, "error of sequential back-to-front vs float64"));
+	done(&r);
+	/* a failing run writes none of its outputs */
+	unlink(npy);
+	unlink(png);
+	bad(ARGS("simulate", "-a", "2-3-swap", "-n", "5", "-p", "32x16", "--images", dir, "-o", npy,
+	         "--png", png),
+	    NULL, "0.npy: No such file");
+	ck_assert(!exists(npy) && !exists(png));
+	char nodir[300];
+	snprintf(nodir, sizeof nodir, "%s/no/such/dir/x.png", dir);
+	bad(ARGS("simulate", "-a", "2-3-swap", "-n", "5", "-p", "32x16", "-o", npy, "--png", nodir),
+	    NULL, "cannot write");
+	ck_assert(!exists(npy));
+	unlink(tsv);
+	unlink(js);
+	rmdir(dir);
+}
+END_TEST
+
+START_TEST(simulate_bad_input)
+{
+	bad(ARGS("simulate", "-a", "2-3-swap", "-n", "5", "-p", "8x8", "--scene", "nebula"), NULL,
+	    "unknown scene 'nebula'");
+	bad(ARGS("simulate", "-a", "2-3-swap", "-n", "5", "-p", "8x8", "--format", "rgba64"), NULL,
+	    "unknown pixel format 'rgba64'");
+	bad(ARGS("simulate", "-a", "2-3-swap", "-n", "5", "-p", "8x8", "--coverage", "0"), NULL,
+	    "--coverage");
+	bad(ARGS("simulate", "-a", "2-3-swap", "-n", "5", "-p", "8x8", "--window", "0"), NULL,
+	    "--window");
+	bad(ARGS("simulate", "-a", "2-3-swap", "-n", "5", "-p", "8x8", "--blank-alpha", "2"), NULL,
+	    "--blank-alpha");
+	bad(ARGS("simulate", "-a", "2-3-swap", "-n", "5", "-p", "8x8", "--clamp"), NULL,
+	    "--clamp applies to --images only");
+	bad(ARGS("simulate", "x.json", "-a", "2-3-swap"), NULL, "not both");
+	bad(ARGS("simulate"), NULL, "is required");
+	bad(ARGS("simulate", "/nonexistent/s.json"), NULL, "/nonexistent/s.json");
+	bad(ARGS("simulate", "-a", "binary-swap", "-n", "6", "-p", "8x8"), NULL, "power-of-two");
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("cli");
@@ -292,6 +373,8 @@ int main(void)
 	tcase_add_test(tc, sweep_columns);
 	tcase_add_test(tc, cost_table);
 	tcase_add_test(tc, help_everywhere);
+	tcase_add_test(tc, simulate_writes_image_png_and_report);
+	tcase_add_test(tc, simulate_bad_input);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }
