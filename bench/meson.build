@@ -1,1 +1,2 @@
-
+# Benchmarks are programs and scripts, never pass/fail tests.
+executable('bench-blend-kernel', 'blend_kernel.c', dependencies : [internal_dep])

@@ -120,38 +120,115 @@ struct stage_ix {
 	size_t nb;
 	uint32_t *mi; /* messages by (dst, src, begin) */
 	uint32_t *bi; /* blends by (rank, begin) */
+	/* Positions in mi and bi ordered by begin, and the longest range, so a
+	 * window visits only the records that can reach it: direct send's N^2
+	 * messages would otherwise be walked once per window. */
+	uint32_t *mpos, *bpos;
+	int64_t *mbeg, *mend, *bbeg, *bend; /* ranges by position in mi, bi */
+	int64_t mlen, blen;
+	int32_t *blend_ranks; /* ranks with a blend record in this stage */
+	size_t nblend_ranks;
 	int64_t worst_pixels, worst_blend;
 };
 
-static bool index_stage(const cs_schedule *s, int32_t stage, struct stage_ix *x)
+static int cmp_u64(const void *x, const void *y)
+{
+	uint64_t a = *(const uint64_t *)x, b = *(const uint64_t *)y;
+	return (a > b) - (a < b);
+}
+
+/* pos = the positions 0..n-1 ordered by begin[position]. */
+static bool order_by_begin(size_t n, const int64_t *begin, uint32_t *pos)
+{
+	struct key *k = malloc((n ? n : 1) * sizeof *k);
+	if (!k)
+		return false;
+	for (size_t j = 0; j < n; j++)
+		k[j] = (struct key){0, 0, begin[j], (uint32_t)j};
+	qsort(k, n, sizeof *k, cmp_key);
+	for (size_t j = 0; j < n; j++)
+		pos[j] = k[j].idx;
+	free(k);
+	return true;
+}
+
+static bool index_stage(const cs_schedule *s, int32_t nranks, int32_t stage, struct stage_ix *x)
 {
 	x->m = cs_schedule_messages(s, stage, &x->nm);
 	x->b = cs_schedule_blends(s, stage, &x->nb);
 	size_t nk = x->nm > x->nb ? x->nm : x->nb;
 	struct key *k = malloc((nk ? nk : 1) * sizeof *k);
+	size_t nm1 = x->nm ? x->nm : 1, nb1 = x->nb ? x->nb : 1;
+	x->mbeg = malloc(nm1 * sizeof(int64_t));
+	x->mend = malloc(nm1 * sizeof(int64_t));
+	x->bbeg = malloc(nb1 * sizeof(int64_t));
+	x->bend = malloc(nb1 * sizeof(int64_t));
 	x->mi = malloc((x->nm ? x->nm : 1) * sizeof *x->mi);
 	x->bi = malloc((x->nb ? x->nb : 1) * sizeof *x->bi);
-	if (!k || !x->mi || !x->bi) {
-		free(k);
-		return false;
+	x->mpos = malloc((x->nm ? x->nm : 1) * sizeof *x->mpos);
+	x->bpos = malloc((x->nb ? x->nb : 1) * sizeof *x->bpos);
+	x->blend_ranks = malloc((size_t)nranks * sizeof *x->blend_ranks);
+	bool ok = k && x->mbeg && x->mend && x->bbeg && x->bend && x->mi && x->bi && x->mpos && x->bpos && x->blend_ranks;
+	if (ok) {
+		x->worst_pixels = x->worst_blend = 0;
+		x->mlen = x->blen = 0;
+		for (size_t i = 0; i < x->nm; i++) {
+			k[i] = (struct key){x->m[i].dst, x->m[i].src, x->m[i].begin, (uint32_t)i};
+			int64_t len = x->m[i].end - x->m[i].begin;
+			x->worst_pixels += len;
+			x->mlen = len > x->mlen ? len : x->mlen;
+		}
+		qsort(k, x->nm, sizeof *k, cmp_key);
+		for (size_t i = 0; i < x->nm; i++) {
+			x->mi[i] = k[i].idx;
+			x->mbeg[i] = x->m[k[i].idx].begin;
+			x->mend[i] = x->m[k[i].idx].end;
+		}
+		ok = order_by_begin(x->nm, x->mbeg, x->mpos);
 	}
-	x->worst_pixels = x->worst_blend = 0;
-	for (size_t i = 0; i < x->nm; i++) {
-		k[i] = (struct key){x->m[i].dst, x->m[i].src, x->m[i].begin, (uint32_t)i};
-		x->worst_pixels += x->m[i].end - x->m[i].begin;
+	if (ok) {
+		for (size_t i = 0; i < x->nb; i++) {
+			k[i] = (struct key){x->b[i].rank, 0, x->b[i].begin, (uint32_t)i};
+			int64_t len = x->b[i].end - x->b[i].begin;
+			x->worst_blend += len * (int64_t)x->b[i].nsources;
+			x->blen = len > x->blen ? len : x->blen;
+		}
+		qsort(k, x->nb, sizeof *k, cmp_key);
+		x->nblend_ranks = 0;
+		for (size_t i = 0; i < x->nb; i++) {
+			x->bi[i] = k[i].idx;
+			x->bbeg[i] = x->b[k[i].idx].begin;
+			x->bend[i] = x->b[k[i].idx].end;
+			if (i == 0 || k[i].a != k[i - 1].a)
+				x->blend_ranks[x->nblend_ranks++] = k[i].a;
+		}
+		ok = order_by_begin(x->nb, x->bbeg, x->bpos);
 	}
-	qsort(k, x->nm, sizeof *k, cmp_key);
-	for (size_t i = 0; i < x->nm; i++)
-		x->mi[i] = k[i].idx;
-	for (size_t i = 0; i < x->nb; i++) {
-		k[i] = (struct key){x->b[i].rank, 0, x->b[i].begin, (uint32_t)i};
-		x->worst_blend += (x->b[i].end - x->b[i].begin) * (int64_t)x->b[i].nsources;
-	}
-	qsort(k, x->nb, sizeof *k, cmp_key);
-	for (size_t i = 0; i < x->nb; i++)
-		x->bi[i] = k[i].idx;
 	free(k);
-	return true;
+	return ok;
+}
+
+/* The positions (in mi or bi order, ascending) of the records that meet
+ * [w0, w1): those beginning in [w0 - longest, w1) and ending after w0. */
+static size_t window_hits(const uint32_t *pos, size_t n, const int64_t *begin_at,
+                          const int64_t *end_at, int64_t longest, int64_t w0, int64_t w1,
+                          uint64_t *hits)
+{
+	size_t lo = 0, hi = n;
+	int64_t from = w0 - longest;
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		if (begin_at[pos[mid]] < from)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	size_t nh = 0;
+	for (size_t j = lo; j < n && begin_at[pos[j]] < w1; j++)
+		if (end_at[pos[j]] > w0)
+			hits[nh++] = pos[j];
+	qsort(hits, nh, sizeof *hits, cmp_u64);
+	return nh;
 }
 
 /* First position in mi of a message dst <- src whose end is after x. */
@@ -193,6 +270,8 @@ struct sim {
 	struct cs_runs wire_runs;  /* the stage's packed messages */
 	struct cs_bytes wire_data;
 	struct slot *slot;         /* per message of the stage */
+	uint64_t *hits;            /* records meeting the window */
+	uint64_t *rank_stamp;      /* per rank: has a record in this window */
 	struct cs_source *src;     /* per blend source */
 	struct cs_blend_scratch scratch;
 	float *layer;              /* W x 4: one partial image as read */
@@ -219,8 +298,16 @@ static void sim_free(struct sim *m)
 {
 	if (m->ix)
 		for (int32_t i = 0; i < m->ns; i++) {
-			free(m->ix[i].mi);
-			free(m->ix[i].bi);
+			struct stage_ix *x = &m->ix[i];
+			free(x->mi);
+			free(x->bi);
+			free(x->mpos);
+			free(x->bpos);
+			free(x->mbeg);
+			free(x->mend);
+			free(x->bbeg);
+			free(x->bend);
+			free(x->blend_ranks);
 		}
 	free(m->ix);
 	free(m->held);
@@ -232,6 +319,8 @@ static void sim_free(struct sim *m)
 	cs__runs_free(&m->wire_runs);
 	cs__bytes_free(&m->wire_data);
 	free(m->slot);
+	free(m->hits);
+	free(m->rank_stamp);
 	free(m->src);
 	cs__blend_scratch_free(&m->scratch);
 	free(m->layer);
@@ -338,14 +427,15 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 	uint64_t stamp = ++m->stamp;
 	double t0 = now();
 
-	/* The exchange: every message reads its sender's pre-stage data. */
+	/* The exchange: every message that meets the window reads its sender's
+	 * pre-stage data, packed in (dst, src, begin) order. */
 	m->wire_runs.n = 0;
 	m->wire_data.n = 0;
-	for (size_t j = 0; j < x->nm; j++) {
+	size_t nh = window_hits(x->mpos, x->nm, x->mbeg, x->mend, x->mlen, w0, w1, m->hits);
+	for (size_t h = 0; h < nh; h++) {
+		size_t j = (size_t)m->hits[h];
 		const struct cs_message *msg = &x->m[x->mi[j]];
 		int64_t b = msg->begin > w0 ? msg->begin : w0, e = msg->end < w1 ? msg->end : w1;
-		if (b >= e)
-			continue;
 		size_t r0 = m->wire_runs.n;
 		struct slot *sl = &m->slot[j];
 		sl->stamp = stamp;
@@ -369,17 +459,24 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 	}
 	double t1 = now();
 
+	/* A rank with records in this stage holds only what they produce: in
+	 * this window, nothing unless one of them meets it. */
+	nh = window_hits(x->bpos, x->nb, x->bbeg, x->bend, x->blen, w0, w1, m->hits);
+	for (size_t h = 0; h < nh; h++)
+		m->rank_stamp[x->b[x->bi[m->hits[h]]].rank] = stamp;
+	for (size_t i = 0; i < x->nblend_ranks; i++)
+		if (m->rank_stamp[x->blend_ranks[i]] != stamp)
+			m->runs[x->blend_ranks[i]].n = 0;
+
 	/* The blends, rank by rank; a rank's new runs replace its old ones only
 	 * after all its records, which read the old ones. */
-	for (size_t j = 0; j < x->nb;) {
-		int32_t rank = x->b[x->bi[j]].rank;
+	for (size_t h = 0; h < nh;) {
+		int32_t rank = x->b[x->bi[m->hits[h]]].rank;
 		struct cs_runs *out = &m->spare;
 		out->n = 0;
-		for (; j < x->nb && x->b[x->bi[j]].rank == rank; j++) {
-			const struct cs_blend *bl = &x->b[x->bi[j]];
+		for (; h < nh && x->b[x->bi[m->hits[h]]].rank == rank; h++) {
+			const struct cs_blend *bl = &x->b[x->bi[m->hits[h]]];
 			int64_t b = bl->begin > w0 ? bl->begin : w0, e = bl->end < w1 ? bl->end : w1;
-			if (b >= e)
-				continue;
 			for (uint32_t k = 0; k < bl->nsources; k++) {
 				int32_t q = bl->sources[k];
 				if (q == rank) {
@@ -554,13 +651,14 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 		              W);
 		goto done;
 	}
-	size_t max_m = 1, max_src = 1;
+	size_t max_m = 1, max_b = 1, max_src = 1;
 	for (int32_t i = 0; i < m.ns; i++) {
-		if (!index_stage(s, i + 1, &m.ix[i])) {
+		if (!index_stage(s, m.n, i + 1, &m.ix[i])) {
 			st = cs__fail(err, CS_ENOMEM, "out of memory indexing stage %d", (int)i + 1);
 			goto done;
 		}
 		max_m = m.ix[i].nm > max_m ? m.ix[i].nm : max_m;
+		max_b = m.ix[i].nb > max_b ? m.ix[i].nb : max_b;
 		for (size_t j = 0; j < m.ix[i].nb; j++)
 			max_src = m.ix[i].b[j].nsources > max_src ? m.ix[i].b[j].nsources : max_src;
 		r->stage[i].worst_pixels = m.ix[i].worst_pixels;
@@ -568,8 +666,10 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 		r->stage[i].worst_blend_pixels = m.ix[i].worst_blend;
 	}
 	m.slot = calloc(max_m, sizeof *m.slot);
+	m.hits = malloc((max_m > max_b ? max_m : max_b) * sizeof *m.hits);
+	m.rank_stamp = calloc((size_t)m.n, sizeof *m.rank_stamp);
 	m.src = malloc(max_src * sizeof *m.src);
-	if (!m.slot || !m.src) {
+	if (!m.slot || !m.src || !m.hits || !m.rank_stamp) {
 		st = cs__fail(err, CS_ENOMEM, "out of memory");
 		goto done;
 	}

@@ -159,7 +159,20 @@ void cs__encode(enum cs_format f, uint8_t *out, const float *in, size_t n)
 	}
 }
 
-void cs__over(float *out, const float *front, const float *back, size_t n)
+/* The kernels the simulator spends its blend time in.  On x86-64 they are
+ * also compiled for AVX2 and picked at load time (two pixels per vector
+ * instead of one); with no FMA contraction in ISO C mode both versions do
+ * the same IEEE operations, so the bits do not depend on the machine. */
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define CS_KERNEL __attribute__((target_clones("avx2", "default")))
+#endif
+#endif
+#ifndef CS_KERNEL
+#define CS_KERNEL
+#endif
+
+CS_KERNEL void cs__over(float *out, const float *front, const float *back, size_t n)
 {
 	for (size_t i = 0; i < n; i++) {
 		const float *fp = front + 4 * i, *bp = back + 4 * i;
@@ -173,7 +186,8 @@ void cs__over(float *out, const float *front, const float *back, size_t n)
 	}
 }
 
-void cs__over_cut(float *out, const float *front, const float *back, size_t n, float opaque)
+CS_KERNEL void cs__over_cut(float *out, const float *front, const float *back, size_t n,
+                            float opaque)
 {
 	for (size_t i = 0; i < n; i++) {
 		const float *fp = front + 4 * i, *bp = back + 4 * i;
