@@ -3,8 +3,9 @@
  * Hash scenes (full and the stress scenes) give each pixel of each rank a
  * value from a 64-bit mix of (seed, rank, pixel), so any window of any rank
  * is produced on its own, in any order, with the same bits.  Their active
- * area is a rectangle covering `coverage` of the image at a seeded place,
- * which makes the sparse benchmarks' active fraction exact.
+ * area is one rectangle covering `coverage` of the image at a seeded place,
+ * the same for every rank (a dataset filling part of the screen), which
+ * makes the sparse benchmarks' active fraction exact at every stage.
  *
  * bricks is sort-last volume rendering in miniature: a procedural volume in
  * the unit cube (seeded Gaussian blobs sampled on a 64^3 grid), split into N
@@ -474,12 +475,13 @@ enum cs_status cs_layers_scene(const struct cs_scene_params *p, cs_layers **out,
 		int64_t rw = (int64_t)llround(side * (double)l->w), rh = (int64_t)llround(side * (double)l->h);
 		rw = rw < 1 ? 1 : rw;
 		rh = rh < 1 ? 1 : rh;
-		for (size_t r = 0; r < n; r++) {
-			uint64_t hsh = hash3(l->seed, 0x5ec7, r);
-			int64_t x0 = (int64_t)((hsh & 0xffffffffu) % (uint64_t)(l->w - rw + 1));
-			int64_t y0 = (int64_t)((hsh >> 32) % (uint64_t)(l->h - rh + 1));
+		/* one rectangle for every rank: a dataset that fills `coverage` of
+		 * the screen, so the composite is as sparse as each layer */
+		uint64_t hsh = hash3(l->seed, 0x5ec7, 0);
+		int64_t x0 = (int64_t)((hsh & 0xffffffffu) % (uint64_t)(l->w - rw + 1));
+		int64_t y0 = (int64_t)((hsh >> 32) % (uint64_t)(l->h - rh + 1));
+		for (size_t r = 0; r < n; r++)
 			l->rect[r] = (struct rect){x0, y0, x0 + rw, y0 + rh};
-		}
 	}
 	*out = l;
 	return CS_OK;

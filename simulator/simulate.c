@@ -632,7 +632,10 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 	size_t nsn = (size_t)(m.ns ? m.ns : 1);
 	r->stage = calloc(nsn, sizeof *r->stage);
 	r->rank = calloc(nsn * (size_t)m.n, sizeof *r->rank);
-	r->image = calloc((size_t)m.P * 4, sizeof *r->image);
+	/* zeroed here, so its page faults are not timed as the gather */
+	r->image = malloc((size_t)m.P * 16);
+	if (r->image)
+		memset(r->image, 0, (size_t)m.P * 16);
 	m.ix = calloc(nsn, sizeof *m.ix);
 	size_t W = (size_t)m.W;
 	m.held = malloc((size_t)m.n * W * m.bpp);

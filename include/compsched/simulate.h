@@ -60,8 +60,9 @@ struct cs_scene_params {
 	int32_t ranks;
 	int64_t width, height;
 	uint64_t seed;
-	/* Fraction of each rank's image that is active (non-blank) in the hash
-	 * scenes: a rectangle of that area at a seeded place.  1 = all. */
+	/* Fraction of the image that is active (non-blank) in the hash scenes:
+	 * one rectangle of that area at a seeded place, the same for every
+	 * rank (a dataset filling part of the screen).  1 = all. */
 	double coverage;
 	/* Visibility order of the schedule, front to back (N ranks).  For
 	 * bricks, the brick at view depth i goes to rank order[i], so any
