@@ -171,7 +171,7 @@ static int make(const struct sim_args *a, cs_schedule **s)
 static double mib(int64_t bytes) { return (double)bytes / (1024.0 * 1024.0); }
 
 static void print_report(const struct sim_args *a, const cs_schedule *s, const cs_sim_result *r,
-                         enum cs_format fmt)
+                         const cs_cost *cost, enum cs_format fmt)
 {
 	printf("%s, %d ranks, %" PRId64 "x%" PRId64 ", %s, %s\n", cs_schedule_algorithm(s),
 	       (int)cs_schedule_ranks(s), cs_schedule_width(s), cs_schedule_height(s),
@@ -210,6 +210,15 @@ static void print_report(const struct sim_args *a, const cs_schedule *s, const c
 		       cs_sim_bound_ratio(r) <= 1 ? "within" : "EXCEEDED");
 	else
 		printf("bound: not applicable with skip thresholds (their error is above)\n");
+	/* the format's bytes per pixel feed the paper's model */
+	struct cs_net net = cs_net_default();
+	net.bytes_per_pixel = (double)cs_format_bytes(fmt);
+	struct cs_prediction pr;
+	struct cs_err err;
+	if (cs_cost_predict(cost, &net, &pr, &err) == CS_OK)
+		printf("cost model (equation 10, %g bytes/pixel, every pixel active): T_comp %.6f s = "
+		       "latency %.6f + transfer %.6f + blend %.6f\n",
+		       net.bytes_per_pixel, pr.t_comp, pr.t_latency, pr.t_transfer, pr.t_blend);
 	struct rusage ru;
 	getrusage(RUSAGE_SELF, &ru);
 	printf("time: compositing %.3f s (exchange %.3f, blend %.3f), reading + reference %.3f s; "
@@ -217,16 +226,21 @@ static void print_report(const struct sim_args *a, const cs_schedule *s, const c
 	       cs_sim_time_total(r), tx, tb, cs_sim_time_reference(r), (double)ru.ru_maxrss / 1024.0);
 }
 
-static bool write_ranks(FILE *f, const cs_sim_result *r, int32_t n)
+/* Per stage and rank what moved, next to the schedule's worst case (the
+ * cost model's pixel counts, every pixel active). */
+static bool write_ranks(FILE *f, const cs_sim_result *r, const cs_cost *c, int32_t n)
 {
-	fprintf(f, "stage\trank\tsent_pixels\tsent_bytes\trecv_pixels\trecv_bytes\tblend_pixels\tover_ops\n");
+	fprintf(f, "stage\trank\tsent_pixels\tsent_bytes\trecv_pixels\trecv_bytes\tblend_pixels"
+	           "\tover_ops\tworst_send_pixels\tworst_recv_pixels\tworst_blend_pixels\n");
 	for (int32_t i = 1; i <= cs_sim_stages(r); i++) {
 		const struct cs_sim_rank *rk = cs_sim_rank_stats(r, i);
+		const struct cs_rank_cost *w = cs_cost_stage_ranks(c, i);
 		for (int32_t q = 0; q < n; q++)
 			fprintf(f, "%d\t%d\t%" PRId64 "\t%" PRId64 "\t%" PRId64 "\t%" PRId64 "\t%" PRId64
-			           "\t%" PRId64 "\n",
+			           "\t%" PRId64 "\t%" PRId64 "\t%" PRId64 "\t%" PRId64 "\n",
 			        (int)i, (int)q, rk[q].sent_pixels, rk[q].sent_bytes, rk[q].recv_pixels,
-			        rk[q].recv_bytes, rk[q].blend_pixels, rk[q].over_ops);
+			        rk[q].recv_bytes, rk[q].blend_pixels, rk[q].over_ops, w[q].psend, w[q].precv,
+			        w[q].pblend);
 	}
 	return !ferror(f);
 }
@@ -271,6 +285,13 @@ int cmd_simulate(int argc, char **argv)
 		return fail_err(&err);
 	}
 
+	cs_cost *cost = NULL;
+	if (cs_cost_create(s, &cost, &err) != CS_OK) {
+		cs_sim_result_free(r);
+		cs_schedule_free(s);
+		return fail_err(&err);
+	}
+
 	/* All outputs appear together or not at all. */
 	struct output outs[3];
 	const char *names[3] = {a.output, a.png, a.report};
@@ -292,7 +313,7 @@ int cmd_simulate(int argc, char **argv)
 			ok = cs_png_write(outs[i].f, cs_sim_image(r), cs_sim_width(r), cs_sim_height(r),
 			                  &err) == CS_OK;
 		else
-			ok = write_ranks(outs[i].f, r, cs_schedule_ranks(s));
+			ok = write_ranks(outs[i].f, r, cost, cs_schedule_ranks(s));
 		if (!ok)
 			rc = i == 2 ? write_failed(names[i]) : fail("cannot write %s: %s", names[i], err.msg);
 	}
@@ -305,7 +326,8 @@ int cmd_simulate(int argc, char **argv)
 			rc = write_failed(names[i]);
 	}
 	if (!rc)
-		print_report(&a, s, r, opt.format);
+		print_report(&a, s, r, cost, opt.format);
+	cs_cost_free(cost);
 	cs_sim_result_free(r);
 	cs_schedule_free(s);
 	return rc;

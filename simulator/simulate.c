@@ -88,6 +88,11 @@ int64_t cs_schedule_over_depth(const cs_schedule *s)
 	return d;
 }
 
+/* memset through a volatile pointer: the compiler turns malloc + memset(0)
+ * into calloc, which maps zero pages without touching them, and touching
+ * them is the point (see where the buffers are allocated). */
+static void *(*volatile touch)(void *, int, size_t) = memset;
+
 static double now(void)
 {
 	struct timespec t;
@@ -635,7 +640,7 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 	/* zeroed here, so its page faults are not timed as the gather */
 	r->image = malloc((size_t)m.P * 16);
 	if (r->image)
-		memset(r->image, 0, (size_t)m.P * 16);
+		touch(r->image, 0, (size_t)m.P * 16);
 	m.ix = calloc(nsn, sizeof *m.ix);
 	size_t W = (size_t)m.W;
 	m.held = malloc((size_t)m.n * W * m.bpp);
@@ -668,6 +673,19 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 		r->stage[i].worst_bytes = m.ix[i].worst_pixels * (int64_t)m.bpp;
 		r->stage[i].worst_blend_pixels = m.ix[i].worst_blend;
 	}
+	/* Touch the buffers the budget counts (held data, the wire) once, up
+	 * front: a compositor allocates them once and reuses them every frame,
+	 * and on this kind of VM a first-touch page fault costs more than the
+	 * pixels it holds, which would otherwise be timed as exchange or blend
+	 * wherever a sparse window first reaches a page. */
+	touch(m.held, 0, (size_t)m.n * W * m.bpp);
+	if (!cs__bytes_reserve(&m.wire_data, (size_t)m.n * W * m.bpp) ||
+	    !cs__blend_scratch_reserve(&m.scratch, W)) {
+		st = cs__fail(err, CS_ENOMEM, "out of memory: %d ranks x %zu pixels per window", (int)m.n,
+		              W);
+		goto done;
+	}
+	touch(m.wire_data.v, 0, m.wire_data.cap);
 	m.slot = calloc(max_m, sizeof *m.slot);
 	m.hits = malloc((max_m > max_b ? max_m : max_b) * sizeof *m.hits);
 	m.rank_stamp = calloc((size_t)m.n, sizeof *m.rank_stamp);

@@ -18,6 +18,8 @@
 
 #include "step.h"
 
+#define CHUNK 256 /* pixels decoded at a time: 4 KiB of float32, in L1 */
+
 bool cs__runs_reserve(struct cs_runs *r, size_t cap)
 {
 	if (cap <= r->cap)
@@ -67,6 +69,23 @@ void cs__blend_scratch_free(struct cs_blend_scratch *s)
 	cs__runs_free(&s->ra);
 	cs__runs_free(&s->rb);
 	*s = (struct cs_blend_scratch){0};
+}
+
+bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t pixels)
+{
+	if (!s->tmp && !(s->tmp = malloc(8 * CHUNK * sizeof(float))))
+		return false;
+	if (s->acc_cap < pixels) {
+		float *a = realloc(s->acc, pixels * 4 * sizeof(float));
+		if (!a)
+			return false;
+		/* touched now, not in the first blend that needs it */
+		for (size_t i = 0; i < pixels * 4; i += 1024)
+			a[i] = 0;
+		s->acc = a;
+		s->acc_cap = pixels;
+	}
+	return true;
 }
 
 /* ---- formats ----------------------------------------------------------- */
@@ -292,8 +311,6 @@ static inline const uint8_t *walk_at(const struct walk *w, uint32_t x, size_t bp
 	return s->data + (size_t)x * bpp;
 }
 
-#define CHUNK 256 /* pixels decoded at a time: 4 KiB of float32, in L1 */
-
 /* out[x..y) = decode(front) over decode(back), through the chunk buffers
  * when the format is not float32. */
 static void over_stored(enum cs_format f, uint8_t *out, const uint8_t *front, const uint8_t *back,
@@ -392,7 +409,7 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
                          struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
 {
 	size_t bpp = cs_format_bytes(f);
-	if (!sc->tmp && !(sc->tmp = malloc(8 * CHUNK * sizeof(float))))
+	if (!cs__blend_scratch_reserve(sc, 0))
 		return CS_ENOMEM;
 	if (b >= e)
 		return CS_OK;
@@ -418,14 +435,8 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 	/* k >= 3: fold into a float32 accumulator over [b, e), whose runs
 	 * ping-pong between ra and rb; out is written only at the end, so a
 	 * source living in out is read intact. */
-	size_t len = e - b;
-	if (sc->acc_cap < len) {
-		float *a = realloc(sc->acc, len * 4 * sizeof(float));
-		if (!a)
-			return CS_ENOMEM;
-		sc->acc = a;
-		sc->acc_cap = len;
-	}
+	if (!cs__blend_scratch_reserve(sc, e - b))
+		return CS_ENOMEM;
 	float *acc = sc->acc - 4 * (size_t)b; /* acc[4x] is offset x */
 	struct cs_runs *cur = &sc->ra, *nxt = &sc->rb;
 	cur->n = 0;

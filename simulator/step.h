@@ -97,6 +97,9 @@ struct cs_blend_scratch {
 	struct cs_runs ra, rb;
 };
 void cs__blend_scratch_free(struct cs_blend_scratch *s);
+/* Room for records of up to pixels pixels, touched once; false when out of
+ * memory. */
+bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t pixels);
 
 /* Execute one blend record over [b, e): fold sources[0..k) front to back
  * ((s0 over s1) over s2 ...), skipping blank pixels of any source, in
