@@ -64,7 +64,7 @@ do for [sc in "thin full"] {
   set title sc
   plot for [o in "2-3-swap reduced-binary-swap direct-send sequential-b2f"] \
     "$tsv" using (strcol(1) eq sc && strcol(3) eq o ? \$2 : NaN):(\$5 > 0 ? \$5 : 1e-12) \
-    with linespoints title o
+    with points pointsize 1.5 title o
 }
 unset multiplot
 EOF
