@@ -19,11 +19,11 @@ int write_failed(const char *path);
 
 bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out);
 bool parse_double(const char *s, double *out);
-/* These print their own message and return 2 on bad input, else 0. */
-int parse_ranks(const char *s, int32_t *out);
-int parse_pixels(const char *s, int64_t *w, int64_t *h);
-/* *out = NULL for the default (front) order; else n ranks, caller frees. */
-int parse_order(const char *s, int32_t n, int32_t **out);
+/* -n N, -p WxH|PIXELS and --order front|reverse|LIST together: prints its
+ * own message and returns 2 on bad input, else 0.  *order_out is NULL for
+ * the default (front) order, else N ranks the caller frees. */
+int parse_plan(const char *ranks, const char *pixels, const char *order, int32_t *n, int64_t *w,
+               int64_t *h, int32_t **order_out);
 
 int cmd_simulate(int argc, char **argv);
 

@@ -66,7 +66,7 @@ bool parse_double(const char *s, double *out)
 	return true;
 }
 
-int parse_ranks(const char *s, int32_t *out)
+static int parse_ranks(const char *s, int32_t *out)
 {
 	int64_t v;
 	if (!parse_i64(s, INT64_MIN, INT64_MAX, &v))
@@ -101,7 +101,7 @@ static int parse_rank_range(const char *s, int32_t *lo, int32_t *hi)
 }
 
 /* "WxH" or a pixel count (then width = P, height = 1) */
-int parse_pixels(const char *s, int64_t *w, int64_t *h)
+static int parse_pixels(const char *s, int64_t *w, int64_t *h)
 {
 	if (!s)
 		return fail("-p: missing; give WxH or a pixel count");
@@ -126,7 +126,7 @@ int parse_pixels(const char *s, int64_t *w, int64_t *h)
 }
 
 /* "reverse", "front" (the default) or a comma list of ranks */
-int parse_order(const char *s, int32_t n, int32_t **out)
+static int parse_order(const char *s, int32_t n, int32_t **out)
 {
 	*out = NULL;
 	if (!s || strcmp(s, "front") == 0)
@@ -227,20 +227,28 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 	return 0;
 }
 
+int parse_plan(const char *ranks, const char *pixels, const char *order, int32_t *n, int64_t *w,
+               int64_t *h, int32_t **order_out)
+{
+	*order_out = NULL;
+	if (!ranks)
+		return fail("-n N is required");
+	int rc = parse_ranks(ranks, n);
+	if (!rc)
+		rc = parse_pixels(pixels, w, h);
+	if (!rc)
+		rc = parse_order(order, *n, order_out);
+	return rc;
+}
+
 static int make_schedule(const struct plan_args *a, cs_schedule **s)
 {
 	if (!a->algorithm)
 		return fail("-a ALGO is required; see `compsched algorithms`");
-	if (!a->ranks)
-		return fail("-n N is required");
 	int32_t n;
 	int64_t w, h;
-	int rc = parse_ranks(a->ranks, &n);
-	if (!rc)
-		rc = parse_pixels(a->pixels, &w, &h);
-	int32_t *order = NULL;
-	if (!rc)
-		rc = parse_order(a->order, n, &order);
+	int32_t *order;
+	int rc = parse_plan(a->ranks, a->pixels, a->order, &n, &w, &h, &order);
 	if (rc)
 		return rc;
 	struct cs_err err;

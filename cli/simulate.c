@@ -140,16 +140,10 @@ static int make(const struct sim_args *a, cs_schedule **s)
 	struct cs_err err;
 	if (a->file)
 		return cs_schedule_load(a->file, s, &err) == CS_OK ? 0 : fail_err(&err);
-	if (!a->ranks)
-		return fail("-n N is required");
 	int32_t n;
 	int64_t w, h;
-	int rc = parse_ranks(a->ranks, &n);
-	if (!rc)
-		rc = parse_pixels(a->pixels, &w, &h);
-	int32_t *order = NULL;
-	if (!rc)
-		rc = parse_order(a->order, n, &order);
+	int32_t *order;
+	int rc = parse_plan(a->ranks, a->pixels, a->order, &n, &w, &h, &order);
 	if (rc)
 		return rc;
 	if (!a->order && !a->images) {

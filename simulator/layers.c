@@ -389,12 +389,19 @@ static enum cs_status unknown_scene(const char *name, struct cs_err *err)
 	return cs__fail(err, CS_EINVAL, "unknown scene '%s' (known: %s)", name ? name : "(null)", list);
 }
 
+/* The scene's index, after checking its name and size. */
+static enum cs_status scene_of(const struct cs_scene_params *p, int *id, struct cs_err *err)
+{
+	*id = find_scene(p->name);
+	if (*id < 0)
+		return unknown_scene(p->name, err);
+	return check_dims(p->ranks, p->width, p->height, err);
+}
+
 enum cs_status cs_scene_order(const struct cs_scene_params *p, int32_t *order, struct cs_err *err)
 {
-	int id = find_scene(p->name);
-	if (id < 0)
-		return unknown_scene(p->name, err);
-	enum cs_status st = check_dims(p->ranks, p->width, p->height, err);
+	int id;
+	enum cs_status st = scene_of(p, &id, err);
 	if (st)
 		return st;
 	if (id != SC_BRICKS) {
@@ -417,10 +424,8 @@ enum cs_status cs_scene_order(const struct cs_scene_params *p, int32_t *order, s
 enum cs_status cs_layers_scene(const struct cs_scene_params *p, cs_layers **out, struct cs_err *err)
 {
 	*out = NULL;
-	int id = find_scene(p->name);
-	if (id < 0)
-		return unknown_scene(p->name, err);
-	enum cs_status st = check_dims(p->ranks, p->width, p->height, err);
+	int id;
+	enum cs_status st = scene_of(p, &id, err);
 	if (st)
 		return st;
 	if (!(p->coverage > 0 && p->coverage <= 1))

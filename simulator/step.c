@@ -20,19 +20,29 @@
 
 #define CHUNK 256 /* pixels decoded at a time: 4 KiB of float32, in L1 */
 
+/* Grow *v (of *cap elements of size elem) to hold at least need, doubling
+ * from first; false when out of memory, leaving *v as it was. */
+static bool grow(void **v, size_t *cap, size_t need, size_t elem, size_t first)
+{
+	if (need <= *cap)
+		return true;
+	size_t n = *cap ? *cap : first;
+	while (n < need)
+		n *= 2;
+	void *p = realloc(*v, n * elem);
+	if (!p)
+		return false;
+	*v = p;
+	*cap = n;
+	return true;
+}
+
 bool cs__runs_reserve(struct cs_runs *r, size_t cap)
 {
-	if (cap <= r->cap)
-		return true;
-	size_t n = r->cap ? r->cap : 64;
-	while (n < cap)
-		n *= 2;
-	struct cs_run *v = realloc(r->v, n * sizeof *v);
-	if (!v)
-		return false;
+	void *v = r->v;
+	bool ok = grow(&v, &r->cap, cap, sizeof *r->v, 64);
 	r->v = v;
-	r->cap = n;
-	return true;
+	return ok;
 }
 
 void cs__runs_free(struct cs_runs *r)
@@ -43,17 +53,10 @@ void cs__runs_free(struct cs_runs *r)
 
 bool cs__bytes_reserve(struct cs_bytes *b, size_t cap)
 {
-	if (cap <= b->cap)
-		return true;
-	size_t n = b->cap ? b->cap : 4096;
-	while (n < cap)
-		n *= 2;
-	uint8_t *v = realloc(b->v, n);
-	if (!v)
-		return false;
+	void *v = b->v;
+	bool ok = grow(&v, &b->cap, cap, 1, 4096);
 	b->v = v;
-	b->cap = n;
-	return true;
+	return ok;
 }
 
 void cs__bytes_free(struct cs_bytes *b)

@@ -1,6 +1,7 @@
 /* A program outside the tree, built against an installed compsched with
  * `pkg-config --cflags --libs compsched` (.ci/run does this): plan, validate
- * through a JSON round trip, and print Figure 2's partner count. */
+ * through a JSON round trip, print Figure 2's partner count, and simulate
+ * the schedule on the full scene within the error bound. */
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -26,9 +27,22 @@ int main(void)
 			most = cs_cost_stage(cost, i)->max_partners;
 	printf("2-3-swap N=7: %d stages, at most %d partners a stage\n", (int)cs_schedule_stages(back),
 	       most);
+	struct cs_scene_params sp = {"full", 7, 1024, 1024, 1, 1.0, cs_schedule_order(back)};
+	cs_layers *layers;
+	cs_sim_result *r;
+	if (cs_layers_scene(&sp, &layers, &err) != CS_OK ||
+	    cs_simulate(back, layers, NULL, &r, &err) != CS_OK) {
+		fprintf(stderr, "consumer: %s\n", err.msg);
+		return 1;
+	}
+	double ratio = cs_sim_bound_ratio(r);
+	printf("simulated: max error %.3g, %.3g of the bound\n",
+	       cs_sim_error_of(r, CS_SIM_SCHEDULE)->max_abs, ratio);
+	cs_sim_result_free(r);
+	cs_layers_free(layers);
 	cs_cost_free(cost);
 	cs_schedule_free(back);
 	cs_schedule_free(s);
 	free(text);
-	return most == 4 ? 0 : 1;
+	return most == 4 && ratio <= 1 ? 0 : 1;
 }
