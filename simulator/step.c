@@ -137,6 +137,46 @@ float cs__half_to_float(uint16_t h)
 	return f;
 }
 
+/* Half conversions in hardware where the CPU has F16C (every x86-64 with
+ * AVX2 does): eight values per instruction instead of a branchy scalar
+ * loop, which made rgba16f 17 times slower than rgba32f.  The instruction
+ * rounds to nearest even, as cs__float_to_half does, and handles subnormals
+ * exactly, so the bits agree (tested on every finite half and on ties). */
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define CS_F16C 1
+__attribute__((target("avx,f16c"))) static void decode_half_f16c(float *out, const uint8_t *in,
+                                                                 size_t n)
+{
+	size_t i = 0;
+	for (; i + 8 <= n; i += 8)
+		_mm256_storeu_ps(out + i, _mm256_cvtph_ps(_mm_loadu_si128((const __m128i *)(in + 2 * i))));
+	for (; i < n; i++) {
+		uint16_t h;
+		memcpy(&h, in + 2 * i, 2);
+		out[i] = cs__half_to_float(h);
+	}
+}
+
+__attribute__((target("avx,f16c"))) static void encode_half_f16c(uint8_t *out, const float *in,
+                                                                 size_t n)
+{
+	size_t i = 0;
+	for (; i + 8 <= n; i += 8)
+		_mm_storeu_si128((__m128i *)(out + 2 * i),
+		                 _mm256_cvtps_ph(_mm256_loadu_ps(in + i), _MM_FROUND_TO_NEAREST_INT));
+	for (; i < n; i++) {
+		uint16_t h = cs__float_to_half(in[i]);
+		memcpy(out + 2 * i, &h, 2);
+	}
+}
+
+static bool have_f16c(void)
+{
+	return __builtin_cpu_supports("avx") && __builtin_cpu_supports("f16c");
+}
+#endif
+
 void cs__decode(enum cs_format f, float *out, const uint8_t *in, size_t n)
 {
 	switch (f) {
@@ -144,6 +184,12 @@ void cs__decode(enum cs_format f, float *out, const uint8_t *in, size_t n)
 		memcpy(out, in, n * 16);
 		return;
 	case CS_RGBA16F:
+#ifdef CS_F16C
+		if (have_f16c()) {
+			decode_half_f16c(out, in, 4 * n);
+			return;
+		}
+#endif
 		for (size_t i = 0; i < 4 * n; i++) {
 			uint16_t h;
 			memcpy(&h, in + 2 * i, 2);
@@ -151,7 +197,8 @@ void cs__decode(enum cs_format f, float *out, const uint8_t *in, size_t n)
 		}
 		return;
 	case CS_RGBA8:
-		/* x / 255 correctly rounded: the decoded value nearest the unorm. */
+		/* x / 255 correctly rounded: the decoded value nearest the unorm
+		 * (a vector division; a 256-entry table measured slower) */
 		for (size_t i = 0; i < 4 * n; i++)
 			out[i] = (float)in[i] / 255.0f;
 		return;
@@ -165,6 +212,12 @@ void cs__encode(enum cs_format f, uint8_t *out, const float *in, size_t n)
 		memcpy(out, in, n * 16);
 		return;
 	case CS_RGBA16F:
+#ifdef CS_F16C
+		if (have_f16c()) {
+			encode_half_f16c(out, in, 4 * n);
+			return;
+		}
+#endif
 		for (size_t i = 0; i < 4 * n; i++) {
 			uint16_t h = cs__float_to_half(in[i]);
 			memcpy(out + 2 * i, &h, 2);

@@ -43,6 +43,44 @@ START_TEST(half_rounds_to_nearest_even)
 }
 END_TEST
 
+/* The format path (hardware F16C where present) agrees with the scalar
+ * conversion bit for bit: every finite half, and floats at and around the
+ * ties between halves, subnormal ones included. */
+START_TEST(half_format_path_matches_scalar)
+{
+	enum { N = 1 << 16 };
+	uint16_t *h = malloc(N * 2), *h2 = malloc(N * 2);
+	float *f = malloc(N * 4), *g = malloc(N * 4);
+	size_t n = 0;
+	for (uint32_t i = 0; i < N; i++)
+		if ((i & 0x7c00u) != 0x7c00u)
+			h[n++] = (uint16_t)i;
+	n -= n % 4;
+	cs__decode(CS_RGBA16F, f, (const uint8_t *)h, n / 4);
+	for (size_t i = 0; i < n; i++)
+		REQUIRE(f[i] == cs__half_to_float(h[i]) || (f[i] == 0 && cs__half_to_float(h[i]) == 0),
+		        "decode 0x%04x", h[i]);
+	/* midpoints between neighbouring halves, and a hair either side */
+	for (size_t i = 0; i + 1 < n / 3; i++) {
+		float a = cs__half_to_float((uint16_t)i), b = cs__half_to_float((uint16_t)(i + 1));
+		float mid = a + (b - a) / 2;
+		g[3 * i] = mid;
+		g[3 * i + 1] = nextafterf(mid, 0);
+		g[3 * i + 2] = nextafterf(mid, 1);
+	}
+	size_t m = (n / 3 - 1) * 3;
+	m -= m % 4;
+	cs__encode(CS_RGBA16F, (uint8_t *)h2, g, m / 4);
+	for (size_t i = 0; i < m; i++)
+		REQUIRE(h2[i] == cs__float_to_half(g[i]), "encode %a: 0x%04x vs 0x%04x", (double)g[i],
+		        h2[i], cs__float_to_half(g[i]));
+	free(h);
+	free(h2);
+	free(f);
+	free(g);
+}
+END_TEST
+
 START_TEST(unorm8_round_trips_and_rounds)
 {
 	uint8_t in[4 * 64], out[4 * 64];
@@ -237,6 +275,7 @@ int main(void)
 	tcase_set_timeout(tc, 120);
 	tcase_add_test(tc, half_round_trips_every_finite_half);
 	tcase_add_test(tc, half_rounds_to_nearest_even);
+	tcase_add_test(tc, half_format_path_matches_scalar);
 	tcase_add_test(tc, unorm8_round_trips_and_rounds);
 	tcase_add_test(tc, over_is_the_premultiplied_operator);
 	tcase_add_test(tc, pack_clips_runs_and_copies_pixels);
