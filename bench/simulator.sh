@@ -52,19 +52,22 @@ for n in 4096 65536 4194304; do
 done
 echo
 
-echo "## 2. run time against error: 2-3 swap, N = 64, 1024x1024"
+echo "## 2. run time against error: N = 64, 1024x1024"
 tsv="$out/time-error.tsv"
-printf 'scene\tformat\tthreshold\tseconds\tmax_error\trmse\tsent_MiB\n' >"$tsv"
-for scene in full bricks; do
-	for fmt in rgba32f rgba16f rgba8; do
-		for th in exact blank=1e-3 blank=1e-2 blank=1e-1 opaque=1e-3 opaque=1e-2 opaque=1e-1; do
-			args=(-a 2-3-swap -n 64 -p 1024x1024 --scene "$scene" --format "$fmt")
-			case $th in
-			blank=*) args+=(--blank-alpha "${th#blank=}") ;;
-			opaque=*) args+=(--opaque-alpha "${th#opaque=}") ;;
-			esac
-			read -r t e r s < <(sim "${args[@]}")
-			printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$scene" "$fmt" "$th" "$t" "$e" "$r" "$s" >>"$tsv"
+printf 'algorithm\tscene\tformat\tthreshold\tseconds\tmax_error\trmse\tsent_MiB\n' >"$tsv"
+for alg in 2-3-swap direct-send; do
+	for scene in full bricks; do
+		for fmt in rgba32f rgba16f rgba8; do
+			for th in exact blank=1e-3 blank=1e-2 blank=1e-1 opaque=1e-3 opaque=1e-2 opaque=1e-1; do
+				args=(-a "$alg" -n 64 -p 1024x1024 --scene "$scene" --format "$fmt")
+				case $th in
+				blank=*) args+=(--blank-alpha "${th#blank=}") ;;
+				opaque=*) args+=(--opaque-alpha "${th#opaque=}") ;;
+				esac
+				read -r t e r s < <(sim "${args[@]}")
+				printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$alg" "$scene" "$fmt" "$th" "$t" "$e" \
+					"$r" "$s" >>"$tsv"
+			done
 		done
 	done
 done
@@ -75,16 +78,17 @@ if command -v gnuplot >/dev/null; then
 		gnuplot <<EOF
 set terminal $term
 set output "$out/time-error.$ext"
-set title "compsched simulate: 2-3 swap, N = 64, 1024x1024 (compositing time vs max error)"
+set title "compsched simulate, N = 64, 1024x1024: compositing time vs max error"
 set xlabel "compositing time (s)"
 set ylabel "max abs error vs float64"
 set logscale y
 set format y "10^{%L}"
 set key outside right
 set datafile separator "\t"
-plot for [sc in "full bricks"] for [f in "rgba32f rgba16f rgba8"] \
-  "$tsv" using (strcol(1) eq sc && strcol(2) eq f ? \$4 : NaN):(\$5 > 0 ? \$5 : 1e-12) \
-  with points pointsize 1.5 title sc." ".f
+set logscale x
+plot for [a in "2-3-swap direct-send"] for [sc in "full bricks"] for [f in "rgba32f rgba16f rgba8"] \
+  "$tsv" using (strcol(1) eq a && strcol(2) eq sc && strcol(3) eq f ? \$5 : NaN):(\$6 > 0 ? \$6 : 1e-12) \
+  with points pointsize 1.5 title a." ".sc." ".f
 EOF
 	done
 	echo "plot: $out/time-error.png, $out/time-error.svg"

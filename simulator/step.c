@@ -69,6 +69,7 @@ void cs__blend_scratch_free(struct cs_blend_scratch *s)
 {
 	free(s->acc);
 	free(s->tmp);
+	free(s->sat);
 	cs__runs_free(&s->ra);
 	cs__runs_free(&s->rb);
 	*s = (struct cs_blend_scratch){0};
@@ -410,6 +411,33 @@ static void over_acc(enum cs_format f, float *acc, const uint8_t *back, size_t n
 	}
 }
 
+/* Mark the chunks of [b, e) (CHUNK pixels from b) that lie inside one run
+ * of the accumulator and whose every alpha is >= opaque; returns how many
+ * became marked. */
+static size_t saturate(const struct cs_runs *runs, const float *acc, uint32_t b, uint32_t e,
+                       float opaque, uint8_t *sat)
+{
+	size_t added = 0;
+	for (size_t i = 0; i < runs->n; i++) {
+		uint32_t rb = runs->v[i].b, re = runs->v[i].e;
+		for (size_t c = (rb - b + CHUNK - 1) / CHUNK;; c++) {
+			uint32_t c0 = b + (uint32_t)c * CHUNK, c1 = c0 + CHUNK < e ? c0 + CHUNK : e;
+			if (c0 >= re || c1 > re)
+				break;
+			if (sat[c])
+				continue;
+			bool all = true;
+			for (uint32_t x = c0; x < c1 && all; x++)
+				all = acc[4 * (size_t)x + 3] >= opaque;
+			if (all) {
+				sat[c] = 1;
+				added++;
+			}
+		}
+	}
+	return added;
+}
+
 static bool same_place(const struct cs_source *s, const uint8_t *out)
 {
 	return !s->packed && s->data == out;
@@ -494,6 +522,23 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 	if (!cs__blend_scratch_reserve(sc, e - b))
 		return CS_ENOMEM;
 	float *acc = sc->acc - 4 * (size_t)b; /* acc[4x] is offset x */
+	/* The opaque cut: a chunk of the accumulator whose every pixel is
+	 * active and at least `opaque` opaque would come out of over_cut
+	 * unchanged, bit for bit, whatever lies behind; so the fold skips it,
+	 * and stops once every chunk is skipped.  Direct send, which folds all
+	 * N layers in one record, saves most of its blends this way. */
+	size_t nchunks = (e - b + CHUNK - 1) / CHUNK, nsat = 0;
+	bool cut = opaque < 1.0f;
+	if (cut) {
+		if (sc->sat_cap < nchunks) {
+			uint8_t *v = realloc(sc->sat, nchunks);
+			if (!v)
+				return CS_ENOMEM;
+			sc->sat = v;
+			sc->sat_cap = nchunks;
+		}
+		memset(sc->sat, 0, nchunks);
+	}
 	struct cs_runs *cur = &sc->ra, *nxt = &sc->rb;
 	cur->n = 0;
 	{
@@ -508,6 +553,8 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 		}
 	}
 	for (size_t j = 1; j < k; j++) {
+		if (cut && (nsat += saturate(cur, acc, b, e, opaque, sc->sat)) == nchunks)
+			break;
 		struct walk B;
 		walk_start(&B, &sources[j], b, e);
 		if (!cs__runs_reserve(nxt, cur->n + sources[j].nruns + 1))
@@ -528,9 +575,17 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 			uint32_t y;
 			if (a_on && b_on) {
 				y = are < B.re ? are : B.re;
-				over_acc(f, acc + 4 * (size_t)x, walk_at(&B, x, bpp), y - x, opaque, sc->tmp);
-				cnt->in_pixels += y - x;
-				cnt->over_ops += y - x;
+				for (uint32_t c0 = x, c1; c0 < y; c0 = c1) {
+					size_t c = (c0 - b) / CHUNK;
+					c1 = b + (uint32_t)(c + 1) * CHUNK;
+					c1 = c1 < y ? c1 : y;
+					if (cut && sc->sat[c])
+						continue;
+					over_acc(f, acc + 4 * (size_t)c0, walk_at(&B, c0, bpp), c1 - c0, opaque,
+					         sc->tmp);
+					cnt->in_pixels += c1 - c0;
+					cnt->over_ops += c1 - c0;
+				}
 			} else if (a_on) {
 				y = are < B.rb ? are : B.rb;
 			} else {

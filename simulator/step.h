@@ -94,6 +94,8 @@ struct cs_blend_scratch {
 	float *acc;     /* float32 accumulator, dense over the buffer */
 	size_t acc_cap; /* pixels */
 	float *tmp;     /* decode space for one chunk */
+	uint8_t *sat;   /* per chunk of a record: saturated under the opaque cut */
+	size_t sat_cap;
 	struct cs_runs ra, rb;
 };
 void cs__blend_scratch_free(struct cs_blend_scratch *s);

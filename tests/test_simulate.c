@@ -340,13 +340,28 @@ START_TEST(thresholds_trade_bounded_error_for_traffic)
 		oe += cs_sim_stage_stats(exact, k)->over_ops;
 		oc += cs_sim_stage_stats(cut, k)->over_ops;
 	}
-	ck_assert_int_eq(oc, oe); /* the cut still visits, but blends nothing behind */
+	ck_assert_int_le(oc, oe);
 	/* what a cut drops sits behind alpha >= 0.8: at most 0.2 per channel */
 	e = cs_sim_error_of(cut, CS_SIM_SCHEDULE)->max_abs;
 	ck_assert_double_gt(e, 0);
 	ck_assert_double_le(e, 0.2 + cs_sim_bound(exact));
 	cs_sim_result_free(exact);
 	cs_sim_result_free(blank);
+	cs_sim_result_free(cut);
+	cs_layers_free(l);
+	cs_schedule_free(s);
+	/* direct send folds all N layers in one record: the cut skips most */
+	s = plan_ok("direct-send", 64, 64, 64);
+	l = scene("full", s, 1.0);
+	exact = sim(s, l, NULL);
+	o.opaque_alpha = 1e-3;
+	cut = sim(s, l, &o);
+	oe = cs_sim_stage_stats(exact, 1)->over_ops;
+	oc = cs_sim_stage_stats(cut, 1)->over_ops;
+	ck_assert_msg(oc * 4 < oe, "direct send: %lld over ops with the cut, %lld without",
+	              (long long)oc, (long long)oe);
+	ck_assert_double_le(cs_sim_error_of(cut, CS_SIM_SCHEDULE)->max_abs, 1e-3 + cs_sim_bound(exact));
+	cs_sim_result_free(exact);
 	cs_sim_result_free(cut);
 	cs_layers_free(l);
 	cs_schedule_free(s);

@@ -152,19 +152,22 @@ static uint32_t next(void)
 	return (uint32_t)rng;
 }
 
-/* Random run list inside [0, len) and random premultiplied pixels on it. */
-static void random_source(uint32_t len, struct cs_runs *r, float *dense)
+/* Random run list inside [0, len) (one run over all of it when full) and
+ * random premultiplied pixels on it. */
+static void random_source(uint32_t len, struct cs_runs *r, float *dense, bool full)
 {
 	r->n = 0;
 	cs__runs_reserve(r, len + 1);
-	uint32_t x = next() % 4;
+	uint32_t x = full ? 0 : next() % 4;
 	while (x < len) {
-		uint32_t e = x + 1 + next() % 9;
+		uint32_t e = full ? len : x + 1 + next() % 9;
 		if (e > len)
 			e = len;
 		cs__runs_append(r, x, e);
 		for (uint32_t p = x; p < e; p++) {
-			float a = (float)(next() % 1000) / 1000.0f;
+			/* full sources are at least half opaque, so two of them pass
+			 * the cut at 0.3 everywhere */
+			float a = (float)(next() % 1000) / (full ? 2000.0f : 1000.0f) + (full ? 0.5f : 0.0f);
 			dense[4 * p + 3] = a;
 			for (uint32_t c = 0; c < 3; c++)
 				dense[4 * p + c] = a * (float)(next() % 1000) / 1000.0f;
@@ -183,9 +186,9 @@ static bool in_runs(const struct cs_runs *r, uint32_t x)
 
 /* A blend record of k sources, some packed, one dense living in the output,
  * against the per-pixel left fold over the active sources. */
-static void check_blend(size_t k, enum cs_format fmt)
+static void check_blend(size_t k, enum cs_format fmt, float opaque)
 {
-	enum { LEN = 300 };
+	enum { LEN = 1300 }; /* several chunks of the opaque cut */
 	size_t bpp = cs_format_bytes(fmt);
 	struct cs_runs runs[8] = {0};
 	float *dense[8];
@@ -197,12 +200,12 @@ static void check_blend(size_t k, enum cs_format fmt)
 	for (size_t j = 0; j < k; j++) {
 		dense[j] = calloc(4 * LEN, sizeof(float));
 		stored[j] = calloc(LEN, bpp);
-		random_source(LEN, &runs[j], dense[j]);
+		random_source(LEN, &runs[j], dense[j], j < 2); /* full ones saturate the cut */
 		cs__encode(fmt, stored[j], dense[j], LEN);
 		if (j == own) {
 			src[j] = (struct cs_source){runs[j].v, runs[j].n, stored[j], false};
 		} else {
-			ck_assert_int_ge(cs__pack(bpp, runs[j].v, runs[j].n, stored[j], 10, 290,
+			ck_assert_int_ge(cs__pack(bpp, runs[j].v, runs[j].n, stored[j], 10, LEN - 10,
 			                          &packed_runs[j], &packed[j]), 0);
 			src[j] = (struct cs_source){packed_runs[j].v, packed_runs[j].n, packed[j].v, true};
 		}
@@ -210,7 +213,7 @@ static void check_blend(size_t k, enum cs_format fmt)
 	/* expected: the fold of decoded stored values over the active sources */
 	float expect[4 * LEN];
 	bool active[LEN] = {0};
-	for (uint32_t x = 10; x < 290; x++) {
+	for (uint32_t x = 10; x < LEN - 10; x++) {
 		float acc[4] = {0};
 		bool any = false;
 		for (size_t j = 0; j < k; j++) {
@@ -219,7 +222,7 @@ static void check_blend(size_t k, enum cs_format fmt)
 			float v[4];
 			cs__decode(fmt, v, stored[j] + x * bpp, 1);
 			if (any)
-				cs__over(acc, acc, v, 1);
+				cs__over_cut(acc, acc, v, 1, opaque);
 			else
 				memcpy(acc, v, sizeof acc);
 			any = true;
@@ -231,16 +234,29 @@ static void check_blend(size_t k, enum cs_format fmt)
 	struct cs_blend_scratch sc = {0};
 	struct cs_blend_count cnt = {0, 0};
 	uint8_t *outbuf = stored[own];
-	ck_assert_int_eq(cs__blend(fmt, src, k, 10, 290, outbuf, &out, 2.0f, &sc, &cnt), CS_OK);
-	for (uint32_t x = 10; x < 290; x++) {
+	uint8_t *saved = malloc(LEN * bpp);
+	memcpy(saved, outbuf, LEN * bpp);
+	ck_assert_int_eq(cs__blend(fmt, src, k, 10, LEN - 10, outbuf, &out, opaque, &sc, &cnt), CS_OK);
+	for (uint32_t x = 10; x < LEN - 10; x++) {
 		REQUIRE(in_runs(&out, x) == active[x], "k=%zu x=%u: active %d", k, x, active[x]);
 		if (!active[x])
 			continue;
 		uint8_t want[16];
 		cs__encode(fmt, want, expect + 4 * x, 1);
-		REQUIRE(memcmp(outbuf + x * bpp, want, bpp) == 0, "k=%zu %s x=%u differs", k,
-		        cs_format_name(fmt), x);
+		REQUIRE(memcmp(outbuf + x * bpp, want, bpp) == 0, "k=%zu %s opaque %g x=%u differs", k,
+		        cs_format_name(fmt), (double)opaque, x);
 	}
+	/* the cut saves work on records of three or more sources */
+	if (k >= 3 && opaque < 0.75f) {
+		struct cs_runs out2 = {0};
+		struct cs_blend_count all = {0, 0};
+		memcpy(outbuf, saved, LEN * bpp);
+		ck_assert_int_eq(cs__blend(fmt, src, k, 10, LEN - 10, outbuf, &out2, 2.0f, &sc, &all), CS_OK);
+		REQUIRE(cnt.over_ops < all.over_ops, "k=%zu opaque %g: %lld over ops, %lld without the cut",
+		        k, (double)opaque, (long long)cnt.over_ops, (long long)all.over_ops);
+		cs__runs_free(&out2);
+	}
+	free(saved);
 	/* runs sorted, disjoint, merged */
 	for (size_t i = 0; i < out.n; i++) {
 		REQUIRE_I(out.v[i].b, <, out.v[i].e);
@@ -261,10 +277,14 @@ static void check_blend(size_t k, enum cs_format fmt)
 START_TEST(blend_matches_the_per_pixel_fold)
 {
 	static const enum cs_format fmts[] = {CS_RGBA32F, CS_RGBA16F, CS_RGBA8};
-	for (int rep = 0; rep < 20; rep++)
+	/* the opaque cut skips whole saturated chunks: the same bits as the
+	 * per-pixel cut */
+	static const float opaque[] = {2.0f, 0.9f, 0.3f};
+	for (int rep = 0; rep < 10; rep++)
 		for (size_t k = 1; k <= 8; k++)
 			for (int f = 0; f < 3; f++)
-				check_blend(k, fmts[f]);
+				for (int o = 0; o < 3; o++)
+					check_blend(k, fmts[f], opaque[o]);
 }
 END_TEST
 
