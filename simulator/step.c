@@ -267,7 +267,9 @@ CS_KERNEL void cs__over_cut(float *out, const float *front, const float *back, s
 {
 	for (size_t i = 0; i < n; i++) {
 		const float *fp = front + 4 * i, *bp = back + 4 * i;
-		float t = fp[3] >= opaque ? 0.0f : 1.0f - fp[3];
+		/* a 0/1 factor, not a branch, so the loop vectorises; t is exactly
+		 * 1 - alpha or +0 either way */
+		float t = (float)(fp[3] < opaque) * (1.0f - fp[3]);
 		float r = fp[0] + t * bp[0], g = fp[1] + t * bp[1];
 		float bl = fp[2] + t * bp[2], a = fp[3] + t * bp[3];
 		out[4 * i] = r;
