@@ -18,16 +18,19 @@ add_project_arguments(cc.get_supported_arguments([
 m_dep = cc.find_library('m', required : false)
 cjson_dep = dependency('libcjson')
 png_dep = dependency('libpng')
+cgraph_dep = dependency('libcgraph')
+gvc_dep = dependency('libgvc')
 check_dep = dependency('check', required : get_option('tests'))
 
 inc = include_directories('include')
 subdir('include/compsched')
 subdir('planner')
 subdir('simulator')
+subdir('diagram')
 
-libcompsched = library('compsched', planner_sources, simulator_sources,
+libcompsched = library('compsched', planner_sources, simulator_sources, diagram_sources,
   include_directories : [inc, include_directories('planner')],
-  dependencies : [cjson_dep, png_dep, m_dep],
+  dependencies : [cjson_dep, png_dep, cgraph_dep, gvc_dep, m_dep],
   gnu_symbol_visibility : 'hidden',
   c_args : ['-DCS_BUILDING_LIBRARY'],
   version : meson.project_version(),
@@ -38,7 +41,7 @@ compsched_dep = declare_dependency(link_with : libcompsched, include_directories
 # symbols are still visible.
 internal_dep = declare_dependency(link_with : libcompsched.get_static_lib(),
   include_directories : [inc, include_directories('planner', 'simulator')],
-  dependencies : [cjson_dep, png_dep, m_dep])
+  dependencies : [cjson_dep, png_dep, cgraph_dep, gvc_dep, m_dep])
 
 pkg = import('pkgconfig')
 pkg.generate(libcompsched,

@@ -25,6 +25,13 @@ bool parse_double(const char *s, double *out);
 int parse_plan(const char *ranks, const char *pixels, const char *order, int32_t *n, int64_t *w,
                int64_t *h, int32_t **order_out);
 
+/* A schedule from a file (or - for stdin), or planned from -a/-n/-p/--order;
+ * exactly one of the two.  Prints its message and returns 2 on bad input. */
+int load_or_plan(const char *file, const char *algorithm, const char *ranks, const char *pixels,
+                 const char *order, cs_schedule **s);
+
 int cmd_simulate(int argc, char **argv);
+int cmd_dot(int argc, char **argv);
+int cmd_matrix(int argc, char **argv);
 
 #endif

@@ -241,6 +241,29 @@ int parse_plan(const char *ranks, const char *pixels, const char *order, int32_t
 	return rc;
 }
 
+int load_or_plan(const char *file, const char *algorithm, const char *ranks, const char *pixels,
+                 const char *order, cs_schedule **s)
+{
+	struct cs_err err;
+	if (file) {
+		if (algorithm || ranks || pixels || order)
+			return fail("give a SCHEDULE file or -a/-n/-p, not both");
+		return cs_schedule_load(file, s, &err) == CS_OK ? 0 : fail_err(&err);
+	}
+	if (!algorithm)
+		return fail("a SCHEDULE file or -a ALGO -n N -p PIXELS is required; see --help");
+	int32_t n;
+	int64_t w, h;
+	int32_t *o;
+	int rc = parse_plan(ranks, pixels, order, &n, &w, &h, &o);
+	if (rc)
+		return rc;
+	struct cs_plan_params p = {algorithm, n, w, h, o};
+	enum cs_status st = cs_plan(&p, s, &err);
+	free(o);
+	return st == CS_OK ? 0 : fail_err(&err);
+}
+
 static int make_schedule(const struct plan_args *a, cs_schedule **s)
 {
 	if (!a->algorithm)
@@ -686,6 +709,7 @@ int main(int argc, char **argv)
 		int (*run)(int, char **);
 	} cmds[] = {{"plan", cmd_plan}, {"validate", cmd_validate}, {"cost", cmd_cost},
 	            {"sweep", cmd_sweep}, {"simulate", cmd_simulate},
+	            {"dot", cmd_dot},           {"matrix", cmd_matrix},
 	            {"algorithms", cmd_algorithms}};
 	for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
 		if (strcmp(c, cmds[i].name) == 0) {

@@ -39,3 +39,6 @@ endforeach
 
 exe = executable('test_layers', 'test_layers.c', dependencies : test_deps)
 test('layers', exe, env : test_env, timeout : 600, is_parallel : true)
+
+exe = executable('test_diagram', 'test_diagram.c', dependencies : test_deps + [cgraph_dep])
+test('diagram', exe, env : test_env, timeout : 600, is_parallel : true)

@@ -263,8 +263,8 @@ END_TEST
 
 START_TEST(help_everywhere)
 {
-	const char *cmds[] = {"plan", "validate", "cost", "sweep", "simulate"};
-	for (size_t i = 0; i < 5; i++) {
+	const char *cmds[] = {"plan", "validate", "cost", "sweep", "simulate", "dot", "matrix"};
+	for (size_t i = 0; i < 7; i++) {
 		struct run r = run(ARGS(cmds[i], "--help"), NULL);
 		ck_assert_int_eq(r.status, 0);
 		ck_assert_ptr_nonnull(strstr(r.out, "usage: compsched "));
@@ -361,6 +361,43 @@ START_TEST(simulate_bad_input)
 }
 END_TEST
 
+START_TEST(diagrams)
+{
+	struct run r = run(ARGS("dot", "-a", "2-3-swap", "-n", "7", "-p", "1024x1024"), NULL);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "digraph compositing_tree"));
+	ck_assert_ptr_nonnull(strstr(r.out, "stage 2\\n4 0 2 5 1 3 6"));
+	done(&r);
+	char *golden7 = golden(7);
+	r = run(ARGS("matrix", "-", "--stage", "2", "-T", "dot"), golden7);
+	free(golden7);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "<B>stage 2</B>"));
+	ck_assert_ptr_null(strstr(r.out, "<B>stage 1</B>"));
+	done(&r);
+	char dir[] = "/tmp/cs-dia-XXXXXX";
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	char png[256];
+	snprintf(png, sizeof png, "%s/m.png", dir);
+	r = run(ARGS("matrix", "-a", "2-3-swap", "-n", "9", "-p", "1024x1024", "-T", "png", "-o", png), NULL);
+	ck_assert_int_eq(r.status, 0);
+	done(&r);
+	char *t = read_text(png);
+	ck_assert_mem_eq(t, "\x89PNG", 4);
+	free(t);
+	unlink(png);
+	bad(ARGS("dot", "-a", "2-3-swap", "-n", "7", "-p", "64", "-T", "gif"), NULL,
+	    "unknown diagram format 'gif'");
+	bad(ARGS("matrix", "-a", "2-3-swap", "-n", "200", "-p", "64", "-o", png), NULL,
+	    "at most 128 ranks");
+	ck_assert_int_ne(access(png, F_OK), 0);
+	bad(ARGS("dot", "-a", "2-3-swap", "-n", "7", "-p", "64", "--stage", "1"), NULL,
+	    "--stage applies to matrix only");
+	bad(ARGS("dot"), NULL, "is required");
+	rmdir(dir);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("cli");
@@ -375,6 +412,7 @@ int main(void)
 	tcase_add_test(tc, help_everywhere);
 	tcase_add_test(tc, simulate_writes_image_png_and_report);
 	tcase_add_test(tc, simulate_bad_input);
+	tcase_add_test(tc, diagrams);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }

@@ -10,6 +10,7 @@
 #include <compsched/cost.h>
 #include <compsched/simulate.h>
 #include <compsched/image.h>
+#include <compsched/diagram.h>
 
 #define COMPSCHED_VERSION "0.1.0"
 
