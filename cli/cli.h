@@ -30,8 +30,13 @@ int parse_plan(const char *ranks, const char *pixels, const char *order, int32_t
 int load_or_plan(const char *file, const char *algorithm, const char *ranks, const char *pixels,
                  const char *order, cs_schedule **s);
 
+/* The sweep summary: section 5's pixel figures and Figure 7's partners. */
+void print_sweep_stats(const char *algorithm, const struct cs_sweep_stats *u, int32_t lo,
+                       int32_t hi, int64_t pixels);
+
 int cmd_simulate(int argc, char **argv);
 int cmd_dot(int argc, char **argv);
 int cmd_matrix(int argc, char **argv);
+int cmd_reproduce(int argc, char **argv);
 
 #endif

@@ -459,19 +459,14 @@ static const char *sweep_help =
 
 struct summary {
 	const char *algorithm;
-	int count;
-	double psr_max, psr_sum, pb_max, pb_sum;
-	double nsr_ceil_sum, nsr_floor_sum; /* Nsendrecv / ceil(log2 N), / floor(log2 N) */
-	int32_t psr_at, pb_at, nsr_max_at;
-	int64_t nsr_max;
-	int64_t partner_hist[6]; /* per-stage maxima 1, 2, 3, 4, 5+ (index 0 unused) */
-	int64_t stage_count;
+	struct cs_sweep_stats st;
 };
 
-static void print_summary(const struct summary *u, int32_t lo, int32_t hi, int64_t pixels)
+void print_sweep_stats(const char *algorithm, const struct cs_sweep_stats *u, int32_t lo,
+                       int32_t hi, int64_t pixels)
 {
-	printf("%s, N = %d..%d, P = %" PRId64 ": %d schedules with at least one stage\n",
-	       u->algorithm, (int)lo, (int)hi, pixels, u->count);
+	printf("%s, N = %d..%d, P = %" PRId64 ": %d schedules with at least one stage\n", algorithm,
+	       (int)lo, (int)hi, pixels, (int)u->count);
 	if (u->count == 0)
 		return;
 	printf("  psendrecv: max %.4f P (N = %d), mean %.4f P\n", u->psr_max, (int)u->psr_at,
@@ -481,11 +476,11 @@ static void print_summary(const struct summary *u, int32_t lo, int32_t hi, int64
 	printf("  nsendrecv: max %" PRId64 " (N = %d), mean %.4f x ceil(log2 N) (%.4f x floor(log2 N))\n",
 	       u->nsr_max, (int)u->nsr_max_at, u->nsr_ceil_sum / u->count,
 	       u->nsr_floor_sum / u->count);
-	printf("  per-stage partner maxima over %" PRId64 " stages:", u->stage_count);
+	printf("  per-stage partner maxima over %" PRId64 " stages:", u->stages);
 	for (int k = 1; k <= 5; k++)
 		if (u->partner_hist[k])
 			printf(" %s%d: %.1f%%", k == 5 ? ">=" : "", k,
-			       100.0 * (double)u->partner_hist[k] / (double)u->stage_count);
+			       100.0 * (double)u->partner_hist[k] / (double)u->stages);
 	printf("\n");
 }
 
@@ -601,33 +596,11 @@ static int cmd_sweep(int argc, char **argv)
 			const double p = (double)cs_schedule_pixels(s);
 			size_t len = 0;
 			partners[0] = '\0';
-			for (int32_t i = 1; i <= t->stages; i++) {
-				int32_t mp = cs_cost_stage(cost, i)->max_partners;
-				if (len < partners_size)
-					len += (size_t)snprintf(partners + len, partners_size - len, "%s%d",
-					                        i > 1 ? "," : "", (int)mp);
-				u->partner_hist[mp >= 5 ? 5 : mp]++;
-				u->stage_count++;
-			}
+			for (int32_t i = 1; i <= t->stages && len < partners_size; i++)
+				len += (size_t)snprintf(partners + len, partners_size - len, "%s%d", i > 1 ? "," : "",
+				                        (int)cs_cost_stage(cost, i)->max_partners);
+			cs_sweep_stats_add(&u->st, cost);
 			const double psr = (double)t->psendrecv / p, pb = (double)t->pblend / p;
-			if (t->stages > 0) {
-				int32_t clog = 0, flog = 0;
-				while (((int64_t)1 << clog) < n)
-					clog++;
-				while (((int64_t)2 << flog) <= n)
-					flog++;
-				if (u->count == 0 || psr > u->psr_max)
-					u->psr_max = psr, u->psr_at = n;
-				if (u->count == 0 || pb > u->pb_max)
-					u->pb_max = pb, u->pb_at = n;
-				if (u->count == 0 || t->nsendrecv > u->nsr_max)
-					u->nsr_max = t->nsendrecv, u->nsr_max_at = n;
-				u->psr_sum += psr;
-				u->pb_sum += pb;
-				u->nsr_ceil_sum += (double)t->nsendrecv / clog;
-				u->nsr_floor_sum += (double)t->nsendrecv / flog;
-				u->count++;
-			}
 			if (table)
 				fprintf(o.f,
 				        "%s%c%d%c%d%c%s%s%s%c%" PRId64 "%c%.6f%c%.6f%c%" PRId64
@@ -649,7 +622,7 @@ static int cmd_sweep(int argc, char **argv)
 	table = false;
 	if (summary)
 		for (int ai = 0; ai < nalg; ai++)
-			print_summary(&sums[ai], lo, hi, w * h);
+			print_sweep_stats(sums[ai].algorithm, &sums[ai].st, lo, hi, w * h);
 out:
 	if (table)
 		output_abort(&o);
@@ -710,6 +683,7 @@ int main(int argc, char **argv)
 	} cmds[] = {{"plan", cmd_plan}, {"validate", cmd_validate}, {"cost", cmd_cost},
 	            {"sweep", cmd_sweep}, {"simulate", cmd_simulate},
 	            {"dot", cmd_dot},           {"matrix", cmd_matrix},
+	            {"reproduce", cmd_reproduce},
 	            {"algorithms", cmd_algorithms}};
 	for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
 		if (strcmp(c, cmds[i].name) == 0) {

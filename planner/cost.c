@@ -10,6 +10,16 @@
 
 #include "internal.h"
 
+static int cmp_src_dst(const void *a, const void *b)
+{
+	const struct cs_message *x = a, *y = b;
+	if (x->src != y->src)
+		return x->src < y->src ? -1 : 1;
+	if (x->dst != y->dst)
+		return x->dst < y->dst ? -1 : 1;
+	return (x->begin > y->begin) - (x->begin < y->begin);
+}
+
 struct cs_cost {
 	int32_t nranks, nstages;
 	int64_t pixels;
@@ -198,4 +208,121 @@ enum cs_status cs_cost_predict(const cs_cost *c, const struct cs_net *net, struc
 	}
 	out->t_comp_rank = worst;
 	return CS_OK;
+}
+
+void cs_sweep_stats_add(struct cs_sweep_stats *u, const cs_cost *c)
+{
+	const struct cs_cost_totals *t = &c->totals;
+	const double p = (double)c->pixels;
+	const int32_t n = c->nranks;
+	for (int32_t i = 0; i < t->stages; i++) {
+		int32_t mp = c->stages[i].max_partners;
+		u->partner_hist[mp >= 5 ? 5 : mp < 0 ? 0 : mp]++;
+		u->stages++;
+	}
+	if (t->stages == 0)
+		return;
+	int32_t clog = 0, flog = cs__log2_floor(n);
+	while (((int64_t)1 << clog) < n)
+		clog++;
+	const double psr = (double)t->psendrecv / p, pb = (double)t->pblend / p;
+	if (u->count == 0 || psr > u->psr_max) {
+		u->psr_max = psr;
+		u->psr_at = n;
+	}
+	if (u->count == 0 || pb > u->pb_max) {
+		u->pb_max = pb;
+		u->pb_at = n;
+	}
+	if (u->count == 0 || t->nsendrecv > u->nsr_max) {
+		u->nsr_max = t->nsendrecv;
+		u->nsr_max_at = n;
+	}
+	u->psr_sum += psr;
+	u->pb_sum += pb;
+	u->nsr_ceil_sum += (double)t->nsendrecv / clog;
+	u->nsr_floor_sum += (double)t->nsendrecv / flog;
+	u->count++;
+}
+
+enum cs_status cs_predict_protocol(const cs_schedule *s, const struct cs_net *net,
+                                   double eager_limit, double rendezvous_extra,
+                                   struct cs_protocol_time *out, struct cs_err *err)
+{
+	if (!(net->latency >= 0) || !(net->bandwidth > 0) || !(net->blend_rate > 0) ||
+	    !(net->bytes_per_pixel > 0) || !(rendezvous_extra >= 0))
+		return cs__fail(err, CS_EINVAL,
+		                "network parameters need latency >= 0, rendezvous extra >= 0 and "
+		                "positive bandwidth, blend rate and bytes per pixel");
+	const int32_t n = cs_schedule_ranks(s);
+	const double bpp = net->bytes_per_pixel;
+	double *snd = malloc((size_t)n * sizeof *snd), *rcv = malloc((size_t)n * sizeof *rcv);
+	int64_t *blend = malloc((size_t)n * sizeof *blend);
+	struct cs_message *sorted = NULL;
+	size_t sorted_cap = 0;
+	enum cs_status st = CS_OK;
+	*out = (struct cs_protocol_time){0, 0, 0};
+	if (!snd || !rcv || !blend) {
+		st = cs__fail(err, CS_ENOMEM, "out of memory");
+		goto done;
+	}
+	for (int32_t stage = 1; stage <= cs_schedule_stages(s); stage++) {
+		size_t nm, nb;
+		const struct cs_message *m = cs_schedule_messages(s, stage, &nm);
+		const struct cs_blend *b = cs_schedule_blends(s, stage, &nb);
+		/* packing per partner needs the messages by (src, dst): the
+		 * planner's canonical order; a loaded file may need sorting */
+		bool in_order = true;
+		for (size_t i = 1; i < nm && in_order; i++)
+			in_order = m[i - 1].src < m[i].src ||
+			           (m[i - 1].src == m[i].src && m[i - 1].dst <= m[i].dst);
+		if (!in_order) {
+			if (sorted_cap < nm) {
+				struct cs_message *v = realloc(sorted, nm * sizeof *v);
+				if (!v) {
+					st = cs__fail(err, CS_ENOMEM, "out of memory");
+					goto done;
+				}
+				sorted = v;
+				sorted_cap = nm;
+			}
+			memcpy(sorted, m, nm * sizeof *m);
+			qsort(sorted, nm, sizeof *sorted, cmp_src_dst);
+			m = sorted;
+		}
+		for (int32_t r = 0; r < n; r++) {
+			snd[r] = rcv[r] = 0;
+			blend[r] = 0;
+		}
+		for (size_t i = 0; i < nm;) {
+			size_t j = i;
+			int64_t px = 0;
+			for (; j < nm && m[j].src == m[i].src && m[j].dst == m[i].dst; j++)
+				px += m[j].end - m[j].begin;
+			double bytes = (double)px * bpp;
+			double t = net->latency + (eager_limit > 0 && bytes > eager_limit ? rendezvous_extra : 0) +
+			           bytes / net->bandwidth;
+			snd[m[i].src] += t;
+			rcv[m[i].dst] += t;
+			i = j;
+		}
+		for (size_t i = 0; i < nb; i++)
+			blend[b[i].rank] += (b[i].end - b[i].begin) * (int64_t)b[i].nsources;
+		double x = 0;
+		int64_t bl = 0;
+		for (int32_t r = 0; r < n; r++) {
+			double t = snd[r] > rcv[r] ? snd[r] : rcv[r];
+			x = t > x ? t : x;
+			bl = blend[r] > bl ? blend[r] : bl;
+		}
+		out->t_exchange += x;
+		out->t_blend += (double)bl * bpp / net->blend_rate;
+	}
+	out->t_total = out->t_exchange + out->t_blend;
+done:
+	free(snd);
+	free(rcv);
+	free(blend);
+	free(sorted);
+	return st;
 }

@@ -120,6 +120,98 @@ START_TEST(bound_holds)
 }
 END_TEST
 
+/* Figure 7's statistics over N = 2..9, against the per-stage partner maxima
+ * read off Figures 1-3 and the trees of the other N:
+ * N:        2  3  4    5    6    7    8      9
+ * maxima:   1  2  1,1  2,2  2,1  2,4  1,1,1  2,2,2
+ * Nsendrecv 1  2  2    4    3    6    3      6 */
+START_TEST(sweep_stats_by_hand)
+{
+	static const int64_t nsr[] = {1, 2, 2, 4, 3, 6, 3, 6};
+	struct cs_sweep_stats u = {0};
+	for (int32_t n = 2; n <= 9; n++) {
+		cs_schedule *s = plan_ok("2-3-swap", n, 1024, 1024);
+		cs_cost *c;
+		struct cs_err err;
+		ck_assert_int_eq(cs_cost_create(s, &c, &err), CS_OK);
+		ck_assert_int_eq(cs_cost_totals(c)->nsendrecv, nsr[n - 2]);
+		cs_sweep_stats_add(&u, c);
+		cs_cost_free(c);
+		cs_schedule_free(s);
+	}
+	ck_assert_int_eq(u.count, 8);
+	ck_assert_int_eq(u.stages, 16);
+	ck_assert_int_eq(u.partner_hist[1], 7);
+	ck_assert_int_eq(u.partner_hist[2], 8);
+	ck_assert_int_eq(u.partner_hist[3], 0);
+	ck_assert_int_eq(u.partner_hist[4], 1);
+	ck_assert_int_eq(u.nsr_max, 6);
+	ck_assert_int_eq(u.nsr_max_at, 7);
+	/* sum of Nsendrecv / ceil(log2 N): 1 + 1 + 1 + 4/3 + 1 + 2 + 1 + 6/4 */
+	ck_assert_double_eq_tol(u.nsr_ceil_sum, 7.0 + 4.0 / 3 + 1.5, 1e-12);
+	/* and / floor(log2 N): 1 + 2 + 1 + 2 + 1.5 + 3 + 1 + 2 */
+	ck_assert_double_eq_tol(u.nsr_floor_sum, 13.5, 1e-12);
+	/* a one-rank schedule has no stage and counts for nothing */
+	cs_schedule *s = plan_ok("2-3-swap", 1, 64, 64);
+	cs_cost *c;
+	ck_assert_int_eq(cs_cost_create(s, &c, NULL), CS_OK);
+	cs_sweep_stats_add(&u, c);
+	ck_assert_int_eq(u.count, 8);
+	cs_cost_free(c);
+	cs_schedule_free(s);
+}
+END_TEST
+
+/* Figure 6, modeled: with Cray MPT's eager limit of 128000 bytes, direct
+ * send at 1024^2 RGBA float32 (16 MiB) turns eager exactly when a piece of
+ * P/N pixels fits, N = 132 (16 MiB / 131 = 128068 B, / 132 = 127100 B);
+ * that is the one N in 2..300 where one more rank makes it faster at all.
+ * At 2048^2 it is N = 525, the one drop of more than 5% in 500..560 (piece
+ * rounding makes a few N a hair faster than the one before). */
+START_TEST(direct_send_drops_at_132)
+{
+	struct cs_net net = cs_net_default();
+	static const struct {
+		int64_t side;
+		int32_t lo, hi, drop;
+	} cases[] = {{1024, 2, 300, 132}, {2048, 500, 560, 525}};
+	for (int k = 0; k < 2; k++) {
+		double prev = 0;
+		int drops = 0;
+		for (int32_t n = cases[k].lo; n <= cases[k].hi; n++) {
+			cs_schedule *s = plan_ok("direct-send", n, cases[k].side, cases[k].side);
+			struct cs_protocol_time t;
+			struct cs_err err;
+			ck_assert_int_eq(cs_predict_protocol(s, &net, 128000, 2 * net.latency, &t, &err), CS_OK);
+			ck_assert_double_eq_tol(t.t_total, t.t_exchange + t.t_blend, 1e-12);
+			double cut = k == 0 ? prev : 0.95 * prev;
+			if (n > cases[k].lo && t.t_total < cut) {
+				drops++;
+				ck_assert_int_eq(n, cases[k].drop);
+				ck_assert_double_lt(t.t_total, 0.95 * prev);
+			}
+			prev = t.t_total;
+			cs_schedule_free(s);
+		}
+		ck_assert_int_eq(drops, 1);
+	}
+	/* without the protocol switch there is no drop */
+	cs_schedule *a = plan_ok("direct-send", 131, 1024, 1024), *b = plan_ok("direct-send", 132, 1024, 1024);
+	struct cs_protocol_time ta, tb;
+	ck_assert_int_eq(cs_predict_protocol(a, &net, 0, 2 * net.latency, &ta, NULL), CS_OK);
+	ck_assert_int_eq(cs_predict_protocol(b, &net, 0, 2 * net.latency, &tb, NULL), CS_OK);
+	ck_assert_double_lt(ta.t_total, tb.t_total);
+	/* exchange at 131 ranks by hand: 130 rendezvous messages a rank plus the
+	 * bytes of the largest 130 pieces it receives */
+	ck_assert_int_eq(cs_predict_protocol(a, &net, 128000, 2 * net.latency, &ta, NULL), CS_OK);
+	double lat = 130 * 3 * net.latency;
+	ck_assert_double_gt(ta.t_exchange, lat);
+	ck_assert_double_lt(ta.t_exchange, lat + 131.0 * 8005 * 16 / net.bandwidth);
+	cs_schedule_free(a);
+	cs_schedule_free(b);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("cost");
@@ -127,6 +219,8 @@ int main(void)
 	tcase_add_test(tc, worked_example);
 	tcase_add_test(tc, bad_parameters);
 	tcase_add_test(tc, bound_holds);
+	tcase_add_test(tc, sweep_stats_by_hand);
+	tcase_add_test(tc, direct_send_drops_at_132);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }

@@ -80,6 +80,35 @@ CS_API const struct cs_rank_cost *cs_cost_stage_ranks(const cs_cost *c, int32_t 
 CS_API enum cs_status cs_cost_predict(const cs_cost *c, const struct cs_net *net,
                                       struct cs_prediction *out, struct cs_err *err);
 
+/* Section 5's and Figure 7's statistics of one algorithm over many N:
+ * zero-initialise, add each schedule's cost, then read the fields (means
+ * are sums / count). */
+struct cs_sweep_stats {
+	int32_t count;                 /* schedules with at least one stage */
+	double psr_max, psr_sum;       /* Psendrecv in P (equation 9) */
+	double pb_max, pb_sum;         /* Pblend in P */
+	int32_t psr_at, pb_at;         /* N of the maxima */
+	int64_t nsr_max;               /* Nsendrecv */
+	int32_t nsr_max_at;
+	double nsr_ceil_sum, nsr_floor_sum; /* Nsendrecv / ceil(log2 N), / floor(log2 N) */
+	int64_t partner_hist[6];       /* per-stage maxima of partners 1..4; [5]: 5 or more */
+	int64_t stages;
+};
+CS_API void cs_sweep_stats_add(struct cs_sweep_stats *st, const cs_cost *c);
+
+/* Equation 8 with MPI's two protocols: a message (all ranges one rank sends
+ * another in a stage, packed) of at most eager_limit bytes costs
+ * net->latency, a larger one net->latency + rendezvous_extra (the
+ * request-to-send handshake).  Per stage, the slowest rank's max(send,
+ * receive) time is the exchange and the largest blend the blend time;
+ * stages add up.  eager_limit <= 0 treats every message as eager. */
+struct cs_protocol_time {
+	double t_exchange, t_blend, t_total;
+};
+CS_API enum cs_status cs_predict_protocol(const cs_schedule *s, const struct cs_net *net,
+                                          double eager_limit, double rendezvous_extra,
+                                          struct cs_protocol_time *out, struct cs_err *err);
+
 #ifdef __cplusplus
 }
 #endif
