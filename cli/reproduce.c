@@ -174,6 +174,14 @@ int cmd_reproduce(int argc, char **argv)
 	struct exceed *ex = NULL;
 	size_t nex = 0, excap = 0, nround = 0, round_by[NALG] = {0};
 	double drop_at[3][NALG] = {{0}};
+	double *ttot = calloc((size_t)3 * NALG * ((size_t)hi + 1), sizeof *ttot);
+	if (!ttot) {
+		fclose(f7);
+		fclose(t1);
+		fclose(f6);
+		return fail("out of memory");
+	}
+#define TT(si, a, n) ttot[((size_t)(si) * NALG + (size_t)(a)) * ((size_t)hi + 1) + (size_t)(n)]
 	struct progress pg = {isatty(2) != 0, 0, 3L * NALG * hi, -1};
 	int rc = 0;
 	for (int si = 0; si < 3 && !rc; si++) {
@@ -202,6 +210,7 @@ int cmd_reproduce(int argc, char **argv)
 				if (n > 1 && pt.t_total < 0.95 * prev && drop_at[si][a] == 0)
 					drop_at[si][a] = n;
 				prev = pt.t_total;
+				TT(si, a, n) = pt.t_total;
 				if (si == 0) {
 					cs_cost *cost;
 					if (cs_cost_create(s, &cost, &err) != CS_OK) {
@@ -274,6 +283,7 @@ int cmd_reproduce(int argc, char **argv)
 		rc = fail("cannot write the data files in %s", dir);
 	if (rc) {
 		free(ex);
+		free(ttot);
 		return rc;
 	}
 
@@ -286,7 +296,8 @@ int cmd_reproduce(int argc, char **argv)
 		 "set xlabel 'N'\nset ylabel 'Nsendrecv'\nset key top left\n"
 		 "plot 'figure7.tsv' using 1:6 with lines lw 2 title '4 x ceil(log2 N) (Table 1)', "
 		 "'' using 1:5 with points pt 7 ps 0.4 title 'measured', "
-		 "'' using 1:(1.98*$3) with lines dt 2 title 'paper average 1.98 x ceil(log2 N)'\n"},
+		 "'' using 1:(1.98*$3) with lines dt 2 title 'paper average 1.98 x ceil(log2 N)', "
+		 "'' using 1:(1.98*$4) with lines dt 3 title '1.98 x floor(log2 N)'\n"},
 		{"section5",
 		 "set title 'Section 5: 2-3 swap pixels per rank (1024^2), in P'\n"
 		 "set xlabel 'N'\nset ylabel 'multiple of P'\nset key bottom right\nset yrange [0:2.2]\n"
@@ -374,6 +385,32 @@ int cmd_reproduce(int argc, char **argv)
 				fprintf(o, "  %lldx%lld: no direct-send drop up to N = %d\n", (long long)sides[si],
 				        (long long)sides[si], (int)hi);
 		}
+		for (int si = 0; si < 3; si++) {
+			/* section 5: 2-3 swap at most twice binary swap (on the power of
+			 * two below), and against reduced binary swap */
+			double worst = 0;
+			int32_t worst_at = 0, faster = 0, npow = 0, ds_wins = 0;
+			for (int32_t n = 3; n <= hi; n++) {
+				if ((n & (n - 1)) == 0)
+					continue;
+				npow++;
+				int32_t p2 = 1;
+				while (p2 * 2 <= n)
+					p2 *= 2;
+				double r = TT(si, 3, n) / TT(si, 1, p2);
+				if (r > worst) {
+					worst = r;
+					worst_at = n;
+				}
+				faster += TT(si, 3, n) < TT(si, 2, n);
+				ds_wins += TT(si, 0, n) < TT(si, 3, n);
+			}
+			fprintf(o, "  %lldx%lld: 2-3 swap / binary swap at the power of two below: at most %.3f "
+			           "(N = %d; paper: at most 2); faster than reduced binary swap at %d of %d N; "
+			           "direct send faster than 2-3 swap at %d of %d N\n",
+			        (long long)sides[si], (long long)sides[si], worst, (int)worst_at, (int)faster,
+			        (int)npow, (int)ds_wins, (int)npow);
+		}
 		if (missing)
 			fprintf(o, "\nplots skipped: gnuplot not found (apt-get install gnuplot-nox)\n");
 		else
@@ -382,5 +419,6 @@ int cmd_reproduce(int argc, char **argv)
 	if (sum && fclose(sum) != 0 && !rc)
 		rc = write_failed(path);
 	free(ex);
+	free(ttot);
 	return rc;
 }

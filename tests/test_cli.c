@@ -263,8 +263,9 @@ END_TEST
 
 START_TEST(help_everywhere)
 {
-	const char *cmds[] = {"plan", "validate", "cost", "sweep", "simulate", "dot", "matrix"};
-	for (size_t i = 0; i < 7; i++) {
+	const char *cmds[] = {"plan", "validate", "cost", "sweep", "simulate", "dot", "matrix",
+	                      "reproduce"};
+	for (size_t i = 0; i < 8; i++) {
 		struct run r = run(ARGS(cmds[i], "--help"), NULL);
 		ck_assert_int_eq(r.status, 0);
 		ck_assert_ptr_nonnull(strstr(r.out, "usage: compsched "));
@@ -398,6 +399,44 @@ START_TEST(diagrams)
 }
 END_TEST
 
+START_TEST(reproduce_small)
+{
+	char dir[] = "/tmp/cs-rep-XXXXXX";
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	struct run r = run(ARGS("reproduce", "-o", dir, "--max-n", "40"), NULL);
+	ck_assert_msg(r.status == 0, "status %d: %s", r.status, r.err);
+	ck_assert_ptr_nonnull(strstr(r.out, "Figure 7 (2-3 swap, 1024^2)"));
+	ck_assert_ptr_nonnull(strstr(r.out, "0 beyond that"));
+	/* N = 132 is beyond 40: no drop yet */
+	ck_assert_ptr_nonnull(strstr(r.out, "1024x1024: no direct-send drop up to N = 40"));
+	static const char *files[] = {"figure7.tsv", "table1.tsv", "figure6.tsv", "summary.txt"};
+	for (int i = 0; i < 4; i++) {
+		char p[300];
+		snprintf(p, sizeof p, "%s/%s", dir, files[i]);
+		char *t = read_text(p);
+		int lines = 0;
+		for (char *c = t; *c; c++)
+			lines += *c == '\n';
+		/* figure 7: header + 40 N; Table 1: header + 40 N x 3 algorithms + 6
+		 * powers of two for binary swap; Figure 6: three sizes of those */
+		static const int want[] = {41, 1 + 3 * 40 + 6, 1 + 3 * (3 * 40 + 6), 0};
+		if (want[i])
+			ck_assert_int_eq(lines, want[i]);
+		else
+			ck_assert_str_eq(t, r.out);
+		free(t);
+		unlink(p);
+	}
+	done(&r);
+	char cmdline[400];
+	snprintf(cmdline, sizeof cmdline, "rm -f %s/*.gp %s/*.png %s/*.svg", dir, dir, dir);
+	ck_assert_int_eq(system(cmdline), 0);
+	ck_assert_int_eq(rmdir(dir), 0);
+	bad(ARGS("reproduce", "-o", "/nonexistent/dir/x"), NULL, "cannot create /nonexistent/dir/x");
+	bad(ARGS("reproduce", "--max-n", "1"), NULL, "--max-n");
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("cli");
@@ -413,6 +452,7 @@ int main(void)
 	tcase_add_test(tc, simulate_writes_image_png_and_report);
 	tcase_add_test(tc, simulate_bad_input);
 	tcase_add_test(tc, diagrams);
+	tcase_add_test(tc, reproduce_small);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }
