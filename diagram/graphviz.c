@@ -73,13 +73,25 @@ static void set(void *obj, char *name, const char *value)
 	agsafeset(obj, name, (char *)value, "");
 }
 
+/* One gvc context for the process, made on first use and kept: Graphviz's
+ * plugins hold process-wide state, and with Graphviz 2.42 (Debian 12) the
+ * pango plugin reads freed memory when a context is made after another was
+ * freed (seen under AddressSanitizer).  gvc is not thread-safe either way. */
+static GVC_t *context(void)
+{
+	static GVC_t *gvc;
+	if (!gvc)
+		gvc = gvContext();
+	return gvc;
+}
+
 /* Lay out and write g in the format; DOT is written before layout. */
 static enum cs_status emit(Agraph_t *g, enum cs_diagram_format format, FILE *out,
                            struct cs_err *err)
 {
 	if (format == CS_DIAGRAM_DOT)
 		return agwrite(g, out) == 0 ? CS_OK : cs__fail(err, CS_EIO, "cannot write DOT");
-	GVC_t *gvc = gvContext();
+	GVC_t *gvc = context();
 	if (!gvc)
 		return cs__fail(err, CS_ENOMEM, "Graphviz: no context");
 	enum cs_status st = CS_OK;
@@ -92,7 +104,6 @@ static enum cs_status emit(Agraph_t *g, enum cs_diagram_format format, FILE *out
 			              "Graphviz cannot render %s here (is its plugin installed?)", fmt);
 		gvFreeLayout(gvc, g);
 	}
-	gvFreeContext(gvc);
 	if (!st && (fflush(out) != 0 || ferror(out)))
 		st = cs__fail(err, CS_EIO, "write failed");
 	return st;

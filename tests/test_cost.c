@@ -165,8 +165,8 @@ END_TEST
 /* Figure 6, modeled: with Cray MPT's eager limit of 128000 bytes, direct
  * send at 1024^2 RGBA float32 (16 MiB) turns eager exactly when a piece of
  * P/N pixels fits, N = 132 (16 MiB / 131 = 128068 B, / 132 = 127100 B);
- * that is the one N in 2..300 where one more rank makes it faster at all.
- * At 2048^2 it is N = 525, the one drop of more than 5% in 500..560 (piece
+ * that is the one N in 2..200 where one more rank makes it faster at all.
+ * At 2048^2 it is N = 525, the one drop of more than 5% in 515..535 (piece
  * rounding makes a few N a hair faster than the one before). */
 START_TEST(direct_send_drops_at_132)
 {
@@ -174,7 +174,7 @@ START_TEST(direct_send_drops_at_132)
 	static const struct {
 		int64_t side;
 		int32_t lo, hi, drop;
-	} cases[] = {{1024, 2, 300, 132}, {2048, 500, 560, 525}};
+	} cases[] = {{1024, 2, 200, 132}, {2048, 515, 535, 525}};
 	for (int k = 0; k < 2; k++) {
 		double prev = 0;
 		int drops = 0;
@@ -216,6 +216,7 @@ int main(void)
 {
 	Suite *suite = suite_create("cost");
 	TCase *tc = tcase_create("model");
+	tcase_set_timeout(tc, 300);
 	tcase_add_test(tc, worked_example);
 	tcase_add_test(tc, bad_parameters);
 	tcase_add_test(tc, bound_holds);

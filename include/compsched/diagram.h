@@ -9,7 +9,9 @@
  *    (Figures 1-3, right).
  *
  * Ownership: the caller owns the FILE; these functions neither close it
- * nor keep any pointer to the schedule. */
+ * nor keep any pointer to the schedule.  Rendering SVG or PNG makes one
+ * Graphviz context for the process on first use and keeps it (Graphviz's
+ * plugins hold process-wide state); like Graphviz, not thread-safe. */
 #ifndef COMPSCHED_DIAGRAM_H
 #define COMPSCHED_DIAGRAM_H
 
