@@ -166,7 +166,7 @@ int cmd_reproduce(int argc, char **argv)
 	fprintf(f7, "ranks\tstages\tceil_log2\tfloor_log2\tnsendrecv\tbound_4ceil\tpsendrecv_P\tpblend_P"
 	            "\tpartners_per_stage\n");
 	fprintf(t1, "algorithm\tranks\tnsendrecv\tnsendrecv_paper\tpsendrecv_P\tpsendrecv_paper\t"
-	            "pblend_P\tpblend_paper\n");
+	            "pblend_P\tpblend_paper\tabove_paper\n");
 	fprintf(f6, "side\talgorithm\tranks\tt_exchange\tt_total\n");
 
 	struct cs_net net = cs_net_default();
@@ -223,8 +223,6 @@ int cmd_reproduce(int argc, char **argv)
 					               (double)t->pblend / (double)P};
 					double fm[3];
 					table1(a, n, fm);
-					fprintf(t1, "%s\t%d\t%.0f\t%.6g\t%.6f\t%.6f\t%.6f\t%.6f\n", algs[a], (int)n, m[0],
-					        fm[0], m[1], fm[1], m[2], fm[2]);
 					/* Pieces are whole pixels, so a rank's pixel counts may
 					 * exceed a formula in fractions of P by up to a pixel per
 					 * piece it sends, receives or blends: per stage at most
@@ -240,8 +238,17 @@ int cmd_reproduce(int argc, char **argv)
 							k = bl[j].nsources > k ? bl[j].nsources : k;
 						round_px += (sc->max_partners > (int32_t)k ? sc->max_partners : (int32_t)k);
 					}
+					/* above_paper: which quantities exceed the formula, "r"
+					 * by rounding, "!" beyond it, "-" where none does */
+					char above[16] = "";
 					for (int q = 0; q < 3; q++) {
+						static const char *qs[] = {"N", "Psr", "Pbl"};
 						double slack = q == 0 ? 1e-9 : (double)round_px / (double)P + 1e-12;
+						if (m[q] > fm[q] + 1e-12) {
+							size_t l = strlen(above);
+							snprintf(above + l, sizeof above - l, "%s%s%s", l ? "," : "", qs[q],
+							         m[q] <= fm[q] + slack ? "(r)" : "(!)");
+						}
 						if (m[q] > fm[q] + 1e-12 && m[q] <= fm[q] + slack) {
 							nround++;
 							round_by[a]++;
@@ -260,6 +267,8 @@ int cmd_reproduce(int argc, char **argv)
 							ex[nex++] = (struct exceed){a, n, q, m[q], fm[q]};
 						}
 					}
+					fprintf(t1, "%s\t%d\t%.0f\t%.6g\t%.6f\t%.6f\t%.6f\t%.6f\t%s\n", algs[a], (int)n,
+					        m[0], fm[0], m[1], fm[1], m[2], fm[2], above[0] ? above : "-");
 					if (a == 3) {
 						cs_sweep_stats_add(&st23, cost);
 						fprintf(f7, "%d\t%d\t%d\t%d\t%" PRId64 "\t%d\t%.6f\t%.6f\t", (int)n,
