@@ -191,10 +191,12 @@ static const char *plan_help =
 	"  -p, --pixels PIXELS   WxH (scanline order) or a pixel count\n"
 	"      --order ORDER     visibility order front to back: front (default: rank 0\n"
 	"                        in front), reverse, or a comma list of all N ranks\n"
-	"  -o, --output FILE     write FILE (whole or not at all) instead of stdout\n";
+	"  -o, --output FILE     write FILE (whole or not at all) instead of stdout\n"
+	"      --k LIST          radix-k: the factors per round, e.g. 8,8,4 (product N)\n"
+	"      --k-target K      radix-k: factor N near K (default 8)\n";
 
 struct plan_args {
-	const char *algorithm, *pixels, *order, *output, *ranks;
+	const char *algorithm, *pixels, *order, *output, *ranks, *k, *k_target;
 };
 
 static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
@@ -204,6 +206,7 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 		{"algorithm", required_argument, NULL, 'a'}, {"ranks", required_argument, NULL, 'n'},
 		{"pixels", required_argument, NULL, 'p'},    {"order", required_argument, NULL, 'O'},
 		{"output", required_argument, NULL, 'o'},    {"help", no_argument, NULL, 'h'},
+		{"k", required_argument, NULL, 'K'},         {"k-target", required_argument, NULL, 'T'},
 		{NULL, 0, NULL, 0}};
 	int c;
 	opterr = 0;
@@ -215,6 +218,8 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 		case 'p': a->pixels = optarg; break;
 		case 'O': a->order = optarg; break;
 		case 'o': a->output = optarg; break;
+		case 'K': a->k = optarg; break;
+		case 'T': a->k_target = optarg; break;
 		case 'h': fputs(help, stdout); return -1;
 		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
 		default: return fail("unknown option %s; see --help", argv[optind - 1]);
@@ -258,10 +263,57 @@ int load_or_plan(const char *file, const char *algorithm, const char *ranks, con
 	int rc = parse_plan(ranks, pixels, order, &n, &w, &h, &o);
 	if (rc)
 		return rc;
-	struct cs_plan_params p = {algorithm, n, w, h, o};
+	struct cs_plan_params p = {algorithm, n, w, h, o, NULL, 0, 0};
 	enum cs_status st = cs_plan(&p, s, &err);
 	free(o);
 	return st == CS_OK ? 0 : fail_err(&err);
+}
+
+/* radix-k's --k LIST (factors, each 2..N) and --k-target K */
+static int parse_k(const struct plan_args *a, struct cs_plan_params *p, int32_t **k)
+{
+	*k = NULL;
+	if ((a->k || a->k_target) && strcmp(a->algorithm, "radix-k") != 0)
+		return fail("--k and --k-target apply to radix-k only");
+	if (a->k_target) {
+		int64_t v;
+		if (!parse_i64(a->k_target, 2, CS_MAX_RANKS, &v))
+			return fail("--k-target: '%s' is not an integer in 2..%d", a->k_target,
+			            (int)CS_MAX_RANKS);
+		p->k_target = (int32_t)v;
+	}
+	if (!a->k)
+		return 0;
+	size_t cap = 1;
+	for (const char *c = a->k; *c; c++)
+		cap += *c == ',';
+	if (!(*k = malloc(cap * sizeof **k)))
+		return fail("out of memory");
+	const char *q = a->k;
+	size_t nk = 0;
+	for (;;) {
+		char tok[32];
+		const char *c = strchr(q, ',');
+		size_t len = c ? (size_t)(c - q) : strlen(q);
+		int64_t v;
+		if (len == 0 || len >= sizeof tok) {
+			free(*k);
+			return fail("--k: '%s' is not a comma list of factors", a->k);
+		}
+		memcpy(tok, q, len);
+		tok[len] = '\0';
+		if (!parse_i64(tok, 2, CS_MAX_RANKS, &v)) {
+			free(*k);
+			return fail("--k: '%s' is not a factor in 2..%d", tok, (int)CS_MAX_RANKS);
+		}
+		(*k)[nk++] = (int32_t)v;
+		if (!c)
+			break;
+		q = c + 1;
+	}
+	p->k = *k;
+	p->nk = nk;
+	return 0;
 }
 
 static int make_schedule(const struct plan_args *a, cs_schedule **s)
@@ -270,14 +322,19 @@ static int make_schedule(const struct plan_args *a, cs_schedule **s)
 		return fail("-a ALGO is required; see `compsched algorithms`");
 	int32_t n;
 	int64_t w, h;
-	int32_t *order;
+	int32_t *order, *k;
 	int rc = parse_plan(a->ranks, a->pixels, a->order, &n, &w, &h, &order);
 	if (rc)
 		return rc;
 	struct cs_err err;
-	struct cs_plan_params p = {a->algorithm, n, w, h, order};
+	struct cs_plan_params p = {a->algorithm, n, w, h, order, NULL, 0, 0};
+	if ((rc = parse_k(a, &p, &k))) {
+		free(order);
+		return rc;
+	}
 	enum cs_status st = cs_plan(&p, s, &err);
 	free(order);
+	free(k);
 	return st == CS_OK ? 0 : fail_err(&err);
 }
 
@@ -349,7 +406,7 @@ static int cmd_validate(int argc, char **argv)
 
 static const char *cost_help =
 	"usage: compsched cost FILE|- [MODEL]\n"
-	"       compsched cost -a ALGO -n N -p PIXELS [--order ORDER] [MODEL]\n"
+	"       compsched cost -a ALGO -n N -p PIXELS [--order ORDER] [--k LIST] [MODEL]\n"
 	"Per-stage cost table and totals of the paper's model (section 4.1).\n"
 	"MODEL options (equation 10), defaults resembling the paper's Cray XT4:\n"
 	"  --latency S      l_sendrecv, seconds per send or receive (7e-6)\n"
@@ -364,6 +421,7 @@ static int cmd_cost(int argc, char **argv)
 		{"pixels", required_argument, NULL, 'p'},    {"order", required_argument, NULL, 'O'},
 		{"latency", required_argument, NULL, 'L'},   {"bandwidth", required_argument, NULL, 'B'},
 		{"blend-rate", required_argument, NULL, 'R'}, {"bpp", required_argument, NULL, 'b'},
+		{"k", required_argument, NULL, 'K'},         {"k-target", required_argument, NULL, 'T'},
 		{"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
 	struct plan_args a = {0};
 	struct cs_net net = cs_net_default();
@@ -377,6 +435,8 @@ static int cmd_cost(int argc, char **argv)
 		case 'n': a.ranks = optarg; break;
 		case 'p': a.pixels = optarg; break;
 		case 'O': a.order = optarg; break;
+		case 'K': a.k = optarg; break;
+		case 'T': a.k_target = optarg; break;
 		case 'L': dst = &net.latency; break;
 		case 'B': dst = &net.bandwidth; break;
 		case 'R': dst = &net.blend_rate; break;
@@ -578,7 +638,7 @@ static int cmd_sweep(int argc, char **argv)
 			struct cs_err err;
 			if (cs_algorithm_supports(names[ai], n, NULL) != CS_OK)
 				continue;
-			struct cs_plan_params pp = {names[ai], n, w, h, NULL};
+			struct cs_plan_params pp = {names[ai], n, w, h, NULL, NULL, 0, 0};
 			cs_schedule *s;
 			cs_cost *cost;
 			struct cs_prediction pr;

@@ -194,7 +194,7 @@ int cmd_reproduce(int argc, char **argv)
 				tick(&pg, what);
 				if (cs_algorithm_supports(algs[a], n, NULL) != CS_OK)
 					continue;
-				struct cs_plan_params pp = {algs[a], n, side, side, NULL};
+				struct cs_plan_params pp = {algs[a], n, side, side, NULL, NULL, 0, 0};
 				cs_schedule *s;
 				struct cs_err err;
 				if (cs_plan(&pp, &s, &err) != CS_OK) {

@@ -156,7 +156,7 @@ static int make(const struct sim_args *a, cs_schedule **s)
 			return fail_err(&err);
 		}
 	}
-	struct cs_plan_params p = {a->algorithm, n, w, h, order};
+	struct cs_plan_params p = {a->algorithm, n, w, h, order, NULL, 0, 0};
 	enum cs_status st = cs_plan(&p, s, &err);
 	free(order);
 	return st == CS_OK ? 0 : fail_err(&err);

@@ -92,8 +92,9 @@ enum cs_status cs__binary_swap_plan(cs_schedule *s, int32_t levels, int64_t nrea
 	return st;
 }
 
-static enum cs_status plan(cs_schedule *s, struct cs_err *err)
+static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, struct cs_err *err)
 {
+	(void)params;
 	const int32_t n = s->nranks, k = cs__log2_floor(n);
 	uint32_t *leaf = malloc((size_t)n * sizeof *leaf);
 	if (!leaf)

@@ -10,8 +10,9 @@
 
 #include "internal.h"
 
-static enum cs_status plan(cs_schedule *s, struct cs_err *err)
+static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, struct cs_err *err)
 {
+	(void)params;
 	const int32_t n = s->nranks;
 	const int64_t p = s->pixels;
 	if (n == 1) {

@@ -117,8 +117,9 @@ struct cs_algorithm {
 	 * message naming the alternatives. */
 	enum cs_status (*supports)(int32_t nranks, struct cs_err *err);
 	/* Fill s (created with the right N, P and order) with stages, tree and
-	 * final ownership.  The caller canonicalizes and finishes. */
-	enum cs_status (*plan)(cs_schedule *s, struct cs_err *err);
+	 * final ownership; p carries the algorithm's own parameters (radix-k's
+	 * factors).  The caller canonicalizes and finishes. */
+	enum cs_status (*plan)(cs_schedule *s, const struct cs_plan_params *p, struct cs_err *err);
 };
 
 extern const struct cs_algorithm cs_algo_two_three_swap;
@@ -126,6 +127,8 @@ extern const struct cs_algorithm cs_algo_binary_swap;
 extern const struct cs_algorithm cs_algo_reduced_binary_swap;
 extern const struct cs_algorithm cs_algo_padded_binary_swap;
 extern const struct cs_algorithm cs_algo_direct_send;
+extern const struct cs_algorithm cs_algo_radix_k;
+extern const struct cs_algorithm cs_algo_tree;
 
 /* Binary swap's image-piece index for depth slot `slot` after `level`
  * halvings: the low `level` bits of slot, reversed.  Shared by the three

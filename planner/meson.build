@@ -10,4 +10,6 @@ planner_sources = files(
   'reduced_binary_swap.c',
   'padded_binary_swap.c',
   'direct_send.c',
+  'radix_k.c',
+  'tree.c',
 )

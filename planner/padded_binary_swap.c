@@ -16,8 +16,9 @@
 
 #include "internal.h"
 
-static enum cs_status plan(cs_schedule *s, struct cs_err *err)
+static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, struct cs_err *err)
 {
+	(void)params;
 	const int32_t n = s->nranks;
 	int32_t k = cs__log2_floor(n);
 	if ((n & (n - 1)) != 0)

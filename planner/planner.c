@@ -11,6 +11,8 @@ static const struct cs_algorithm *const algorithms[] = {
 	&cs_algo_reduced_binary_swap,
 	&cs_algo_padded_binary_swap,
 	&cs_algo_direct_send,
+	&cs_algo_radix_k,
+	&cs_algo_tree,
 };
 #define NALGO (sizeof algorithms / sizeof algorithms[0])
 
@@ -78,7 +80,7 @@ enum cs_status cs_plan(const struct cs_plan_params *p, cs_schedule **out, struct
 	cs_schedule *s = cs__schedule_new(a->name, p->ranks, p->width, p->height, p->order);
 	if (!s)
 		return cs__fail(err, CS_ENOMEM, "out of memory");
-	st = a->plan(s, err);
+	st = a->plan(s, p, err);
 	if (st == CS_OK) {
 		cs__canonicalize(s);
 		st = cs__finish(s, err);

@@ -205,8 +205,9 @@ static uint32_t emit_tree(struct tts *t, int32_t id)
 	return x->tree = cs__add_node(t->s, x->d, x->level_index, (uint32_t)x->nchild, kids);
 }
 
-static enum cs_status plan(cs_schedule *s, struct cs_err *err)
+static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, struct cs_err *err)
 {
+	(void)params;
 	const int32_t n = s->nranks;
 	const int32_t depth = cs__log2_floor(n); /* K - 1 */
 	struct tts t = {.s = s};

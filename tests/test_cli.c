@@ -160,6 +160,14 @@ START_TEST(bad_input_exits_2_with_one_line)
 	bad(ARGS("plan", "-a", "binary-swap", "-n", "6", "-p", "10"), NULL,
 	    "binary-swap needs a power-of-two rank count, got 6");
 	bad(ARGS("sweep", "-a", "binary-swap", "-n", "6", "-p", "10"), NULL, "power-of-two");
+	bad(ARGS("plan", "-a", "radix-k", "-n", "8", "-p", "64", "--k", "2,3"), NULL,
+	    "radix-k factors multiply to 6, not N = 8");
+	bad(ARGS("plan", "-a", "radix-k", "-n", "8", "-p", "64", "--k", "2,,4"), NULL,
+	    "is not a comma list of factors");
+	bad(ARGS("plan", "-a", "radix-k", "-n", "8", "-p", "64", "--k", "8,1"), NULL,
+	    "'1' is not a factor");
+	bad(ARGS("cost", "-a", "tree", "-n", "8", "-p", "64", "--k-target", "4"), NULL,
+	    "apply to radix-k only");
 	bad(ARGS("plan", "-a", "2-3-swap", "-n", "4", "-p", "0"), NULL, "-p: '0'");
 	bad(ARGS("plan", "-a", "2-3-swap", "-n", "4", "-p", "10x"), NULL, "-p: '10x'");
 	bad(ARGS("plan", "-a", "2-3-swap", "-n", "4", "-p", "100000000x100000000"), NULL, "2^53");

@@ -40,14 +40,15 @@ END_TEST
 
 START_TEST(table_lists_the_paper_algorithms)
 {
+	/* the paper's five, then those that came after */
 	const char *want[] = {"2-3-swap", "binary-swap", "reduced-binary-swap", "padded-binary-swap",
-	                      "direct-send"};
-	REQUIRE_I(cs_algorithm_count(), ==, 5);
-	for (size_t i = 0; i < 5; i++) {
+	                      "direct-send", "radix-k", "tree"};
+	REQUIRE_I(cs_algorithm_count(), ==, 7);
+	for (size_t i = 0; i < 7; i++) {
 		ck_assert_str_eq(cs_algorithm_name(i), want[i]);
 		ck_assert_ptr_nonnull(cs_algorithm_summary(i));
 	}
-	ck_assert_ptr_null(cs_algorithm_name(5));
+	ck_assert_ptr_null(cs_algorithm_name(7));
 }
 END_TEST
 
@@ -55,7 +56,7 @@ START_TEST(bad_arguments_are_refused)
 {
 	struct cs_err err;
 	cs_schedule *s = (cs_schedule *)&err; /* must be reset to NULL */
-	struct cs_plan_params p = {"2-3-swap", 0, 4, 4, NULL};
+	struct cs_plan_params p = {"2-3-swap", 0, 4, 4, NULL, NULL, 0, 0};
 	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_EINVAL);
 	ck_assert_ptr_null(s);
 	ck_assert_ptr_nonnull(strstr(err.msg, "rank count 0"));

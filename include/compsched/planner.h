@@ -17,6 +17,11 @@ struct cs_plan_params {
 	int32_t ranks;          /* N, 1..CS_MAX_RANKS */
 	int64_t width, height;  /* P = width x height, 1..CS_MAX_PIXELS */
 	const int32_t *order;   /* visibility order front to back, N ranks; NULL: 0..N-1 */
+	/* radix-k only: the factors k1 x k2 x ... = N, one per round (nk of
+	 * them); nk = 0 factors N near k_target (0: 8), as IceT does. */
+	const int32_t *k;
+	size_t nk;
+	int32_t k_target;
 };
 
 CS_API enum cs_status cs_plan(const struct cs_plan_params *params, cs_schedule **out,

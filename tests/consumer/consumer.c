@@ -11,7 +11,7 @@ int main(void)
 {
 	struct cs_err err;
 	cs_schedule *s, *back;
-	struct cs_plan_params p = {"2-3-swap", 7, 1024, 1024, NULL};
+	struct cs_plan_params p = {"2-3-swap", 7, 1024, 1024, NULL, NULL, 0, 0};
 	char *text;
 	size_t len;
 	cs_cost *cost;

@@ -1,0 +1,155 @@
+/* Radix-k: Peterka, Goodell, Ross, Shen and Thakur, "A configurable
+ * algorithm for parallel image-compositing applications", SC09.
+ *
+ * N = k1 x k2 x ... x kr.  Write a rank's depth position t in mixed radix,
+ * t = d1 + k1 (d2 + k2 (d3 + ...)).  In round i the ranks that differ only
+ * in digit d_i (k_i of them, holding the same piece of k_i depth-adjacent
+ * blocks) form a group: they split their piece into k_i parts, the member
+ * with d_i = j receives part j from the other k_i - 1 and blends all k_i in
+ * depth order (direct send within the group).  Binary swap is k = 2,2,...,2
+ * and direct send is k = N; both come out byte for byte (tested).
+ *
+ * Details we chose:
+ *  - pieces are global, like binary swap's: after round i a rank owns piece
+ *    q of K_i = k1...k_i equal pieces of [0, P), where q is t's first i
+ *    digits reversed (q_i = q_{i-1} k_i + d_i); the parts of one piece nest
+ *    exactly in the next round's split;
+ *  - a schedule group (and tree node) is a block of K_i depth-consecutive
+ *    ranks, listed in piece order; the k_i-member exchanges are inside it;
+ *  - the default factors are IceT's rule as we read it: each round takes
+ *    the largest divisor of what remains that is at most the target k
+ *    (default 8); a remainder whose smallest prime exceeds the target is
+ *    one round of that prime, so a prime N is a single direct-send round. */
+#include <stdlib.h>
+
+#include "internal.h"
+
+/* Factors of n near target, as described above; returns their count. */
+static size_t default_factors(int32_t n, int32_t target, int32_t *k)
+{
+	size_t nk = 0;
+	while (n > 1) {
+		int32_t f = 1;
+		for (int32_t d = target < n ? target : n; d >= 2; d--)
+			if (n % d == 0) {
+				f = d;
+				break;
+			}
+		if (f == 1) /* no divisor up to the target: the smallest prime factor */
+			for (f = target + 1; n % f != 0; f++)
+				;
+		k[nk++] = f;
+		n /= f;
+	}
+	return nk;
+}
+
+static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, struct cs_err *err)
+{
+	const int32_t n = s->nranks;
+	const int64_t p = s->pixels;
+	int32_t kbuf[32];
+	const int32_t *k = params->k;
+	size_t nk = params->nk;
+	if (nk == 0) {
+		int32_t target = params->k_target ? params->k_target : 8;
+		if (target < 2)
+			return cs__fail(err, CS_EINVAL, "radix-k target k %d: need at least 2", (int)target);
+		nk = default_factors(n, target, kbuf);
+		k = kbuf;
+	} else {
+		int64_t prod = 1;
+		for (size_t i = 0; i < nk; i++) {
+			if (k[i] < 2)
+				return cs__fail(err, CS_EINVAL, "radix-k factor k%zu = %d: factors must be >= 2",
+				                i + 1, (int)k[i]);
+			prod *= k[i];
+			if (prod > n)
+				break;
+		}
+		if (prod != n)
+			return cs__fail(err, CS_EINVAL, "radix-k factors multiply to %s%lld, not N = %d",
+			                prod > n ? "more than " : "", (long long)prod, (int)n);
+	}
+	uint32_t *node = malloc((size_t)n * sizeof *node);
+	int32_t *ranks = malloc((size_t)n * sizeof *ranks), *src = malloc((size_t)n * sizeof *src);
+	int64_t *pos = malloc((size_t)n * sizeof *pos); /* piece order -> position in block */
+	struct cs_range *ranges = malloc((size_t)n * sizeof *ranges);
+	if (!node || !ranks || !src || !pos || !ranges) {
+		free(node);
+		free(ranks);
+		free(src);
+		free(pos);
+		free(ranges);
+		return cs__fail(err, CS_ENOMEM, "out of memory planning %d ranks", (int)n);
+	}
+	for (int32_t t = 0; t < n; t++)
+		node[t] = cs__add_leaf(s, s->order[t]);
+	cs__set_stages(s, (int32_t)nk);
+	/* pos[q] for the current block size: position whose reversed digits
+	 * are q; built round by round (q_i = q_{i-1} k_i + d_i) */
+	pos[0] = 0;
+	int64_t kb = 1; /* K_{i-1} */
+	for (size_t i = 0; i < nk; i++) {
+		const int32_t stage = (int32_t)i + 1, ki = k[i];
+		const int64_t K = kb * ki;
+		/* extend pos: q = q' ki + j  ->  position pos'[q'] + kb j */
+		for (int64_t qq = kb - 1; qq >= 0; qq--)
+			for (int32_t j = ki - 1; j >= 0; j--)
+				pos[qq * ki + j] = pos[qq] + kb * j;
+		int32_t group = 0;
+		for (int64_t start = 0; start < n; start += K, group++) {
+			for (int64_t q = 0; q < K; q++) {
+				ranks[q] = s->order[start + pos[q]];
+				ranges[q] = cs__piece(q, K, p);
+			}
+			cs__add_group(s, stage, (uint32_t)K, ranks, ranges);
+			uint32_t kids[64];
+			uint32_t *kid = ki <= 64 ? kids : malloc((size_t)ki * sizeof *kid);
+			if (!kid) {
+				s->oom = true;
+				break;
+			}
+			for (int32_t j = 0; j < ki; j++)
+				kid[j] = node[(start + kb * j) / kb];
+			node[start / K] = cs__add_node(s, stage, group, (uint32_t)ki, kid);
+			if (kid != kids)
+				free(kid);
+			/* the exchanges: for each old piece q' of the block, its ki
+			 * holders at positions pos'[q'] + kb j */
+			for (int64_t qq = 0; qq < kb; qq++) {
+				const int64_t base = start + pos[qq * ki]; /* j = 0 */
+				for (int32_t j = 0; j < ki; j++)
+					src[j] = s->order[base + kb * j];
+				for (int32_t j = 0; j < ki; j++) {
+					const struct cs_range part = cs__piece(qq * ki + j, K, p);
+					if (part.begin == part.end)
+						continue;
+					for (int32_t m = 0; m < ki; m++)
+						if (m != j)
+							cs__add_message(s, stage, src[m], src[j], part.begin, part.end);
+					cs__add_blend(s, stage, src[j], part.begin, part.end, (uint32_t)ki, src);
+				}
+			}
+		}
+		kb = K;
+	}
+	for (int64_t q = 0; q < n; q++) {
+		const struct cs_range piece = cs__piece(q, n, p);
+		if (piece.begin < piece.end)
+			cs__add_final(s, s->order[pos[q]], piece.begin, piece.end);
+	}
+	free(node);
+	free(ranks);
+	free(src);
+	free(pos);
+	free(ranges);
+	return CS_OK;
+}
+
+const struct cs_algorithm cs_algo_radix_k = {
+	.name = "radix-k",
+	.summary = "radix-k (Peterka et al. 2009): rounds of direct send in groups of k_i, N = k1 x k2 x ...",
+	.supports = NULL,
+	.plan = plan,
+};
