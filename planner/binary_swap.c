@@ -17,7 +17,7 @@
 
 static void core(cs_schedule *s, int32_t first_stage, int32_t levels, int64_t nreal,
                  const int32_t *slot_rank, const uint32_t *slot_node, struct cs_range *ranges,
-                 int32_t *ranks, uint32_t *nodes)
+                 int32_t *ranks, uint32_t *nodes, struct cs_piece *pieces)
 {
 	const int64_t p = s->pixels;
 	/* nodes[b] is the tree node of block b at the current level */
@@ -26,12 +26,14 @@ static void core(cs_schedule *s, int32_t first_stage, int32_t levels, int64_t nr
 	for (int32_t i = 1; i <= levels; i++) {
 		const int32_t stage = first_stage + i - 1;
 		const int64_t size = (int64_t)1 << i, half = size >> 1;
-		int32_t group = 0;
-		for (int64_t start = 0; start < nreal; start += size, group++) {
+		for (int64_t start = 0; start < nreal; start += size) {
 			for (int64_t k = 0; k < size; k++) {
 				ranks[k] = slot_rank[start + cs__bitrev(k, i)];
 				ranges[k] = cs__piece(k, size, p);
 			}
+			/* the group's index in its stage: telescoping runs several
+			 * blocks through here at the same stages */
+			const int32_t group = (int32_t)s->stages[stage - 1].groups.len;
 			cs__add_group(s, stage, (uint32_t)size, ranks, ranges);
 			const bool right = start + half < nreal;
 			uint32_t kids[2] = {nodes[start >> (i - 1)], right ? nodes[(start >> (i - 1)) + 1] : 0};
@@ -58,7 +60,9 @@ static void core(cs_schedule *s, int32_t first_stage, int32_t levels, int64_t nr
 	const int64_t size = (int64_t)1 << levels;
 	for (int64_t k = 0; k < size; k++) {
 		struct cs_range piece = cs__piece(k, size, p);
-		if (piece.begin < piece.end)
+		if (pieces)
+			pieces[k] = (struct cs_piece){slot_rank[cs__bitrev(k, levels)], piece.begin, piece.end};
+		else if (piece.begin < piece.end)
 			cs__add_final(s, slot_rank[cs__bitrev(k, levels)], piece.begin, piece.end);
 	}
 }
@@ -75,7 +79,8 @@ static enum cs_status supports(int32_t n, struct cs_err *err)
 
 enum cs_status cs__binary_swap_plan(cs_schedule *s, int32_t levels, int64_t nreal,
                                     int32_t first_stage, const int32_t *slot_rank,
-                                    const uint32_t *slot_node, struct cs_err *err)
+                                    const uint32_t *slot_node, struct cs_piece *pieces,
+                                    struct cs_err *err)
 {
 	const size_t size = (size_t)1 << levels;
 	struct cs_range *ranges = malloc(size * sizeof *ranges);
@@ -83,7 +88,7 @@ enum cs_status cs__binary_swap_plan(cs_schedule *s, int32_t levels, int64_t nrea
 	uint32_t *nodes = malloc(size * sizeof *nodes);
 	enum cs_status st = CS_OK;
 	if (ranges && ranks && nodes)
-		core(s, first_stage, levels, nreal, slot_rank, slot_node, ranges, ranks, nodes);
+		core(s, first_stage, levels, nreal, slot_rank, slot_node, ranges, ranks, nodes, pieces);
 	else
 		st = cs__fail(err, CS_ENOMEM, "out of memory planning %d ranks", (int)s->nranks);
 	free(ranges);
@@ -102,7 +107,7 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 	for (int32_t i = 0; i < n; i++)
 		leaf[i] = cs__add_leaf(s, s->order[i]);
 	cs__set_stages(s, k);
-	enum cs_status st = cs__binary_swap_plan(s, k, n, 1, s->order, leaf, err);
+	enum cs_status st = cs__binary_swap_plan(s, k, n, 1, s->order, leaf, NULL, err);
 	free(leaf);
 	return st;
 }

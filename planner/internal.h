@@ -129,6 +129,7 @@ extern const struct cs_algorithm cs_algo_padded_binary_swap;
 extern const struct cs_algorithm cs_algo_direct_send;
 extern const struct cs_algorithm cs_algo_radix_k;
 extern const struct cs_algorithm cs_algo_tree;
+extern const struct cs_algorithm cs_algo_telescoping;
 
 /* Binary swap's image-piece index for depth slot `slot` after `level`
  * halvings: the low `level` bits of slot, reversed.  Shared by the three
@@ -147,10 +148,13 @@ static inline int64_t cs__bitrev(int64_t slot, int32_t level)
  * cs__set_stages).  slot_rank[s] is the rank that does slot s's work (for an
  * empty slot, the rank standing in for it); slot_node[s] is the tree node of
  * each real slot.  Adds the groups, messages, blends, tree nodes above the
- * slots, and the final ownership.  Shared by the three binary-swap variants
+ * slots (the last one added is the block's root), and the final ownership,
+ * or, when pieces is not NULL, writes the 2^levels pieces there instead
+ * (telescoping sends them on).  Shared by the binary-swap variants
  * (binary_swap.c). */
 enum cs_status cs__binary_swap_plan(cs_schedule *s, int32_t levels, int64_t nreal,
                                     int32_t first_stage, const int32_t *slot_rank,
-                                    const uint32_t *slot_node, struct cs_err *err);
+                                    const uint32_t *slot_node, struct cs_piece *pieces,
+                                    struct cs_err *err);
 
 #endif

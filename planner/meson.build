@@ -12,4 +12,5 @@ planner_sources = files(
   'direct_send.c',
   'radix_k.c',
   'tree.c',
+  'telescoping.c',
 )

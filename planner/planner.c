@@ -13,6 +13,7 @@ static const struct cs_algorithm *const algorithms[] = {
 	&cs_algo_direct_send,
 	&cs_algo_radix_k,
 	&cs_algo_tree,
+	&cs_algo_telescoping,
 };
 #define NALGO (sizeof algorithms / sizeof algorithms[0])
 
