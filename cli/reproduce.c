@@ -91,7 +91,7 @@ static FILE *open_in(const char *dir, const char *name, char *path, size_t cap)
 	return fopen(path, "w");
 }
 
-static int run_gnuplot(const char *dir, const char *script, bool *missing)
+static int run_gnuplot(const char *script, bool *missing)
 {
 	pid_t pid;
 	char *argv[] = {"gnuplot", (char *)script, NULL};
@@ -100,7 +100,6 @@ static int run_gnuplot(const char *dir, const char *script, bool *missing)
 	posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
 	int rc = posix_spawnp(&pid, "gnuplot", &fa, NULL, argv, environ);
 	posix_spawn_file_actions_destroy(&fa);
-	(void)dir;
 	if (rc != 0) {
 		*missing = true;
 		return 0;
@@ -340,7 +339,7 @@ int cmd_reproduce(int argc, char **argv)
 			if (fclose(g) != 0)
 				rc = write_failed(path);
 			else
-				rc = run_gnuplot(dir, path, &missing);
+				rc = run_gnuplot(path, &missing);
 		}
 	}
 

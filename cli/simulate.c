@@ -137,24 +137,23 @@ static int get_opts(int argc, char **argv, struct sim_args *a)
 
 static int make(const struct sim_args *a, cs_schedule **s)
 {
-	struct cs_err err;
-	if (a->file)
-		return cs_schedule_load(a->file, s, &err) == CS_OK ? 0 : fail_err(&err);
+	/* A file, an explicit order or user images: plan as every command does. */
+	if (a->file || a->order || a->images)
+		return load_or_plan(a->file, a->algorithm, a->ranks, a->pixels, a->order, s);
+	/* Otherwise plan in the scene's own visibility order (bricks: the view's). */
 	int32_t n;
 	int64_t w, h;
 	int32_t *order;
-	int rc = parse_plan(a->ranks, a->pixels, a->order, &n, &w, &h, &order);
+	int rc = parse_plan(a->ranks, a->pixels, NULL, &n, &w, &h, &order);
 	if (rc)
 		return rc;
-	if (!a->order && !a->images) {
-		/* the scene's own visibility order (bricks: the view's) */
-		struct cs_scene_params sp = {a->scene ? a->scene : "full", n, w, h, a->seed, 1.0, NULL};
-		if (!(order = malloc((size_t)n * sizeof *order)))
-			return fail("out of memory");
-		if (cs_scene_order(&sp, order, &err) != CS_OK) {
-			free(order);
-			return fail_err(&err);
-		}
+	struct cs_err err;
+	struct cs_scene_params sp = {a->scene ? a->scene : "full", n, w, h, a->seed, 1.0, NULL};
+	if (!(order = malloc((size_t)n * sizeof *order)))
+		return fail("out of memory");
+	if (cs_scene_order(&sp, order, &err) != CS_OK) {
+		free(order);
+		return fail_err(&err);
 	}
 	struct cs_plan_params p = {a->algorithm, n, w, h, order, NULL, 0, 0};
 	enum cs_status st = cs_plan(&p, s, &err);
