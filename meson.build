@@ -31,6 +31,7 @@ cgraph_dep = dependency('libcgraph')
 gvc_dep = dependency('libgvc')
 check_dep = dependency('check', required : get_option('tests'))
 mpi_dep = dependency('mpi', language : 'c', required : get_option('mpi'))
+simgrid_dep = dependency('simgrid', version : '>= 3.32', required : get_option('simgrid'))
 
 inc = include_directories('include')
 subdir('include/compsched')
@@ -38,12 +39,24 @@ subdir('planner')
 subdir('simulator')
 subdir('diagram')
 subdir('network')
+lib_sources = [planner_sources, simulator_sources, diagram_sources, network_sources]
+lib_deps = [cjson_dep, png_dep, cgraph_dep, gvc_dep, m_dep]
+lib_args = ['-DCS_BUILDING_LIBRARY']
+if simgrid_dep.found()
+  # A module the library loads when asked for SimGrid, never a link
+  # dependency: libsimgrid defines SMPI's MPI_* symbols (simgrid/engine.c).
+  subdir('simgrid')
+  lib_deps += cc.find_library('dl', required : false)
+  lib_args += ['-DCS_HAVE_SIMGRID',
+    '-DCS_SIMGRID_MODULE_INSTALLED="@0@"'.format(get_option('prefix') / get_option('libdir') / 'compsched' / 'compsched-simgrid.so'),
+    '-DCS_SIMGRID_MODULE_BUILD="@0@"'.format(meson.project_build_root() / 'simgrid' / 'compsched-simgrid.so')]
+endif
 
-libcompsched = library('compsched', planner_sources, simulator_sources, diagram_sources, network_sources,
-  include_directories : [inc, include_directories('planner')],
-  dependencies : [cjson_dep, png_dep, cgraph_dep, gvc_dep, m_dep],
+libcompsched = library('compsched', lib_sources,
+  include_directories : [inc, include_directories('planner', 'network')],
+  dependencies : lib_deps,
   gnu_symbol_visibility : 'hidden',
-  c_args : ['-DCS_BUILDING_LIBRARY'],
+  c_args : lib_args,
   version : meson.project_version(),
   install : true)
 
@@ -52,7 +65,7 @@ compsched_dep = declare_dependency(link_with : libcompsched, include_directories
 # symbols are still visible.
 internal_dep = declare_dependency(link_with : libcompsched.get_static_lib(),
   include_directories : [inc, include_directories('planner', 'simulator', 'network')],
-  dependencies : [cjson_dep, png_dep, cgraph_dep, gvc_dep, m_dep])
+  dependencies : lib_deps)
 
 pkg = import('pkgconfig')
 pkg.generate(libcompsched,

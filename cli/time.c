@@ -19,8 +19,10 @@ static const char *time_help =
 	"then the free-running and the lockstep makespan beside equations 8 and 10.\n"
 	"  --platform P        a preset (xt4, fat-tree, dragonfly, crossbar, here; see\n"
 	"                      `compsched platform`) or a platform file\n"
-	"  --engine flow       the built-in flow engine (the default and only engine\n"
-	"                      of this build unless it was configured with SimGrid)\n"
+	"  --engine E          flow: the built-in max-min engine (the default);\n"
+	"                      simgrid: the same rank programs timed by SimGrid, the\n"
+	"                      reference (builds with -Dsimgrid); on xt4 it takes\n"
+	"                      about SG_TIMES\n"
 	"  --ranks-per-node R  override the platform's ranks per node\n"
 	"  --mapping M         linear, round-robin, random:SEED or file:PATH (slots)\n"
 	"  --send-order O      plain (destinations in rank order) or staggered\n"
@@ -148,11 +150,12 @@ int cmd_time(int argc, char **argv)
 		rc = fail("--platform NAME|FILE is required; see --help");
 		goto out;
 	}
-	if (strcmp(engine, "flow") != 0) {
-		rc = strcmp(engine, "simgrid") == 0
-		         ? fail("--engine simgrid: this build has no SimGrid (configure with "
-		                "-Dsimgrid=enabled and libsimgrid-dev installed)")
-		         : fail("--engine: '%s': expected flow or simgrid", engine);
+	if (strcmp(engine, "flow") == 0) {
+		to.engine = CS_ENGINE_FLOW;
+	} else if (strcmp(engine, "simgrid") == 0) {
+		to.engine = CS_ENGINE_SIMGRID;
+	} else {
+		rc = fail("--engine: '%s': expected flow or simgrid", engine);
 		goto out;
 	}
 	struct cs_err err;
@@ -220,8 +223,13 @@ int cmd_time(int argc, char **argv)
 		       pr.t_comp_rank, pr.t_comp);
 		printf("with l_sendrecv %g s, B_sendrecv %g B/s (the NIC), B_blend %g B/s, %g bytes/pixel\n",
 		       net.latency, net.bandwidth, net.blend_rate, net.bytes_per_pixel);
-		printf("engine: flow, %" PRId64 " flows, %" PRId64 " rate recomputations (free run)\n",
-		       cs_timing_flows(free_run), cs_timing_recomputes(free_run));
+		if (to.engine == CS_ENGINE_SIMGRID)
+			printf("engine: SimGrid (CM02, explicit routes), %" PRId64 " flows (free run)\n",
+			       cs_timing_flows(free_run));
+		else
+			printf("engine: flow, %" PRId64 " flows, %" PRId64
+			       " rate recomputations (free run)\n",
+			       cs_timing_flows(free_run), cs_timing_recomputes(free_run));
 		if (fflush(stdout) != 0)
 			rc = write_failed(NULL);
 	}

@@ -529,3 +529,37 @@ restart:
 	}
 	return true;
 }
+
+/* ---- as the rank programs' engine -------------------------------------- */
+
+static int64_t eng_add(void *self, double now, const int64_t *res, int nres, double amount,
+                       double cap, int64_t tag)
+{
+	return cs__fn_add(self, now, res, nres, amount, cap, tag);
+}
+
+static bool eng_advance(void *self, double now, double until, double *t)
+{
+	if (!cs__fn_update(self, now))
+		return false;
+	const double tf = cs__fn_next(self);
+	*t = tf < until ? tf : until;
+	return true;
+}
+
+static bool eng_pop(void *self, double t, int64_t *tag, int64_t *id)
+{
+	return cs__fn_pop(self, t, tag, id);
+}
+
+static const int64_t *eng_resources(void *self, int64_t id, int *n)
+{
+	return cs__fn_resources(self, id, n);
+}
+
+static void eng_release(void *self, int64_t id) { cs__fn_release(self, id); }
+
+struct cs__engine cs__fn_engine(cs_flownet *f)
+{
+	return (struct cs__engine){f, eng_add, eng_advance, eng_pop, eng_resources, eng_release};
+}

@@ -74,4 +74,47 @@ int64_t cs__fn_recomputes(const cs_flownet *f);
 const int64_t *cs__fn_resources(const cs_flownet *f, int64_t id, int *n);
 void cs__fn_release(cs_flownet *f, int64_t id);
 
+/* What the rank programs (run.c) need of whatever times their flows: the
+ * built-in max-min engine above, or SimGrid (simgrid/engine.c).  A flow is
+ * a message over [nic-out, links..., nic-in] or [loopback] of one node, or
+ * a blend on a node's shared cores [cpu] with cap 1 (one core). */
+struct cs__engine {
+	void *self;
+	int64_t (*add)(void *self, double now, const int64_t *res, int nres, double amount,
+	               double cap, int64_t tag);
+	/* Move time on from `now` to the earliest flow end, or to `until`
+	 * (INFINITY: until a flow ends) when none ends before; *t is the time
+	 * reached, INFINITY when nothing runs and `until` is INFINITY.  False
+	 * when out of memory. */
+	bool (*advance)(void *self, double now, double until, double *t);
+	/* Detach one flow that ended by t (see cs__fn_pop). */
+	bool (*pop)(void *self, double t, int64_t *tag, int64_t *id);
+	const int64_t *(*resources)(void *self, int64_t id, int *n);
+	void (*release)(void *self, int64_t id);
+};
+struct cs__engine cs__fn_engine(cs_flownet *f);
+
+/* The SimGrid engine (simgrid/engine.c, built with -Dsimgrid as the module
+ * compsched-simgrid.so, which run.c loads by name: cs_simgrid_run): the machine
+ * as SimGrid's XML (one host per node with its cores, one link per NIC
+ * direction, loopback and topology link, each of zero latency, and an
+ * explicit route for every pair of nodes that exchanges messages), then
+ * body() run inside one SimGrid actor with an engine whose flows are
+ * SimGrid communications and executions.  SimGrid can be initialised once
+ * per process: the caller forks first. */
+struct cs__sg_machine {
+	int64_t nnodes, nres;
+	const double *capacity;     /* nres, as for cs__fn_new */
+	int32_t cores_per_node;
+	const int64_t *pair_off;    /* nnodes + 1: node a's destinations */
+	const int64_t *pair_dst;
+	/* The resources of a message from node a to node b (loopback when
+	 * a == b) into res; returns their count. */
+	int (*route)(void *ctx, int64_t a, int64_t b, int64_t *res);
+	void *ctx;
+};
+typedef enum cs_status (*cs__sg_run_fn)(const struct cs__sg_machine *m,
+                                       void (*body)(void *ctx, const struct cs__engine *e),
+                                       void *ctx, struct cs_err *err);
+
 #endif

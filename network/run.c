@@ -27,9 +27,16 @@
  *
  * Sender and receiver CPU costs per message (send_overhead, recv_overhead)
  * are serial work on the rank's core, queued with its blends. */
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef CS_HAVE_SIMGRID
+#include <dlfcn.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#endif
 
 #include "net.h"
 
@@ -87,6 +94,8 @@ struct sim {
 	int64_t nnodes, nres, link0;
 	bool *shared_cpu; /* by node */
 	cs_flownet *fn;
+	struct cs__engine eng; /* what times the flows: fn's, or SimGrid's */
+	double *capacity;      /* nres */
 	/* messages, by stage then source then send order */
 	struct msg *m;
 	int64_t nm;
@@ -109,6 +118,7 @@ struct sim {
 	int32_t *done_count; /* by stage: ranks that left it */
 	/* events */
 	struct cs_vec events; /* a binary heap of struct event */
+	struct cs_vec ended;  /* struct ended: the flows ending now */
 	int64_t seq;
 	double now;
 	double *res_bytes; /* ns x nres */
@@ -254,7 +264,7 @@ static void cpu_next(struct sim *S, int32_t r)
 		q->cpu_busy = true;
 		if (S->shared_cpu[S->node[r]]) {
 			int64_t cpu = res_id(S, CS_RES_CPU, S->node[r]);
-			if (cs__fn_add(S->fn, S->now, &cpu, 1, w, 1.0, -1 - (int64_t)r) < 0)
+			if (S->eng.add(S->eng.self, S->now, &cpu, 1, w, 1.0, -1 - (int64_t)r) < 0)
 				S->oom = true;
 			S->t->flows++;
 		} else {
@@ -429,11 +439,11 @@ static void flow_done(struct sim *S, int64_t mi, int64_t fid)
 {
 	struct msg *m = &S->m[mi];
 	int nr;
-	const int64_t *res = cs__fn_resources(S->fn, fid, &nr);
+	const int64_t *res = S->eng.resources(S->eng.self, fid, &nr);
 	double *acc = S->res_bytes + (size_t)(m->stage - 1) * (size_t)S->nres;
 	for (int i = 0; i < nr; i++)
 		acc[res[i]] += m->bytes;
-	cs__fn_release(S->fn, fid);
+	S->eng.release(S->eng.self, fid);
 	if (!m->intra) {
 		int64_t a = S->node[m->src], d = S->node[m->dst];
 		S->tx_busy[a]--;
@@ -478,7 +488,7 @@ static void start_flow(struct sim *S, int64_t mi)
 			res[nr++] = S->link0 + links[i];
 		res[nr++] = res_id(S, CS_RES_NIC_IN, b);
 	}
-	if (cs__fn_add(S->fn, S->now, res, nr, m->bytes, INFINITY, mi) < 0)
+	if (S->eng.add(S->eng.self, S->now, res, nr, m->bytes, INFINITY, mi) < 0)
 		S->oom = true;
 	S->t->flows++;
 }
@@ -769,6 +779,285 @@ static enum cs_status build(struct sim *S, struct cs_err *err)
 
 /* ---- the run ----------------------------------------------------------- */
 
+struct ended {
+	int64_t tag, fid;
+};
+
+static int by_tag(const void *a, const void *b)
+{
+	const struct ended *x = a, *y = b;
+	/* messages (tag >= 0) first, then blends (tag -1 - rank) by rank */
+	const int64_t kx = x->tag >= 0 ? x->tag : INT64_MAX + x->tag + 1;
+	const int64_t ky = y->tag >= 0 ? y->tag : INT64_MAX + y->tag + 1;
+	return (kx > ky) - (kx < ky);
+}
+
+/* Every event at one instant is handled before the engine moves on: with
+ * the flow engine, one max-min update per distinct time. */
+static void run_loop(struct sim *S, const struct cs__engine *e)
+{
+	S->eng = *e;
+	while (!S->oom) {
+		const double te = ev_top(S) ? ev_top(S)->t : INFINITY;
+		double tn;
+		if (!S->eng.advance(S->eng.self, S->now, te, &tn)) {
+			S->oom = true;
+			break;
+		}
+		if (!isfinite(tn))
+			break;
+		S->now = tn > S->now ? tn : S->now;
+		/* a flow due within rounding of now ends now */
+		const double due = S->now + S->now * 1e-12;
+		/* flows that end together are handled in one order (by tag:
+		 * messages by stage, source, destination, then blends by rank),
+		 * whichever order the engine reports them in: the NIC queues and
+		 * the cores take them in that order */
+		S->ended.len = 0;
+		int64_t tag, fid;
+		while (S->eng.pop(S->eng.self, due, &tag, &fid)) {
+			struct ended *x = cs_vec_push(&S->ended);
+			if (!x) {
+				S->oom = true;
+				return;
+			}
+			*x = (struct ended){tag, fid};
+		}
+		struct ended *xs = S->ended.data;
+		if (S->ended.len > 1)
+			qsort(xs, S->ended.len, sizeof *xs, by_tag);
+		for (size_t i = 0; i < S->ended.len; i++) {
+			if (xs[i].tag >= 0) {
+				flow_done(S, xs[i].tag, xs[i].fid);
+			} else {
+				S->eng.release(S->eng.self, xs[i].fid);
+				cpu_finished(S, (int32_t)(-1 - xs[i].tag));
+			}
+		}
+		while (ev_top(S) && ev_top(S)->t <= S->now && !S->oom) {
+			struct event ev = ev_pop(S);
+			switch (ev.kind) {
+			case E_ENTER:
+				enter(S, (int32_t)ev.a);
+				break;
+			case E_POSTED:
+				posted(S, ev.a);
+				break;
+			case E_RTS:
+				rts_arrived(S, ev.a);
+				break;
+			case E_CTS:
+				to_nic(S, ev.a);
+				break;
+			case E_LAT:
+				start_flow(S, ev.a);
+				break;
+			case E_CPU:
+				cpu_finished(S, (int32_t)ev.a);
+				break;
+			}
+		}
+	}
+}
+
+#ifdef CS_HAVE_SIMGRID
+static int sg_route(void *ctx, int64_t a, int64_t b, int64_t *res)
+{
+	const struct sim *S = ctx;
+	int nr = 0;
+	if (a == b) {
+		res[nr++] = res_id(S, CS_RES_LOOP, a);
+		return nr;
+	}
+	res[nr++] = res_id(S, CS_RES_NIC_OUT, a);
+	int64_t links[CS_NET_MAX_HOPS];
+	int h = cs__net_route(S->p, S->nnodes, a, b, links);
+	for (int i = 0; i < h; i++)
+		res[nr++] = S->link0 + links[i];
+	res[nr++] = res_id(S, CS_RES_NIC_IN, b);
+	return nr;
+}
+
+static void sg_body(void *ctx, const struct cs__engine *e) { run_loop(ctx, e); }
+
+static bool put_all(int fd, const void *buf, size_t len)
+{
+	const char *p = buf;
+	while (len) {
+		ssize_t k = write(fd, p, len);
+		if (k < 0 && errno == EINTR)
+			continue;
+		if (k <= 0)
+			return false;
+		p += k;
+		len -= (size_t)k;
+	}
+	return true;
+}
+
+static bool get_all(int fd, void *buf, size_t len)
+{
+	char *p = buf;
+	while (len) {
+		ssize_t k = read(fd, p, len);
+		if (k < 0 && errno == EINTR)
+			continue;
+		if (k <= 0)
+			return false;
+		p += k;
+		len -= (size_t)k;
+	}
+	return true;
+}
+
+/* SimGrid runs once per process (its engine cannot be initialised again),
+ * so each timing runs in a child, which sends back the status, the
+ * per-rank records and the resource loads. */
+static int by_node_pair(const void *x, const void *y)
+{
+	const int64_t *a = x, *b = y;
+	if (a[0] != b[0])
+		return a[0] < b[0] ? -1 : 1;
+	return (a[1] > b[1]) - (a[1] < b[1]);
+}
+
+/* What the child sends back after the run. */
+struct sg_result {
+	enum cs_status status;
+	char msg[CS_ERR_MSG_SIZE];
+	int64_t flows;
+	bool oom;
+};
+
+/* The SimGrid module: $CS_SIMGRID_MODULE, else where `meson install` puts
+ * it, else where the build tree has it (for the programs run from there). */
+static enum cs_status sg_load(cs__sg_run_fn *fn, struct cs_err *err)
+{
+	const char *env = getenv("CS_SIMGRID_MODULE");
+	const char *const paths[] = {env && *env ? env : NULL, CS_SIMGRID_MODULE_INSTALLED,
+	                             CS_SIMGRID_MODULE_BUILD};
+	const char *why = "not found";
+	for (size_t i = 0; i < sizeof paths / sizeof *paths; i++) {
+		if (!paths[i])
+			continue;
+		void *h = dlopen(paths[i], RTLD_NOW | RTLD_LOCAL);
+		if (!h) {
+			why = dlerror();
+			continue;
+		}
+		*(void **)fn = dlsym(h, "cs_simgrid_run");
+		if (*fn)
+			return CS_OK;
+		why = "no cs_simgrid_run in it";
+	}
+	return cs__fail(err, CS_EUNSUPPORTED, "--engine simgrid: cannot load compsched-simgrid.so (%s)",
+	                why);
+}
+
+static enum cs_status sg_child(struct sim *S, const struct cs__sg_machine *mc, int fd)
+{
+	struct sg_result r = {0};
+	struct cs_err e = {0};
+	cs__sg_run_fn run = NULL;
+	r.status = sg_load(&run, &e);
+	if (r.status == CS_OK)
+		r.status = run(mc, sg_body, S, &e);
+	memcpy(r.msg, e.msg, sizeof r.msg);
+	r.flows = S->t->flows;
+	r.oom = S->oom;
+	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
+	bool ok = put_all(fd, &r, sizeof r) && put_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks) &&
+	          put_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes) &&
+	          put_all(fd, S->rs, (size_t)S->n * sizeof *S->rs);
+	return ok ? CS_OK : CS_EIO;
+}
+
+/* SimGrid runs once per process (its engine cannot be initialised twice),
+ * so each timing runs in a child process, which sends back its status, the
+ * per-rank records, the resource loads and where each rank stopped. */
+static enum cs_status run_simgrid(struct sim *S, struct cs_err *err)
+{
+	const int64_t M = S->nnodes;
+	int64_t *pr = malloc((size_t)(S->nm ? S->nm : 1) * 2 * sizeof *pr);
+	int64_t *off = calloc((size_t)M + 1, sizeof *off);
+	if (!pr || !off) {
+		free(pr);
+		free(off);
+		return cs__fail(err, CS_ENOMEM, "out of memory writing the SimGrid platform");
+	}
+	/* the node pairs that exchange messages, each once, by source */
+	for (int64_t i = 0; i < S->nm; i++) {
+		pr[2 * i] = S->node[S->m[i].src];
+		pr[2 * i + 1] = S->node[S->m[i].dst];
+	}
+	if (S->nm > 1)
+		qsort(pr, (size_t)S->nm, 2 * sizeof *pr, by_node_pair);
+	int64_t np = 0;
+	for (int64_t i = 0; i < S->nm; i++)
+		if (np == 0 || pr[2 * i] != pr[2 * (np - 1)] || pr[2 * i + 1] != pr[2 * (np - 1) + 1]) {
+			pr[2 * np] = pr[2 * i];
+			pr[2 * np + 1] = pr[2 * i + 1];
+			np++;
+		}
+	for (int64_t i = 0; i < np; i++) {
+		off[pr[2 * i] + 1]++;
+		pr[i] = pr[2 * i + 1]; /* in place: i <= 2i + 1 */
+	}
+	for (int64_t a = 0; a < M; a++)
+		off[a + 1] += off[a];
+	struct cs__sg_machine mc = {
+		.nnodes = M, .nres = S->nres, .capacity = S->capacity,
+		.cores_per_node = S->p->cores_per_node, .pair_off = off, .pair_dst = pr,
+		.route = sg_route, .ctx = S,
+	};
+	int fds[2];
+	if (pipe(fds) != 0) {
+		free(pr);
+		free(off);
+		return cs__fail(err, CS_EIO, "SimGrid: cannot make a pipe: %s", strerror(errno));
+	}
+	fflush(NULL);
+	pid_t pid = fork();
+	if (pid < 0) {
+		close(fds[0]);
+		close(fds[1]);
+		free(pr);
+		free(off);
+		return cs__fail(err, CS_EIO, "SimGrid: cannot fork: %s", strerror(errno));
+	}
+	if (pid == 0) {
+		close(fds[0]);
+		enum cs_status st = sg_child(S, &mc, fds[1]);
+		close(fds[1]);
+		_exit(st == CS_OK ? 0 : 1);
+	}
+	close(fds[1]);
+	free(pr);
+	free(off);
+	struct sg_result r;
+	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
+	bool ok = get_all(fds[0], &r, sizeof r) &&
+	          get_all(fds[0], S->t->ranks, nrt * sizeof *S->t->ranks) &&
+	          get_all(fds[0], S->res_bytes, nrb * sizeof *S->res_bytes) &&
+	          get_all(fds[0], S->rs, (size_t)S->n * sizeof *S->rs);
+	close(fds[0]);
+	int wst = 0;
+	while (waitpid(pid, &wst, 0) < 0 && errno == EINTR)
+		;
+	if (!ok)
+		return cs__fail(err, CS_EIO, "SimGrid: the simulation ended without a result (%s %d)",
+		                WIFSIGNALED(wst) ? "signal" : "exit status",
+		                WIFSIGNALED(wst) ? WTERMSIG(wst) : WEXITSTATUS(wst));
+	if (r.status != CS_OK) {
+		r.msg[sizeof r.msg - 1] = 0;
+		return cs__fail(err, r.status, "%s", r.msg);
+	}
+	S->t->flows = r.flows;
+	S->oom = r.oom;
+	return CS_OK;
+}
+#endif
+
 static void summarise(struct sim *S)
 {
 	cs_timing *t = S->t;
@@ -816,6 +1105,7 @@ static void sim_free(struct sim *S)
 {
 	free(S->node);
 	free(S->shared_cpu);
+	free(S->capacity);
 	cs__fn_free(S->fn);
 	free(S->m);
 	free(S->out_off);
@@ -837,6 +1127,7 @@ static void sim_free(struct sim *S)
 	cs_vec_free(&S->jobvec);
 	free(S->done_count);
 	cs_vec_free(&S->events);
+	cs_vec_free(&S->ended);
 	free(S->res_bytes);
 }
 
@@ -850,6 +1141,15 @@ static cs_platform *platform_copy(const cs_platform *p)
 	return q;
 }
 
+bool cs_engine_available(enum cs_engine e)
+{
+#ifdef CS_HAVE_SIMGRID
+	return e == CS_ENGINE_FLOW || e == CS_ENGINE_SIMGRID;
+#else
+	return e == CS_ENGINE_FLOW;
+#endif
+}
+
 enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
                                 const struct cs_time_options *o, cs_timing **out,
                                 struct cs_err *err)
@@ -858,10 +1158,17 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	struct sim S = {.s = s, .p = p, .jfree = -1};
 	cs_vec_init(&S.events, sizeof(struct event));
 	cs_vec_init(&S.jobvec, sizeof(struct job));
+	cs_vec_init(&S.ended, sizeof(struct ended));
 	S.o = o ? *o : (struct cs_time_options){0};
 	S.bpp = S.o.bytes_per_pixel > 0 ? S.o.bytes_per_pixel : 16.0;
 	if (!isfinite(S.bpp))
 		return cs__fail(err, CS_EINVAL, "bytes per pixel: %g is not a size", S.bpp);
+	if (S.o.engine != CS_ENGINE_FLOW && S.o.engine != CS_ENGINE_SIMGRID)
+		return cs__fail(err, CS_EINVAL, "engine %d: expected flow or simgrid", (int)S.o.engine);
+	if (!cs_engine_available(S.o.engine))
+		return cs__fail(err, CS_EUNSUPPORTED,
+		                "--engine simgrid: this build has no SimGrid (configure with "
+		                "-Dsimgrid=enabled and libsimgrid-dev installed)");
 	S.n = cs_schedule_ranks(s);
 	S.ns = cs_schedule_stages(s) + (S.o.gather ? 1 : 0);
 	S.node = malloc((size_t)S.n * sizeof *S.node);
@@ -874,13 +1181,12 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	}
 	S.link0 = CS_RES_KINDS * S.nnodes;
 	S.nres = S.link0 + cs__net_links(p, S.nnodes);
-	double *capacity = malloc((size_t)S.nres * sizeof *capacity);
+	double *capacity = S.capacity = malloc((size_t)S.nres * sizeof *capacity);
 	int64_t *per_node = calloc((size_t)S.nnodes, sizeof *per_node);
 	S.shared_cpu = calloc((size_t)S.nnodes, sizeof *S.shared_cpu);
 	cs_timing *t = calloc(1, sizeof *t);
 	S.t = t;
 	if (!capacity || !per_node || !S.shared_cpu || !t) {
-		free(capacity);
 		free(per_node);
 		free(t);
 		sim_free(&S);
@@ -900,7 +1206,6 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 		S.shared_cpu[i] = per_node[i] > p->cores_per_node;
 	free(per_node);
 	S.fn = cs__fn_new(S.nres, capacity);
-	free(capacity);
 	t->nranks = S.n;
 	t->nstages = S.ns;
 	t->stages = calloc((size_t)(S.ns ? S.ns : 1), sizeof *t->stages);
@@ -936,52 +1241,17 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	if (S.ns > 0)
 		for (int32_t r = 0; r < S.n; r++)
 			ev_push(&S, 0, E_ENTER, r);
-	/* Events at one instant are all handled before the rates are
-	 * recomputed: one max-min update per distinct time. */
-	while (!S.oom) {
-		if (!cs__fn_update(S.fn, S.now)) {
-			S.oom = true;
-			break;
-		}
-		double tf = cs__fn_next(S.fn), te = ev_top(&S) ? ev_top(&S)->t : INFINITY;
-		double tn = tf < te ? tf : te;
-		if (!isfinite(tn))
-			break;
-		S.now = tn > S.now ? tn : S.now;
-		/* a flow due within rounding of now ends now */
-		const double due = S.now + S.now * 1e-12;
-		int64_t tag, fid;
-		while (cs__fn_pop(S.fn, due, &tag, &fid)) {
-			if (tag >= 0) {
-				flow_done(&S, tag, fid);
-			} else {
-				cs__fn_release(S.fn, fid);
-				cpu_finished(&S, (int32_t)(-1 - tag));
-			}
-		}
-		while (ev_top(&S) && ev_top(&S)->t <= S.now && !S.oom) {
-			struct event e = ev_pop(&S);
-			switch (e.kind) {
-			case E_ENTER:
-				enter(&S, (int32_t)e.a);
-				break;
-			case E_POSTED:
-				posted(&S, e.a);
-				break;
-			case E_RTS:
-				rts_arrived(&S, e.a);
-				break;
-			case E_CTS:
-				to_nic(&S, e.a);
-				break;
-			case E_LAT:
-				start_flow(&S, e.a);
-				break;
-			case E_CPU:
-				cpu_finished(&S, (int32_t)e.a);
-				break;
-			}
-		}
+	S.eng = cs__fn_engine(S.fn);
+#ifdef CS_HAVE_SIMGRID
+	if (S.o.engine == CS_ENGINE_SIMGRID)
+		st = run_simgrid(&S, err);
+	else
+#endif
+		run_loop(&S, &S.eng);
+	if (st != CS_OK) {
+		sim_free(&S);
+		cs_timing_free(t);
+		return st;
 	}
 	if (S.oom) {
 		sim_free(&S);
@@ -997,7 +1267,7 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 			                "rank %d never finished stage %d: the schedule's blends wait for data "
 			                "that is not sent (validate it first)", (int)r, (int)stuck);
 		}
-	t->recomputes = cs__fn_recomputes(S.fn);
+	t->recomputes = S.o.engine == CS_ENGINE_SIMGRID ? 0 : cs__fn_recomputes(S.fn);
 	summarise(&S);
 	sim_free(&S);
 	*out = t;

@@ -42,6 +42,9 @@ test('step', exe, env : test_env, timeout : 600, is_parallel : true)
 
 exe = executable('test_network', 'test_network.c', dependencies : [internal_dep, check_dep])
 test('network', exe, env : test_env, timeout : 900, is_parallel : true)
+# The flow engine against SimGrid (it says it skips in a build without it).
+test('network-simgrid', exe, args : ['simgrid'], env : test_env, timeout : 1200,
+  is_parallel : true, suite : 'simgrid')
 
 exe = executable('test_simulate', 'test_simulate.c', dependencies : test_deps)
 test('simulate', exe, env : test_env, timeout : 1200, is_parallel : true)

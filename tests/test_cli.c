@@ -291,6 +291,28 @@ END_TEST
 
 static bool exists(const char *path) { return access(path, F_OK) == 0; }
 
+/* --engine simgrid: the same time as the flow engine where the build has
+ * SimGrid (binary swap on the crossbar has no ties to break), exit status
+ * 2 and one line where it has not. */
+START_TEST(time_engine_simgrid)
+{
+	struct run r = run(ARGS("time", "-a", "binary-swap", "-n", "8", "-p", "1024x1024",
+	                        "--platform", "crossbar", "--engine", "simgrid"),
+	                   NULL);
+	if (cs_engine_available(CS_ENGINE_SIMGRID)) {
+		ck_assert_msg(r.status == 0, "%s", r.err);
+		ck_assert_ptr_nonnull(strstr(r.out, "makespan: free running 0.033663 s, lockstep 0.033663 s"));
+		ck_assert_ptr_nonnull(strstr(r.out, "engine: SimGrid"));
+	} else {
+		ck_assert_int_eq(r.status, 2);
+		ck_assert_str_eq(r.out, "");
+		ck_assert_ptr_nonnull(strstr(r.err, "--engine simgrid: this build has no SimGrid"));
+		ck_assert_ptr_eq(strchr(r.err, '\n'), r.err + strlen(r.err) - 1);
+	}
+	done(&r);
+}
+END_TEST
+
 START_TEST(time_and_platform)
 {
 	/* binary swap, N = 8, on equation 8's crossbar: the model's time is
@@ -768,6 +790,7 @@ int main(void)
 	tcase_add_test(tc, reproduce_small);
 	tcase_add_test(tc, auto_and_compare);
 	tcase_add_test(tc, bad_input_table);
+	tcase_add_test(tc, time_engine_simgrid);
 	tcase_add_test(tc, time_and_platform);
 	tcase_add_test(tc, memory_limits);
 	suite_add_tcase(suite, tc);

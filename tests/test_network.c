@@ -560,11 +560,111 @@ START_TEST(platforms)
 }
 END_TEST
 
-int main(void)
+/* Item 4 of the network issue: SimGrid times the same rank programs with
+ * its own max-min solver and CPU model on the same machine.  For every
+ * algorithm at a sample of N <= 64 on the torus (xt4) and the fat tree,
+ * the gather included, within 5%: in lockstep each stage's span (first
+ * rank in to last rank out), exchange and blend; free running each stage's
+ * end and blend (its span and exchange there inherit the spread of the
+ * ranks' ends in the stage before, which the ends add up); the makespans.
+ * On `here` (ranks sharing the cores) too.  A few microseconds of slack
+ * absorb the order in which flows ending at one instant are seen. */
+static void agree(const char *alg, int32_t n, const char *platform, bool lockstep)
 {
+	if (cs_algorithm_supports(alg, n, NULL) != CS_OK)
+		return;
+	cs_platform *p = NULL;
+	struct cs_err err;
+	ck_assert_int_eq(cs_platform_preset(platform, &p, &err), CS_OK);
+	cs_schedule *s = plan_ok(alg, n, 512, 512);
+	struct cs_time_options o = {.lockstep = lockstep, .gather = true};
+	cs_timing *a = NULL, *b = NULL;
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &a, &err), CS_OK);
+	o.engine = CS_ENGINE_SIMGRID;
+	ck_assert_msg(cs_time_schedule(s, p, &o, &b, &err) == CS_OK, "%s", err.msg);
+	ck_assert_int_eq(cs_timing_stages(a), cs_timing_stages(b));
+	ck_assert_int_eq(cs_timing_flows(a), cs_timing_flows(b));
+	const double slack = 5e-6;
+#define AGREE(x, y, what, st)                                                                 \
+	ck_assert_msg(fabs((x) - (y)) <= 0.05 * fmax(x, y) + slack,                              \
+	              "%s N=%d on %s%s, stage %d, %s: flow %.9g s, SimGrid %.9g s", alg, (int)n, \
+	              platform, lockstep ? " lockstep" : "", (int)(st), what, x, y)
+	for (int32_t st = 1; st <= cs_timing_stages(a); st++) {
+		const struct cs_stage_time *x = cs_timing_stage(a, st), *y = cs_timing_stage(b, st);
+		/* free running, a stage's span and exchange inherit the spread
+		 * of the ranks' ends in the stage before; its end is what they
+		 * add up to */
+		if (lockstep) {
+			AGREE(x->end - x->start, y->end - y->start, "span", st);
+			AGREE(x->exchange, y->exchange, "exchange", st);
+		} else {
+			AGREE(x->end, y->end, "end", st);
+		}
+		AGREE(x->blend, y->blend, "blend", st);
+	}
+	AGREE(cs_timing_makespan(a), cs_timing_makespan(b), "makespan", 0);
+#undef AGREE
+	cs_timing_free(a);
+	cs_timing_free(b);
+	cs_schedule_free(s);
+	cs_platform_free(p);
+}
+
+START_TEST(simgrid_agrees)
+{
+	if (!cs_engine_available(CS_ENGINE_SIMGRID)) {
+		printf("network-simgrid: skipped, this build has no SimGrid (-Dsimgrid)\n");
+		return;
+	}
+	static const int32_t ns[] = {1, 2, 3, 5, 7, 8, 12, 16, 24, 31, 32, 48, 61, 64};
+	const size_t step = (size_t)sweep_stride() > 1 ? 3 : 1;
+	for (size_t ai = 0; ai < cs_algorithm_count(); ai++)
+		for (size_t i = 0; i < sizeof ns / sizeof *ns; i += step) {
+			const char *alg = cs_algorithm_name(ai);
+			agree(alg, ns[i], "xt4", false);
+			agree(alg, ns[i], "fat-tree", false);
+			if (i % 4 == 0) {
+				agree(alg, ns[i], "xt4", true);
+				agree(alg, ns[i], "fat-tree", true);
+				agree(alg, ns[i], "here", false);
+			}
+		}
+}
+END_TEST
+
+/* A build without SimGrid names what it lacks. */
+START_TEST(simgrid_unavailable)
+{
+	if (cs_engine_available(CS_ENGINE_SIMGRID))
+		return;
+	cs_platform *p = NULL;
+	struct cs_err err;
+	ck_assert_int_eq(cs_platform_preset("xt4", &p, &err), CS_OK);
+	cs_schedule *s = plan_ok("binary-swap", 4, 64, 64);
+	struct cs_time_options o = {.engine = CS_ENGINE_SIMGRID};
+	cs_timing *t = (cs_timing *)1;
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &t, &err), CS_EUNSUPPORTED);
+	ck_assert_ptr_null(t);
+	ck_assert_msg(strstr(err.msg, "no SimGrid"), "%s", err.msg);
+	cs_schedule_free(s);
+	cs_platform_free(p);
+}
+END_TEST
+
+int main(int argc, char **argv)
+{
+	/* `test_network simgrid`: the SimGrid agreement alone (its own meson
+	 * test, out of the valgrind setup) */
+	const bool sg = argc > 1 && strcmp(argv[1], "simgrid") == 0;
 	Suite *s = suite_create("network");
 	TCase *tc = tcase_create("network");
 	tcase_set_timeout(tc, 600);
+	if (sg) {
+		tcase_add_test(tc, simgrid_agrees);
+		suite_add_tcase(s, tc);
+		return run_suite(s);
+	}
+	tcase_add_test(tc, simgrid_unavailable);
 	tcase_add_test(tc, two_flows_share_a_link);
 	tcase_add_test(tc, max_min_by_hand);
 	tcase_add_test(tc, routes);

@@ -88,11 +88,24 @@ enum cs_send_order {
 	CS_ORDER_STAGGERED,
 };
 
+/* What times the flows.  FLOW is the built-in max-min engine (network/);
+ * SIMGRID times the same rank programs with SimGrid's flow and CPU models
+ * (CM02, no cross traffic, no TCP window) on the same machine written as
+ * SimGrid's platform, when the library was built with it: the independent
+ * reference, slower (see docs/network.md for its times). */
+enum cs_engine {
+	CS_ENGINE_FLOW = 0,
+	CS_ENGINE_SIMGRID,
+};
+/* Whether this build has the engine. */
+CS_API bool cs_engine_available(enum cs_engine e);
+
 struct cs_time_options {
 	double bytes_per_pixel;  /* 16 (RGBA float32) when 0 */
 	bool lockstep;           /* every rank starts stage i when all finished i-1 */
 	bool gather;             /* add the gather of the final pieces to rank 0 */
 	enum cs_send_order order;
+	enum cs_engine engine;   /* CS_EUNSUPPORTED when the build lacks it */
 };
 
 /* Per stage and rank: absolute times in seconds from the start. */

@@ -1,0 +1,321 @@
+/* SimGrid (3.32, its C API) as the engine that times the rank programs of
+ * network/run.c: the independent reference for the built-in max-min flow
+ * engine.  The only file that includes SimGrid's headers.
+ *
+ * The machine is written as SimGrid's XML: one host per node (its cores,
+ * 1e9 flop/s each, so a blend of w core-seconds is 1e9 w flops), one link
+ * per resource of network/net.h (nic-out, nic-in, loopback per node, then
+ * the topology's links) at that resource's capacity, and in a Full zone an
+ * explicit route for each pair of nodes that exchanges messages:
+ * nic-out, the topology's deterministic route, nic-in (loopback inside a
+ * node).  Choices, each measured here:
+ *  - every link has zero latency: SimGrid's CM02/LV08 weight a flow's
+ *    share by its route latency (a 1-hop and a 3-hop flow on one link split
+ *    3:1), which max-min fairness of messages does not; the rank programs
+ *    pay each message's latency before its flow starts, as with the flow
+ *    engine;
+ *  - the explicit routes and not SimGrid's TORUS/FAT_TREE clusters: those
+ *    put a node's limiter link on every hop through it (a torus node is a
+ *    router, so forwarded traffic would count against its NIC) and make the
+ *    limiter one link for both directions, where a SeaStar or an HCA has
+ *    separate injection and ejection paths;
+ *  - network/model CM02 with no cross traffic (SimGrid adds 5% of a flow on
+ *    its reverse route by default) and no TCP window: bandwidth-factor and
+ *    latency-factor are 1, so a lone flow takes bytes / bandwidth.
+ * A flow is an actor running sg_host_sendto() (messages) or
+ * sg_actor_execute() (blends on shared cores); the rank programs run in
+ * one driver actor, which sleeps on a semaphore until the next event of
+ * its own or the next flow end.
+ *
+ * Built as a module that libcompsched loads (dlopen) in the child process
+ * that runs one timing, never linked into the library: libsimgrid carries
+ * SMPI's MPI_* symbols, which would take the place of Open MPI's in every
+ * MPI program that links libcompsched.  So this file uses nothing of the
+ * library but the types and constants of net.h and the callbacks it is
+ * given. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <simgrid/actor.h>
+#include <simgrid/engine.h>
+#include <simgrid/host.h>
+#include <simgrid/semaphore.h>
+
+#include "net.h"
+
+#define STRIDE (CS_NET_MAX_HOPS + 2)
+#define FLOPS_PER_CORE 1e9
+
+struct sg_flow {
+	int64_t tag;
+	int nres;
+	double amount;
+	int64_t res[STRIDE];
+};
+
+/* A growable array of elements of one size. */
+struct arr {
+	void *data;
+	size_t len, cap, elem;
+};
+
+static void *arr_push(struct arr *a)
+{
+	if (a->len == a->cap) {
+		size_t cap = a->cap ? 2 * a->cap : 64;
+		void *p = realloc(a->data, cap * a->elem);
+		if (!p)
+			return NULL;
+		a->data = p;
+		a->cap = cap;
+	}
+	return (char *)a->data + a->len++ * a->elem;
+}
+
+/* SimGrid is once per process, so is this. */
+static struct {
+	int64_t nnodes;
+	struct arr flows; /* struct sg_flow */
+	struct arr freel; /* int64_t: free flow ids */
+	struct arr done;  /* int64_t: ended, not yet popped (FIFO from head) */
+	size_t done_head;
+	int64_t running;
+	sg_sem_t wake;
+	sg_host_t *host;
+	bool oom;
+	void (*body)(void *ctx, const struct cs__engine *e);
+	void *ctx;
+} G;
+
+static void flow_ended(int64_t id)
+{
+	G.running--;
+	int64_t *p = arr_push(&G.done);
+	if (!p)
+		G.oom = true;
+	else
+		*p = id;
+	sg_sem_release(G.wake);
+}
+
+static void flow_actor(int argc, char **argv)
+{
+	(void)argc;
+	(void)argv;
+	const int64_t id = (int64_t)(intptr_t)sg_actor_self_get_data();
+	/* copied out: the array may move while this actor waits */
+	const struct sg_flow f = ((const struct sg_flow *)G.flows.data)[id];
+	const int64_t M = G.nnodes, kind = f.res[0] / M, a = f.res[0] % M;
+	if (kind == CS_RES_CPU) {
+		sg_actor_execute(f.amount * FLOPS_PER_CORE);
+	} else {
+		const int64_t b = kind == CS_RES_LOOP ? a : f.res[f.nres - 1] % M;
+		sg_host_sendto(G.host[a], G.host[b], f.amount);
+	}
+	flow_ended(id);
+}
+
+static int64_t eng_add(void *self, double now, const int64_t *res, int nres, double amount,
+                       double cap, int64_t tag)
+{
+	(void)self;
+	(void)now;
+	(void)cap; /* the only capped flows are blends: one core, as SimGrid's hosts do */
+	int64_t id;
+	if (G.freel.len) {
+		id = ((int64_t *)G.freel.data)[--G.freel.len];
+	} else {
+		if (!arr_push(&G.flows))
+			return -1;
+		id = (int64_t)G.flows.len - 1;
+	}
+	struct sg_flow *f = (struct sg_flow *)G.flows.data + id;
+	*f = (struct sg_flow){.tag = tag, .nres = nres, .amount = amount};
+	memcpy(f->res, res, (size_t)nres * sizeof *res);
+	G.running++;
+	if (!(amount > 0)) {
+		flow_ended(id);
+		return id;
+	}
+	const int64_t a = res[0] % G.nnodes;
+	sg_actor_t act = sg_actor_init("flow", G.host[a]);
+	sg_actor_set_data(act, (void *)(intptr_t)id);
+	sg_actor_start_(act, flow_actor, 0, NULL);
+	return id;
+}
+
+static bool eng_advance(void *self, double now, double until, double *t)
+{
+	(void)self;
+	(void)now;
+	if (G.oom)
+		return false;
+	if (G.done.len > G.done_head) {
+		*t = simgrid_get_clock();
+		return true;
+	}
+	if (!isfinite(until)) {
+		if (G.running == 0) {
+			*t = INFINITY;
+			return true;
+		}
+		sg_sem_acquire(G.wake);
+		sg_actor_yield(); /* let the other flows ending now report */
+		*t = simgrid_get_clock();
+		return !G.oom;
+	}
+	const double delta = until - simgrid_get_clock();
+	/* sg_sem_acquire_timeout(s, 0) waits for a release: never ask it */
+	if (delta <= 0 || sg_sem_acquire_timeout(G.wake, delta) != 0)
+		*t = until; /* the event's own time, not the clock's rounding of it */
+	else {
+		sg_actor_yield();
+		*t = simgrid_get_clock();
+	}
+	return !G.oom;
+}
+
+static bool eng_pop(void *self, double t, int64_t *tag, int64_t *id)
+{
+	(void)self;
+	(void)t; /* what ended, ended by now */
+	if (G.done.len == G.done_head) {
+		G.done.len = G.done_head = 0;
+		return false;
+	}
+	*id = ((const int64_t *)G.done.data)[G.done_head++];
+	*tag = ((const struct sg_flow *)G.flows.data)[*id].tag;
+	return true;
+}
+
+static const int64_t *eng_resources(void *self, int64_t id, int *n)
+{
+	(void)self;
+	const struct sg_flow *f = (const struct sg_flow *)G.flows.data + id;
+	*n = f->nres;
+	return f->res;
+}
+
+static void eng_release(void *self, int64_t id)
+{
+	(void)self;
+	int64_t *p = arr_push(&G.freel);
+	if (!p)
+		G.oom = true;
+	else
+		*p = id;
+}
+
+static void driver(int argc, char **argv)
+{
+	(void)argc;
+	(void)argv;
+	G.wake = sg_sem_init(0);
+	const struct cs__engine e = {NULL, eng_add, eng_advance, eng_pop, eng_resources, eng_release};
+	G.body(G.ctx, &e);
+}
+
+/* The platform, into an open file. */
+static bool write_platform(FILE *f, const struct cs__sg_machine *m)
+{
+	fprintf(f, "<?xml version='1.0'?>\n"
+	           "<!DOCTYPE platform SYSTEM \"https://simgrid.org/simgrid.dtd\">\n"
+	           "<platform version=\"4.1\">\n<zone id=\"machine\" routing=\"Full\">\n");
+	for (int64_t a = 0; a < m->nnodes; a++)
+		fprintf(f, "<host id=\"n%lld\" speed=\"%.17gf\" core=\"%d\"/>\n", (long long)a,
+		        FLOPS_PER_CORE, (int)m->cores_per_node);
+	for (int64_t r = 0; r < m->nres; r++) {
+		if (r / m->nnodes == CS_RES_CPU && r < CS_RES_KINDS * m->nnodes)
+			continue;
+		fprintf(f, "<link id=\"r%lld\" bandwidth=\"%.17gBps\" latency=\"0s\"/>\n", (long long)r,
+		        m->capacity[r]);
+	}
+	int64_t res[STRIDE];
+	for (int64_t a = 0; a < m->nnodes; a++)
+		for (int64_t i = m->pair_off[a]; i < m->pair_off[a + 1]; i++) {
+			const int64_t b = m->pair_dst[i];
+			const int n = m->route(m->ctx, a, b, res);
+			fprintf(f, "<route src=\"n%lld\" dst=\"n%lld\" symmetrical=\"NO\">", (long long)a,
+			        (long long)b);
+			for (int k = 0; k < n; k++)
+				fprintf(f, "<link_ctn id=\"r%lld\"/>", (long long)res[k]);
+			fprintf(f, "</route>\n");
+		}
+	fprintf(f, "</zone>\n</platform>\n");
+	return !ferror(f);
+}
+
+static enum cs_status fail(struct cs_err *err, enum cs_status st, const char *what,
+                           const char *path)
+{
+	err->status = st;
+	snprintf(err->msg, sizeof err->msg, "SimGrid: %s%.400s", what, path);
+	return st;
+}
+
+/* The module's one entry (cs__sg_run_fn): looked up by name. */
+__attribute__((visibility("default"))) enum cs_status
+cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const struct cs__engine *e),
+               void *ctx, struct cs_err *err);
+enum cs_status
+cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const struct cs__engine *e),
+               void *ctx, struct cs_err *err)
+{
+	/* SimGrid reads its platform from a file named *.xml */
+	const char *tmp = getenv("TMPDIR");
+	char dir[4000], path[4096];
+	snprintf(dir, sizeof dir, "%s/compsched-simgrid-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+	if (!mkdtemp(dir))
+		return fail(err, CS_EIO, "cannot create a directory ", dir);
+	snprintf(path, sizeof path, "%s/platform.xml", dir);
+	FILE *f = fopen(path, "w");
+	bool ok = f && write_platform(f, m);
+	if (f && fclose(f) != 0)
+		ok = false;
+	if (!ok) {
+		unlink(path);
+		rmdir(dir);
+		return fail(err, CS_EIO, "cannot write the platform file ", path);
+	}
+	char *argv[] = {
+		"compsched",
+		"--log=root.thres:critical",
+		"--cfg=network/model:CM02",
+		"--cfg=network/crosstraffic:0",
+		"--cfg=network/TCP-gamma:0",
+		/* the actors are small: no 8 MiB stacks to map and unmap per flow */
+		"--cfg=contexts/stack-size:256",
+#if defined(__SANITIZE_ADDRESS__)
+		/* AddressSanitizer follows threads, not SimGrid's own stack switches */
+		"--cfg=contexts/factory:thread",
+#endif
+		NULL,
+	};
+	int argc = (int)(sizeof argv / sizeof *argv) - 1;
+	simgrid_init(&argc, argv);
+	simgrid_load_platform(path);
+	unlink(path);
+	rmdir(dir);
+	G.nnodes = m->nnodes;
+	G.flows.elem = sizeof(struct sg_flow);
+	G.freel.elem = G.done.elem = sizeof(int64_t);
+	G.host = malloc((size_t)m->nnodes * sizeof *G.host);
+	if (!G.host)
+		return fail(err, CS_ENOMEM, "out of memory", "");
+	for (int64_t a = 0; a < m->nnodes; a++) {
+		char name[32];
+		snprintf(name, sizeof name, "n%lld", (long long)a);
+		G.host[a] = sg_host_by_name(name);
+	}
+	G.body = body;
+	G.ctx = ctx;
+	sg_actor_create("ranks", G.host[0], driver, 0, NULL);
+	simgrid_run();
+	if (G.oom)
+		return fail(err, CS_ENOMEM, "out of memory timing the schedule", "");
+	return CS_OK;
+}
