@@ -36,12 +36,14 @@ int parse_rank_list(const char *s, int32_t **out, size_t *count);
 int parse_plan(const char *ranks, const char *pixels, const char *order, int32_t *n, int64_t *w,
                int64_t *h, int32_t **order_out);
 
-/* cs_plan(), or cs_plan_auto() under net for the algorithm "auto": then
+/* cs_plan(), or cs_plan_auto() under net for the algorithm "auto" (by the
+ * simulated time on pa's platform when pa names one): then
  * the choice's one-line reason (with explain, every candidate first) goes
  * to `say` unless it is NULL.  Prints its message and returns 2 (1 when out
  * of memory) on failure. */
-int plan_with(const struct cs_plan_params *p, const struct cs_net *net, FILE *say, bool explain,
-              cs_schedule **s);
+struct platform_args;
+int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
+              const struct platform_args *pa, FILE *say, bool explain, cs_schedule **s);
 void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all);
 
 /* The cost model's options, shared by plan, cost and compare: getopt_long
@@ -57,6 +59,41 @@ void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all);
 	"  --blend-rate B   B_blend, bytes of input pixels blended per second (1.2e9)\n"    \
 	"  --bpp N          bytes per pixel (16: RGBA float32)\n"
 int parse_model_opt(int c, const char *v, struct cs_net *net);
+
+/* --platform and its overrides, shared by time, sweep, compare and plan
+ * -a auto (cli/time.c): getopt_long entries (values PO_*), their help, the
+ * parser of one value (0, or 2 after printing what is wrong), and the
+ * platform they describe (cs_platform_open() then each override in order;
+ * 0 or 2).  platform_args_free() releases what parsing copied. */
+enum { PO_PLATFORM = 300, PO_RPN, PO_MAPPING, PO_SENDORDER, PO_SET, PO_ENGINE };
+#define PLATFORM_OPTIONS                                                        \
+	{"platform", required_argument, NULL, PO_PLATFORM},                         \
+	{"ranks-per-node", required_argument, NULL, PO_RPN},                        \
+	{"mapping", required_argument, NULL, PO_MAPPING},                           \
+	{"send-order", required_argument, NULL, PO_SENDORDER},                      \
+	{"set", required_argument, NULL, PO_SET}, {"engine", required_argument, NULL, PO_ENGINE}
+#define PLATFORM_HELP                                                                   \
+	"  --platform P        a preset (xt4, fat-tree, dragonfly, crossbar, here; see\n"  \
+	"                      `compsched platform`) or a platform file (docs/network.md)\n" \
+	"  --engine E          flow: the built-in max-min engine (the default);\n"       \
+	"                      simgrid: the same rank programs timed by SimGrid, the\n"  \
+	"                      reference (builds with -Dsimgrid; about 15x slower)\n"     \
+	"  --ranks-per-node R  override the platform's ranks per node\n"                  \
+	"  --mapping M         linear, round-robin, random:SEED or file:PATH (slots)\n"   \
+	"  --send-order O      plain (destinations in rank order) or staggered\n"         \
+	"                      (rank+1, rank+2, ...)\n"                                    \
+	"  --set KEY=VALUE     override any platform field\n"
+struct platform_args {
+	const char *platform;
+	enum cs_engine engine;
+	const char *sets[64][2];
+	size_t nsets;
+	char *owned[64];
+	size_t nowned;
+};
+int parse_platform_opt(int c, const char *v, struct platform_args *a);
+int open_platform(const struct platform_args *a, cs_platform **p);
+void platform_args_free(struct platform_args *a);
 
 /* The memory a command may plan or load for: COMPSCHED_MAX_MEMORY (bytes,
  * or with a K, M, G or T suffix; -1 when it is set to something else), else

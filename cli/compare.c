@@ -24,19 +24,23 @@ static const char *compare_help =
 	"  --format F  table (aligned, the default) or tsv\n"
 	"  -o FILE     write the rows to FILE (whole or not at all) instead of stdout\n"
 	"  --plot FILE predicted T_comp against N for every algorithm, drawn by gnuplot\n"
-	"              as PNG or SVG after FILE's extension\n" MODEL_HELP;
+	"              as PNG or SVG after FILE's extension\n"
+	"With --platform P every schedule is also timed on the modeled machine P\n"
+	"(`compsched time`, free running): a column `simulated (s)`, `*` then marks\n"
+	"the fastest by that time, and the plot draws it (solid) over equation 10\n"
+	"(dashed).\n" PLATFORM_HELP MODEL_HELP;
 
 struct row {
 	const char *algorithm;
 	int32_t n, stages;
 	int64_t nsendrecv, psendrecv, pblend, pixels_moved;
 	size_t messages;
-	double t_comp;
+	double t_comp, simulated; /* simulated: -1 without --platform */
 	bool best;
 };
 
 static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const struct cs_net *net,
-                   struct row *r)
+                   const cs_platform *pf, const struct cs_time_options *to, struct row *r)
 {
 	struct cs_plan_params pp = {alg, n, w, h, NULL, NULL, 0, 0};
 	struct cs_err err;
@@ -54,32 +58,50 @@ static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const struc
 	}
 	const struct cs_cost_totals *t = cs_cost_totals(cost);
 	*r = (struct row){alg,          n,          t->stages,     t->nsendrecv, t->psendrecv,
-	                  t->pblend,    t->pixels_moved, t->messages, pr.t_comp,    false};
+	                  t->pblend,    t->pixels_moved, t->messages, pr.t_comp,    -1,    false};
 	cs_cost_free(cost);
+	if (pf) {
+		cs_timing *tm;
+		if (cs_time_schedule(s, pf, to, &tm, &err) != CS_OK) {
+			cs_schedule_free(s);
+			return fail_err(&err);
+		}
+		r->simulated = cs_timing_makespan(tm);
+		cs_timing_free(tm);
+	}
 	cs_schedule_free(s);
 	return 0;
 }
 
-static void print_rows(FILE *f, const struct row *r, size_t nr, int64_t p, double bpp, bool tsv)
+static void print_rows(FILE *f, const struct row *r, size_t nr, int64_t p, double bpp, bool tsv,
+                       bool sim)
 {
 	if (tsv)
 		fprintf(f, "ranks\talgorithm\tstages\tnsendrecv\tpsendrecv\tpblend\tmessages\tbytes_moved"
-		           "\tt_comp\tfastest\n");
+		           "\tt_comp%s\tfastest\n", sim ? "\tsimulated" : "");
 	else
-		fprintf(f, "%6s  %-25s %6s %9s %11s %9s %11s %12s %12s\n", "N", "algorithm", "stages",
-		        "Nsendrecv", "Psendrecv/P", "Pblend/P", "messages", "network MB", "T_comp (s)");
+		fprintf(f, "%6s  %-25s %6s %9s %11s %9s %11s %12s %12s%s\n", "N", "algorithm", "stages",
+		        "Nsendrecv", "Psendrecv/P", "Pblend/P", "messages", "network MB", "T_comp (s)",
+		        sim ? " simulated (s)" : "");
 	for (size_t i = 0; i < nr; i++) {
 		const struct row *x = &r[i];
 		const double bytes = (double)x->pixels_moved * bpp;
-		if (tsv)
-			fprintf(f, "%d\t%s\t%d\t%" PRId64 "\t%.6f\t%.6f\t%zu\t%.0f\t%.6g\t%d\n", (int)x->n,
+		if (tsv) {
+			fprintf(f, "%d\t%s\t%d\t%" PRId64 "\t%.6f\t%.6f\t%zu\t%.0f\t%.6g", (int)x->n,
 			        x->algorithm, (int)x->stages, x->nsendrecv, (double)x->psendrecv / (double)p,
-			        (double)x->pblend / (double)p, x->messages, bytes, x->t_comp, x->best);
-		else
-			fprintf(f, "%6d %c%-25s %6d %9" PRId64 " %11.4f %9.4f %11zu %12.3f %12.6f\n", (int)x->n,
+			        (double)x->pblend / (double)p, x->messages, bytes, x->t_comp);
+			if (sim)
+				fprintf(f, "\t%.6g", x->simulated);
+			fprintf(f, "\t%d\n", x->best);
+		} else {
+			fprintf(f, "%6d %c%-25s %6d %9" PRId64 " %11.4f %9.4f %11zu %12.3f %12.6f", (int)x->n,
 			        x->best ? '*' : ' ', x->algorithm, (int)x->stages, x->nsendrecv,
 			        (double)x->psendrecv / (double)p, (double)x->pblend / (double)p, x->messages,
 			        bytes / 1e6, x->t_comp);
+			if (sim)
+				fprintf(f, " %13.6f", x->simulated);
+			fputc('\n', f);
+		}
 	}
 }
 
@@ -97,7 +119,7 @@ static int plot_name_ok(const char *file)
  * gnuplot script beside them, and the image written to a temporary name
  * that replaces FILE only when gnuplot succeeded. */
 static int plot(const char *file, const struct row *r, size_t nr, const char *const *names,
-                size_t nalg, int64_t w, int64_t h)
+                size_t nalg, int64_t w, int64_t h, const char *platform)
 {
 	const char *ext = strrchr(file, '.');
 	const bool svg = strcmp(ext, ".svg") == 0;
@@ -120,7 +142,7 @@ static int plot(const char *file, const struct row *r, size_t nr, const char *co
 	for (size_t a = 0; a < nalg; a++) {
 		for (size_t i = 0; i < nr; i++)
 			if (r[i].algorithm == names[a])
-				fprintf(d, "%d\t%.9g\n", (int)r[i].n, r[i].t_comp);
+				fprintf(d, "%d\t%.9g\t%.9g\n", (int)r[i].n, r[i].t_comp, r[i].simulated);
 		fprintf(d, "\n\n");
 	}
 	if (!output_open(&img, file)) {
@@ -130,11 +152,17 @@ static int plot(const char *file, const struct row *r, size_t nr, const char *co
 	static const char *const colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
 	                                     "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 	fprintf(g, "# generated by compsched compare\nset datafile separator '\\t'\n"
-	           "set terminal %s noenhanced size 960,600\nset output '%s'\n"
-	           "set title 'Predicted T_comp (equation 10), %" PRId64 "x%" PRId64 " pixels'\n"
-	           "set xlabel 'N (ranks)'\nset ylabel 'seconds'\nset logscale y\nset key outside right\n"
-	           "set grid\n",
-	        svg ? "svg" : "pngcairo", img.tmp, w, h);
+	           "set terminal %s noenhanced size 960,600\nset output '%s'\n",
+	        svg ? "svg" : "pngcairo", img.tmp);
+	if (platform)
+		fprintf(g, "set title 'Simulated time on %s (solid) and equation 10 (dashed), %" PRId64
+		           "x%" PRId64 " pixels'\n",
+		        platform, w, h);
+	else
+		fprintf(g, "set title 'Predicted T_comp (equation 10), %" PRId64 "x%" PRId64 " pixels'\n",
+		        w, h);
+	fprintf(g, "set xlabel 'N (ranks)'\nset ylabel 'seconds'\nset logscale y\nset key outside right\n"
+	           "set grid\n");
 	int32_t lo = r[0].n, hi = r[0].n;
 	for (size_t i = 1; i < nr; i++) {
 		lo = r[i].n < lo ? r[i].n : lo;
@@ -143,10 +171,15 @@ static int plot(const char *file, const struct row *r, size_t nr, const char *co
 	if (lo < hi) /* the data's own range, not gnuplot's rounded one */
 		fprintf(g, "set xrange [%d:%d]\n", (int)lo, (int)hi);
 	fprintf(g, "plot");
-	for (size_t a = 0; a < nalg; a++)
-		fprintf(g, "%s '%s' index %zu using 1:2 with linespoints lw 1.5 pt %zu ps 0.5 "
+	for (size_t a = 0; a < nalg; a++) {
+		fprintf(g, "%s '%s' index %zu using 1:%d with linespoints lw 1.5 pt %zu ps 0.5 "
 		           "lc rgb '%s' title '%s'",
-		        a ? ", \\\n    " : " ", data, a, 1 + a % 13, colors[a % 10], names[a]);
+		        a ? ", \\\n    " : " ", data, a, platform ? 3 : 2, 1 + a % 13, colors[a % 10],
+		        names[a]);
+		if (platform)
+			fprintf(g, ", \\\n    '%s' index %zu using 1:2 with lines lw 1 dt 2 lc rgb '%s' notitle",
+			        data, a, colors[a % 10]);
+	}
 	fputc('\n', g);
 	if (fclose(d) != 0 || fclose(g) != 0) {
 		d = g = NULL;
@@ -172,6 +205,10 @@ out:
 	return rc;
 }
 
+static int compare(const char *ranks, const char *pixels, const char *algs, const char *format,
+                   const char *output, const char *plot_file, const struct cs_net *netp,
+                   const cs_platform *pf, const struct cs_time_options *to);
+
 int cmd_compare(int argc, char **argv)
 {
 	static const struct option opts[] = {
@@ -179,9 +216,10 @@ int cmd_compare(int argc, char **argv)
 		{"pixels", required_argument, NULL, 'p'},    {"format", required_argument, NULL, 'f'},
 		{"output", required_argument, NULL, 'o'},    {"plot", required_argument, NULL, 'P'},
 		MODEL_OPTIONS,                               {"help", no_argument, NULL, 'h'},
-		{NULL, 0, NULL, 0}};
+		PLATFORM_OPTIONS,                            {NULL, 0, NULL, 0}};
 	const char *algs = NULL, *ranks = NULL, *pixels = NULL, *format = "table", *output = NULL,
 	           *plot_file = NULL;
+	struct platform_args pa = {0};
 	struct cs_net net = cs_net_default();
 	int c;
 	opterr = 0;
@@ -201,13 +239,49 @@ int cmd_compare(int argc, char **argv)
 			if (parse_model_opt(c, optarg, &net))
 				return 2;
 			break;
-		case 'h': fputs(compare_help, stdout); return 0;
-		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
-		default: return fail("unknown option %s; see --help", argv[optind - 1]);
+		case PO_PLATFORM:
+		case PO_ENGINE:
+		case PO_RPN:
+		case PO_MAPPING:
+		case PO_SENDORDER:
+		case PO_SET:
+			if (parse_platform_opt(c, optarg, &pa)) {
+				platform_args_free(&pa);
+				return 2;
+			}
+			break;
+		case 'h': platform_args_free(&pa); fputs(compare_help, stdout); return 0;
+		case ':':
+			platform_args_free(&pa);
+			return fail("option %s needs a value; see --help", argv[optind - 1]);
+		default:
+			platform_args_free(&pa);
+			return fail("unknown option %s; see --help", argv[optind - 1]);
 		}
 	}
+	int rc = 0;
+	cs_platform *pf = NULL;
 	if (optind < argc)
-		return fail("unexpected argument '%s'; see --help", argv[optind]);
+		rc = fail("unexpected argument '%s'; see --help", argv[optind]);
+	else if ((pa.nsets || pa.engine) && !pa.platform)
+		rc = fail("platform overrides need --platform; see --help");
+	else if (pa.platform)
+		rc = open_platform(&pa, &pf);
+	platform_args_free(&pa);
+	if (rc)
+		return rc;
+	const struct cs_time_options to = {.bytes_per_pixel = net.bytes_per_pixel, .engine = pa.engine};
+	rc = compare(ranks, pixels, algs, format, output, plot_file, &net, pf, &to);
+	cs_platform_free(pf);
+	return rc;
+}
+
+static int compare(const char *ranks, const char *pixels, const char *algs, const char *format,
+                   const char *output, const char *plot_file, const struct cs_net *netp,
+                   const cs_platform *pf, const struct cs_time_options *to)
+{
+	const struct cs_net net = *netp;
+	int rc;
 	if (!ranks)
 		return fail("-n LIST is required (e.g. 7,100,513 or 1..1024)");
 	if (plot_file && plot_name_ok(plot_file))
@@ -218,7 +292,7 @@ int cmd_compare(int argc, char **argv)
 	int64_t w, h;
 	int32_t *ns;
 	size_t nn;
-	int rc = parse_rank_list(ranks, &ns, &nn);
+	rc = parse_rank_list(ranks, &ns, &nn);
 	if (!rc && (rc = parse_pixels(pixels, &w, &h)))
 		free(ns);
 	if (rc)
@@ -242,25 +316,25 @@ int cmd_compare(int argc, char **argv)
 		for (size_t a = 0; a < nalg && !rc; a++) {
 			if (cs_algorithm_supports(names[a], ns[i], NULL) != CS_OK)
 				continue;
-			if (!(rc = measure(names[a], ns[i], w, h, &net, &rows[nr])))
+			if (!(rc = measure(names[a], ns[i], w, h, &net, pf, to, &rows[nr])))
 				nr++;
 		}
 		size_t best = first;
 		for (size_t j = first + 1; j < nr; j++)
-			if (rows[j].t_comp < rows[best].t_comp)
+			if (pf ? rows[j].simulated < rows[best].simulated : rows[j].t_comp < rows[best].t_comp)
 				best = j;
 		if (nr > first)
 			rows[best].best = true;
 	}
 	/* the plot first: a failing one leaves no table behind either */
 	if (!rc && plot_file)
-		rc = plot(plot_file, rows, nr, names, nalg, w, h);
+		rc = plot(plot_file, rows, nr, names, nalg, w, h, pf ? cs_platform_name(pf) : NULL);
 	if (!rc) {
 		struct output o;
 		if (!output_open(&o, output)) {
 			rc = write_failed(output);
 		} else {
-			print_rows(o.f, rows, nr, w * h, net.bytes_per_pixel, tsv);
+			print_rows(o.f, rows, nr, w * h, net.bytes_per_pixel, tsv, pf != NULL);
 			if (!output_commit(&o))
 				rc = write_failed(output);
 		}

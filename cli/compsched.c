@@ -267,12 +267,17 @@ static const char *plan_help =
 	"  -o, --output FILE     write FILE (whole or not at all) instead of stdout\n"
 	"      --k LIST          radix-k: the factors per round, e.g. 8,8,4 (product N)\n"
 	"      --k-target K      radix-k: factor N near K (default 8)\n"
-	"      --explain         with -a auto: every candidate and its predicted time\n" MODEL_HELP;
+	"      --explain         with -a auto: every candidate and its predicted time\n"
+	"      --platform P      with -a auto: choose by the simulated time on platform P\n"
+	"                        (`compsched time`), equation 10 shown beside it; also\n"
+	"                        --engine, --ranks-per-node, --mapping, --send-order, --set\n"
+	MODEL_HELP;
 
 struct plan_args {
 	const char *algorithm, *pixels, *order, *output, *ranks, *k, *k_target;
 	struct cs_net net;
 	bool model, explain; /* a MODEL option or --explain was given */
+	struct platform_args pa; /* -a auto --platform: choose by simulated time */
 };
 
 int parse_model_opt(int c, const char *v, struct cs_net *net)
@@ -301,7 +306,7 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 		{"output", required_argument, NULL, 'o'},    {"help", no_argument, NULL, 'h'},
 		{"k", required_argument, NULL, 'K'},         {"k-target", required_argument, NULL, 'T'},
 		MODEL_OPTIONS,                               {"explain", no_argument, NULL, 'E'},
-		{NULL, 0, NULL, 0}};
+		PLATFORM_OPTIONS,                            {NULL, 0, NULL, 0}};
 	int c;
 	a->net = cs_net_default();
 	opterr = 0;
@@ -324,11 +329,24 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 			if (parse_model_opt(c, optarg, &a->net))
 				return 2;
 			break;
+		case PO_PLATFORM:
+		case PO_ENGINE:
+		case PO_RPN:
+		case PO_MAPPING:
+		case PO_SENDORDER:
+		case PO_SET:
+			if (parse_platform_opt(c, optarg, &a->pa))
+				return 2;
+			break;
 		case 'h': fputs(help, stdout); return -1;
 		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
 		default: return fail("unknown option %s; see --help", argv[optind - 1]);
 		}
 	}
+	if ((a->pa.nsets || a->pa.engine) && !a->pa.platform)
+		return fail("platform overrides need --platform; see --help");
+	if (a->pa.platform && (!a->algorithm || strcmp(a->algorithm, "auto") != 0))
+		return fail("--platform applies to -a auto only");
 	if (file_ok && optind < argc)
 		*file = argv[optind++];
 	if (optind < argc)
@@ -364,9 +382,11 @@ void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all)
 {
 	const struct cs_candidate *b = &w->c[0];
 	char k[160];
+	const bool sim = w->by_simulation;
 	if (all) {
-		fprintf(f, "%4s  %-24s %-14s %6s %9s %11s %9s %9s %12s\n", "", "candidate", "k", "stages",
-		        "Nsendrecv", "messages", "Psr/P", "Pblend/P", "T_comp (s)");
+		fprintf(f, "%4s  %-24s %-14s %6s %9s %11s %9s %9s %12s%s\n", "", "candidate", "k",
+		        "stages", "Nsendrecv", "messages", "Psr/P", "Pblend/P", "T_comp (s)",
+		        sim ? "  simulated (s)" : "");
 		for (size_t i = 0; i < w->count; i++) {
 			const struct cs_candidate *c = &w->c[i];
 			format_factors(c, k, sizeof k);
@@ -375,25 +395,34 @@ void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all)
 				        c->algorithm, k, c->messages);
 				continue;
 			}
-			fprintf(f, "%4zu  %-24s %-14s %6d %9" PRId64 " %11" PRId64 " %9.4f %9.4f %12.6g\n",
+			fprintf(f, "%4zu  %-24s %-14s %6d %9" PRId64 " %11" PRId64 " %9.4f %9.4f %12.6g",
 			        i + 1, c->algorithm, k, (int)c->stages, c->nsendrecv, c->messages,
 			        (double)c->psendrecv / (double)pixels, (double)c->pblend / (double)pixels,
 			        c->predicted.t_comp);
+			if (sim)
+				fprintf(f, "  %13.6g", c->simulated);
+			fputc('\n', f);
 		}
 	}
 	format_factors(b, k, sizeof k);
-	fprintf(f, "auto: chose %s%s%s%s: predicted T_comp %.6g s (latency %.3g + transfer %.3g + "
-	           "blend %.3g)",
-	        b->algorithm, b->nk ? " (k = " : "", b->nk ? k : "", b->nk ? ")" : "",
-	        b->predicted.t_comp, b->predicted.t_latency, b->predicted.t_transfer,
-	        b->predicted.t_blend);
+	if (sim)
+		fprintf(f, "auto: chose %s%s%s%s: simulated %.6g s on the platform (equation 10: %.6g s)",
+		        b->algorithm, b->nk ? " (k = " : "", b->nk ? k : "", b->nk ? ")" : "",
+		        b->simulated, b->predicted.t_comp);
+	else
+		fprintf(f, "auto: chose %s%s%s%s: predicted T_comp %.6g s (latency %.3g + transfer %.3g + "
+		           "blend %.3g)",
+		        b->algorithm, b->nk ? " (k = " : "", b->nk ? k : "", b->nk ? ")" : "",
+		        b->predicted.t_comp, b->predicted.t_latency, b->predicted.t_transfer,
+		        b->predicted.t_blend);
 	/* the runner-up of another algorithm, or radix-k with other factors */
 	if (w->count > 1 && !w->c[1].skipped) {
 		const struct cs_candidate *c = &w->c[1];
+		const double tb = sim ? b->simulated : b->predicted.t_comp;
+		const double tc = sim ? c->simulated : c->predicted.t_comp;
 		format_factors(c, k, sizeof k);
 		fprintf(f, "; next %s%s%s%s at %.6g s (%+.1f%%)", c->algorithm, c->nk ? " (k = " : "",
-		        c->nk ? k : "", c->nk ? ")" : "", c->predicted.t_comp,
-		        100.0 * (c->predicted.t_comp / b->predicted.t_comp - 1.0));
+		        c->nk ? k : "", c->nk ? ")" : "", tc, 100.0 * (tc / tb - 1.0));
 	}
 	fprintf(f, "; %zu candidates%s\n", w->count, all ? "" : " (--explain lists them)");
 }
@@ -442,8 +471,8 @@ int check_plan(const struct cs_plan_params *p)
 	return check_memory(what, z.bytes, detail);
 }
 
-int plan_with(const struct cs_plan_params *p, const struct cs_net *net, FILE *say, bool explain,
-              cs_schedule **s)
+int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
+              const struct platform_args *pa, FILE *say, bool explain, cs_schedule **s)
 {
 	struct cs_err err;
 	if (!p->algorithm || strcmp(p->algorithm, "auto") != 0) {
@@ -455,7 +484,21 @@ int plan_with(const struct cs_plan_params *p, const struct cs_net *net, FILE *sa
 	struct cs_choice *w = malloc(sizeof *w);
 	if (!w)
 		return fail("out of memory");
-	enum cs_status st = cs_plan_auto(p, net, w, s, &err);
+	enum cs_status st;
+	if (pa && pa->platform) {
+		cs_platform *pf;
+		int rc = open_platform(pa, &pf);
+		if (rc) {
+			free(w);
+			return rc;
+		}
+		const struct cs_time_options to = {.bytes_per_pixel = net->bytes_per_pixel,
+		                                   .engine = pa->engine};
+		st = cs_plan_auto_on(p, net, pf, &to, w, s, &err);
+		cs_platform_free(pf);
+	} else {
+		st = cs_plan_auto(p, net, w, s, &err);
+	}
 	if (st == CS_OK && say)
 		print_choice(say, w, p->width * p->height, explain);
 	free(w);
@@ -496,7 +539,7 @@ int load_or_plan(const char *file, const char *algorithm, const char *ranks, con
 		return rc;
 	struct cs_plan_params p = {algorithm, n, w, h, o, NULL, 0, 0};
 	const struct cs_net net = cs_net_default();
-	rc = plan_with(&p, &net, stderr, false, s);
+	rc = plan_with(&p, &net, NULL, stderr, false, s);
 	free(o);
 	return rc;
 }
@@ -566,7 +609,7 @@ static int make_schedule(const struct plan_args *a, FILE *say, cs_schedule **s)
 		free(order);
 		return rc;
 	}
-	rc = plan_with(&p, &a->net, say, a->explain, s);
+	rc = plan_with(&p, &a->net, &a->pa, say, a->explain, s);
 	free(order);
 	free(k);
 	return rc;
@@ -620,7 +663,7 @@ static int cmd_validate(int argc, char **argv)
 	if (rc)
 		return rc < 0 ? 0 : rc;
 	if (a.algorithm || a.ranks || a.pixels || a.order || a.output || a.k || a.k_target || a.model ||
-	    a.explain)
+	    a.explain || a.pa.platform)
 		return fail("validate takes only a FILE; see --help");
 	cs_schedule *s;
 	if ((rc = load_arg(file, &s)))
@@ -645,7 +688,8 @@ static const char *cost_help =
 	"       compsched cost -a ALGO -n N -p PIXELS [--order ORDER] [--k LIST] [MODEL]\n"
 	"Per-stage cost table and totals of the paper's model (section 4.1).\n"
 	"-a auto plans the algorithm with the lowest predicted T_comp under MODEL and\n"
-	"says why (--explain: every candidate and its predicted time).\n" MODEL_HELP;
+	"says why (--explain: every candidate and its predicted time; --platform P:\n"
+	"choose by the simulated time on P, as `compsched plan` says).\n" MODEL_HELP;
 
 static int cmd_cost(int argc, char **argv)
 {
@@ -718,7 +762,10 @@ static const char *sweep_help =
 	"             Table 1 and Figure 7 write it, and over the stage count\n"
 	"             floor(log2 N); the share of per-stage partner maxima.  With -o\n"
 	"             the table goes to FILE and the summary to stdout; without -o\n"
-	"             only the summary is printed\n";
+	"             only the summary is printed\n"
+	"With --platform P each schedule is also timed on the modeled machine P\n"
+	"(`compsched time`, free running, 16 bytes per pixel): a last column t_sim.\n"
+	PLATFORM_HELP;
 
 struct summary {
 	const char *algorithm;
@@ -747,15 +794,20 @@ void print_sweep_stats(const char *algorithm, const struct cs_sweep_stats *u, in
 	printf("\n");
 }
 
+static int sweep(const char *algs, const char *ranks, const char *pixels, const char *format,
+                 const char *output, bool summary, const cs_platform *pf, enum cs_engine engine);
+
 static int cmd_sweep(int argc, char **argv)
 {
 	static const struct option opts[] = {
 		{"algorithm", required_argument, NULL, 'a'}, {"ranks", required_argument, NULL, 'n'},
 		{"pixels", required_argument, NULL, 'p'},    {"format", required_argument, NULL, 'f'},
 		{"output", required_argument, NULL, 'o'},    {"summary", no_argument, NULL, 's'},
-		{"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
+		{"help", no_argument, NULL, 'h'},            PLATFORM_OPTIONS,
+		{NULL, 0, NULL, 0}};
 	const char *algs = NULL, *ranks = NULL, *pixels = NULL, *format = "tsv", *output = NULL;
 	bool summary = false;
+	struct platform_args pa = {0};
 	int c;
 	opterr = 0;
 	optind = 1;
@@ -767,13 +819,44 @@ static int cmd_sweep(int argc, char **argv)
 		case 'f': format = optarg; break;
 		case 'o': output = optarg; break;
 		case 's': summary = true; break;
-		case 'h': fputs(sweep_help, stdout); return 0;
-		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
-		default: return fail("unknown option %s; see --help", argv[optind - 1]);
+		case PO_PLATFORM:
+		case PO_ENGINE:
+		case PO_RPN:
+		case PO_MAPPING:
+		case PO_SENDORDER:
+		case PO_SET:
+			if (parse_platform_opt(c, optarg, &pa)) {
+				platform_args_free(&pa);
+				return 2;
+			}
+			break;
+		case 'h': platform_args_free(&pa); fputs(sweep_help, stdout); return 0;
+		case ':':
+			platform_args_free(&pa);
+			return fail("option %s needs a value; see --help", argv[optind - 1]);
+		default:
+			platform_args_free(&pa);
+			return fail("unknown option %s; see --help", argv[optind - 1]);
 		}
 	}
+	int rc = 0;
+	cs_platform *pf = NULL;
 	if (optind < argc)
-		return fail("unexpected argument '%s'; see --help", argv[optind]);
+		rc = fail("unexpected argument '%s'; see --help", argv[optind]);
+	else if ((pa.nsets || pa.engine) && !pa.platform)
+		rc = fail("platform overrides need --platform; see --help");
+	else if (pa.platform)
+		rc = open_platform(&pa, &pf);
+	platform_args_free(&pa);
+	if (!rc)
+		rc = sweep(algs, ranks, pixels, format, output, summary, pf, pa.engine);
+	cs_platform_free(pf);
+	return rc;
+}
+
+static int sweep(const char *algs, const char *ranks, const char *pixels, const char *format,
+                 const char *output, bool summary, const cs_platform *pf, enum cs_engine engine)
+{
 	if (!algs)
 		return fail("-a ALGO[,ALGO...] is required; see `compsched algorithms`");
 	if (!ranks)
@@ -784,6 +867,7 @@ static int cmd_sweep(int argc, char **argv)
 	int32_t lo, hi;
 	int64_t w, h;
 	int rc = parse_rank_range(ranks, &lo, &hi);
+	const struct cs_time_options to = {.engine = engine};
 	if (!rc)
 		rc = parse_pixels(pixels, &w, &h);
 	if (rc)
@@ -818,8 +902,9 @@ static int cmd_sweep(int argc, char **argv)
 		fprintf(o.f,
 		        "algorithm%cranks%cstages%cmax_partners_per_stage%cnsendrecv%cpsendrecv%cpblend"
 		        "%crank_nsendrecv%crank_psendrecv%crank_pblend%cmessages%cpixels_moved%ct_comp%c"
-		        "t_comp_rank\n",
-		        sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep);
+		        "t_comp_rank%s\n",
+		        sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep, sep,
+		        pf ? (csv ? ",t_sim" : "\tt_sim") : "");
 	struct summary *sums = calloc((size_t)nalg, sizeof *sums);
 	const size_t partners_size = 4096; /* planned schedules have at most 21 stages */
 	char *partners = malloc(partners_size);
@@ -858,16 +943,32 @@ static int cmd_sweep(int argc, char **argv)
 				                        (int)cs_cost_stage(cost, i)->max_partners);
 			cs_sweep_stats_add(&u->st, cost);
 			const double psr = (double)t->psendrecv / p, pb = (double)t->pblend / p;
+			double t_sim = 0;
+			if (pf) {
+				cs_timing *tm;
+				if (cs_time_schedule(s, pf, &to, &tm, &err) != CS_OK) {
+					cs_cost_free(cost);
+					cs_schedule_free(s);
+					rc = fail_err(&err);
+					goto out;
+				}
+				t_sim = cs_timing_makespan(tm);
+				cs_timing_free(tm);
+			}
 			if (table)
 				fprintf(o.f,
 				        "%s%c%d%c%d%c%s%s%s%c%" PRId64 "%c%.6f%c%.6f%c%" PRId64
-				        "%c%.6f%c%.6f%c%zu%c%.6f%c%.6g%c%.6g\n",
+				        "%c%.6f%c%.6f%c%zu%c%.6f%c%.6g%c%.6g",
 				        names[ai], sep, (int)n, sep, (int)t->stages, sep,
 				        csv && t->stages > 1 ? "\"" : "", partners,
 				        csv && t->stages > 1 ? "\"" : "", sep, t->nsendrecv, sep, psr, sep, pb, sep,
 				        t->rank_nsendrecv, sep, (double)t->rank_psendrecv / p, sep,
 				        (double)t->rank_pblend / p, sep, t->messages, sep,
 				        (double)t->pixels_moved / p, sep, pr.t_comp, sep, pr.t_comp_rank);
+			if (table && pf)
+				fprintf(o.f, "%c%.6g", sep, t_sim);
+			if (table)
+				fputc('\n', o.f);
 			cs_cost_free(cost);
 			cs_schedule_free(s);
 		}

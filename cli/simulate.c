@@ -157,7 +157,7 @@ static int make(const struct sim_args *a, cs_schedule **s)
 	}
 	struct cs_plan_params p = {a->algorithm, n, w, h, order, NULL, 0, 0};
 	const struct cs_net net = cs_net_default();
-	rc = plan_with(&p, &net, stderr, false, s);
+	rc = plan_with(&p, &net, NULL, stderr, false, s);
 	free(order);
 	return rc;
 }

@@ -17,17 +17,7 @@ static const char *time_help =
 	"blends as their sources land (docs/network.md).  Prints per stage the\n"
 	"exchange and blend time, the busiest link and NIC, and equation 8's time;\n"
 	"then the free-running and the lockstep makespan beside equations 8 and 10.\n"
-	"  --platform P        a preset (xt4, fat-tree, dragonfly, crossbar, here; see\n"
-	"                      `compsched platform`) or a platform file\n"
-	"  --engine E          flow: the built-in max-min engine (the default);\n"
-	"                      simgrid: the same rank programs timed by SimGrid, the\n"
-	"                      reference (builds with -Dsimgrid); on xt4 it takes\n"
-	"                      about SG_TIMES\n"
-	"  --ranks-per-node R  override the platform's ranks per node\n"
-	"  --mapping M         linear, round-robin, random:SEED or file:PATH (slots)\n"
-	"  --send-order O      plain (destinations in rank order) or staggered\n"
-	"                      (rank+1, rank+2, ...)\n"
-	"  --set KEY=VALUE     override any platform field\n"
+	PLATFORM_HELP
 	"  --lockstep          every rank starts stage i when all have finished i-1\n"
 	"                      (the per-stage table is then of that run)\n"
 	"  --gather            add the gather of the final pieces to rank 0\n"
@@ -35,12 +25,64 @@ static const char *time_help =
 	"  --report FILE       per stage and rank: start, send and receive end, blend\n"
 	"                      start, end and busy time, end, in seconds (TSV)\n";
 
-static int apply(cs_platform *p, const char *key, const char *value)
+int parse_platform_opt(int c, const char *v, struct platform_args *a)
+{
+	switch (c) {
+	case PO_PLATFORM:
+		a->platform = v;
+		return 0;
+	case PO_ENGINE:
+		if (strcmp(v, "flow") == 0)
+			a->engine = CS_ENGINE_FLOW;
+		else if (strcmp(v, "simgrid") == 0)
+			a->engine = CS_ENGINE_SIMGRID;
+		else
+			return fail("--engine: '%s': expected flow or simgrid", v);
+		return 0;
+	default:
+		break;
+	}
+	if (a->nsets == sizeof a->sets / sizeof a->sets[0])
+		return fail("too many platform overrides (at most 64)");
+	if (c == PO_SET) {
+		const char *eq = strchr(v, '=');
+		if (!eq || eq == v)
+			return fail("--set: '%s' is not KEY=VALUE", v);
+		char *k = strndup(v, (size_t)(eq - v));
+		if (!k)
+			return fail("out of memory");
+		a->owned[a->nowned++] = k;
+		a->sets[a->nsets][0] = k;
+		a->sets[a->nsets++][1] = eq + 1;
+	} else {
+		a->sets[a->nsets][0] = c == PO_RPN       ? "ranks_per_node"
+		                       : c == PO_MAPPING ? "mapping"
+		                                         : "send_order";
+		a->sets[a->nsets++][1] = v;
+	}
+	return 0;
+}
+
+int open_platform(const struct platform_args *a, cs_platform **p)
 {
 	struct cs_err err;
-	if (cs_platform_set(p, key, value, &err) != CS_OK)
-		return fail("%s", err.msg);
+	*p = NULL;
+	if (cs_platform_open(a->platform, p, &err) != CS_OK)
+		return fail("--platform: %s", err.msg);
+	for (size_t i = 0; i < a->nsets; i++)
+		if (cs_platform_set(*p, a->sets[i][0], a->sets[i][1], &err) != CS_OK) {
+			cs_platform_free(*p);
+			*p = NULL;
+			return fail("%s", err.msg);
+		}
 	return 0;
+}
+
+void platform_args_free(struct platform_args *a)
+{
+	for (size_t i = 0; i < a->nowned; i++)
+		free(a->owned[i]);
+	a->nowned = 0;
 }
 
 static int write_report(const char *path, const cs_timing *t, int32_t n)
@@ -65,15 +107,9 @@ static int write_report(const char *path, const cs_timing *t, int32_t n)
 
 int cmd_time(int argc, char **argv)
 {
-	enum { O_PLATFORM = 256, O_ENGINE, O_RPN, O_MAPPING, O_SENDORDER, O_SET, O_LOCKSTEP,
-	       O_GATHER, O_BPP, O_REPORT, O_ORDER };
+	enum { O_LOCKSTEP = 256, O_GATHER, O_BPP, O_REPORT, O_ORDER };
 	static const struct option opts[] = {
-		{"platform", required_argument, NULL, O_PLATFORM},
-		{"engine", required_argument, NULL, O_ENGINE},
-		{"ranks-per-node", required_argument, NULL, O_RPN},
-		{"mapping", required_argument, NULL, O_MAPPING},
-		{"send-order", required_argument, NULL, O_SENDORDER},
-		{"set", required_argument, NULL, O_SET},
+		PLATFORM_OPTIONS,
 		{"lockstep", no_argument, NULL, O_LOCKSTEP},
 		{"gather", no_argument, NULL, O_GATHER},
 		{"bpp", required_argument, NULL, O_BPP},
@@ -83,11 +119,8 @@ int cmd_time(int argc, char **argv)
 		{NULL, 0, NULL, 0},
 	};
 	const char *algorithm = NULL, *ranks = NULL, *pixels = NULL, *order = NULL;
-	const char *platform = NULL, *engine = "flow", *report = NULL;
-	const char *sets[64][2];
-	size_t nsets = 0;
-	char *owned[64];
-	size_t nowned = 0;
+	const char *report = NULL;
+	struct platform_args pa = {0};
 	struct cs_time_options to = {0};
 	int c, rc = 0;
 	optind = 1;
@@ -98,8 +131,6 @@ int cmd_time(int argc, char **argv)
 		case 'n': ranks = optarg; break;
 		case 'p': pixels = optarg; break;
 		case O_ORDER: order = optarg; break;
-		case O_PLATFORM: platform = optarg; break;
-		case O_ENGINE: engine = optarg; break;
 		case O_LOCKSTEP: to.lockstep = true; break;
 		case O_GATHER: to.gather = true; break;
 		case O_REPORT: report = optarg; break;
@@ -108,28 +139,15 @@ int cmd_time(int argc, char **argv)
 			    to.bytes_per_pixel > 1024)
 				return fail("--bpp: '%s' is not a size in 0..1024 bytes", optarg);
 			break;
-		case O_RPN:
-		case O_MAPPING:
-		case O_SENDORDER:
-		case O_SET: {
-			if (nsets == sizeof sets / sizeof sets[0])
-				return fail("too many platform overrides (at most 64)");
-			if (c == O_SET) {
-				const char *eq = strchr(optarg, '=');
-				if (!eq || eq == optarg)
-					return fail("--set: '%s' is not KEY=VALUE", optarg);
-				char *k = strndup(optarg, (size_t)(eq - optarg));
-				if (!k)
-					return fail("out of memory");
-				owned[nowned++] = k;
-				sets[nsets][0] = k;
-				sets[nsets++][1] = eq + 1;
-			} else {
-				sets[nsets][0] = c == O_RPN ? "ranks_per_node" : c == O_MAPPING ? "mapping" : "send_order";
-				sets[nsets++][1] = optarg;
-			}
+		case PO_PLATFORM:
+		case PO_ENGINE:
+		case PO_RPN:
+		case PO_MAPPING:
+		case PO_SENDORDER:
+		case PO_SET:
+			if ((rc = parse_platform_opt(c, optarg, &pa)))
+				goto out;
 			break;
-		}
 		case 'h':
 			fputs(time_help, stdout);
 			rc = -1;
@@ -146,26 +164,15 @@ int cmd_time(int argc, char **argv)
 		rc = fail("one SCHEDULE at most; see --help");
 		goto out;
 	}
-	if (!platform) {
+	if (!pa.platform) {
 		rc = fail("--platform NAME|FILE is required; see --help");
 		goto out;
 	}
-	if (strcmp(engine, "flow") == 0) {
-		to.engine = CS_ENGINE_FLOW;
-	} else if (strcmp(engine, "simgrid") == 0) {
-		to.engine = CS_ENGINE_SIMGRID;
-	} else {
-		rc = fail("--engine: '%s': expected flow or simgrid", engine);
-		goto out;
-	}
+	to.engine = pa.engine;
 	struct cs_err err;
 	cs_platform *p = NULL;
-	if (cs_platform_open(platform, &p, &err) != CS_OK) {
-		rc = fail("--platform: %s", err.msg);
+	if ((rc = open_platform(&pa, &p)))
 		goto out;
-	}
-	for (size_t i = 0; i < nsets && !rc; i++)
-		rc = apply(p, sets[i][0], sets[i][1]);
 	cs_schedule *s = NULL;
 	if (!rc)
 		rc = load_or_plan(optind < argc ? argv[optind] : NULL, algorithm, ranks, pixels, order, &s);
@@ -240,8 +247,7 @@ done:
 	cs_schedule_free(s);
 	cs_platform_free(p);
 out:
-	for (size_t i = 0; i < nowned; i++)
-		free(owned[i]);
+	platform_args_free(&pa);
 	return rc < 0 ? 0 : rc;
 }
 

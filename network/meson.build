@@ -4,4 +4,5 @@ network_sources = files(
   'topology.c',
   'flow.c',
   'run.c',
+  'choose.c',
 )

@@ -36,6 +36,7 @@ static int64_t estimate(const char *alg, int32_t n, const int32_t *k, size_t nk)
 static size_t candidates(int32_t n, struct cs_choice *w)
 {
 	w->count = 0;
+	w->by_simulation = false;
 	for (size_t i = 0; i < cs_algorithm_count(); i++) {
 		const char *name = cs_algorithm_name(i);
 		if (cs_algorithm_supports(name, n, NULL) != CS_OK)
@@ -91,15 +92,24 @@ static enum cs_status evaluate(const struct cs_plan_params *params, const struct
 	return st;
 }
 
-static bool before(const struct cs_candidate *a, const struct cs_candidate *b)
+static bool before(const struct cs_candidate *a, const struct cs_candidate *b, bool simulated)
 {
 	if (a->skipped != b->skipped)
 		return !a->skipped;
+	if (simulated)
+		return !a->skipped && a->simulated < b->simulated;
 	return !a->skipped && a->predicted.t_comp < b->predicted.t_comp;
 }
 
 enum cs_status cs_plan_auto(const struct cs_plan_params *params, const struct cs_net *net,
                             struct cs_choice *why, cs_schedule **out, struct cs_err *err)
+{
+	return cs__plan_auto_scored(params, net, NULL, NULL, why, out, err);
+}
+
+enum cs_status cs__plan_auto_scored(const struct cs_plan_params *params, const struct cs_net *net,
+                                    cs__score_fn score, void *ctx, struct cs_choice *why,
+                                    cs_schedule **out, struct cs_err *err)
 {
 	*out = NULL;
 	enum cs_status st = cs_algorithm_supports("2-3-swap", params->ranks, err);
@@ -109,6 +119,7 @@ enum cs_status cs_plan_auto(const struct cs_plan_params *params, const struct cs
 	if (!w)
 		return cs__fail(err, CS_ENOMEM, "out of memory");
 	candidates(params->ranks, w);
+	w->by_simulation = score != NULL;
 	cs_schedule *best = NULL;
 	size_t best_i = 0;
 	for (size_t i = 0; i < w->count && st == CS_OK; i++) {
@@ -117,7 +128,11 @@ enum cs_status cs_plan_auto(const struct cs_plan_params *params, const struct cs
 		cs_schedule *s;
 		if ((st = evaluate(params, net, &w->c[i], &s, err)) != CS_OK)
 			break;
-		if (!best || before(&w->c[i], &w->c[best_i])) {
+		if (score && (st = score(ctx, s, &w->c[i], err)) != CS_OK) {
+			cs_schedule_free(s);
+			break;
+		}
+		if (!best || before(&w->c[i], &w->c[best_i], score != NULL)) {
 			cs_schedule_free(best);
 			best = s;
 			best_i = i;
@@ -133,7 +148,7 @@ enum cs_status cs_plan_auto(const struct cs_plan_params *params, const struct cs
 		for (size_t i = 1; i < w->count; i++) {
 			struct cs_candidate x = w->c[i];
 			size_t j = i;
-			for (; j > 0 && before(&x, &w->c[j - 1]); j--)
+			for (; j > 0 && before(&x, &w->c[j - 1], score != NULL); j--)
 				w->c[j] = w->c[j - 1];
 			w->c[j] = x;
 		}

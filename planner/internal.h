@@ -18,6 +18,18 @@
 #define CS_PRINTF(f, a)
 #endif
 
+/* cs_plan_auto() with another yardstick: score() sets c->simulated from
+ * the candidate's schedule (network/choose.c times it on a platform), and
+ * the candidates rank by it; equation 10 is still filled in. */
+struct cs_candidate;
+struct cs_choice;
+struct cs_net;
+typedef enum cs_status (*cs__score_fn)(void *ctx, const cs_schedule *s,
+                                       struct cs_candidate *c, struct cs_err *err);
+enum cs_status cs__plan_auto_scored(const struct cs_plan_params *params, const struct cs_net *net,
+                                    cs__score_fn score, void *ctx, struct cs_choice *why,
+                                    cs_schedule **out, struct cs_err *err);
+
 /* Fill err (if any) and return status, so callers can `return cs__fail(...)`. */
 enum cs_status cs__fail(struct cs_err *err, enum cs_status status, const char *fmt, ...)
 	CS_PRINTF(3, 4);

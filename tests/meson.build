@@ -15,6 +15,9 @@ if valgrind.found()
                    '--errors-for-leak-kinds=definite', '--show-leak-kinds=definite',
                    '--suppressions=' + (meson.current_source_dir() / 'valgrind.supp')],
     env : ['CK_FORK=no', 'CS_SWEEP_STRIDE=64'],
+    # SimGrid's C++ runtime, in the child each SimGrid timing forks, is
+    # not ours to check; the sanitizer run covers our side of it
+    exclude_suites : ['simgrid'],
     timeout_multiplier : 20)
 endif
 

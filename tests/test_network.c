@@ -617,7 +617,8 @@ START_TEST(simgrid_agrees)
 		return;
 	}
 	static const int32_t ns[] = {1, 2, 3, 5, 7, 8, 12, 16, 24, 31, 32, 48, 61, 64};
-	const size_t step = (size_t)sweep_stride() > 1 ? 3 : 1;
+	/* sampled runs (the sanitizers: SimGrid on threads) take N = 1, 12, 48 */
+	const size_t step = (size_t)sweep_stride() > 1 ? 5 : 1;
 	for (size_t ai = 0; ai < cs_algorithm_count(); ai++)
 		for (size_t i = 0; i < sizeof ns / sizeof *ns; i += step) {
 			const char *alg = cs_algorithm_name(ai);

@@ -141,8 +141,10 @@ struct cs_candidate {
 	int32_t stages;
 	int64_t nsendrecv, psendrecv, pblend, pixels_moved; /* equation 9, pixels */
 	struct cs_prediction predicted;
+	double simulated;       /* seconds on a modeled network (cs_plan_auto_on), else 0 */
 };
 struct cs_choice {
+	bool by_simulation;     /* ranked by .simulated (cs_plan_auto_on), not equation 10 */
 	size_t count;
 	struct cs_candidate c[CS_CHOOSE_MAX];
 };

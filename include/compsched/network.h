@@ -159,6 +159,16 @@ CS_API int64_t cs_timing_recomputes(const cs_timing *t);
 /* A resource's name ("link (1,2,0)+x", "nic-out 17", ...) into buf. */
 CS_API void cs_timing_resource_name(const cs_timing *t, int64_t id, char *buf, size_t cap);
 
+/* -a auto on a modeled machine: cs_plan_auto()'s candidates (equation 10
+ * filled in under net), each timed with cs_time_schedule() on the platform
+ * under o, and ranked by the simulated makespan (.simulated); why->
+ * by_simulation is set.  Direct send and radix-k with large rounds at big N
+ * take seconds each to time (docs/network.md gives the engine's speed). */
+CS_API enum cs_status cs_plan_auto_on(const struct cs_plan_params *params, const struct cs_net *net,
+                                      const cs_platform *platform,
+                                      const struct cs_time_options *o, struct cs_choice *why,
+                                      cs_schedule **out, struct cs_err *err);
+
 #ifdef __cplusplus
 }
 #endif

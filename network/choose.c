@@ -1,0 +1,32 @@
+/* cs_plan_auto_on(): the chooser of planner/choose.c with the simulated
+ * makespan as its yardstick.  Equation 10 has no contention term, so it
+ * ranks direct send first at almost every N (REPRODUCTION.md); the flow
+ * engine charges what the network shares, which is what the seed paper's
+ * Figure 6 measured. */
+#include "net.h"
+
+struct scorer {
+	const cs_platform *p;
+	struct cs_time_options o;
+};
+
+static enum cs_status score(void *ctx, const cs_schedule *s, struct cs_candidate *c,
+                            struct cs_err *err)
+{
+	const struct scorer *k = ctx;
+	cs_timing *t;
+	enum cs_status st = cs_time_schedule(s, k->p, &k->o, &t, err);
+	if (st != CS_OK)
+		return st;
+	c->simulated = cs_timing_makespan(t);
+	cs_timing_free(t);
+	return CS_OK;
+}
+
+enum cs_status cs_plan_auto_on(const struct cs_plan_params *params, const struct cs_net *net,
+                               const cs_platform *platform, const struct cs_time_options *o,
+                               struct cs_choice *why, cs_schedule **out, struct cs_err *err)
+{
+	struct scorer k = {platform, o ? *o : (struct cs_time_options){0}};
+	return cs__plan_auto_scored(params, net, score, &k, why, out, err);
+}
