@@ -588,6 +588,85 @@ START_TEST(auto_and_compare)
 }
 END_TEST
 
+/* The first number after `key` in text. */
+static double number_after(const char *text, const char *key)
+{
+	const char *q = strstr(text, key);
+	ck_assert_msg(q, "no '%s' in: %s", key, text);
+	return strtod(q + strlen(key), NULL);
+}
+
+/* The simulated time where the user chooses: -a auto --platform ranks by
+ * it, compare and sweep print it, and every one of them is what `compsched
+ * time` says of that schedule. */
+START_TEST(on_a_platform)
+{
+	/* compsched time's free-running makespan of 2-3 swap, N = 8 */
+	struct run r = run(ARGS("time", "-a", "2-3-swap", "-n", "8", "-p", "1024x1024",
+	                        "--platform", "xt4"),
+	                   NULL);
+	ck_assert_int_eq(r.status, 0);
+	const double t23 = number_after(r.out, "makespan: free running ");
+	done(&r);
+	r = run(ARGS("sweep", "-a", "2-3-swap", "-n", "7..8", "-p", "1024x1024", "--platform", "xt4"),
+	        NULL);
+	ck_assert_msg(r.status == 0, "%s", r.err);
+	ck_assert_ptr_nonnull(strstr(r.out, "\tt_comp_rank\tt_sim\n"));
+	const char *row8 = strstr(r.out, "\n2-3-swap\t8\t");
+	ck_assert_ptr_nonnull(row8);
+	const char *last = strrchr(row8, '\t'); /* the row is the last line */
+	/* time prints 6 decimals, sweep 6 significant digits */
+	ck_assert_double_eq_tol(strtod(last + 1, NULL), t23, 1e-6);
+	done(&r);
+	/* compare: the column, and `*` on the fastest by it */
+	r = run(ARGS("compare", "-n", "64", "-p", "1024x1024", "--platform", "xt4", "--format", "tsv",
+	             "-a", "2-3-swap,direct-send,radix-k"),
+	        NULL);
+	ck_assert_msg(r.status == 0, "%s", r.err);
+	ck_assert_ptr_nonnull(strstr(r.out, "\tt_comp\tsimulated\tfastest\n"));
+	double best = INFINITY, marked = -1;
+	for (const char *q = strchr(r.out, '\n') + 1; *q; q = strchr(q, '\n') + 1) {
+		const char *end = strchr(q, '\n');
+		const char *f = end - 1; /* fastest */
+		const char *t = f - 2;
+		while (*t != '\t')
+			t--;
+		const double sim = strtod(t + 1, NULL);
+		best = sim < best ? sim : best;
+		if (*f == '1')
+			marked = sim;
+	}
+	ck_assert(marked == best);
+	done(&r);
+	/* -a auto --platform: the candidates by simulated time, equation 10 beside */
+	r = run(ARGS("cost", "-a", "auto", "-n", "64", "-p", "1024x1024", "--platform", "xt4",
+	             "--explain"),
+	        NULL);
+	ck_assert_msg(r.status == 0, "%s", r.err);
+	ck_assert_ptr_nonnull(strstr(r.out, "T_comp (s)  simulated (s)\n"));
+	ck_assert_ptr_nonnull(strstr(r.out, "s on the platform (equation 10: "));
+	double prev = 0;
+	int rows = 0;
+	for (const char *q = strstr(r.out, "\n   1  "); q && q[1] == ' '; q = strchr(q + 1, '\n')) {
+		const char *end = strchr(q + 1, '\n');
+		const char *t = end;
+		while (t[-1] != ' ')
+			t--;
+		const double sim = strtod(t, NULL);
+		ck_assert_msg(sim >= prev, "candidates out of order at %.17g", sim);
+		prev = sim;
+		rows++;
+	}
+	ck_assert_int_ge(rows, 8);
+	/* direct send: fastest by equation 10 at N = 64, not on the torus */
+	ck_assert_ptr_null(strstr(r.out, "auto: chose direct-send"));
+	done(&r);
+	r = run(ARGS("cost", "-a", "auto", "-n", "64", "-p", "1024x1024"), NULL);
+	ck_assert_ptr_nonnull(strstr(r.out, "auto: chose direct-send"));
+	done(&r);
+}
+END_TEST
+
 /* docs/bad-input.md, row by row: the table users read is the one tested. */
 static void npy_variant(const char *root, const char *name, const char *from, const char *to,
                         long cut)
@@ -791,6 +870,7 @@ int main(void)
 	tcase_add_test(tc, auto_and_compare);
 	tcase_add_test(tc, bad_input_table);
 	tcase_add_test(tc, time_engine_simgrid);
+	tcase_add_test(tc, on_a_platform);
 	tcase_add_test(tc, time_and_platform);
 	tcase_add_test(tc, memory_limits);
 	suite_add_tcase(suite, tc);
