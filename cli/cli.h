@@ -95,6 +95,11 @@ int parse_platform_opt(int c, const char *v, struct platform_args *a);
 int open_platform(const struct platform_args *a, cs_platform **p);
 void platform_args_free(struct platform_args *a);
 
+/* compsched reproduce's simulated figures (cli/reproduce_net.c): writes
+ * their data and plots into dir and hands back their summary text (the
+ * caller frees it).  0, or 2 (1 when out of memory) after printing why. */
+int reproduce_network(const char *dir, int32_t hi, char **summary);
+
 /* The memory a command may plan or load for: COMPSCHED_MAX_MEMORY (bytes,
  * or with a K, M, G or T suffix; -1 when it is set to something else), else
  * the machine's physical memory.

@@ -25,7 +25,9 @@ static const char *reproduce_help =
 	"Sweep N = 1..1024 (and the image sizes 1024^2, 2048^2, 4096^2 for Figure 6),\n"
 	"write data (TSV), gnuplot plots (PNG and SVG) and summary.txt to DIR\n"
 	"(default: reproduce), and print the summary: Figure 7, section 5's pixel\n"
-	"figures, Table 1 against the schedules, and a modeled Figure 6.\n"
+	"figures, Table 1 against the schedules, Figure 6 under equation 8 with\n"
+	"MPI's protocols, and Figures 6, 8 and 9 simulated on the xt4 platform (the\n"
+	"flow engine of `compsched time`, on every core).\n"
 	"  -o, --output DIR  output folder (created if missing)\n"
 	"      --max-n N     sweep 1..N instead of 1..1024\n";
 
@@ -324,6 +326,11 @@ int cmd_reproduce(int argc, char **argv)
 		}
 	}
 
+	/* Figure 6, 8 and 9 on the modeled machine (reproduce_net.c) */
+	char *net_summary = NULL;
+	if (!rc)
+		rc = reproduce_network(dir, hi, &net_summary);
+
 	/* The summary, printed and kept. */
 	FILE *sum = rc ? NULL : open_in(dir, "summary.txt", path, sizeof path);
 	if (!rc && !sum)
@@ -400,6 +407,8 @@ int cmd_reproduce(int argc, char **argv)
 			        (long long)sides[si], (long long)sides[si], worst, (int)worst_at, (int)faster,
 			        (int)npow, (int)ds_wins, (int)npow);
 		}
+		if (net_summary)
+			fputs(net_summary, o);
 		if (missing)
 			fprintf(o, "\nplots skipped: gnuplot not found (apt-get install gnuplot-nox)\n");
 		else
@@ -407,6 +416,7 @@ int cmd_reproduce(int argc, char **argv)
 	}
 	if (sum && fclose(sum) != 0 && !rc)
 		rc = write_failed(path);
+	free(net_summary);
 	free(ex);
 	free(ttot);
 	return rc;
