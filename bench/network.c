@@ -1,8 +1,10 @@
 /* The flow engine's speed (BENCHMARKS.md): one free-running cs_time_schedule
  * of a schedule on a platform, timed alone (planning excluded), or a sweep
  * of one algorithm over N = 1..NMAX, planning included.
- *   bench-network ALGO N PIXELS PLATFORM [ORDER]     one run
- *   bench-network --sweep ALGO NMAX PIXELS PLATFORM  every N in 1..NMAX */
+ *   bench-network ALGO N PIXELS PLATFORM [ORDER] [simgrid]     one run
+ *   bench-network --sweep ALGO NMAX PIXELS PLATFORM [ORDER] [simgrid]
+ *                                                      every N in 1..NMAX
+ * ORDER is plain, staggered or platform; simgrid times with SimGrid. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,7 +24,7 @@ int main(int argc, char **argv)
 	const bool sweep = argc > 1 && strcmp(argv[1], "--sweep") == 0;
 	char **a = argv + sweep;
 	if (argc - sweep < 5) {
-		fprintf(stderr, "usage: bench-network [--sweep] ALGO N PIXELS PLATFORM [plain|staggered]\n");
+		fprintf(stderr, "usage: bench-network [--sweep] ALGO N PIXELS PLATFORM [plain|staggered|platform] [simgrid]\n");
 		return 2;
 	}
 	struct cs_err err;
@@ -33,7 +35,11 @@ int main(int argc, char **argv)
 	}
 	struct cs_time_options o = {0};
 	if (argc - sweep > 5)
-		o.order = strcmp(a[5], "staggered") == 0 ? CS_ORDER_STAGGERED : CS_ORDER_PLAIN;
+		o.order = strcmp(a[5], "staggered") == 0 ? CS_ORDER_STAGGERED
+		          : strcmp(a[5], "plain") == 0   ? CS_ORDER_PLAIN
+		                                         : CS_ORDER_PLATFORM;
+	if (argc - sweep > 6 && strcmp(a[6], "simgrid") == 0)
+		o.engine = CS_ENGINE_SIMGRID;
 	const int32_t nmax = atoi(a[2]);
 	const int64_t px = atoll(a[3]);
 	double t_engine = 0, t0 = now();
@@ -59,8 +65,8 @@ int main(int argc, char **argv)
 		cs_timing_free(t);
 		cs_schedule_free(s);
 	}
-	printf("%s %s N=%s%s P=%s: engine %.2f s, wall %.2f s, %lld flows, %lld recomputations, "
-	       "last makespan %.6f s\n", a[4], a[1], sweep ? "1.." : "", a[2], a[3], t_engine,
+	printf("%s%s %s N=%s%s P=%s: engine %.2f s, wall %.2f s, %lld flows, %lld recomputations, "
+	       "last makespan %.6f s\n", o.engine == CS_ENGINE_SIMGRID ? "SimGrid " : "", a[4], a[1], sweep ? "1.." : "", a[2], a[3], t_engine,
 	       now() - t0, (long long)flows, (long long)recomputes, makespan);
 	cs_platform_free(p);
 	return 0;
