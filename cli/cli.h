@@ -64,7 +64,7 @@ int parse_model_opt(int c, const char *v, struct cs_net *net);
  * -a auto (cli/time.c): getopt_long entries (values PO_*), their help, the
  * parser of one value (0, or 2 after printing what is wrong), and the
  * platform they describe (cs_platform_open() then each override in order;
- * 0 or 2).  platform_args_free() releases what parsing copied. */
+ * 0 or 2). */
 enum { PO_PLATFORM = 300, PO_RPN, PO_MAPPING, PO_SENDORDER, PO_SET, PO_ENGINE };
 #define PLATFORM_OPTIONS                                                        \
 	{"platform", required_argument, NULL, PO_PLATFORM},                         \
@@ -83,17 +83,24 @@ enum { PO_PLATFORM = 300, PO_RPN, PO_MAPPING, PO_SENDORDER, PO_SET, PO_ENGINE };
 	"  --send-order O      plain (destinations in rank order) or staggered\n"         \
 	"                      (rank+1, rank+2, ...)\n"                                    \
 	"  --set KEY=VALUE     override any platform field\n"
+#define PLATFORM_CASES                                                          \
+	case PO_PLATFORM:                                                           \
+	case PO_ENGINE:                                                             \
+	case PO_RPN:                                                                \
+	case PO_MAPPING:                                                            \
+	case PO_SENDORDER:                                                          \
+	case PO_SET
 struct platform_args {
 	const char *platform;
 	enum cs_engine engine;
-	const char *sets[64][2];
 	size_t nsets;
-	char *owned[64];
-	size_t nowned;
+	char keys[64][64];    /* field names, copied */
+	const char *values[64]; /* into argv */
 };
 int parse_platform_opt(int c, const char *v, struct platform_args *a);
+/* The platform, or *p = NULL when no --platform was given (then an
+ * override is an error). */
 int open_platform(const struct platform_args *a, cs_platform **p);
-void platform_args_free(struct platform_args *a);
 
 /* compsched reproduce's simulated figures (cli/reproduce_net.c): writes
  * their data and plots into dir and hands back their summary text (the

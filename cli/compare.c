@@ -239,35 +239,19 @@ int cmd_compare(int argc, char **argv)
 			if (parse_model_opt(c, optarg, &net))
 				return 2;
 			break;
-		case PO_PLATFORM:
-		case PO_ENGINE:
-		case PO_RPN:
-		case PO_MAPPING:
-		case PO_SENDORDER:
-		case PO_SET:
-			if (parse_platform_opt(c, optarg, &pa)) {
-				platform_args_free(&pa);
+		PLATFORM_CASES:
+			if (parse_platform_opt(c, optarg, &pa))
 				return 2;
-			}
 			break;
-		case 'h': platform_args_free(&pa); fputs(compare_help, stdout); return 0;
-		case ':':
-			platform_args_free(&pa);
-			return fail("option %s needs a value; see --help", argv[optind - 1]);
-		default:
-			platform_args_free(&pa);
-			return fail("unknown option %s; see --help", argv[optind - 1]);
+		case 'h': fputs(compare_help, stdout); return 0;
+		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
+		default: return fail("unknown option %s; see --help", argv[optind - 1]);
 		}
 	}
-	int rc = 0;
-	cs_platform *pf = NULL;
 	if (optind < argc)
-		rc = fail("unexpected argument '%s'; see --help", argv[optind]);
-	else if ((pa.nsets || pa.engine) && !pa.platform)
-		rc = fail("platform overrides need --platform; see --help");
-	else if (pa.platform)
-		rc = open_platform(&pa, &pf);
-	platform_args_free(&pa);
+		return fail("unexpected argument '%s'; see --help", argv[optind]);
+	cs_platform *pf;
+	int rc = open_platform(&pa, &pf);
 	if (rc)
 		return rc;
 	const struct cs_time_options to = {.bytes_per_pixel = net.bytes_per_pixel, .engine = pa.engine};

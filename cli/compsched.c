@@ -329,12 +329,7 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 			if (parse_model_opt(c, optarg, &a->net))
 				return 2;
 			break;
-		case PO_PLATFORM:
-		case PO_ENGINE:
-		case PO_RPN:
-		case PO_MAPPING:
-		case PO_SENDORDER:
-		case PO_SET:
+		PLATFORM_CASES:
 			if (parse_platform_opt(c, optarg, &a->pa))
 				return 2;
 			break;
@@ -819,35 +814,19 @@ static int cmd_sweep(int argc, char **argv)
 		case 'f': format = optarg; break;
 		case 'o': output = optarg; break;
 		case 's': summary = true; break;
-		case PO_PLATFORM:
-		case PO_ENGINE:
-		case PO_RPN:
-		case PO_MAPPING:
-		case PO_SENDORDER:
-		case PO_SET:
-			if (parse_platform_opt(c, optarg, &pa)) {
-				platform_args_free(&pa);
+		PLATFORM_CASES:
+			if (parse_platform_opt(c, optarg, &pa))
 				return 2;
-			}
 			break;
-		case 'h': platform_args_free(&pa); fputs(sweep_help, stdout); return 0;
-		case ':':
-			platform_args_free(&pa);
-			return fail("option %s needs a value; see --help", argv[optind - 1]);
-		default:
-			platform_args_free(&pa);
-			return fail("unknown option %s; see --help", argv[optind - 1]);
+		case 'h': fputs(sweep_help, stdout); return 0;
+		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
+		default: return fail("unknown option %s; see --help", argv[optind - 1]);
 		}
 	}
-	int rc = 0;
-	cs_platform *pf = NULL;
 	if (optind < argc)
-		rc = fail("unexpected argument '%s'; see --help", argv[optind]);
-	else if ((pa.nsets || pa.engine) && !pa.platform)
-		rc = fail("platform overrides need --platform; see --help");
-	else if (pa.platform)
-		rc = open_platform(&pa, &pf);
-	platform_args_free(&pa);
+		return fail("unexpected argument '%s'; see --help", argv[optind]);
+	cs_platform *pf;
+	int rc = open_platform(&pa, &pf);
 	if (!rc)
 		rc = sweep(algs, ranks, pixels, format, output, summary, pf, pa.engine);
 	cs_platform_free(pf);

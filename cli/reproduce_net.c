@@ -210,23 +210,35 @@ static const char fig6_plot[] =
 	"'figure6-simulated.tsv' using ((strcol(1) eq s && strcol(2) eq a) ? $3 : NaN):(column(col+0)) "
 	"with linespoints pt 7 ps 0.3 title a\n} }\nunset multiplot\n";
 
-static const char fig89_plot[] =
-	"set multiplot layout 2,2 title '2-3 swap per rank, simulated on xt4, 1024^2 (Figures 8 and 9)'\n"
-	"set xlabel 'rank'\nset ylabel 'seconds'\nset key top left font ',8'\nset style fill solid\n"
-	"do for [n in '61 127 503 1021'] {\n"
-	"  set title sprintf('N = %s', n)\n"
-	"  plot 'figures8-9.tsv' using ((strcol(1) eq n) ? $2 : NaN):($3+$4+$5) with impulses lw 2 "
-	"title 'gather', '' using ((strcol(1) eq n) ? $2 : NaN):($3+$4) with impulses lw 2 title "
-	"'blend', '' using ((strcol(1) eq n) ? $2 : NaN):3 with impulses lw 2 title 'exchange'\n}\n"
-	"unset multiplot\n";
-
-static int plots(const char *dir, bool *missing)
+/* Figures 8 and 9: one panel per N that was run (their rank counts). */
+static void fig89_plot(char *buf, size_t cap, const int32_t *ns, size_t nn)
 {
-	static const struct {
+	size_t len = (size_t)snprintf(
+		buf, cap,
+		"set multiplot layout 2,2 title '2-3 swap per rank, simulated on xt4, 1024^2 (Figures 8 "
+		"and 9)'\nset xlabel 'rank'\nset ylabel 'seconds'\nset key top left font ',8'\n"
+		"set style fill solid\ndo for [n in '");
+	for (size_t i = 0; i < nn && len < cap; i++)
+		len += (size_t)snprintf(buf + len, cap - len, "%s%d", i ? " " : "", (int)ns[i]);
+	if (len < cap)
+		snprintf(buf + len, cap - len,
+		         "'] {\n  set title sprintf('N = %%s', n)\n"
+		         "  plot 'figures8-9.tsv' using ((strcol(1) eq n) ? $2 : NaN):($3+$4+$5) with "
+		         "impulses lw 2 title 'gather', '' using ((strcol(1) eq n) ? $2 : NaN):($3+$4) with "
+		         "impulses lw 2 title 'blend', '' using ((strcol(1) eq n) ? $2 : NaN):3 with "
+		         "impulses lw 2 title 'exchange'\n}\nunset multiplot\n");
+}
+
+static int plots(const char *dir, const int32_t *ns89, size_t n89, bool *missing)
+{
+	char body89[1024];
+	fig89_plot(body89, sizeof body89, ns89, n89);
+	const struct {
 		const char *name, *body, *size;
-	} p[] = {{"figure6-simulated", fig6_plot, "1100,1200"}, {"figures8-9", fig89_plot, "1100,800"}};
+	} p[] = {{"figure6-simulated", fig6_plot, "1100,1200"}, {"figures8-9", body89, "1100,800"}};
 	int rc = 0;
-	for (size_t i = 0; i < 2 && !rc && !*missing; i++)
+	/* no Figures 8 and 9 below N = 61 (--max-n) */
+	for (size_t i = 0; i < (n89 ? 2u : 1u) && !rc && !*missing; i++)
 		for (int k = 0; k < 2 && !rc && !*missing; k++) {
 			char name[64], path[4096], text[4096];
 			snprintf(name, sizeof name, "%s-%s.gp", p[i].name, k ? "svg" : "png");
@@ -403,8 +415,13 @@ int reproduce_network(const char *dir, int32_t hi, char **summary)
 	if (!rc)
 		rc = write_file(dir, "figures8-9.tsv", t89);
 	bool missing = false;
+	int32_t ns89[4];
+	size_t n89 = 0;
+	for (size_t i = 0; i < 4; i++)
+		if (fig89[i] <= hi)
+			ns89[n89++] = fig89[i];
 	if (!rc)
-		rc = plots(dir, &missing);
+		rc = plots(dir, ns89, n89, &missing);
 	free(t6);
 	free(t89);
 	for (size_t i = 0; i < nj; i++)

@@ -42,24 +42,23 @@ int parse_platform_opt(int c, const char *v, struct platform_args *a)
 	default:
 		break;
 	}
-	if (a->nsets == sizeof a->sets / sizeof a->sets[0])
+	if (a->nsets == sizeof a->values / sizeof a->values[0])
 		return fail("too many platform overrides (at most 64)");
+	const char *key = c == PO_RPN ? "ranks_per_node" : c == PO_MAPPING ? "mapping" : "send_order";
+	size_t klen = strlen(key);
 	if (c == PO_SET) {
 		const char *eq = strchr(v, '=');
 		if (!eq || eq == v)
 			return fail("--set: '%s' is not KEY=VALUE", v);
-		char *k = strndup(v, (size_t)(eq - v));
-		if (!k)
-			return fail("out of memory");
-		a->owned[a->nowned++] = k;
-		a->sets[a->nsets][0] = k;
-		a->sets[a->nsets++][1] = eq + 1;
-	} else {
-		a->sets[a->nsets][0] = c == PO_RPN       ? "ranks_per_node"
-		                       : c == PO_MAPPING ? "mapping"
-		                                         : "send_order";
-		a->sets[a->nsets++][1] = v;
+		key = v;
+		klen = (size_t)(eq - v);
+		v = eq + 1;
 	}
+	if (klen >= sizeof a->keys[0])
+		return fail("--set: '%.*s' is not a platform field", (int)klen, key);
+	memcpy(a->keys[a->nsets], key, klen);
+	a->keys[a->nsets][klen] = '\0';
+	a->values[a->nsets++] = v;
 	return 0;
 }
 
@@ -67,22 +66,17 @@ int open_platform(const struct platform_args *a, cs_platform **p)
 {
 	struct cs_err err;
 	*p = NULL;
+	if (!a->platform)
+		return a->nsets || a->engine ? fail("platform overrides need --platform; see --help") : 0;
 	if (cs_platform_open(a->platform, p, &err) != CS_OK)
 		return fail("--platform: %s", err.msg);
 	for (size_t i = 0; i < a->nsets; i++)
-		if (cs_platform_set(*p, a->sets[i][0], a->sets[i][1], &err) != CS_OK) {
+		if (cs_platform_set(*p, a->keys[i], a->values[i], &err) != CS_OK) {
 			cs_platform_free(*p);
 			*p = NULL;
 			return fail("%s", err.msg);
 		}
 	return 0;
-}
-
-void platform_args_free(struct platform_args *a)
-{
-	for (size_t i = 0; i < a->nowned; i++)
-		free(a->owned[i]);
-	a->nowned = 0;
 }
 
 static int write_report(const char *path, const cs_timing *t, int32_t n)
@@ -139,12 +133,7 @@ int cmd_time(int argc, char **argv)
 			    to.bytes_per_pixel > 1024)
 				return fail("--bpp: '%s' is not a size in 0..1024 bytes", optarg);
 			break;
-		case PO_PLATFORM:
-		case PO_ENGINE:
-		case PO_RPN:
-		case PO_MAPPING:
-		case PO_SENDORDER:
-		case PO_SET:
+		PLATFORM_CASES:
 			if ((rc = parse_platform_opt(c, optarg, &pa)))
 				goto out;
 			break;
@@ -247,7 +236,6 @@ done:
 	cs_schedule_free(s);
 	cs_platform_free(p);
 out:
-	platform_args_free(&pa);
 	return rc < 0 ? 0 : rc;
 }
 

@@ -880,26 +880,12 @@ static int sg_route(void *ctx, int64_t a, int64_t b, int64_t *res)
 
 static void sg_body(void *ctx, const struct cs__engine *e) { run_loop(ctx, e); }
 
-static bool put_all(int fd, const void *buf, size_t len)
-{
-	const char *p = buf;
-	while (len) {
-		ssize_t k = write(fd, p, len);
-		if (k < 0 && errno == EINTR)
-			continue;
-		if (k <= 0)
-			return false;
-		p += k;
-		len -= (size_t)k;
-	}
-	return true;
-}
-
-static bool get_all(int fd, void *buf, size_t len)
+/* The whole buffer through the pipe, written or read. */
+static bool pipe_all(int fd, void *buf, size_t len, bool out)
 {
 	char *p = buf;
 	while (len) {
-		ssize_t k = read(fd, p, len);
+		ssize_t k = out ? write(fd, p, len) : read(fd, p, len);
 		if (k < 0 && errno == EINTR)
 			continue;
 		if (k <= 0)
@@ -910,9 +896,6 @@ static bool get_all(int fd, void *buf, size_t len)
 	return true;
 }
 
-/* SimGrid runs once per process (its engine cannot be initialised again),
- * so each timing runs in a child, which sends back the status, the
- * per-rank records and the resource loads. */
 static int by_node_pair(const void *x, const void *y)
 {
 	const int64_t *a = x, *b = y;
@@ -966,9 +949,10 @@ static enum cs_status sg_child(struct sim *S, const struct cs__sg_machine *mc, i
 	r.flows = S->t->flows;
 	r.oom = S->oom;
 	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
-	bool ok = put_all(fd, &r, sizeof r) && put_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks) &&
-	          put_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes) &&
-	          put_all(fd, S->rs, (size_t)S->n * sizeof *S->rs);
+	bool ok = pipe_all(fd, &r, sizeof r, true) &&
+	          pipe_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks, true) &&
+	          pipe_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes, true) &&
+	          pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, true);
 	return ok ? CS_OK : CS_EIO;
 }
 
@@ -1036,10 +1020,10 @@ static enum cs_status run_simgrid(struct sim *S, struct cs_err *err)
 	free(off);
 	struct sg_result r;
 	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
-	bool ok = get_all(fds[0], &r, sizeof r) &&
-	          get_all(fds[0], S->t->ranks, nrt * sizeof *S->t->ranks) &&
-	          get_all(fds[0], S->res_bytes, nrb * sizeof *S->res_bytes) &&
-	          get_all(fds[0], S->rs, (size_t)S->n * sizeof *S->rs);
+	bool ok = pipe_all(fds[0], &r, sizeof r, false) &&
+	          pipe_all(fds[0], S->t->ranks, nrt * sizeof *S->t->ranks, false) &&
+	          pipe_all(fds[0], S->res_bytes, nrb * sizeof *S->res_bytes, false) &&
+	          pipe_all(fds[0], S->rs, (size_t)S->n * sizeof *S->rs, false);
 	close(fds[0]);
 	int wst = 0;
 	while (waitpid(pid, &wst, 0) < 0 && errno == EINTR)

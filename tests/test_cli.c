@@ -508,6 +508,28 @@ START_TEST(reproduce_small)
 		free(t);
 		unlink(p);
 	}
+	/* simulated on xt4: the same sample of N at each of the three sizes;
+	 * Figures 8 and 9 begin at N = 61 */
+	char p[300];
+	snprintf(p, sizeof p, "%s/figure6-simulated.tsv", dir);
+	char *t = read_text(p);
+	const char *h6 = "side\talgorithm\tranks\tt_exchange\tt_total\n";
+	ck_assert(strncmp(t, h6, strlen(h6)) == 0);
+	ck_assert_ptr_nonnull(strstr(t, "\n1024\t2-3-swap\t33\t"));
+	ck_assert_ptr_nonnull(strstr(t, "\n4096\tdirect-send\t32\t"));
+	ck_assert_ptr_null(strstr(t, "\t41\t"));
+	int lines = 0;
+	for (char *c = t; *c; c++)
+		lines += *c == '\n';
+	ck_assert_int_eq((lines - 1) % 3, 0);
+	free(t);
+	unlink(p);
+	snprintf(p, sizeof p, "%s/figures8-9.tsv", dir);
+	t = read_text(p);
+	ck_assert_str_eq(t, "ranks\trank\tt_exchange\tt_blend\tt_gather\tt_total\n");
+	free(t);
+	unlink(p);
+	ck_assert_ptr_nonnull(strstr(r.out, "Figure 6, simulated on xt4"));
 	done(&r);
 	char cmdline[400];
 	snprintf(cmdline, sizeof cmdline, "rm -f %s/*.gp %s/*.png %s/*.svg", dir, dir, dir);
