@@ -77,7 +77,10 @@ enum { PO_PLATFORM = 300, PO_RPN, PO_MAPPING, PO_SENDORDER, PO_SET, PO_ENGINE };
 	"                      `compsched platform`) or a platform file (docs/network.md)\n" \
 	"  --engine E          flow: the built-in max-min engine (the default);\n"       \
 	"                      simgrid: the same rank programs timed by SimGrid, the\n"  \
-	"                      reference (builds with -Dsimgrid; about 15x slower)\n"     \
+	"                      reference (builds with -Dsimgrid), 10 to 60 times\n"      \
+	"                      slower: on xt4 at 1024^2 a timing of binary swap at\n"    \
+	"                      N = 1024 takes 0.6 s, direct send at N = 256 3 s, at\n"   \
+	"                      N = 512 21 s (its N^2 messages; BENCHMARKS.md)\n"         \
 	"  --ranks-per-node R  override the platform's ranks per node\n"                  \
 	"  --mapping M         linear, round-robin, random:SEED or file:PATH (slots)\n"   \
 	"  --send-order O      plain (destinations in rank order) or staggered\n"         \

@@ -12,7 +12,7 @@ static const char *time_help =
 	"usage: compsched time SCHEDULE|-a ALGO -n N -p PIXELS [--order ORDER]\n"
 	"                      --platform NAME|FILE [OPTIONS]\n"
 	"The schedule's messages routed over a modeled machine and timed by the flow\n"
-	"engine: max-min fair sharing of every link and NIC, NIC queues worked in\n"
+	"engine (or SimGrid, --engine): max-min fair sharing of every link and NIC, NIC queues worked in\n"
 	"posting order with K messages in flight, eager and rendezvous protocols,\n"
 	"blends as their sources land (docs/network.md).  Prints per stage the\n"
 	"exchange and blend time, the busiest link and NIC, and equation 8's time;\n"

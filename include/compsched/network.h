@@ -92,7 +92,11 @@ enum cs_send_order {
  * SIMGRID times the same rank programs with SimGrid's flow and CPU models
  * (CM02, no cross traffic, no TCP window) on the same machine written as
  * SimGrid's platform, when the library was built with it: the independent
- * reference, slower (see docs/network.md for its times). */
+ * reference, slower (see docs/network.md for its times).  SimGrid can be
+ * initialised once per process, so each SIMGRID timing runs in a child
+ * process (fork) that loads the module compsched-simgrid.so (installed in
+ * LIBDIR/compsched/, or $CS_SIMGRID_MODULE) and writes a temporary platform
+ * file under $TMPDIR; the caller sees only the result. */
 enum cs_engine {
 	CS_ENGINE_FLOW = 0,
 	CS_ENGINE_SIMGRID,
