@@ -1,3 +1,4 @@
 # Benchmarks are programs and scripts, never pass/fail tests.
 executable('bench-blend-kernel', 'blend_kernel.c', dependencies : [internal_dep])
 executable('bench-network', 'network.c', dependencies : [compsched_dep])
+executable('bench-copy', 'copy.c', dependencies : [dependency('threads')])

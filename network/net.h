@@ -116,5 +116,27 @@ struct cs__sg_machine {
 typedef enum cs_status (*cs__sg_run_fn)(const struct cs__sg_machine *m,
                                        void (*body)(void *ctx, const struct cs__engine *e),
                                        void *ctx, struct cs_err *err);
+/* The module's check of the routes (cs_simgrid_cluster_routes): SimGrid's
+ * own cluster of that topology ("TORUS" or "FAT_TREE", with SimGrid's
+ * topo_parameters) over nnodes hosts; for every ordered pair (a, b), a !=
+ * b, at [a * nnodes + b] the number of links of its route, and for the
+ * torus the nodes it steps through (path[(a * nnodes + b) * maxhops + i]). */
+typedef enum cs_status (*cs__sg_routes_fn)(const char *topology, const char *params,
+                                          int64_t nnodes, int maxhops, int32_t *hops,
+                                          int64_t *path, struct cs_err *err);
+
+/* The plumbing (network/sg.c, with -Dsimgrid): a symbol of the module
+ * (NULL, err set, when it cannot be loaded); a child process with a pipe
+ * (0 in the child, *fd its write end; the pid in the parent, *fd the read
+ * end; -1 and err); the child's end, with ok false when its result did not
+ * arrive; a whole buffer through the pipe, written (out) or read. */
+void *cs__sg_symbol(const char *name, struct cs_err *err);
+int cs__sg_spawn(int *fd, struct cs_err *err);
+enum cs_status cs__sg_reap(int pid, bool ok, struct cs_err *err);
+bool cs__pipe_all(int fd, void *buf, size_t len, bool out);
+/* SimGrid's routes on the platform's torus or fat tree, as above, run in a
+ * child process (for tests/test_network.c). */
+enum cs_status cs__sg_cluster_routes(const cs_platform *p, int64_t nnodes, int maxhops,
+                                     int32_t *hops, int64_t *path, struct cs_err *err);
 
 #endif

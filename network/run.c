@@ -32,9 +32,6 @@
 #include <stdlib.h>
 #include <string.h>
 #ifdef CS_HAVE_SIMGRID
-#include <dlfcn.h>
-#include <sys/types.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #endif
 
@@ -880,22 +877,6 @@ static int sg_route(void *ctx, int64_t a, int64_t b, int64_t *res)
 
 static void sg_body(void *ctx, const struct cs__engine *e) { run_loop(ctx, e); }
 
-/* The whole buffer through the pipe, written or read. */
-static bool pipe_all(int fd, void *buf, size_t len, bool out)
-{
-	char *p = buf;
-	while (len) {
-		ssize_t k = out ? write(fd, p, len) : read(fd, p, len);
-		if (k < 0 && errno == EINTR)
-			continue;
-		if (k <= 0)
-			return false;
-		p += k;
-		len -= (size_t)k;
-	}
-	return true;
-}
-
 static int by_node_pair(const void *x, const void *y)
 {
 	const int64_t *a = x, *b = y;
@@ -912,47 +893,21 @@ struct sg_result {
 	bool oom;
 };
 
-/* The SimGrid module: $CS_SIMGRID_MODULE, else where `meson install` puts
- * it, else where the build tree has it (for the programs run from there). */
-static enum cs_status sg_load(cs__sg_run_fn *fn, struct cs_err *err)
-{
-	const char *env = getenv("CS_SIMGRID_MODULE");
-	const char *const paths[] = {env && *env ? env : NULL, CS_SIMGRID_MODULE_INSTALLED,
-	                             CS_SIMGRID_MODULE_BUILD};
-	const char *why = "not found";
-	for (size_t i = 0; i < sizeof paths / sizeof *paths; i++) {
-		if (!paths[i])
-			continue;
-		void *h = dlopen(paths[i], RTLD_NOW | RTLD_LOCAL);
-		if (!h) {
-			why = dlerror();
-			continue;
-		}
-		*(void **)fn = dlsym(h, "cs_simgrid_run");
-		if (*fn)
-			return CS_OK;
-		why = "no cs_simgrid_run in it";
-	}
-	return cs__fail(err, CS_EUNSUPPORTED, "--engine simgrid: cannot load compsched-simgrid.so (%s)",
-	                why);
-}
-
 static enum cs_status sg_child(struct sim *S, const struct cs__sg_machine *mc, int fd)
 {
 	struct sg_result r = {0};
 	struct cs_err e = {0};
 	cs__sg_run_fn run = NULL;
-	r.status = sg_load(&run, &e);
-	if (r.status == CS_OK)
-		r.status = run(mc, sg_body, S, &e);
+	*(void **)&run = cs__sg_symbol("cs_simgrid_run", &e);
+	r.status = run ? run(mc, sg_body, S, &e) : e.status;
 	memcpy(r.msg, e.msg, sizeof r.msg);
 	r.flows = S->t->flows;
 	r.oom = S->oom;
 	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
-	bool ok = pipe_all(fd, &r, sizeof r, true) &&
-	          pipe_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks, true) &&
-	          pipe_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes, true) &&
-	          pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, true);
+	bool ok = cs__pipe_all(fd, &r, sizeof r, true) &&
+	          cs__pipe_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks, true) &&
+	          cs__pipe_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes, true) &&
+	          cs__pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, true);
 	return ok ? CS_OK : CS_EIO;
 }
 
@@ -994,44 +949,27 @@ static enum cs_status run_simgrid(struct sim *S, struct cs_err *err)
 		.cores_per_node = S->p->cores_per_node, .pair_off = off, .pair_dst = pr,
 		.route = sg_route, .ctx = S,
 	};
-	int fds[2];
-	if (pipe(fds) != 0) {
-		free(pr);
-		free(off);
-		return cs__fail(err, CS_EIO, "SimGrid: cannot make a pipe: %s", strerror(errno));
-	}
-	fflush(NULL);
-	pid_t pid = fork();
-	if (pid < 0) {
-		close(fds[0]);
-		close(fds[1]);
-		free(pr);
-		free(off);
-		return cs__fail(err, CS_EIO, "SimGrid: cannot fork: %s", strerror(errno));
-	}
+	int fd;
+	const int pid = cs__sg_spawn(&fd, err);
 	if (pid == 0) {
-		close(fds[0]);
-		enum cs_status st = sg_child(S, &mc, fds[1]);
-		close(fds[1]);
+		enum cs_status st = sg_child(S, &mc, fd);
+		close(fd);
 		_exit(st == CS_OK ? 0 : 1);
 	}
-	close(fds[1]);
 	free(pr);
 	free(off);
+	if (pid < 0)
+		return err->status;
 	struct sg_result r;
 	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
-	bool ok = pipe_all(fds[0], &r, sizeof r, false) &&
-	          pipe_all(fds[0], S->t->ranks, nrt * sizeof *S->t->ranks, false) &&
-	          pipe_all(fds[0], S->res_bytes, nrb * sizeof *S->res_bytes, false) &&
-	          pipe_all(fds[0], S->rs, (size_t)S->n * sizeof *S->rs, false);
-	close(fds[0]);
-	int wst = 0;
-	while (waitpid(pid, &wst, 0) < 0 && errno == EINTR)
-		;
-	if (!ok)
-		return cs__fail(err, CS_EIO, "SimGrid: the simulation ended without a result (%s %d)",
-		                WIFSIGNALED(wst) ? "signal" : "exit status",
-		                WIFSIGNALED(wst) ? WTERMSIG(wst) : WEXITSTATUS(wst));
+	bool ok = cs__pipe_all(fd, &r, sizeof r, false) &&
+	          cs__pipe_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks, false) &&
+	          cs__pipe_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes, false) &&
+	          cs__pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, false);
+	close(fd);
+	enum cs_status st = cs__sg_reap(pid, ok, err);
+	if (st != CS_OK)
+		return st;
 	if (r.status != CS_OK) {
 		r.msg[sizeof r.msg - 1] = 0;
 		return cs__fail(err, r.status, "%s", r.msg);

@@ -43,7 +43,10 @@
 #include <simgrid/actor.h>
 #include <simgrid/engine.h>
 #include <simgrid/host.h>
+#include <simgrid/link.h>
 #include <simgrid/semaphore.h>
+
+#include <xbt/dynar.h>
 
 #include "net.h"
 
@@ -219,9 +222,10 @@ static void driver(int argc, char **argv)
 	G.body(G.ctx, &e);
 }
 
-/* The platform, into an open file. */
-static bool write_platform(FILE *f, const struct cs__sg_machine *m)
+/* The machine, into an open file. */
+static bool write_machine(FILE *f, const void *ctx)
 {
+	const struct cs__sg_machine *m = ctx;
 	fprintf(f, "<?xml version='1.0'?>\n"
 	           "<!DOCTYPE platform SYSTEM \"https://simgrid.org/simgrid.dtd\">\n"
 	           "<platform version=\"4.1\">\n<zone id=\"machine\" routing=\"Full\">\n");
@@ -257,6 +261,106 @@ static enum cs_status fail(struct cs_err *err, enum cs_status st, const char *wh
 	return st;
 }
 
+static const char *const sg_args[] = {
+	"compsched",
+	"--log=root.thres:critical",
+	"--cfg=network/model:CM02",
+	"--cfg=network/crosstraffic:0",
+	"--cfg=network/TCP-gamma:0",
+	/* the actors are small: no 8 MiB stacks to map and unmap per flow */
+	"--cfg=contexts/stack-size:256",
+#if defined(__SANITIZE_ADDRESS__)
+	/* AddressSanitizer follows threads, not SimGrid's own stack switches */
+	"--cfg=contexts/factory:thread",
+#endif
+};
+
+static void sg_start(void)
+{
+	char *argv[sizeof sg_args / sizeof *sg_args + 1];
+	memcpy(argv, sg_args, sizeof sg_args);
+	argv[sizeof sg_args / sizeof *sg_args] = NULL;
+	int argc = (int)(sizeof sg_args / sizeof *sg_args);
+	simgrid_init(&argc, argv);
+}
+
+/* A platform text into a fresh file dir/platform.xml (SimGrid reads its
+ * platform from a file named *.xml). */
+static enum cs_status platform_file(char *dir, size_t dcap, char *path, size_t pcap,
+                                    bool (*write)(FILE *f, const void *ctx), const void *ctx,
+                                    struct cs_err *err);
+
+/* The module's check of routes (cs__sg_routes_fn): looked up by name. */
+__attribute__((visibility("default"))) enum cs_status
+cs_simgrid_cluster_routes(const char *topology, const char *params, int64_t nnodes, int maxhops,
+                          int32_t *hops, int64_t *path, struct cs_err *err);
+
+struct cluster {
+	const char *topology, *params;
+	int64_t nnodes;
+};
+
+static bool write_cluster(FILE *f, const void *ctx)
+{
+	const struct cluster *c = ctx;
+	fprintf(f, "<?xml version='1.0'?>\n"
+	           "<!DOCTYPE platform SYSTEM \"https://simgrid.org/simgrid.dtd\">\n"
+	           "<platform version=\"4.1\">\n"
+	           "<cluster id=\"c\" prefix=\"n\" suffix=\"\" radical=\"0-%lld\" speed=\"1f\" "
+	           "bw=\"1e9Bps\" lat=\"0s\" topology=\"%s\" topo_parameters=\"%s\" "
+	           "sharing_policy=\"SPLITDUPLEX\"/>\n</platform>\n",
+	        (long long)c->nnodes - 1, c->topology, c->params);
+	return !ferror(f);
+}
+
+enum cs_status cs_simgrid_cluster_routes(const char *topology, const char *params, int64_t nnodes,
+                                         int maxhops, int32_t *hops, int64_t *path,
+                                         struct cs_err *err)
+{
+	const struct cluster c = {topology, params, nnodes};
+	char dir[4000], file[4096];
+	enum cs_status st = platform_file(dir, sizeof dir, file, sizeof file, write_cluster, &c, err);
+	if (st != CS_OK)
+		return st;
+	sg_start();
+	simgrid_load_platform(file);
+	unlink(file);
+	rmdir(dir);
+	sg_host_t *h = malloc((size_t)nnodes * sizeof *h);
+	if (!h)
+		return fail(err, CS_ENOMEM, "out of memory", "");
+	for (int64_t a = 0; a < nnodes; a++) {
+		char name[32];
+		snprintf(name, sizeof name, "n%lld", (long long)a);
+		h[a] = sg_host_by_name(name);
+	}
+	const bool torus = strcmp(topology, "TORUS") == 0;
+	xbt_dynar_t links = xbt_dynar_new(sizeof(sg_link_t), NULL);
+	for (int64_t a = 0; a < nnodes; a++)
+		for (int64_t b = 0; b < nnodes; b++) {
+			if (a == b)
+				continue;
+			xbt_dynar_reset(links);
+			sg_host_get_route(h[a], h[b], links);
+			const int64_t k = a * nnodes + b;
+			const unsigned long n = xbt_dynar_length(links);
+			hops[k] = (int32_t)n;
+			for (unsigned long i = 0; torus && path && i < n && i < (unsigned long)maxhops; i++) {
+				/* "c_link_from_X_to_Y_UP": X to Y; _DOWN: Y to X */
+				const char *nm = sg_link_get_name(xbt_dynar_get_as(links, i, sg_link_t));
+				long long x = -1, y = -1;
+				char dirn[8] = "";
+				if (sscanf(nm, "c_link_from_%lld_to_%lld_%7s", &x, &y, dirn) == 3)
+					path[k * maxhops + (int64_t)i] = strcmp(dirn, "UP") == 0 ? y : x;
+				else
+					path[k * maxhops + (int64_t)i] = -1;
+			}
+		}
+	xbt_dynar_free(&links);
+	free(h);
+	return CS_OK;
+}
+
 /* The module's one entry (cs__sg_run_fn): looked up by name. */
 __attribute__((visibility("default"))) enum cs_status
 cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const struct cs__engine *e),
@@ -265,38 +369,11 @@ enum cs_status
 cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const struct cs__engine *e),
                void *ctx, struct cs_err *err)
 {
-	/* SimGrid reads its platform from a file named *.xml */
-	const char *tmp = getenv("TMPDIR");
 	char dir[4000], path[4096];
-	snprintf(dir, sizeof dir, "%s/compsched-simgrid-XXXXXX", tmp && *tmp ? tmp : "/tmp");
-	if (!mkdtemp(dir))
-		return fail(err, CS_EIO, "cannot create a directory ", dir);
-	snprintf(path, sizeof path, "%s/platform.xml", dir);
-	FILE *f = fopen(path, "w");
-	bool ok = f && write_platform(f, m);
-	if (f && fclose(f) != 0)
-		ok = false;
-	if (!ok) {
-		unlink(path);
-		rmdir(dir);
-		return fail(err, CS_EIO, "cannot write the platform file ", path);
-	}
-	char *argv[] = {
-		"compsched",
-		"--log=root.thres:critical",
-		"--cfg=network/model:CM02",
-		"--cfg=network/crosstraffic:0",
-		"--cfg=network/TCP-gamma:0",
-		/* the actors are small: no 8 MiB stacks to map and unmap per flow */
-		"--cfg=contexts/stack-size:256",
-#if defined(__SANITIZE_ADDRESS__)
-		/* AddressSanitizer follows threads, not SimGrid's own stack switches */
-		"--cfg=contexts/factory:thread",
-#endif
-		NULL,
-	};
-	int argc = (int)(sizeof argv / sizeof *argv) - 1;
-	simgrid_init(&argc, argv);
+	enum cs_status st = platform_file(dir, sizeof dir, path, sizeof path, write_machine, m, err);
+	if (st != CS_OK)
+		return st;
+	sg_start();
 	simgrid_load_platform(path);
 	unlink(path);
 	rmdir(dir);
@@ -317,5 +394,26 @@ cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const str
 	simgrid_run();
 	if (G.oom)
 		return fail(err, CS_ENOMEM, "out of memory timing the schedule", "");
+	return CS_OK;
+}
+
+static enum cs_status platform_file(char *dir, size_t dcap, char *path, size_t pcap,
+                                    bool (*write)(FILE *f, const void *ctx), const void *ctx,
+                                    struct cs_err *err)
+{
+	const char *tmp = getenv("TMPDIR");
+	snprintf(dir, dcap, "%s/compsched-simgrid-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+	if (!mkdtemp(dir))
+		return fail(err, CS_EIO, "cannot create a directory ", dir);
+	snprintf(path, pcap, "%s/platform.xml", dir);
+	FILE *f = fopen(path, "w");
+	bool ok = f && write(f, ctx);
+	if (f && fclose(f) != 0)
+		ok = false;
+	if (!ok) {
+		unlink(path);
+		rmdir(dir);
+		return fail(err, CS_EIO, "cannot write the platform file ", path);
+	}
 	return CS_OK;
 }

@@ -633,6 +633,69 @@ START_TEST(simgrid_agrees)
 }
 END_TEST
 
+/* The routes against SimGrid's own clusters: every ordered pair of nodes
+ * of SimGrid's TORUS steps through the same nodes as network/topology.c's
+ * dimension-order route (ties the + way, as both say), and SimGrid's
+ * FAT_TREE routes are as long as ours plus the two node links (our routes
+ * start and end at the switches; the NICs are resources of their own). */
+static void torus_step(const int32_t *d, int64_t link, int64_t *from, int64_t *to)
+{
+	int64_t n = link / 6, dir = link % 6, c[3] = {n % d[0], n / d[0] % d[1], n / d[0] / d[1]};
+	*from = n;
+	const int64_t k = dir / 2;
+	c[k] = (c[k] + (dir % 2 ? d[k] - 1 : 1)) % d[k];
+	*to = c[0] + d[0] * (c[1] + d[1] * c[2]);
+}
+
+static void routes_agree(const char *topology, const int32_t *dims)
+{
+	cs_platform *p = preset("xt4");
+	set(p, "topology", topology);
+	set(p, "ranks_per_node", "1");
+	const int64_t M = cs_platform_nodes(p, 1);
+	const int maxhops = 32;
+	int32_t *hops = calloc((size_t)(M * M), sizeof *hops);
+	int64_t *path = dims ? calloc((size_t)(M * M * maxhops), sizeof *path) : NULL;
+	ck_assert(hops && (!dims || path));
+	struct cs_err err;
+	ck_assert_msg(cs__sg_cluster_routes(p, M, maxhops, hops, path, &err) == CS_OK, "%s", err.msg);
+	int64_t l[CS_NET_MAX_HOPS];
+	for (int64_t a = 0; a < M; a++)
+		for (int64_t b = 0; b < M; b++) {
+			if (a == b)
+				continue;
+			const int64_t k = a * M + b;
+			const int h = cs__net_route(p, M, a, b, l);
+			ck_assert_msg(hops[k] == h + (dims ? 0 : 2), "%s: %lld -> %lld: SimGrid %d links, ours %d",
+			              topology, (long long)a, (long long)b, (int)hops[k], h);
+			for (int i = 0; dims && i < h; i++) {
+				int64_t from, to;
+				torus_step(dims, l[i], &from, &to);
+				ck_assert_msg(path[k * maxhops + i] == to,
+				              "%s: %lld -> %lld, hop %d: SimGrid to %lld, ours %lld -> %lld", topology,
+				              (long long)a, (long long)b, i, (long long)path[k * maxhops + i],
+				              (long long)from, (long long)to);
+			}
+		}
+	free(hops);
+	free(path);
+	cs_platform_free(p);
+}
+
+START_TEST(simgrid_routes)
+{
+	if (!cs_engine_available(CS_ENGINE_SIMGRID))
+		return;
+	static const int32_t xt4[3] = {8, 8, 8}, odd[3] = {5, 3, 2}, even[3] = {4, 6, 2};
+	routes_agree("torus 8x8x8", xt4);
+	routes_agree("torus 5x3x2", odd);
+	routes_agree("torus 4x6x2", even);
+	routes_agree("fat-tree 4 3", NULL);
+	routes_agree("fat-tree 3 3", NULL);
+	routes_agree("fat-tree 8 2", NULL);
+}
+END_TEST
+
 /* A build without SimGrid names what it lacks. */
 START_TEST(simgrid_unavailable)
 {
@@ -661,6 +724,7 @@ int main(int argc, char **argv)
 	TCase *tc = tcase_create("network");
 	tcase_set_timeout(tc, 600);
 	if (sg) {
+		tcase_add_test(tc, simgrid_routes);
 		tcase_add_test(tc, simgrid_agrees);
 		suite_add_tcase(s, tc);
 		return run_suite(s);
