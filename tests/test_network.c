@@ -634,8 +634,9 @@ START_TEST(simgrid_agrees)
 END_TEST
 
 /* The routes against SimGrid's own clusters: every ordered pair of nodes
- * of SimGrid's TORUS steps through the same nodes as network/topology.c's
- * dimension-order route (ties the + way, as both say), and SimGrid's
+ * of SimGrid's TORUS takes a route as long as network/topology.c's
+ * dimension-order route and, where no ring is crossed half way round (a
+ * tie), through the same nodes; SimGrid's
  * FAT_TREE routes are as long as ours plus the two node links (our routes
  * start and end at the switches; the NICs are resources of their own). */
 static void torus_step(const int32_t *d, int64_t link, int64_t *from, int64_t *to)
@@ -659,7 +660,7 @@ static void routes_agree(const char *topology, const int32_t *dims)
 	ck_assert(hops && (!dims || path));
 	struct cs_err err;
 	ck_assert_msg(cs__sg_cluster_routes(p, M, maxhops, hops, path, &err) == CS_OK, "%s", err.msg);
-	int64_t l[CS_NET_MAX_HOPS];
+	int64_t l[CS_NET_MAX_HOPS], ties = 0;
 	for (int64_t a = 0; a < M; a++)
 		for (int64_t b = 0; b < M; b++) {
 			if (a == b)
@@ -668,7 +669,22 @@ static void routes_agree(const char *topology, const int32_t *dims)
 			const int h = cs__net_route(p, M, a, b, l);
 			ck_assert_msg(hops[k] == h + (dims ? 0 : 2), "%s: %lld -> %lld: SimGrid %d links, ours %d",
 			              topology, (long long)a, (long long)b, (int)hops[k], h);
-			for (int i = 0; dims && i < h; i++) {
+			/* a tie (half way round an even ring) SimGrid breaks the - way
+			 * from the ring's middle to its 0 (TorusZone.cpp tests the
+			 * source's coordinate against d / 2 with >), we the + way as
+			 * the SeaStar does: either is a shortest route */
+			bool tie = false;
+			for (int j = 0; dims && j < 3; j++) {
+				int64_t d = dims[j], ca = a, cb = b;
+				for (int q = 0; q < j; q++) {
+					ca /= dims[q];
+					cb /= dims[q];
+				}
+				const int64_t delta = (cb % d - ca % d + d) % d;
+				tie |= d > 2 && d % 2 == 0 && delta == d / 2; /* a 2-ring: one neighbour */
+			}
+			ties += tie;
+			for (int i = 0; dims && !tie && i < h; i++) {
 				int64_t from, to;
 				torus_step(dims, l[i], &from, &to);
 				ck_assert_msg(path[k * maxhops + i] == to,
@@ -677,6 +693,8 @@ static void routes_agree(const char *topology, const int32_t *dims)
 				              (long long)from, (long long)to);
 			}
 		}
+	/* ties are a minority: most routes are compared hop by hop */
+	ck_assert(!dims || ties < M * (M - 1) / 2);
 	free(hops);
 	free(path);
 	cs_platform_free(p);
