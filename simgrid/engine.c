@@ -32,7 +32,12 @@
  * SMPI's MPI_* symbols, which would take the place of Open MPI's in every
  * MPI program that links libcompsched.  So this file uses nothing of the
  * library but the types and constants of net.h and the callbacks it is
- * given. */
+ * given.
+ *
+ * Its second entry, cs_simgrid_cluster_routes(), loads SimGrid's own TORUS
+ * or FAT_TREE cluster and reports its routes, which tests/test_network.c
+ * compares with network/topology.c's (docs/network.md says where and why
+ * they differ). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
