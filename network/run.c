@@ -469,22 +469,30 @@ static void flow_done(struct sim *S, int64_t mi, int64_t fid)
 	check_done(S, m->dst);
 }
 
+/* The resources of a message from node a to node b: the loopback inside
+ * a node, else nic-out, the topology's route, nic-in.  The SimGrid
+ * platform's routes are these lists too. */
+static int message_resources(const struct sim *S, int64_t a, int64_t b, int64_t *res)
+{
+	int nr = 0;
+	if (a == b) {
+		res[nr++] = res_id(S, CS_RES_LOOP, a);
+		return nr;
+	}
+	res[nr++] = res_id(S, CS_RES_NIC_OUT, a);
+	int64_t links[CS_NET_MAX_HOPS];
+	int h = cs__net_route(S->p, S->nnodes, a, b, links);
+	for (int i = 0; i < h; i++)
+		res[nr++] = S->link0 + links[i];
+	res[nr++] = res_id(S, CS_RES_NIC_IN, b);
+	return nr;
+}
+
 static void start_flow(struct sim *S, int64_t mi)
 {
-	struct msg *m = &S->m[mi];
+	const struct msg *m = &S->m[mi];
 	int64_t res[CS_NET_MAX_HOPS + 2];
-	int nr = 0;
-	if (m->intra) {
-		res[nr++] = res_id(S, CS_RES_LOOP, S->node[m->src]);
-	} else {
-		int64_t a = S->node[m->src], b = S->node[m->dst];
-		res[nr++] = res_id(S, CS_RES_NIC_OUT, a);
-		int64_t links[CS_NET_MAX_HOPS];
-		int h = cs__net_route(S->p, S->nnodes, a, b, links);
-		for (int i = 0; i < h; i++)
-			res[nr++] = S->link0 + links[i];
-		res[nr++] = res_id(S, CS_RES_NIC_IN, b);
-	}
+	const int nr = message_resources(S, S->node[m->src], S->node[m->dst], res);
 	if (S->eng.add(S->eng.self, S->now, res, nr, m->bytes, INFINITY, mi) < 0)
 		S->oom = true;
 	S->t->flows++;
@@ -860,19 +868,7 @@ static void run_loop(struct sim *S, const struct cs__engine *e)
 #ifdef CS_HAVE_SIMGRID
 static int sg_route(void *ctx, int64_t a, int64_t b, int64_t *res)
 {
-	const struct sim *S = ctx;
-	int nr = 0;
-	if (a == b) {
-		res[nr++] = res_id(S, CS_RES_LOOP, a);
-		return nr;
-	}
-	res[nr++] = res_id(S, CS_RES_NIC_OUT, a);
-	int64_t links[CS_NET_MAX_HOPS];
-	int h = cs__net_route(S->p, S->nnodes, a, b, links);
-	for (int i = 0; i < h; i++)
-		res[nr++] = S->link0 + links[i];
-	res[nr++] = res_id(S, CS_RES_NIC_IN, b);
-	return nr;
+	return message_resources(ctx, a, b, res);
 }
 
 static void sg_body(void *ctx, const struct cs__engine *e) { run_loop(ctx, e); }
@@ -893,6 +889,17 @@ struct sg_result {
 	bool oom;
 };
 
+/* The result through the pipe: written by the child (out), read by the
+ * parent, in one order. */
+static bool sg_result_io(struct sim *S, struct sg_result *r, int fd, bool out)
+{
+	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
+	return cs__pipe_all(fd, r, sizeof *r, out) &&
+	       cs__pipe_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks, out) &&
+	       cs__pipe_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes, out) &&
+	       cs__pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, out);
+}
+
 static enum cs_status sg_child(struct sim *S, const struct cs__sg_machine *mc, int fd)
 {
 	struct sg_result r = {0};
@@ -903,12 +910,7 @@ static enum cs_status sg_child(struct sim *S, const struct cs__sg_machine *mc, i
 	memcpy(r.msg, e.msg, sizeof r.msg);
 	r.flows = S->t->flows;
 	r.oom = S->oom;
-	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
-	bool ok = cs__pipe_all(fd, &r, sizeof r, true) &&
-	          cs__pipe_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks, true) &&
-	          cs__pipe_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes, true) &&
-	          cs__pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, true);
-	return ok ? CS_OK : CS_EIO;
+	return sg_result_io(S, &r, fd, true) ? CS_OK : CS_EIO;
 }
 
 /* SimGrid runs once per process (its engine cannot be initialised twice),
@@ -961,11 +963,7 @@ static enum cs_status run_simgrid(struct sim *S, struct cs_err *err)
 	if (pid < 0)
 		return err->status;
 	struct sg_result r;
-	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
-	bool ok = cs__pipe_all(fd, &r, sizeof r, false) &&
-	          cs__pipe_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks, false) &&
-	          cs__pipe_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes, false) &&
-	          cs__pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, false);
+	const bool ok = sg_result_io(S, &r, fd, false);
 	close(fd);
 	enum cs_status st = cs__sg_reap(pid, ok, err);
 	if (st != CS_OK)

@@ -86,6 +86,16 @@ bool cs__pipe_all(int fd, void *buf, size_t len, bool out)
 	return true;
 }
 
+/* The route check's answer through the pipe, written (out) or read. */
+static bool routes_io(int fd, enum cs_status *st, struct cs_err *e, int32_t *hops, int64_t *path,
+                      size_t np, int maxhops, bool out)
+{
+	return cs__pipe_all(fd, st, sizeof *st, out) && cs__pipe_all(fd, e, sizeof *e, out) &&
+	       (*st != CS_OK ||
+	        (cs__pipe_all(fd, hops, np * sizeof *hops, out) &&
+	         (!path || cs__pipe_all(fd, path, np * (size_t)maxhops * sizeof *path, out))));
+}
+
 /* SimGrid's clusters against network/topology.c: a torus of the same
  * dimensions (SimGrid numbers its nodes x fastest, as we do), a fat tree
  * of the same arity and levels (SimGrid's "levels;down;up;parallel": K
@@ -120,11 +130,7 @@ enum cs_status cs__sg_cluster_routes(const cs_platform *p, int64_t nnodes, int m
 	if (pid == 0) {
 		struct cs_err e = {0};
 		enum cs_status st = fn(topo, params, nnodes, maxhops, hops, path, &e);
-		bool ok = cs__pipe_all(fd, &st, sizeof st, true) && cs__pipe_all(fd, &e, sizeof e, true) &&
-		          (st != CS_OK || (cs__pipe_all(fd, hops, np * sizeof *hops, true) &&
-		                           (!path || cs__pipe_all(fd, path,
-		                                                  np * (size_t)maxhops * sizeof *path,
-		                                                  true))));
+		const bool ok = routes_io(fd, &st, &e, hops, path, np, maxhops, true);
 		close(fd);
 		_exit(ok ? 0 : 1);
 	}
@@ -132,10 +138,7 @@ enum cs_status cs__sg_cluster_routes(const cs_platform *p, int64_t nnodes, int m
 		return err->status;
 	enum cs_status st = CS_OK;
 	struct cs_err e;
-	bool ok = cs__pipe_all(fd, &st, sizeof st, false) && cs__pipe_all(fd, &e, sizeof e, false) &&
-	          (st != CS_OK ||
-	           (cs__pipe_all(fd, hops, np * sizeof *hops, false) &&
-	            (!path || cs__pipe_all(fd, path, np * (size_t)maxhops * sizeof *path, false))));
+	const bool ok = routes_io(fd, &st, &e, hops, path, np, maxhops, false);
 	close(fd);
 	enum cs_status rs = cs__sg_reap(pid, ok, err);
 	if (rs != CS_OK)

@@ -280,6 +280,18 @@ static const char *const sg_args[] = {
 #endif
 };
 
+/* Hosts n0 .. n(count-1) of the loaded platform, in a new array. */
+static sg_host_t *hosts(int64_t count)
+{
+	sg_host_t *h = malloc((size_t)(count ? count : 1) * sizeof *h);
+	for (int64_t a = 0; h && a < count; a++) {
+		char name[32];
+		snprintf(name, sizeof name, "n%lld", (long long)a);
+		h[a] = sg_host_by_name(name);
+	}
+	return h;
+}
+
 static void sg_start(void)
 {
 	char *argv[sizeof sg_args / sizeof *sg_args + 1];
@@ -289,11 +301,10 @@ static void sg_start(void)
 	simgrid_init(&argc, argv);
 }
 
-/* A platform text into a fresh file dir/platform.xml (SimGrid reads its
- * platform from a file named *.xml). */
-static enum cs_status platform_file(char *dir, size_t dcap, char *path, size_t pcap,
-                                    bool (*write)(FILE *f, const void *ctx), const void *ctx,
-                                    struct cs_err *err);
+/* SimGrid started on the platform write() gives, through a temporary
+ * file (SimGrid reads its platform from a file named *.xml). */
+static enum cs_status start(bool (*write)(FILE *f, const void *ctx), const void *ctx,
+                            struct cs_err *err);
 
 /* The module's check of routes (cs__sg_routes_fn): looked up by name. */
 __attribute__((visibility("default"))) enum cs_status
@@ -323,22 +334,12 @@ enum cs_status cs_simgrid_cluster_routes(const char *topology, const char *param
                                          struct cs_err *err)
 {
 	const struct cluster c = {topology, params, nnodes};
-	char dir[4000], file[4096];
-	enum cs_status st = platform_file(dir, sizeof dir, file, sizeof file, write_cluster, &c, err);
+	enum cs_status st = start(write_cluster, &c, err);
 	if (st != CS_OK)
 		return st;
-	sg_start();
-	simgrid_load_platform(file);
-	unlink(file);
-	rmdir(dir);
-	sg_host_t *h = malloc((size_t)nnodes * sizeof *h);
+	sg_host_t *h = hosts(nnodes);
 	if (!h)
 		return fail(err, CS_ENOMEM, "out of memory", "");
-	for (int64_t a = 0; a < nnodes; a++) {
-		char name[32];
-		snprintf(name, sizeof name, "n%lld", (long long)a);
-		h[a] = sg_host_by_name(name);
-	}
 	const bool torus = strcmp(topology, "TORUS") == 0;
 	xbt_dynar_t links = xbt_dynar_new(sizeof(sg_link_t), NULL);
 	for (int64_t a = 0; a < nnodes; a++)
@@ -374,25 +375,15 @@ enum cs_status
 cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const struct cs__engine *e),
                void *ctx, struct cs_err *err)
 {
-	char dir[4000], path[4096];
-	enum cs_status st = platform_file(dir, sizeof dir, path, sizeof path, write_machine, m, err);
+	enum cs_status st = start(write_machine, m, err);
 	if (st != CS_OK)
 		return st;
-	sg_start();
-	simgrid_load_platform(path);
-	unlink(path);
-	rmdir(dir);
 	G.nnodes = m->nnodes;
 	G.flows.elem = sizeof(struct sg_flow);
 	G.freel.elem = G.done.elem = sizeof(int64_t);
-	G.host = malloc((size_t)m->nnodes * sizeof *G.host);
+	G.host = hosts(m->nnodes);
 	if (!G.host)
 		return fail(err, CS_ENOMEM, "out of memory", "");
-	for (int64_t a = 0; a < m->nnodes; a++) {
-		char name[32];
-		snprintf(name, sizeof name, "n%lld", (long long)a);
-		G.host[a] = sg_host_by_name(name);
-	}
 	G.body = body;
 	G.ctx = ctx;
 	sg_actor_create("ranks", G.host[0], driver, 0, NULL);
@@ -402,23 +393,24 @@ cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const str
 	return CS_OK;
 }
 
-static enum cs_status platform_file(char *dir, size_t dcap, char *path, size_t pcap,
-                                    bool (*write)(FILE *f, const void *ctx), const void *ctx,
-                                    struct cs_err *err)
+static enum cs_status start(bool (*write)(FILE *f, const void *ctx), const void *ctx,
+                            struct cs_err *err)
 {
 	const char *tmp = getenv("TMPDIR");
-	snprintf(dir, dcap, "%s/compsched-simgrid-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+	char dir[4000], path[4096];
+	snprintf(dir, sizeof dir, "%s/compsched-simgrid-XXXXXX", tmp && *tmp ? tmp : "/tmp");
 	if (!mkdtemp(dir))
 		return fail(err, CS_EIO, "cannot create a directory ", dir);
-	snprintf(path, pcap, "%s/platform.xml", dir);
+	snprintf(path, sizeof path, "%s/platform.xml", dir);
 	FILE *f = fopen(path, "w");
 	bool ok = f && write(f, ctx);
 	if (f && fclose(f) != 0)
 		ok = false;
-	if (!ok) {
-		unlink(path);
-		rmdir(dir);
-		return fail(err, CS_EIO, "cannot write the platform file ", path);
+	if (ok) {
+		sg_start();
+		simgrid_load_platform(path);
 	}
-	return CS_OK;
+	unlink(path);
+	rmdir(dir);
+	return ok ? CS_OK : fail(err, CS_EIO, "cannot write the platform file ", path);
 }
