@@ -57,8 +57,7 @@ struct exec {
 	float opaque;
 	int64_t P;
 	uint8_t *held;
-	struct cs_runs runs, packed;
-	struct cs_bytes data;
+	struct cs_runs runs;
 	struct cs_blend_scratch scratch;
 	struct cs_err *err;
 	/* per stage, reused */
@@ -234,28 +233,46 @@ static bool index_stage(struct exec *e, int32_t stage)
 	return true;
 }
 
-/* Pack one link's ranges from the held data: [uint64 nruns][runs][pixels]. */
+/* The part of held run i inside [b, e). */
+static inline struct cs_run clip(const struct cs_run *r, uint32_t b, uint32_t e)
+{
+	return (struct cs_run){r->b > b ? r->b : b, r->e < e ? r->e : e};
+}
+
+/* Pack one link's ranges from the held data: [uint64 nruns][runs][pixels].
+ * A first pass over the held runs sizes the message, so the pixels are
+ * copied once, straight into the buffer MPI sends: on shared memory every
+ * copy is core time the ranks share (BENCHMARKS.md, the here platform). */
 static bool pack(struct exec *e, struct link *L, size_t *bytes, int64_t *active)
 {
-	e->packed.n = 0;
-	e->data.n = 0;
+	size_t nr = 0;
 	*active = 0;
 	for (size_t i = L->first; i < L->first + L->count; i++) {
-		int64_t a = cs__pack(e->bpp, e->runs.v, e->runs.n, e->held, (uint32_t)e->out[i].begin,
-		                     (uint32_t)e->out[i].end, &e->packed, &e->data);
-		if (a < 0)
-			return false;
-		*active += a;
+		const uint32_t b = (uint32_t)e->out[i].begin, en = (uint32_t)e->out[i].end;
+		for (size_t j = cs__runs_seek(e->runs.v, e->runs.n, b); j < e->runs.n && e->runs.v[j].b < en;
+		     j++, nr++) {
+			const struct cs_run c = clip(&e->runs.v[j], b, en);
+			*active += c.e - c.b;
+		}
 	}
-	const size_t need = 8 + e->packed.n * sizeof(struct cs_run) + e->data.n;
+	const size_t need = 8 + nr * sizeof(struct cs_run) + (size_t)*active * e->bpp;
 	if (!grow((void **)&L->buf, &L->cap, need, 1))
 		return false;
-	const uint64_t nr = e->packed.n;
-	memcpy(L->buf, &nr, 8);
-	if (e->packed.n) /* an all-blank message is just its count */
-		memcpy(L->buf + 8, e->packed.v, e->packed.n * sizeof(struct cs_run));
-	if (e->data.n)
-		memcpy(L->buf + 8 + e->packed.n * sizeof(struct cs_run), e->data.v, e->data.n);
+	const uint64_t nr64 = nr;
+	memcpy(L->buf, &nr64, 8);
+	uint8_t *run_out = L->buf + 8, *px_out = run_out + nr * sizeof(struct cs_run);
+	for (size_t i = L->first; i < L->first + L->count; i++) {
+		const uint32_t b = (uint32_t)e->out[i].begin, en = (uint32_t)e->out[i].end;
+		for (size_t j = cs__runs_seek(e->runs.v, e->runs.n, b); j < e->runs.n && e->runs.v[j].b < en;
+		     j++) {
+			const struct cs_run c = clip(&e->runs.v[j], b, en);
+			const size_t len = (size_t)(c.e - c.b) * e->bpp;
+			memcpy(run_out, &c, sizeof c);
+			run_out += sizeof c;
+			memcpy(px_out, e->held + (size_t)c.b * e->bpp, len);
+			px_out += len;
+		}
+	}
 	*bytes = need;
 	return true;
 }
@@ -452,8 +469,6 @@ static void engine_free(struct exec *e)
 {
 	free(e->held);
 	cs__runs_free(&e->runs);
-	cs__runs_free(&e->packed);
-	cs__bytes_free(&e->data);
 	cs__blend_scratch_free(&e->scratch);
 	free(e->out);
 	free(e->in);
