@@ -132,6 +132,9 @@ struct cs_flownet {
 	struct capped *capped;
 	int64_t ncapped, capcapped;
 	bool *frozen;
+	double *ub;   /* by flow: the most it can get in this filling */
+	double *ubsum; /* by resource: its component flows' ub summed */
+	bool *idle;   /* by resource: cannot saturate in this filling */
 	int64_t recomputes;
 };
 
@@ -158,8 +161,10 @@ cs_flownet *cs__fn_new(int64_t nres, const double *capacity)
 	f->dstamp = calloc((size_t)nres, sizeof *f->dstamp);
 	f->dirty = malloc((size_t)nres * sizeof *f->dirty);
 	f->qres = malloc((size_t)nres * sizeof *f->qres);
+	f->ubsum = malloc((size_t)nres * sizeof *f->ubsum);
+	f->idle = malloc((size_t)nres * sizeof *f->idle);
 	if (!f->capacity || !f->on || !f->share.pos || !f->share.key || !f->share.v || !f->rem ||
-	    !f->cnt || !f->cnt0 || !f->load || !f->compsum || !f->xstamp || !f->expand || !f->rstamp || !f->dstamp || !f->dirty || !f->qres) {
+	    !f->cnt || !f->cnt0 || !f->load || !f->compsum || !f->xstamp || !f->expand || !f->rstamp || !f->dstamp || !f->dirty || !f->qres || !f->ubsum || !f->idle) {
 		cs__fn_free(f);
 		return NULL;
 	}
@@ -203,6 +208,9 @@ void cs__fn_free(cs_flownet *f)
 	free(f->qfl);
 	free(f->capped);
 	free(f->frozen);
+	free(f->ub);
+	free(f->ubsum);
+	free(f->idle);
 	free(f);
 }
 
@@ -227,6 +235,7 @@ static bool grow_flows(cs_flownet *f)
 	RE(f->fstamp, n);
 	RE(f->qfl, n);
 	RE(f->frozen, n);
+	RE(f->ub, n);
 #undef RE
 	for (int64_t i = f->capfl; i < c; i++) {
 		f->ends.pos[i] = -1;
@@ -375,7 +384,7 @@ static void freeze(cs_flownet *f, int64_t id, double rate, double now, int64_t s
 		f->load[r] += rate - was;
 		f->rem[r] -= rate;
 		f->cnt[r]--;
-		if (r == sat)
+		if (r == sat || f->idle[r])
 			continue;
 		if (f->cnt[r] == 0)
 			heap_remove(&f->share, r);
@@ -489,7 +498,29 @@ restart:
 			double outside = f->load[r] - f->compsum[r];
 			f->rem[r] = f->capacity[r] - (outside > 0 ? outside : 0);
 		}
-		if (f->cnt[r] > 0) {
+		f->ubsum[r] = 0;
+	}
+	/* A resource whose flows cannot fill it even at the most each can get
+	 * anywhere (its cap, the capacity left on each resource it crosses)
+	 * never saturates: were it to, its flows' rates would sum to its
+	 * capacity left, above their bounds' sum.  So it never binds, and it
+	 * stays out of the heap: most torus links under NIC-bound flows.  The
+	 * test is strict, so that no tie between resources changes and the
+	 * rates stay the same to the bit. */
+	for (int64_t i = 0; i < nf; i++) {
+		int64_t id = f->qfl[i];
+		const int64_t *fr = f->fres + id * f->stride;
+		double u = f->fl[id].cap;
+		for (int k = 0; k < f->fl[id].nres; k++)
+			u = f->rem[fr[k]] < u ? f->rem[fr[k]] : u;
+		f->ub[id] = u > 0 ? u : 0;
+		for (int k = 0; k < f->fl[id].nres; k++)
+			f->ubsum[fr[k]] += f->ub[id];
+	}
+	for (int64_t i = 0; i < nr; i++) {
+		int64_t r = f->qres[i];
+		f->idle[r] = f->cnt[r] > 0 && f->ubsum[r] < f->rem[r] * (1 - 1e-9);
+		if (f->cnt[r] > 0 && !f->idle[r]) {
 			h->key[r] = (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r];
 			h->v[h->n] = r;
 			h->pos[r] = h->n++;
@@ -512,8 +543,9 @@ restart:
 		if (f->cnt0[r] < f->on[r].n) {
 			/* an edge resource saturates: the flows outside that cross it
 			 * may have to slow down; take them in and fill again */
-			while (h->n)
-				heap_remove(h, h->v[0]);
+			for (int64_t i = 0; i < h->n; i++)
+				h->pos[h->v[i]] = -1;
+			h->n = 0;
 			f->xstamp[r] = f->stamp;
 			f->expand[f->nexpand++] = r;
 			grow_component(f, &nr, &nf);
