@@ -60,11 +60,26 @@ struct cs_arena {
 void *cs_arena_alloc(struct cs_arena *a, size_t bytes);
 void cs_arena_free(struct cs_arena *a);
 
+/* A stage's rank programs (program.c; cs_schedule_rank reads them): off
+ * holds 3 (N + 1) offsets into at (sends, receives, blends), at the record
+ * positions (nm sends, nm receives, nb blends), partners 2N counts (distinct
+ * destinations, then sources, of each rank).  All NULL until built. */
+struct cs_stage_program {
+	size_t *off, *at;
+	uint32_t *partners;
+};
+
 struct cs_stage_data {
 	struct cs_vec groups;   /* struct cs_group */
 	struct cs_vec messages; /* struct cs_message */
 	struct cs_vec blends;   /* struct cs_blend */
+	struct cs_stage_program prog;
 };
+
+/* Build (again) stage `stage`'s rank programs from its records; false when
+ * out of memory (the stage then has none). */
+bool cs__program_build(cs_schedule *s, int32_t stage);
+void cs__program_free(struct cs_stage_program *p);
 
 struct cs_schedule {
 	char *algorithm;
@@ -97,11 +112,12 @@ uint32_t cs__add_leaf(cs_schedule *s, int32_t rank);
 uint32_t cs__add_node(cs_schedule *s, int32_t stage, int32_t group, uint32_t nchildren,
                       const uint32_t *children);
 /* Sort every record list into canonical order (messages by src, dst,
- * begin; blends by rank, begin; final by begin) and merge contiguous
- * records that differ only in their range.  The planner calls it so that
+ * begin; blends by rank, begin: the rank programs' orders; final by begin)
+ * and merge contiguous records that differ only in their range.  The planner calls it so that
  * output is deterministic whatever order an algorithm emitted in; the
  * loader does not, so a file's order survives a round trip. */
 void cs__canonicalize(cs_schedule *s);
+/* Report a builder's failure, else build the rank programs. */
 enum cs_status cs__finish(cs_schedule *s, struct cs_err *err);
 
 /* Piece k of [0, P) split among M: [floor(kP/M), floor((k+1)P/M)), computed

@@ -1,6 +1,7 @@
 planner_sources = files(
   'util.c',
   'schedule.c',
+  'program.c',
   'planner.c',
   'validate.c',
   'json.c',

@@ -37,6 +37,7 @@ void cs_schedule_free(cs_schedule *s)
 		cs_vec_free(&s->stages[i].groups);
 		cs_vec_free(&s->stages[i].messages);
 		cs_vec_free(&s->stages[i].blends);
+		cs__program_free(&s->stages[i].prog);
 	}
 	free(s->stages);
 	cs_vec_free(&s->final);
@@ -168,43 +169,13 @@ static bool same_sources(const struct cs_blend *x, const struct cs_blend *y)
 	       memcmp(x->sources, y->sources, x->nsources * sizeof *x->sources) == 0;
 }
 
-static bool message_before(const struct cs_message *x, const struct cs_message *y)
+/* v = the n records of `elem` bytes at positions at[0..n) of v. */
+static void permute(void *v, const size_t *at, size_t n, size_t elem, char *tmp)
 {
-	return x->dst != y->dst ? x->dst < y->dst : x->begin < y->begin;
+	for (size_t i = 0; i < n; i++)
+		memcpy(tmp + i * elem, (const char *)v + at[i] * elem, elem);
+	memcpy(v, tmp, n * elem);
 }
-
-/* Canonical order by a rank key: a stable counting sort on the key (O(n + N),
- * where a comparison sort of millions of records dominated whole sweeps),
- * then insertion sort inside each key's bucket, which holds a handful of
- * records and is usually sorted already. */
-#define CS_BUCKET_SORT(name, type, key, before)                                       \
-	static bool name(type *v, size_t n, int32_t nkeys, size_t *count, type *tmp)     \
-	{                                                                                \
-		memset(count, 0, ((size_t)nkeys + 1) * sizeof *count);                       \
-		for (size_t i = 0; i < n; i++)                                               \
-			count[v[i].key + 1]++;                                                   \
-		for (int32_t k = 0; k < nkeys; k++)                                          \
-			count[k + 1] += count[k];                                                \
-		for (size_t i = 0; i < n; i++)                                               \
-			tmp[count[v[i].key]++] = v[i];                                           \
-		for (size_t i = 1; i < n; i++) {                                             \
-			type x = tmp[i];                                                         \
-			size_t j = i;                                                            \
-			for (; j > 0 && tmp[j - 1].key == x.key && before(&x, &tmp[j - 1]); j--) \
-				tmp[j] = tmp[j - 1];                                                 \
-			tmp[j] = x;                                                              \
-		}                                                                            \
-		memcpy(v, tmp, n * sizeof *v);                                               \
-		return true;                                                                 \
-	}
-
-static bool blend_before(const struct cs_blend *x, const struct cs_blend *y)
-{
-	return x->begin < y->begin;
-}
-
-CS_BUCKET_SORT(sort_messages, struct cs_message, src, message_before)
-CS_BUCKET_SORT(sort_blends, struct cs_blend, rank, blend_before)
 
 static int cmp_piece(const void *a, const void *b)
 {
@@ -222,18 +193,31 @@ void cs__canonicalize(cs_schedule *s)
 	}
 	size_t elem = sizeof(struct cs_message) > sizeof(struct cs_blend) ? sizeof(struct cs_message)
 	                                                                   : sizeof(struct cs_blend);
-	void *tmp = malloc((most ? most : 1) * elem);
-	size_t *count = malloc(((size_t)s->nranks + 1) * sizeof *count);
-	if (!tmp || !count) {
-		free(tmp);
-		free(count);
+	char *tmp = malloc((most ? most : 1) * elem);
+	if (!tmp) {
 		s->oom = true;
 		return;
 	}
-	for (int32_t i = 0; i < s->nstages; i++) {
+	for (int32_t i = 0; i < s->nstages && !s->oom; i++) {
+		/* The canonical order is the rank programs' own: rank 0's lists
+		 * start the whole stage's (src, dst, begin) and (rank, begin)
+		 * orders.  A planner names only ranks in range, so every record
+		 * is in them. */
+		if (!cs__program_build(s, i + 1)) {
+			s->oom = true;
+			break;
+		}
+		const struct cs_rank_stage r0 = cs_schedule_rank(s, i + 1, 0),
+		                           rl = cs_schedule_rank(s, i + 1, s->nranks - 1);
 		struct cs_vec *mv = &s->stages[i].messages;
+		if ((size_t)(rl.sends + rl.nsends - r0.sends) != mv->len ||
+		    (size_t)(rl.blends + rl.nblends - r0.blends) != s->stages[i].blends.len) {
+			/* a rank out of range: left as emitted, for validation to name */
+			cs__program_free(&s->stages[i].prog);
+			continue;
+		}
 		struct cs_message *m = mv->data;
-		sort_messages(m, mv->len, s->nranks, count, tmp);
+		permute(m, r0.sends, mv->len, sizeof *m, tmp);
 		size_t k = 0;
 		for (size_t j = 0; j < mv->len; j++) {
 			if (k > 0 && m[k - 1].src == m[j].src && m[k - 1].dst == m[j].dst &&
@@ -246,7 +230,7 @@ void cs__canonicalize(cs_schedule *s)
 
 		struct cs_vec *bv = &s->stages[i].blends;
 		struct cs_blend *b = bv->data;
-		sort_blends(b, bv->len, s->nranks, count, tmp);
+		permute(b, r0.blends, bv->len, sizeof *b, tmp);
 		k = 0;
 		for (size_t j = 0; j < bv->len; j++) {
 			if (k > 0 && b[k - 1].rank == b[j].rank && b[k - 1].end == b[j].begin &&
@@ -256,9 +240,9 @@ void cs__canonicalize(cs_schedule *s)
 				b[k++] = b[j];
 		}
 		bv->len = k;
+		cs__program_free(&s->stages[i].prog); /* the records moved; cs__finish rebuilds */
 	}
 	free(tmp);
-	free(count);
 	struct cs_piece *f = s->final.data;
 	if (s->final.len > 1)
 		qsort(f, s->final.len, sizeof *f, cmp_piece);
@@ -276,6 +260,9 @@ enum cs_status cs__finish(cs_schedule *s, struct cs_err *err)
 {
 	if (s->oom)
 		return cs__fail(err, CS_ENOMEM, "out of memory while building the schedule");
+	for (int32_t i = 0; i < s->nstages; i++)
+		if (!cs__program_build(s, i + 1))
+			return cs__fail(err, CS_ENOMEM, "out of memory indexing stage %d by rank", (int)i + 1);
 	return CS_OK;
 }
 

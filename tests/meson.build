@@ -35,7 +35,7 @@ foreach alg : ['2-3-swap', 'binary-swap', 'reduced-binary-swap', 'padded-binary-
 endforeach
 
 foreach t : ['two_three_swap', 'binary_swap', 'reduced_binary_swap', 'padded_binary_swap',
-             'direct_send', 'radix_k', 'tree', 'telescoping', 'two_three_four_swap', 'choose', 'mutate', 'validate', 'json', 'cost', 'cli']
+             'direct_send', 'radix_k', 'tree', 'telescoping', 'two_three_four_swap', 'choose', 'mutate', 'program', 'validate', 'json', 'cost', 'cli']
   exe = executable('test_' + t, 'test_' + t + '.c', dependencies : test_deps)
   test(t, exe, env : test_env, timeout : 600, is_parallel : true)
 endforeach

@@ -100,6 +100,29 @@ CS_API const struct cs_blend *cs_schedule_blends(const cs_schedule *s, int32_t s
 CS_API const struct cs_piece *cs_schedule_final(const cs_schedule *s, size_t *count);
 CS_API const struct cs_tree_node *cs_schedule_tree(const cs_schedule *s, size_t *count, uint32_t *root);
 
+/* One rank's program for one stage: where its records are.  Each list holds
+ * positions in that stage's cs_schedule_messages() (sends, receives) or
+ * cs_schedule_blends() (blends) array; the schedule owns them, and they
+ * stay valid until cs_schedule_free().  Sends are ordered by destination,
+ * then begin; receives by source, then begin; blends by begin.  The lists
+ * of ranks 0..N-1 lie one after another in memory, so rank 0's `sends`
+ * pointer also starts the whole stage's messages in (src, dst, begin)
+ * order, and its `recvs` pointer in (dst, src, begin) order (N lists,
+ * summing to the stage's message count when every rank is in range).
+ * Records whose ranks are out of range are in no list (validation reports
+ * them).  send_partners and recv_partners count the distinct destinations
+ * and sources: the messages the rank posts and awaits when it packs one
+ * message per partner, as the executors do. */
+struct cs_rank_stage {
+	const size_t *sends, *recvs, *blends;
+	size_t nsends, nrecvs, nblends;
+	uint32_t send_partners, recv_partners;
+};
+
+/* Rank `rank`'s part of stage `stage` (1..cs_schedule_stages()); all zero
+ * and NULL for an out-of-range stage or rank.  O(1). */
+CS_API struct cs_rank_stage cs_schedule_rank(const cs_schedule *s, int32_t stage, int32_t rank);
+
 /* Check every rule of the model above: field ranges, messages that read data
  * the sender holds, blends whose sources' data has arrived and whose sources
  * are depth-adjacent layers in front-to-back order, groups that agree with
