@@ -21,21 +21,6 @@ struct range {
 	int64_t begin, end;
 };
 
-static int by_peer(const void *a, const void *b)
-{
-	const struct range *x = a, *y = b;
-	if (x->peer != y->peer)
-		return x->peer < y->peer ? -1 : 1;
-	return x->begin < y->begin ? -1 : x->begin > y->begin;
-}
-
-static int by_begin(const void *a, const void *b)
-{
-	const struct cs_blend *x = *(const struct cs_blend *const *)a,
-	                      *y = *(const struct cs_blend *const *)b;
-	return x->begin < y->begin ? -1 : x->begin > y->begin;
-}
-
 /* A partner of one stage: all ranges to or from it, and its buffer. */
 struct link {
 	int32_t peer;
@@ -171,35 +156,28 @@ static enum cs_status load(struct exec *e, cs_layers *l, const struct exec_optio
 /* The stage's ranges to and from this rank, grouped into links. */
 static bool index_stage(struct exec *e, int32_t stage)
 {
-	size_t nm, nb;
-	const struct cs_message *m = cs_schedule_messages(e->s, stage, &nm);
-	const struct cs_blend *b = cs_schedule_blends(e->s, stage, &nb);
-	e->nout = e->nin = e->nbl = 0;
-	for (size_t i = 0; i < nm; i++) {
-		if (m[i].src == e->me) {
-			if (!grow((void **)&e->out, &e->cap_out, e->nout + 1, sizeof *e->out))
-				return false;
-			e->out[e->nout++] = (struct range){m[i].dst, m[i].begin, m[i].end};
-		}
-		if (m[i].dst == e->me) {
-			if (!grow((void **)&e->in, &e->cap_in, e->nin + 1, sizeof *e->in))
-				return false;
-			e->in[e->nin++] = (struct range){m[i].src, m[i].begin, m[i].end};
-		}
+	size_t count; /* the stage's; the program says which are this rank's */
+	const struct cs_message *m = cs_schedule_messages(e->s, stage, &count);
+	const struct cs_blend *b = cs_schedule_blends(e->s, stage, &count);
+	/* the rank's own program: O(its records), in (peer, begin) order */
+	const struct cs_rank_stage p = cs_schedule_rank(e->s, stage, e->me);
+	if (!grow((void **)&e->out, &e->cap_out, p.nsends, sizeof *e->out) ||
+	    !grow((void **)&e->in, &e->cap_in, p.nrecvs, sizeof *e->in) ||
+	    !grow((void **)&e->bl, &e->cap_bl, p.nblends, sizeof *e->bl))
+		return false;
+	for (size_t i = 0; i < p.nsends; i++) {
+		const struct cs_message *x = &m[p.sends[i]];
+		e->out[i] = (struct range){x->dst, x->begin, x->end};
 	}
-	for (size_t i = 0; i < nb; i++)
-		if (b[i].rank == e->me) {
-			if (!grow((void **)&e->bl, &e->cap_bl, e->nbl + 1, sizeof *e->bl))
-				return false;
-			e->bl[e->nbl++] = &b[i];
-		}
-	/* a file's records need not be in canonical order */
-	if (e->nout > 1)
-		qsort(e->out, e->nout, sizeof *e->out, by_peer);
-	if (e->nin > 1)
-		qsort(e->in, e->nin, sizeof *e->in, by_peer);
-	if (e->nbl > 1)
-		qsort(e->bl, e->nbl, sizeof *e->bl, by_begin);
+	for (size_t i = 0; i < p.nrecvs; i++) {
+		const struct cs_message *x = &m[p.recvs[i]];
+		e->in[i] = (struct range){x->src, x->begin, x->end};
+	}
+	for (size_t i = 0; i < p.nblends; i++)
+		e->bl[i] = &b[p.blends[i]];
+	e->nout = p.nsends;
+	e->nin = p.nrecvs;
+	e->nbl = p.nblends;
 	struct {
 		struct range *r;
 		size_t n;

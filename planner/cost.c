@@ -10,16 +10,6 @@
 
 #include "internal.h"
 
-static int cmp_src_dst(const void *a, const void *b)
-{
-	const struct cs_message *x = a, *y = b;
-	if (x->src != y->src)
-		return x->src < y->src ? -1 : 1;
-	if (x->dst != y->dst)
-		return x->dst < y->dst ? -1 : 1;
-	return (x->begin > y->begin) - (x->begin < y->begin);
-}
-
 struct cs_cost {
 	int32_t nranks, nstages;
 	int64_t pixels;
@@ -27,34 +17,6 @@ struct cs_cost {
 	struct cs_rank_cost *ranks; /* nstages x nranks */
 	struct cs_cost_totals totals;
 };
-
-/* Distinct partners of every rank in O(n + N), in any message order: bucket
- * the messages by `key` rank (counting sort into idx), then count distinct
- * `other` ranks per bucket with a stamp array. */
-static void count_partners(const struct cs_message *m, size_t nm, int32_t n, bool by_src,
-                           size_t *start, size_t *idx, int32_t *stamp, int32_t *count)
-{
-	memset(start, 0, ((size_t)n + 1) * sizeof *start);
-	for (size_t i = 0; i < nm; i++)
-		start[(by_src ? m[i].src : m[i].dst) + 1]++;
-	for (int32_t r = 0; r < n; r++)
-		start[r + 1] += start[r];
-	for (size_t i = 0; i < nm; i++)
-		idx[start[by_src ? m[i].src : m[i].dst]++] = i;
-	for (int32_t r = 0; r < n; r++)
-		stamp[r] = -1;
-	size_t i = 0;
-	for (int32_t r = 0; r < n; r++) {
-		count[r] = 0;
-		for (; i < start[r]; i++) {
-			int32_t other = by_src ? m[idx[i]].dst : m[idx[i]].src;
-			if (stamp[other] != r) {
-				stamp[other] = r;
-				count[r]++;
-			}
-		}
-	}
-}
 
 struct cs_net cs_net_default(void)
 {
@@ -74,12 +36,8 @@ enum cs_status cs_cost_create(const cs_schedule *s, cs_cost **out, struct cs_err
 	c->pixels = s->pixels;
 	c->stages = calloc((size_t)(ns ? ns : 1), sizeof *c->stages);
 	c->ranks = calloc((size_t)(ns ? ns : 1) * (size_t)n, sizeof *c->ranks);
-	int32_t *nsend = malloc((size_t)n * sizeof *nsend), *nrecv = malloc((size_t)n * sizeof *nrecv);
 	struct cs_rank_cost *sum = calloc((size_t)n, sizeof *sum);
-	size_t *idx = NULL, icap = 0;
-	size_t *start = malloc(((size_t)n + 1) * sizeof *start);
-	int32_t *stamp = malloc((size_t)n * sizeof *stamp);
-	bool ok = c->stages && c->ranks && nsend && nrecv && sum && start && stamp;
+	bool ok = c->stages && c->ranks && sum;
 	int64_t *rank_n = calloc((size_t)n, sizeof *rank_n);
 	int64_t *rank_p = calloc((size_t)n, sizeof *rank_p);
 	ok = ok && rank_n && rank_p;
@@ -91,32 +49,25 @@ enum cs_status cs_cost_create(const cs_schedule *s, cs_cost **out, struct cs_err
 		struct cs_stage_cost *sc = &c->stages[st - 1];
 		sc->stage = st;
 		sc->messages = nm;
-		if (nm > icap) {
-			free(idx);
-			icap = nm;
-			if (!(idx = malloc(icap * sizeof *idx))) {
-				ok = false;
-				break;
-			}
-		}
 		for (size_t i = 0; i < nm; i++) {
 			int64_t len = m[i].end - m[i].begin;
 			rc[m[i].src].psend += len;
 			rc[m[i].dst].precv += len;
 			sc->pixels_moved += len;
 		}
-		count_partners(m, nm, n, true, start, idx, stamp, nsend);
-		count_partners(m, nm, n, false, start, idx, stamp, nrecv);
 		for (size_t i = 0; i < nb; i++)
 			rc[b[i].rank].pblend += (b[i].end - b[i].begin) * (int64_t)b[i].nsources;
 		for (int32_t r = 0; r < n; r++) {
-			rc[r].nsend = nsend[r];
-			rc[r].nrecv = nrecv[r];
-			int32_t partners = nsend[r] > nrecv[r] ? nsend[r] : nrecv[r];
+			/* equation 5's operations: one per partner (the rank program) */
+			const struct cs_rank_stage p = cs_schedule_rank(s, st, r);
+			const int32_t nsend = (int32_t)p.send_partners, nrecv = (int32_t)p.recv_partners;
+			rc[r].nsend = nsend;
+			rc[r].nrecv = nrecv;
+			int32_t partners = nsend > nrecv ? nsend : nrecv;
 			int64_t psr = rc[r].psend > rc[r].precv ? rc[r].psend : rc[r].precv;
 #define MAXTO(dst, v) if ((v) > (dst)) (dst) = (v)
-			MAXTO(sc->max_nsend, nsend[r]);
-			MAXTO(sc->max_nrecv, nrecv[r]);
+			MAXTO(sc->max_nsend, nsend);
+			MAXTO(sc->max_nrecv, nrecv);
 			MAXTO(sc->max_partners, partners);
 			MAXTO(sc->max_psend, rc[r].psend);
 			MAXTO(sc->max_precv, rc[r].precv);
@@ -139,11 +90,6 @@ enum cs_status cs_cost_create(const cs_schedule *s, cs_cost **out, struct cs_err
 		MAXTO(c->totals.rank_pblend, sum[r].pblend);
 	}
 #undef MAXTO
-	free(idx);
-	free(start);
-	free(stamp);
-	free(nsend);
-	free(nrecv);
 	free(sum);
 	free(rank_n);
 	free(rank_p);
@@ -274,8 +220,6 @@ enum cs_status cs_predict_protocol(const cs_schedule *s, const struct cs_net *ne
 	const double bpp = net->bytes_per_pixel;
 	double *snd = malloc((size_t)n * sizeof *snd), *rcv = malloc((size_t)n * sizeof *rcv);
 	int64_t *blend = malloc((size_t)n * sizeof *blend);
-	struct cs_message *sorted = NULL;
-	size_t sorted_cap = 0;
 	enum cs_status st = CS_OK;
 	*out = (struct cs_protocol_time){0, 0, 0};
 	if (!snd || !rcv || !blend) {
@@ -286,41 +230,26 @@ enum cs_status cs_predict_protocol(const cs_schedule *s, const struct cs_net *ne
 		size_t nm, nb;
 		const struct cs_message *m = cs_schedule_messages(s, stage, &nm);
 		const struct cs_blend *b = cs_schedule_blends(s, stage, &nb);
-		/* packing per partner needs the messages by (src, dst): the
-		 * planner's canonical order; a loaded file may need sorting */
-		bool in_order = true;
-		for (size_t i = 1; i < nm && in_order; i++)
-			in_order = m[i - 1].src < m[i].src ||
-			           (m[i - 1].src == m[i].src && m[i - 1].dst <= m[i].dst);
-		if (!in_order) {
-			if (sorted_cap < nm) {
-				struct cs_message *v = realloc(sorted, nm * sizeof *v);
-				if (!v) {
-					st = cs__fail(err, CS_ENOMEM, "out of memory");
-					goto done;
-				}
-				sorted = v;
-				sorted_cap = nm;
-			}
-			memcpy(sorted, m, nm * sizeof *m);
-			qsort(sorted, nm, sizeof *sorted, cmp_src_dst);
-			m = sorted;
-		}
 		for (int32_t r = 0; r < n; r++) {
 			snd[r] = rcv[r] = 0;
 			blend[r] = 0;
 		}
-		for (size_t i = 0; i < nm;) {
-			size_t j = i;
-			int64_t px = 0;
-			for (; j < nm && m[j].src == m[i].src && m[j].dst == m[i].dst; j++)
-				px += m[j].end - m[j].begin;
-			double bytes = (double)px * bpp;
-			double t = net->latency + (eager_limit > 0 && bytes > eager_limit ? rendezvous_extra : 0) +
-			           bytes / net->bandwidth;
-			snd[m[i].src] += t;
-			rcv[m[i].dst] += t;
-			i = j;
+		/* one packed message per partner: the rank's sends, by destination */
+		for (int32_t r = 0; r < n; r++) {
+			const struct cs_rank_stage p = cs_schedule_rank(s, stage, r);
+			for (size_t i = 0; i < p.nsends;) {
+				size_t j = i;
+				int64_t px = 0;
+				for (; j < p.nsends && m[p.sends[j]].dst == m[p.sends[i]].dst; j++)
+					px += m[p.sends[j]].end - m[p.sends[j]].begin;
+				double bytes = (double)px * bpp;
+				double t = net->latency +
+				           (eager_limit > 0 && bytes > eager_limit ? rendezvous_extra : 0) +
+				           bytes / net->bandwidth;
+				snd[r] += t;
+				rcv[m[p.sends[i]].dst] += t;
+				i = j;
+			}
 		}
 		for (size_t i = 0; i < nb; i++)
 			blend[b[i].rank] += (b[i].end - b[i].begin) * (int64_t)b[i].nsources;
@@ -339,6 +268,5 @@ done:
 	free(snd);
 	free(rcv);
 	free(blend);
-	free(sorted);
 	return st;
 }

@@ -45,7 +45,7 @@ struct vstate {
 	int32_t *group_of;     /* per rank: group index in this stage, or -1 */
 	int32_t *group_stamp;  /* stage number when group_of was set */
 	int32_t *blend_stamp;  /* stage number when the rank had a blend record */
-	size_t *count;         /* N+1 counters for sort_refs */
+	size_t *count;         /* N+1 counters for count_refs */
 	uint64_t *src_stamp;   /* per rank: the last blend (numbered across stages) listing it */
 	uint64_t blend_serial;
 };
@@ -89,42 +89,18 @@ static int64_t end_of(const struct ends *e, const struct ref *r)
 	return v;
 }
 
-static int cmp_ref(const void *x, const void *y)
+/* Stable counting sort of v[0..n) on field a (by_a) or c, ranks 0..nkeys-1. */
+static void count_refs(struct ref *v, struct ref *tmp, size_t n, int32_t nkeys, size_t *count,
+                       bool by_a)
 {
-	const struct ref *p = x, *q = y;
-	if (p->a != q->a)
-		return p->a < q->a ? -1 : 1;
-	if (p->c != q->c)
-		return p->c < q->c ? -1 : 1;
-	return (p->b > q->b) - (p->b < q->b);
-}
-
-/* Sort by (a, c, b): a stable counting sort on a (a rank), then a check
- * that each bucket is in order, sorting it only when it is not. */
-static bool sort_refs(struct ref *v, size_t n, int32_t nkeys, size_t *count)
-{
-	struct ref *tmp = malloc((n ? n : 1) * sizeof *tmp);
-	if (!tmp)
-		return false;
 	memset(count, 0, ((size_t)nkeys + 1) * sizeof *count);
 	for (size_t i = 0; i < n; i++)
-		count[v[i].a + 1]++;
+		count[(by_a ? v[i].a : v[i].c) + 1]++;
 	for (int32_t k = 0; k < nkeys; k++)
 		count[k + 1] += count[k];
 	for (size_t i = 0; i < n; i++)
-		tmp[count[v[i].a]++] = v[i];
-	for (size_t lo = 0; lo < n;) {
-		size_t hi = lo + 1;
-		bool sorted = true;
-		for (; hi < n && tmp[hi].a == tmp[lo].a; hi++)
-			sorted = sorted && cmp_ref(&tmp[hi - 1], &tmp[hi]) <= 0;
-		if (!sorted)
-			qsort(tmp + lo, hi - lo, sizeof *tmp, cmp_ref);
-		lo = hi;
-	}
+		tmp[count[by_a ? v[i].a : v[i].c]++] = v[i];
 	memcpy(v, tmp, n * sizeof *v);
-	free(tmp);
-	return true;
 }
 
 /* Is every range of x covered by the union of y's ranges with the same key
@@ -367,11 +343,18 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 			goto out;
 		}
 #undef MPATH
-		ms[i] = (struct ref){m[i].dst, m[i].src, m[i].begin, (uint32_t)i, 0};
 	}
-	if (!sort_refs(ms, nm, v->n, v->count)) {
-		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
-		goto out;
+	/* the messages by (dst, src, begin): the receivers' programs, in rank
+	 * order (every rank is in range now) */
+	{
+		size_t k = 0;
+		for (int32_t r = 0; r < v->n; r++) {
+			const struct cs_rank_stage p = cs_schedule_rank(v->s, stage, r);
+			for (size_t j = 0; j < p.nrecvs; j++) {
+				const struct cs_message *x = &m[p.recvs[j]];
+				ms[k++] = (struct ref){r, x->src, x->begin, (uint32_t)p.recvs[j], 0};
+			}
+		}
 	}
 	for (size_t i = 1; i < nm; i++)
 		if (ms[i].a == ms[i - 1].a && ms[i].c == ms[i - 1].c && ms[i].b < end_of(&mend, &ms[i - 1])) {
@@ -411,8 +394,6 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 				goto out;
 			}
 			v->src_stamp[src] = serial;
-			if (src != b->rank) /* checked against the messages below */
-				uses[nuses++] = (struct ref){b->rank, src, b->begin, (uint32_t)i, j};
 			int32_t lo, hi;
 			int64_t at;
 			enum query q = query(&v->cur, src, b->begin, b->end, &lo, &hi, &at);
@@ -439,10 +420,29 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 	}
 
 	/* Every pixel a blend takes from another rank arrived in a message of
-	 * this stage, and every pixel sent is blended by its receiver. */
-	if (!sort_refs(uses, nuses, v->n, v->count)) {
-		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
-		goto out;
+	 * this stage, and every pixel sent is blended by its receiver.  The
+	 * uses of other ranks' data by (rank, src, begin): read in the blend
+	 * programs' (rank, begin) order, then two stable counting passes, by
+	 * src and then by rank. */
+	for (int32_t r = 0; r < v->n; r++) {
+		const struct cs_rank_stage p = cs_schedule_rank(v->s, stage, r);
+		for (size_t k = 0; k < p.nblends; k++) {
+			const struct cs_blend *b = &bl[p.blends[k]];
+			for (uint32_t j = 0; j < b->nsources; j++)
+				if (b->sources[j] != r)
+					uses[nuses++] = (struct ref){r, b->sources[j], b->begin,
+					                             (uint32_t)p.blends[k], j};
+		}
+	}
+	{
+		struct ref *tmp = malloc((nuses ? nuses : 1) * sizeof *tmp);
+		if (!tmp) {
+			st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+			goto out;
+		}
+		count_refs(uses, tmp, nuses, v->n, v->count, false);
+		count_refs(uses, tmp, nuses, v->n, v->count, true);
+		free(tmp);
 	}
 	{
 		int64_t gap;
@@ -469,8 +469,12 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 			st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
 			goto out;
 		}
-		memcpy(order, bs, nb * sizeof *bs);
-		qsort(order, nb, sizeof *order, cmp_seg_begin);
+		{
+			/* by (rank, begin): the blend programs */
+			const struct cs_rank_stage p0 = cs_schedule_rank(v->s, stage, 0);
+			for (size_t j = 0; j < nb; j++)
+				order[j] = bs[p0.blends[j]]; /* rank 0's list starts them all */
+		}
 		for (size_t i = 1; i < nb; i++)
 			if (order[i].a == order[i - 1].a && order[i].b < order[i - 1].e) {
 				size_t x = order[i].index, y = order[i - 1].index;

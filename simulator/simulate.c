@@ -102,20 +102,18 @@ static double now(void)
 
 /* ---- per-stage indexes, built once ------------------------------------- */
 
-struct key {
-	int32_t a, b;
+/* A record's begin and its position, for the windows' order by begin. */
+struct at_begin {
 	int64_t begin;
 	uint32_t idx;
 };
 
-static int cmp_key(const void *x, const void *y)
+static int cmp_at_begin(const void *x, const void *y)
 {
-	const struct key *p = x, *q = y;
-	if (p->a != q->a)
-		return p->a < q->a ? -1 : 1;
-	if (p->b != q->b)
-		return p->b < q->b ? -1 : 1;
-	return p->begin < q->begin ? -1 : p->begin > q->begin;
+	const struct at_begin *p = x, *q = y;
+	if (p->begin != q->begin)
+		return p->begin < q->begin ? -1 : 1;
+	return (p->idx > q->idx) - (p->idx < q->idx);
 }
 
 struct stage_ix {
@@ -123,8 +121,9 @@ struct stage_ix {
 	size_t nm;
 	const struct cs_blend *b;
 	size_t nb;
-	uint32_t *mi; /* messages by (dst, src, begin) */
-	uint32_t *bi; /* blends by (rank, begin) */
+	/* the rank programs' orders, owned by the schedule: messages by
+	 * (dst, src, begin), blends by (rank, begin) */
+	const size_t *mi, *bi;
 	/* Positions in mi and bi ordered by begin, and the longest range, so a
 	 * window visits only the records that can reach it: direct send's N^2
 	 * messages would otherwise be walked once per window. */
@@ -145,12 +144,12 @@ static int cmp_u64(const void *x, const void *y)
 /* pos = the positions 0..n-1 ordered by begin[position]. */
 static bool order_by_begin(size_t n, const int64_t *begin, uint32_t *pos)
 {
-	struct key *k = malloc((n ? n : 1) * sizeof *k);
+	struct at_begin *k = malloc((n ? n : 1) * sizeof *k);
 	if (!k)
 		return false;
 	for (size_t j = 0; j < n; j++)
-		k[j] = (struct key){0, 0, begin[j], (uint32_t)j};
-	qsort(k, n, sizeof *k, cmp_key);
+		k[j] = (struct at_begin){begin[j], (uint32_t)j};
+	qsort(k, n, sizeof *k, cmp_at_begin);
 	for (size_t j = 0; j < n; j++)
 		pos[j] = k[j].idx;
 	free(k);
@@ -161,55 +160,48 @@ static bool index_stage(const cs_schedule *s, int32_t nranks, int32_t stage, str
 {
 	x->m = cs_schedule_messages(s, stage, &x->nm);
 	x->b = cs_schedule_blends(s, stage, &x->nb);
-	size_t nk = x->nm > x->nb ? x->nm : x->nb;
-	struct key *k = malloc((nk ? nk : 1) * sizeof *k);
+	/* rank 0's lists start the whole stage's (the loader refuses ranks
+	 * out of range, so every record is in them) */
+	const struct cs_rank_stage r0 = cs_schedule_rank(s, stage, 0);
+	x->mi = r0.recvs;
+	x->bi = r0.blends;
 	size_t nm1 = x->nm ? x->nm : 1, nb1 = x->nb ? x->nb : 1;
 	x->mbeg = malloc(nm1 * sizeof(int64_t));
 	x->mend = malloc(nm1 * sizeof(int64_t));
 	x->bbeg = malloc(nb1 * sizeof(int64_t));
 	x->bend = malloc(nb1 * sizeof(int64_t));
-	x->mi = malloc((x->nm ? x->nm : 1) * sizeof *x->mi);
-	x->bi = malloc((x->nb ? x->nb : 1) * sizeof *x->bi);
-	x->mpos = malloc((x->nm ? x->nm : 1) * sizeof *x->mpos);
-	x->bpos = malloc((x->nb ? x->nb : 1) * sizeof *x->bpos);
+	x->mpos = malloc(nm1 * sizeof *x->mpos);
+	x->bpos = malloc(nb1 * sizeof *x->bpos);
 	x->blend_ranks = malloc((size_t)nranks * sizeof *x->blend_ranks);
-	bool ok = k && x->mbeg && x->mend && x->bbeg && x->bend && x->mi && x->bi && x->mpos && x->bpos && x->blend_ranks;
+	bool ok = x->mbeg && x->mend && x->bbeg && x->bend && x->mpos && x->bpos && x->blend_ranks;
 	if (ok) {
 		x->worst_pixels = x->worst_blend = 0;
 		x->mlen = x->blen = 0;
 		for (size_t i = 0; i < x->nm; i++) {
-			k[i] = (struct key){x->m[i].dst, x->m[i].src, x->m[i].begin, (uint32_t)i};
-			int64_t len = x->m[i].end - x->m[i].begin;
+			const struct cs_message *m = &x->m[x->mi[i]];
+			int64_t len = m->end - m->begin;
 			x->worst_pixels += len;
 			x->mlen = len > x->mlen ? len : x->mlen;
-		}
-		qsort(k, x->nm, sizeof *k, cmp_key);
-		for (size_t i = 0; i < x->nm; i++) {
-			x->mi[i] = k[i].idx;
-			x->mbeg[i] = x->m[k[i].idx].begin;
-			x->mend[i] = x->m[k[i].idx].end;
+			x->mbeg[i] = m->begin;
+			x->mend[i] = m->end;
 		}
 		ok = order_by_begin(x->nm, x->mbeg, x->mpos);
 	}
 	if (ok) {
-		for (size_t i = 0; i < x->nb; i++) {
-			k[i] = (struct key){x->b[i].rank, 0, x->b[i].begin, (uint32_t)i};
-			int64_t len = x->b[i].end - x->b[i].begin;
-			x->worst_blend += len * (int64_t)x->b[i].nsources;
-			x->blen = len > x->blen ? len : x->blen;
-		}
-		qsort(k, x->nb, sizeof *k, cmp_key);
 		x->nblend_ranks = 0;
+		for (int32_t r = 0; r < nranks; r++)
+			if (cs_schedule_rank(s, stage, r).nblends)
+				x->blend_ranks[x->nblend_ranks++] = r;
 		for (size_t i = 0; i < x->nb; i++) {
-			x->bi[i] = k[i].idx;
-			x->bbeg[i] = x->b[k[i].idx].begin;
-			x->bend[i] = x->b[k[i].idx].end;
-			if (i == 0 || k[i].a != k[i - 1].a)
-				x->blend_ranks[x->nblend_ranks++] = k[i].a;
+			const struct cs_blend *b = &x->b[x->bi[i]];
+			int64_t len = b->end - b->begin;
+			x->worst_blend += len * (int64_t)b->nsources;
+			x->blen = len > x->blen ? len : x->blen;
+			x->bbeg[i] = b->begin;
+			x->bend[i] = b->end;
 		}
 		ok = order_by_begin(x->nb, x->bbeg, x->bpos);
 	}
-	free(k);
 	return ok;
 }
 
@@ -304,8 +296,6 @@ static void sim_free(struct sim *m)
 	if (m->ix)
 		for (int32_t i = 0; i < m->ns; i++) {
 			struct stage_ix *x = &m->ix[i];
-			free(x->mi);
-			free(x->bi);
 			free(x->mpos);
 			free(x->bpos);
 			free(x->mbeg);
