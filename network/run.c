@@ -545,28 +545,6 @@ struct pair {
 	int64_t pixels;
 };
 
-static int by_pair(const void *a, const void *b)
-{
-	const struct pair *x = a, *y = b;
-	if (x->src != y->src)
-		return x->src < y->src ? -1 : 1;
-	return (x->dst > y->dst) - (x->dst < y->dst);
-}
-
-struct recref {
-	int32_t rank;
-	int64_t begin;
-	const struct cs_blend *b;
-};
-
-static int by_rank_begin(const void *a, const void *b)
-{
-	const struct recref *x = a, *y = b;
-	if (x->rank != y->rank)
-		return x->rank < y->rank ? -1 : 1;
-	return (x->begin > y->begin) - (x->begin < y->begin);
-}
-
 static enum cs_status build(struct sim *S, struct cs_err *err)
 {
 	const int32_t n = S->n, ns = S->ns, stages = cs_schedule_stages(S->s);
@@ -592,12 +570,13 @@ static enum cs_status build(struct sim *S, struct cs_err *err)
 		return cs__fail(err, CS_ENOMEM, "out of memory timing %lld messages", (long long)total);
 	S->nm = 0;
 	for (int32_t st = 1; st <= ns; st++) {
-		size_t nm = 0;
+		/* the stage's ranges by (src, dst): the senders' programs in rank
+		 * order; the gather (the stage after the last) sends each final
+		 * piece to rank 0, bucketed by rank the same way */
+		size_t nm = nf;
 		const struct cs_message *mm = NULL;
 		if (st <= stages)
 			mm = cs_schedule_messages(S->s, st, &nm);
-		else
-			nm = nf;
 		if (nm > cap) {
 			struct pair *q = realloc(pr, nm * sizeof *q);
 			if (!q) {
@@ -608,14 +587,28 @@ static enum cs_status build(struct sim *S, struct cs_err *err)
 			cap = nm;
 		}
 		size_t np = 0;
-		for (size_t i = 0; i < nm; i++) {
-			if (st <= stages)
-				pr[np++] = (struct pair){mm[i].src, mm[i].dst, mm[i].end - mm[i].begin};
-			else if (fin[i].rank != 0) /* the gather: final pieces to rank 0 */
-				pr[np++] = (struct pair){fin[i].rank, 0, fin[i].end - fin[i].begin};
+		if (st <= stages) {
+			const struct cs_rank_stage r0 = cs_schedule_rank(S->s, st, 0);
+			for (size_t i = 0; i < nm; i++) {
+				const struct cs_message *x = &mm[r0.sends[i]];
+				pr[np++] = (struct pair){x->src, x->dst, x->end - x->begin};
+			}
+		} else {
+			size_t *at = calloc((size_t)n + 1, sizeof *at);
+			if (!at) {
+				free(pr);
+				return cs__fail(err, CS_ENOMEM, "out of memory timing the gather");
+			}
+			for (size_t i = 0; i < nf; i++)
+				at[fin[i].rank + 1] += fin[i].rank != 0;
+			for (int32_t r = 0; r < n; r++)
+				at[r + 1] += at[r];
+			np = at[n];
+			for (size_t i = 0; i < nf; i++)
+				if (fin[i].rank != 0)
+					pr[at[fin[i].rank]++] = (struct pair){fin[i].rank, 0, fin[i].end - fin[i].begin};
+			free(at);
 		}
-		if (np > 1)
-			qsort(pr, np, sizeof *pr, by_pair);
 		for (size_t i = 0; i < np;) {
 			size_t j = i;
 			int64_t px = 0;
@@ -701,34 +694,20 @@ static enum cs_status build(struct sim *S, struct cs_err *err)
 	S->rec = malloc((size_t)(nrec ? nrec : 1) * sizeof *S->rec);
 	S->missing = calloc((size_t)(nrec ? nrec : 1), sizeof *S->missing);
 	S->wait_off = calloc((size_t)S->nm + 1, sizeof *S->wait_off);
-	struct recref *rr = NULL;
-	size_t rcap = 0;
 	if (!S->rec || !S->missing || !S->wait_off)
 		return cs__fail(err, CS_ENOMEM, "out of memory timing");
 	int64_t g = 0;
 	for (int32_t st = 1; st <= stages; st++) {
+		/* by rank and begin: the blend programs */
 		size_t nb;
 		const struct cs_blend *b = cs_schedule_blends(S->s, st, &nb);
-		if (nb > rcap) {
-			struct recref *q = realloc(rr, nb * sizeof *q);
-			if (!q) {
-				free(rr);
-				return cs__fail(err, CS_ENOMEM, "out of memory timing");
-			}
-			rr = q;
-			rcap = nb;
-		}
-		for (size_t i = 0; i < nb; i++)
-			rr[i] = (struct recref){b[i].rank, b[i].begin, &b[i]};
-		if (nb > 1)
-			qsort(rr, nb, sizeof *rr, by_rank_begin);
+		const struct cs_rank_stage r0 = cs_schedule_rank(S->s, st, 0);
 		for (size_t i = 0; i < nb; i++) {
-			S->rec[g + (int64_t)i] = rr[i].b;
-			S->rec_rank_off[(size_t)(st - 1) * (size_t)n + (size_t)rr[i].rank + 1]++;
+			S->rec[g + (int64_t)i] = &b[r0.blends[i]];
+			S->rec_rank_off[(size_t)(st - 1) * (size_t)n + (size_t)b[r0.blends[i]].rank + 1]++;
 		}
 		g += (int64_t)nb;
 	}
-	free(rr);
 	for (size_t k = 1; k < slots; k++)
 		S->rec_rank_off[k] += S->rec_rank_off[k - 1];
 	/* each record waits for the messages of its remote sources: two passes,
