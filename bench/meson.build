@@ -2,3 +2,4 @@
 executable('bench-blend-kernel', 'blend_kernel.c', dependencies : [internal_dep])
 executable('bench-network', 'network.c', dependencies : [compsched_dep])
 executable('bench-copy', 'copy.c', dependencies : [dependency('threads')])
+executable('bench-program', 'program.c', dependencies : [compsched_dep])

@@ -268,13 +268,15 @@ static const char *plan_help =
 	"      --k LIST          radix-k: the factors per round, e.g. 8,8,4 (product N)\n"
 	"      --k-target K      radix-k: factor N near K (default 8)\n"
 	"      --explain         with -a auto: every candidate and its predicted time\n"
+	"      --rank R          print only rank R's slice (its messages, blends, groups\n"
+	"                        and final pieces, with \"slice\": R; README, format)\n"
 	"      --platform P      with -a auto: choose by the simulated time on platform P\n"
 	"                        (`compsched time`), equation 10 shown beside it; also\n"
 	"                        --engine, --ranks-per-node, --mapping, --send-order, --set\n"
 	MODEL_HELP;
 
 struct plan_args {
-	const char *algorithm, *pixels, *order, *output, *ranks, *k, *k_target;
+	const char *algorithm, *pixels, *order, *output, *ranks, *k, *k_target, *rank;
 	struct cs_net net;
 	bool model, explain; /* a MODEL option or --explain was given */
 	struct platform_args pa; /* -a auto --platform: choose by simulated time */
@@ -306,7 +308,8 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 		{"output", required_argument, NULL, 'o'},    {"help", no_argument, NULL, 'h'},
 		{"k", required_argument, NULL, 'K'},         {"k-target", required_argument, NULL, 'T'},
 		MODEL_OPTIONS,                               {"explain", no_argument, NULL, 'E'},
-		PLATFORM_OPTIONS,                            {NULL, 0, NULL, 0}};
+		{"rank", required_argument, NULL, 'W'},      PLATFORM_OPTIONS,
+		{NULL, 0, NULL, 0}};
 	int c;
 	a->net = cs_net_default();
 	opterr = 0;
@@ -321,6 +324,7 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 		case 'K': a->k = optarg; break;
 		case 'T': a->k_target = optarg; break;
 		case 'E': a->explain = true; break;
+		case 'W': a->rank = optarg; break;
 		case 'L':
 		case 'B':
 		case 'R':
@@ -610,6 +614,26 @@ static int make_schedule(const struct plan_args *a, FILE *say, cs_schedule **s)
 	return rc;
 }
 
+/* --rank R: replace *s by rank R's slice (on failure *s is freed). */
+static int slice_arg(const char *rank, cs_schedule **s)
+{
+	if (!rank)
+		return 0;
+	int64_t r;
+	const int32_t n = cs_schedule_ranks(*s);
+	if (!parse_i64(rank, 0, n - 1, &r)) {
+		cs_schedule_free(*s);
+		*s = NULL;
+		return fail("--rank: '%s' is not a rank of 0..%d", rank, (int)n - 1);
+	}
+	struct cs_err err;
+	cs_schedule *t;
+	enum cs_status st = cs_schedule_slice(*s, (int32_t)r, &t, &err);
+	cs_schedule_free(*s);
+	*s = st == CS_OK ? t : NULL;
+	return st == CS_OK ? 0 : fail_err(&err);
+}
+
 static int cmd_plan(int argc, char **argv)
 {
 	struct plan_args a = {0};
@@ -619,7 +643,7 @@ static int cmd_plan(int argc, char **argv)
 	if (a.model && (!a.algorithm || strcmp(a.algorithm, "auto") != 0))
 		return fail("MODEL options apply to -a auto only");
 	cs_schedule *s = NULL;
-	if ((rc = make_schedule(&a, stderr, &s)))
+	if ((rc = make_schedule(&a, stderr, &s)) || (rc = slice_arg(a.rank, &s)))
 		return rc;
 	struct output o;
 	if (!output_open(&o, a.output)) {
@@ -658,7 +682,7 @@ static int cmd_validate(int argc, char **argv)
 	if (rc)
 		return rc < 0 ? 0 : rc;
 	if (a.algorithm || a.ranks || a.pixels || a.order || a.output || a.k || a.k_target || a.model ||
-	    a.explain || a.pa.platform)
+	    a.explain || a.pa.platform || a.rank)
 		return fail("validate takes only a FILE; see --help");
 	cs_schedule *s;
 	if ((rc = load_arg(file, &s)))
@@ -682,9 +706,43 @@ static const char *cost_help =
 	"usage: compsched cost FILE|- [MODEL]\n"
 	"       compsched cost -a ALGO -n N -p PIXELS [--order ORDER] [--k LIST] [MODEL]\n"
 	"Per-stage cost table and totals of the paper's model (section 4.1).\n"
+	"--rank R prints rank R's own costs per stage instead, and its equation 8 time.\n"
 	"-a auto plans the algorithm with the lowest predicted T_comp under MODEL and\n"
 	"says why (--explain: every candidate and its predicted time; --platform P:\n"
 	"choose by the simulated time on P, as `compsched plan` says).\n" MODEL_HELP;
+
+/* cost --rank: the slice's own rank, row by row (its costs are exact on
+ * the slice: all its records are there). */
+static int print_rank_cost(const cs_schedule *s, const cs_cost *cost, const struct cs_net *net)
+{
+	const int32_t r = cs_schedule_slice_rank(s);
+	const double p = (double)cs_schedule_pixels(s);
+	printf("%s, rank %d of %d (depth %d), %" PRId64 " pixels (%" PRId64 "x%" PRId64 ")\n",
+	       cs_schedule_algorithm(s), (int)r, (int)cs_schedule_ranks(s),
+	       (int)cs_schedule_depth(s, r), cs_schedule_pixels(s), cs_schedule_width(s),
+	       cs_schedule_height(s));
+	printf("%5s %6s %6s %6s %9s %11s %11s %11s %11s\n", "stage", "sends", "recvs", "blends",
+	       "partners", "psend/P", "precv/P", "psendrecv/P", "pblend/P");
+	int64_t nsr = 0, psr = 0, pb = 0;
+	for (int32_t i = 1; i <= cs_schedule_stages(s); i++) {
+		const struct cs_rank_stage q = cs_schedule_rank(s, i, r);
+		const struct cs_rank_cost *rc = &cs_cost_stage_ranks(cost, i)[r];
+		const int32_t partners = rc->nsend > rc->nrecv ? rc->nsend : rc->nrecv;
+		const int64_t m = rc->psend > rc->precv ? rc->psend : rc->precv;
+		printf("%5d %6zu %6zu %6zu %9d %11.6f %11.6f %11.6f %11.6f\n", (int)i, q.nsends,
+		       q.nrecvs, q.nblends, (int)partners, (double)rc->psend / p, (double)rc->precv / p,
+		       (double)m / p, (double)rc->pblend / p);
+		nsr += partners;
+		psr += m;
+		pb += rc->pblend;
+	}
+	printf("Nsendrecv %" PRId64 "   Psendrecv %.6f P   Pblend %.6f P\n", nsr, (double)psr / p,
+	       (double)pb / p);
+	printf("model: l_sendrecv %g s, B_sendrecv %g B/s, B_blend %g B/s, %g bytes/pixel\n",
+	       net->latency, net->bandwidth, net->blend_rate, net->bytes_per_pixel);
+	printf("T_comp of rank %d (equation 8) %.6f s\n", (int)r, cs_cost_rank_time(cost, r, net));
+	return fflush(stdout) == 0 ? 0 : write_failed(NULL);
+}
 
 static int cmd_cost(int argc, char **argv)
 {
@@ -699,7 +757,8 @@ static int cmd_cost(int argc, char **argv)
 	cs_schedule *s = NULL;
 	if (file && (a.algorithm || a.ranks || a.pixels || a.order || a.k || a.k_target || a.explain))
 		return fail("give either a schedule FILE or -a/-n/-p, not both");
-	if ((rc = file ? load_arg(file, &s) : make_schedule(&a, stdout, &s)))
+	if ((rc = file ? load_arg(file, &s) : make_schedule(&a, stdout, &s)) ||
+	    (rc = slice_arg(a.rank, &s)))
 		return rc;
 	struct cs_err err;
 	cs_cost *cost;
@@ -712,6 +771,12 @@ static int cmd_cost(int argc, char **argv)
 		cs_cost_free(cost);
 		cs_schedule_free(s);
 		return fail_err(&err);
+	}
+	if (cs_schedule_slice_rank(s) >= 0) { /* --rank, or a slice's file */
+		rc = print_rank_cost(s, cost, &net);
+		cs_cost_free(cost);
+		cs_schedule_free(s);
+		return rc;
 	}
 	const double p = (double)cs_schedule_pixels(s);
 	printf("%s, %d ranks, %" PRId64 " pixels (%" PRId64 "x%" PRId64 ")\n", cs_schedule_algorithm(s),

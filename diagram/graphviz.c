@@ -126,6 +126,9 @@ static Agraph_t *new_graph(const char *name)
 enum cs_status cs_draw_tree(const cs_schedule *s, enum cs_diagram_format format, FILE *out,
                             struct cs_err *err)
 {
+	if (cs_schedule_slice_rank(s) >= 0)
+		return cs__fail(err, CS_EINVAL, "the schedule is rank %d's slice, which has no tree",
+		                (int)cs_schedule_slice_rank(s));
 	size_t nn;
 	uint32_t root;
 	const struct cs_tree_node *t = cs_schedule_tree(s, &nn, &root);

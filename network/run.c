@@ -1055,6 +1055,10 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 {
 	*out = NULL;
 	struct sim S = {.s = s, .p = p, .jfree = -1};
+	if (cs_schedule_slice_rank(s) >= 0)
+		return cs__fail(err, CS_EINVAL,
+		                "the schedule is rank %d's slice; timing needs the whole schedule",
+		                (int)cs_schedule_slice_rank(s));
 	cs_vec_init(&S.events, sizeof(struct event));
 	cs_vec_init(&S.jobvec, sizeof(struct job));
 	cs_vec_init(&S.ended, sizeof(struct ended));

@@ -134,6 +134,16 @@ static double rank_stage_time(const struct cs_rank_cost *rc, const struct cs_net
 	return (send > recv ? send : recv) + (double)rc->pblend * bpp / net->blend_rate;
 }
 
+double cs_cost_rank_time(const cs_cost *c, int32_t rank, const struct cs_net *net)
+{
+	if (rank < 0 || rank >= c->nranks)
+		return 0;
+	double t = 0;
+	for (int32_t st = 0; st < c->nstages; st++)
+		t += rank_stage_time(&c->ranks[(size_t)st * (size_t)c->nranks + (size_t)rank], net);
+	return t;
+}
+
 enum cs_status cs_cost_predict(const cs_cost *c, const struct cs_net *net, struct cs_prediction *out,
                                struct cs_err *err)
 {
@@ -151,9 +161,7 @@ enum cs_status cs_cost_predict(const cs_cost *c, const struct cs_net *net, struc
 	/* equation 8, first line, per rank; the slowest rank sets the time */
 	double worst = 0;
 	for (int32_t r = 0; r < c->nranks; r++) {
-		double t = 0;
-		for (int32_t st = 0; st < c->nstages; st++)
-			t += rank_stage_time(&c->ranks[(size_t)st * (size_t)c->nranks + (size_t)r], net);
+		const double t = cs_cost_rank_time(c, r, net);
 		if (t > worst)
 			worst = t;
 	}

@@ -93,12 +93,18 @@ struct cs_schedule {
 	uint32_t root;
 	struct cs_arena arena;
 	bool oom;               /* sticky: a builder call ran out of memory */
+	/* A slice (slice.c): the rank it is of, or -1 for a whole schedule;
+	 * a slice has no order (NULL) but its rank's depth in it, and no tree. */
+	int32_t slice, depth;
 };
 
 /* Builder.  Calls never fail individually: an allocation failure sets
  * s->oom and cs__finish() reports it, which keeps algorithm code linear. */
 cs_schedule *cs__schedule_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
                               const int32_t *order);
+/* A slice of rank `rank` at depth `depth`, empty (slice.c). */
+cs_schedule *cs__slice_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
+                           int32_t rank, int32_t depth);
 void cs__set_stages(cs_schedule *s, int32_t nstages);
 void cs__add_group(cs_schedule *s, int32_t stage, uint32_t size, const int32_t *ranks,
                    const struct cs_range *ranges);

@@ -92,16 +92,24 @@ enum cs_status cs_schedule_write_json(const cs_schedule *s, FILE *out, struct cs
 	fprintf(out,
 	        "{\n  \"format\": \"compsched-schedule\",\n  \"version\": 1,\n"
 	        "  \"algorithm\": %s,\n  \"ranks\": %d,\n  \"width\": %" PRId64
-	        ",\n  \"height\": %" PRId64 ",\n  \"pixels\": %" PRId64 ",\n  \"order\": [",
+	        ",\n  \"height\": %" PRId64 ",\n  \"pixels\": %" PRId64 ",\n",
 	        quoted, (int)s->nranks, s->width, s->height, s->pixels);
 	free(quoted);
-	for (int32_t i = 0; i < s->nranks; i++)
-		fprintf(out, "%s%d", i ? ", " : "", (int)s->order[i]);
-	fputs("],\n  \"tree\": ", out);
-	if (!write_tree(s, out))
-		return cs__fail(err, CS_EINVALID, "tree: deeper than its %d stages allow, or out of memory",
-		                (int)s->nstages);
-	fputs(",\n  \"stages\": [", out);
+	if (s->slice >= 0) {
+		/* a slice: its rank and depth stand for the order; no tree */
+		fprintf(out, "  \"slice\": %d,\n  \"depth\": %d,\n  \"stages\": [", (int)s->slice,
+		        (int)s->depth);
+	} else {
+		fputs("  \"order\": [", out);
+		for (int32_t i = 0; i < s->nranks; i++)
+			fprintf(out, "%s%d", i ? ", " : "", (int)s->order[i]);
+		fputs("],\n  \"tree\": ", out);
+		if (!write_tree(s, out))
+			return cs__fail(err, CS_EINVALID,
+			                "tree: deeper than its %d stages allow, or out of memory",
+			                (int)s->nstages);
+		fputs(",\n  \"stages\": [", out);
+	}
 	for (int32_t st = 1; st <= s->nstages; st++) {
 		size_t ng, nm, nb;
 		const struct cs_group *g = cs_schedule_groups(s, st, &ng);
@@ -476,25 +484,43 @@ static enum cs_status read_schedule(struct reader *r, const cJSON *root)
 	if (height > CS_MAX_PIXELS / width || pixels != width * height)
 		return bad(r, "pixels: %" PRId64 " is not width x height (%" PRId64 " x %" PRId64 ")",
 		           pixels, width, height);
-	const cJSON *order = field(r, root, "order", true, &st);
-	if (!order)
-		return st;
-	int32_t *ord = malloc((size_t)ranks * sizeof *ord);
-	if (!ord)
-		return cs__fail(r->err, CS_ENOMEM, "out of memory reading JSON");
-	size_t mark = push(r, "order");
-	st = int_array(r, order, 0, ranks - 1, ord, (size_t)ranks);
-	pop(r, mark);
-	if (st == CS_OK) {
-		r->s = cs__schedule_new(alg->valuestring, (int32_t)ranks, width, height, ord);
+	const cJSON *slice = cJSON_GetObjectItemCaseSensitive(root, "slice");
+	int64_t slice_rank = -1, depth = -1;
+	if (slice) {
+		if ((st = field_int(r, root, "slice", 0, ranks - 1, &slice_rank)) != CS_OK ||
+		    (st = field_int(r, root, "depth", 0, ranks - 1, &depth)) != CS_OK)
+			return st;
+		if (cJSON_GetObjectItemCaseSensitive(root, "order") ||
+		    cJSON_GetObjectItemCaseSensitive(root, "tree"))
+			return bad(r, "%s: a slice has no order and no tree (its depth stands for them)",
+			           cJSON_GetObjectItemCaseSensitive(root, "order") ? "order" : "tree");
+		r->s = cs__slice_new(alg->valuestring, (int32_t)ranks, width, height,
+		                     (int32_t)slice_rank, (int32_t)depth);
 		if (!r->s)
-			st = cs__fail(r->err, CS_ENOMEM, "out of memory reading JSON");
+			return cs__fail(r->err, CS_ENOMEM, "out of memory reading JSON");
 	}
-	free(ord);
-	if (st != CS_OK)
-		return st;
-	const cJSON *stages = field(r, root, "stages", true, &st), *tree, *final;
-	if (!stages || !(tree = field(r, root, "tree", false, &st)) ||
+	size_t mark;
+	if (!slice) {
+		const cJSON *order = field(r, root, "order", true, &st);
+		if (!order)
+			return st;
+		int32_t *ord = malloc((size_t)ranks * sizeof *ord);
+		if (!ord)
+			return cs__fail(r->err, CS_ENOMEM, "out of memory reading JSON");
+		mark = push(r, "order");
+		st = int_array(r, order, 0, ranks - 1, ord, (size_t)ranks);
+		pop(r, mark);
+		if (st == CS_OK) {
+			r->s = cs__schedule_new(alg->valuestring, (int32_t)ranks, width, height, ord);
+			if (!r->s)
+				st = cs__fail(r->err, CS_ENOMEM, "out of memory reading JSON");
+		}
+		free(ord);
+		if (st != CS_OK)
+			return st;
+	}
+	const cJSON *stages = field(r, root, "stages", true, &st), *tree = NULL, *final;
+	if (!stages || (!slice && !(tree = field(r, root, "tree", false, &st))) ||
 	    !(final = field(r, root, "final", true, &st)))
 		return st;
 	cs__set_stages(r->s, cJSON_GetArraySize(stages));
@@ -509,13 +535,15 @@ static enum cs_status read_schedule(struct reader *r, const cJSON *root)
 			return st;
 		i++;
 	}
-	mark = push(r, "tree");
-	uint32_t rootnode;
-	st = read_tree(r, tree, 0, &rootnode);
-	pop(r, mark);
-	if (st != CS_OK)
-		return st;
-	r->s->root = rootnode;
+	if (tree) {
+		mark = push(r, "tree");
+		uint32_t rootnode;
+		st = read_tree(r, tree, 0, &rootnode);
+		pop(r, mark);
+		if (st != CS_OK)
+			return st;
+		r->s->root = rootnode;
+	}
 	size_t k = 0;
 	cJSON_ArrayForEach(x, final)
 	{

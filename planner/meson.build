@@ -2,6 +2,7 @@ planner_sources = files(
   'util.c',
   'schedule.c',
   'program.c',
+  'slice.c',
   'planner.c',
   'validate.c',
   'json.c',

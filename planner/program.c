@@ -110,6 +110,38 @@ static bool message_lists(const struct cs_message *m, size_t nm, int32_t n, bool
 	return true;
 }
 
+/* A slice keeps its own rank's lists only (N offsets a stage would be most
+ * of a slice): off becomes 3 x 2 offsets, partners 2. */
+static bool compact(struct cs_stage_program *p, int32_t r, int32_t n, size_t nm)
+{
+	const size_t n1 = (size_t)n + 1, q = (size_t)r;
+	size_t off[6], total = 0;
+	const size_t *from[3];
+	for (int k = 0; k < 3; k++) {
+		const size_t a = p->off[(size_t)k * n1 + q], b = p->off[(size_t)k * n1 + q + 1];
+		from[k] = p->at + (k == 0 ? 0 : k == 1 ? nm : 2 * nm) + a;
+		off[2 * k] = total;
+		total += b - a;
+		off[2 * k + 1] = total;
+	}
+	size_t *at = malloc((total ? total : 1) * sizeof *at), *o = malloc(sizeof off);
+	uint32_t *partners = malloc(2 * sizeof *partners);
+	if (!at || !o || !partners) {
+		free(at);
+		free(o);
+		free(partners);
+		return false;
+	}
+	for (int k = 0; k < 3; k++)
+		memcpy(at + off[2 * k], from[k], (off[2 * k + 1] - off[2 * k]) * sizeof *at);
+	memcpy(o, off, sizeof off);
+	partners[0] = p->partners[q];
+	partners[1] = p->partners[(size_t)n + q];
+	cs__program_free(p);
+	*p = (struct cs_stage_program){o, at, partners};
+	return true;
+}
+
 bool cs__program_build(cs_schedule *s, int32_t stage)
 {
 	struct cs_stage_data *st = &s->stages[stage - 1];
@@ -140,6 +172,8 @@ bool cs__program_build(cs_schedule *s, int32_t stage)
 			ok = order_run(at + off[r], off[r + 1] - off[r], (const char *)&b[0].begin, sizeof *b);
 	}
 	free(tmp);
+	if (ok && s->slice >= 0)
+		ok = compact(p, s->slice, n, nm);
 	if (!ok)
 		cs__program_free(p);
 	return ok;
@@ -162,6 +196,19 @@ struct cs_rank_stage cs_schedule_rank(const cs_schedule *s, int32_t stage, int32
 	const struct cs_stage_program *p = &st->prog;
 	if (!p->off)
 		return out;
+	if (s->slice >= 0) { /* a slice knows its own rank's program only */
+		if (rank != s->slice)
+			return out;
+		out.sends = p->at + p->off[0];
+		out.nsends = p->off[1] - p->off[0];
+		out.recvs = p->at + p->off[2];
+		out.nrecvs = p->off[3] - p->off[2];
+		out.blends = p->at + p->off[4];
+		out.nblends = p->off[5] - p->off[4];
+		out.send_partners = p->partners[0];
+		out.recv_partners = p->partners[1];
+		return out;
+	}
 	const size_t n1 = (size_t)s->nranks + 1, nm = st->messages.len, r = (size_t)rank;
 	out.sends = p->at + p->off[r];
 	out.nsends = p->off[r + 1] - p->off[r];

@@ -19,6 +19,7 @@ cs_schedule *cs__schedule_new(const char *algorithm, int32_t nranks, int64_t wid
 	}
 	memcpy(s->algorithm, algorithm, alen + 1);
 	s->nranks = nranks;
+	s->slice = -1;
 	s->width = width;
 	s->height = height;
 	s->pixels = width * height;

@@ -770,6 +770,78 @@ static enum cs_status check_final(struct vstate *v)
 	return st;
 }
 
+/* What a slice shows alone: its records' ranges and types, and that each is
+ * its rank's.  The rules across ranks held on the whole schedule it was cut
+ * from (slice.c). */
+static enum cs_status validate_slice(struct vstate *v)
+{
+	const cs_schedule *s = v->s;
+	const int32_t me = s->slice;
+	enum cs_status st;
+	if ((st = check_rank(v, me, "slice")) != CS_OK || (st = check_rank(v, s->depth, "depth")) != CS_OK)
+		return st;
+	for (int32_t stage = 1; stage <= s->nstages; stage++) {
+		const int si = (int)stage - 1;
+		size_t ng, nm, nb;
+		const struct cs_group *g = cs_schedule_groups(s, stage, &ng);
+		const struct cs_message *m = cs_schedule_messages(s, stage, &nm);
+		const struct cs_blend *b = cs_schedule_blends(s, stage, &nb);
+		for (size_t i = 0; i < ng; i++) {
+			bool mine = false;
+			for (uint32_t j = 0; j < g[i].size; j++) {
+				if ((st = check_rank(v, g[i].ranks[j], "stages[%d].groups[%zu].order[%u]", si, i,
+				                     j)) != CS_OK ||
+				    (st = check_range(v, g[i].ranges[j].begin, g[i].ranges[j].end, true,
+				                      "stages[%d].groups[%zu].ranges[%u]", si, i, j)) != CS_OK)
+					return st;
+				mine = mine || g[i].ranks[j] == me;
+			}
+			if (!mine)
+				return FAIL(v, "stages[%d].groups[%zu]: rank %d's slice holds a group without it",
+				            si, i, (int)me);
+		}
+		for (size_t i = 0; i < nm; i++) {
+			if ((st = check_range(v, m[i].begin, m[i].end, false, "stages[%d].messages[%zu]", si,
+			                      i)) != CS_OK)
+				return st;
+			if (m[i].src == m[i].dst)
+				return FAIL(v, "stages[%d].messages[%zu]: rank %d sends to itself", si, i,
+				            (int)m[i].src);
+			if (m[i].src != me && m[i].dst != me)
+				return FAIL(v, "stages[%d].messages[%zu]: neither end is rank %d, whose slice it is",
+				            si, i, (int)me);
+		}
+		for (size_t i = 0; i < nb; i++) {
+			if (b[i].rank != me)
+				return FAIL(v, "stages[%d].blends[%zu].rank: %d in rank %d's slice", si, i,
+				            (int)b[i].rank, (int)me);
+			if ((st = check_range(v, b[i].begin, b[i].end, false, "stages[%d].blends[%zu]", si,
+			                      i)) != CS_OK)
+				return st;
+			if (b[i].nsources == 0)
+				return FAIL(v, "stages[%d].blends[%zu].sources: empty", si, i);
+			for (uint32_t j = 0; j < b[i].nsources; j++) {
+				if ((st = check_rank(v, b[i].sources[j], "stages[%d].blends[%zu].sources[%u]", si,
+				                     i, j)) != CS_OK)
+					return st;
+				for (uint32_t k = 0; k < j; k++)
+					if (b[i].sources[k] == b[i].sources[j])
+						return FAIL(v, "stages[%d].blends[%zu].sources[%u]: rank %d is listed twice",
+						            si, i, j, (int)b[i].sources[j]);
+			}
+		}
+	}
+	size_t nf;
+	const struct cs_piece *f = cs_schedule_final(s, &nf);
+	for (size_t i = 0; i < nf; i++) {
+		if (f[i].rank != me)
+			return FAIL(v, "final[%zu].rank: %d in rank %d's slice", i, (int)f[i].rank, (int)me);
+		if ((st = check_range(v, f[i].begin, f[i].end, false, "final[%zu]", i)) != CS_OK)
+			return st;
+	}
+	return CS_OK;
+}
+
 enum cs_status cs_schedule_validate(const cs_schedule *s, struct cs_err *err)
 {
 	if (!s)
@@ -781,6 +853,8 @@ enum cs_status cs_schedule_validate(const cs_schedule *s, struct cs_err *err)
 	    s->pixels > CS_MAX_PIXELS)
 		return FAIL(&v, "pixels: %" PRId64 " is not width x height = %" PRId64 " x %" PRId64
 		                " within 1..2^53", s->pixels, s->width, s->height);
+	if (s->slice >= 0)
+		return validate_slice(&v);
 	const size_t n = (size_t)v.n;
 	v.depth = malloc(n * sizeof *v.depth);
 	v.group_of = malloc(n * sizeof *v.group_of);

@@ -569,6 +569,10 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
                            cs_sim_result **out, struct cs_err *err)
 {
 	*out = NULL;
+	if (cs_schedule_slice_rank(s) >= 0)
+		return cs__fail(err, CS_EINVAL,
+		                "the schedule is rank %d's slice; the simulator needs the whole schedule",
+		                (int)cs_schedule_slice_rank(s));
 	struct sim m = {.s = s, .layers = layers};
 	m.opt = opt ? *opt : cs_sim_options_default();
 	m.fmt = m.opt.format;

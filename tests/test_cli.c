@@ -269,6 +269,49 @@ START_TEST(cost_table)
 }
 END_TEST
 
+/* plan --rank and cost --rank: rank 2's slice of 2-3 swap at N = 7 (the
+ * golden schedule) and its own costs */
+START_TEST(rank_slices)
+{
+	struct run r = run(ARGS("plan", "-a", "2-3-swap", "-n", "7", "-p", "1024x1024", "--rank", "2"),
+	                   NULL);
+	ck_assert_int_eq(r.status, 0);
+	ck_assert_ptr_nonnull(strstr(r.out, "\"slice\": 2,\n  \"depth\": 2,"));
+	ck_assert_ptr_null(strstr(r.out, "\"order\": [0"));
+	ck_assert_ptr_null(strstr(r.out, "\"tree\""));
+	/* the slice loads, validates, and is rank 2's: no record of rank 5 */
+	struct run v = run(ARGS("validate", "-"), r.out);
+	ck_assert_msg(v.status == 0, "%s", v.err);
+	done(&v);
+	ck_assert_ptr_null(strstr(r.out, "\"rank\": 5"));
+	/* its costs are rank 2's row of the whole schedule's */
+	struct run c = run(ARGS("cost", "-", "--latency", "1", "--bandwidth", "1", "--blend-rate", "1",
+	                        "--bpp", "1"), r.out);
+	ck_assert_msg(c.status == 0, "%s", c.err);
+	struct run w = run(ARGS("cost", "-a", "2-3-swap", "-n", "7", "-p", "1024x1024", "--rank", "2",
+	                        "--latency", "1", "--bandwidth", "1", "--blend-rate", "1", "--bpp", "1"),
+	                   NULL);
+	ck_assert_msg(w.status == 0, "%s", w.err);
+	ck_assert_ptr_nonnull(strstr(w.out, "2-3-swap, rank 2 of 7 (depth 2), 1048576 pixels"));
+	ck_assert_str_eq(c.out, w.out); /* a slice's file costs as --rank does */
+	/* what needs every rank refuses a slice, in one line */
+	bad(ARGS("simulate", "-", "-o", "/tmp/cs-slice-never.png"), r.out,
+	    "the schedule is rank 2's slice; the simulator needs the whole schedule");
+	bad(ARGS("time", "-", "--platform", "crossbar"), r.out,
+	    "the schedule is rank 2's slice; timing needs the whole schedule");
+	bad(ARGS("dot", "-"), r.out, "the schedule is rank 2's slice, which has no tree");
+	ck_assert_int_ne(access("/tmp/cs-slice-never.png", F_OK), 0);
+	/* rank 2 of 7 in 2-3 swap: the pair {2, 3}, then one record from each
+	 * of its three partners' pieces at stage 2 (the golden schedule) */
+	ck_assert_ptr_nonnull(strstr(w.out, "\n    1      1      1      1         1    0.500000"));
+	ck_assert_ptr_nonnull(strstr(w.out, "\n    2      3      3      2         3    0.357143"));
+	ck_assert_ptr_nonnull(strstr(w.out, "T_comp of rank 2 (equation 8)"));
+	done(&c);
+	done(&w);
+	done(&r);
+}
+END_TEST
+
 START_TEST(help_everywhere)
 {
 	const char *cmds[] = {"plan",   "validate", "cost",      "sweep",  "simulate",
@@ -884,6 +927,7 @@ int main(void)
 	tcase_add_test(tc, validate_names_the_field);
 	tcase_add_test(tc, sweep_columns);
 	tcase_add_test(tc, cost_table);
+	tcase_add_test(tc, rank_slices);
 	tcase_add_test(tc, help_everywhere);
 	tcase_add_test(tc, simulate_writes_image_png_and_report);
 	tcase_add_test(tc, simulate_bad_input);

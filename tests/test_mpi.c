@@ -200,9 +200,33 @@ START_TEST(bad_input_ends_every_rank)
 	    "cannot write /nonexistent/x.npy");
 	bad(2, ARGS("-a", "2-3-swap", "-p", "64", "--scene", "nebula"), "nebula");
 	bad(2, ARGS("-a", "2-3-swap", "-p", "64", "--images", "/nonexistent"), "/nonexistent");
+	/* the file it names is the one the help says: DIR/R.npy */
+	char dir[] = "/tmp/cs-mpi-images-XXXXXX", want[64];
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	snprintf(want, sizeof want, "%s/0.npy", dir);
+	bad(2, ARGS("-a", "2-3-swap", "-p", "64", "--images", dir), want);
+	rmdir(dir);
 	bad(2, ARGS("--frobnicate"), "unknown option --frobnicate");
 	bad(2, ARGS("-a", "2-3-swap"), "-p WxH is required");
 	unlink(json);
+}
+END_TEST
+
+/* --help names the files --images reads (tested above by a missing one) */
+START_TEST(help_names_the_image_files)
+{
+	char cmd[4096];
+	snprintf(cmd, sizeof cmd, "%s --help", getenv("COMPSCHED_MPI"));
+	FILE *p = popen(cmd, "r");
+	ck_assert_ptr_nonnull(p);
+	char *text = calloc(1, 65536);
+	ck_assert_ptr_nonnull(text);
+	size_t got = fread(text, 1, 65535, p);
+	ck_assert_int_eq(pclose(p), 0);
+	ck_assert_uint_gt(got, 0);
+	ck_assert_msg(strstr(text, "--images DIR") && strstr(text, "DIR/0.npy .. DIR/N-1.npy"), "%s",
+	              text);
+	free(text);
 }
 END_TEST
 
@@ -227,6 +251,7 @@ int main(int argc, char **argv)
 		tcase_add_test(tc, formats_and_sparse_scenes);
 		tcase_add_test(tc, bad_input_ends_every_rank);
 		tcase_add_test(tc, calibrate_and_bench_run);
+		tcase_add_test(tc, help_names_the_image_files);
 	} else {
 		tcase_add_test(tc, every_n_is_bit_identical);
 	}

@@ -176,6 +176,197 @@ START_TEST(loaded_out_of_order)
 }
 END_TEST
 
+static bool same_message(const struct cs_message *x, const struct cs_message *y)
+{
+	return x->src == y->src && x->dst == y->dst && x->begin == y->begin && x->end == y->end;
+}
+
+static bool same_blend(const struct cs_blend *x, const struct cs_blend *y)
+{
+	return x->rank == y->rank && x->begin == y->begin && x->end == y->end &&
+	       x->nsources == y->nsources &&
+	       memcmp(x->sources, y->sources, x->nsources * sizeof *x->sources) == 0;
+}
+
+static bool has_rank(const struct cs_group *g, int32_t r)
+{
+	for (uint32_t j = 0; j < g->size; j++)
+		if (g->ranks[j] == r)
+			return true;
+	return false;
+}
+
+/* Slice r against a filter of the whole schedule: the same records, in the
+ * same order. */
+static void check_slice_records(const cs_schedule *s, const cs_schedule *t, int32_t r)
+{
+	for (int32_t st = 1; st <= cs_schedule_stages(s); st++) {
+		size_t nm, nb, ng, tm, tb, tg;
+		const struct cs_message *m = cs_schedule_messages(s, st, &nm), *mt =
+			cs_schedule_messages(t, st, &tm);
+		const struct cs_blend *b = cs_schedule_blends(s, st, &nb), *bt = cs_schedule_blends(t, st, &tb);
+		const struct cs_group *g = cs_schedule_groups(s, st, &ng), *gt = cs_schedule_groups(t, st, &tg);
+		size_t k = 0;
+		for (size_t i = 0; i < nm; i++)
+			if (m[i].src == r || m[i].dst == r) {
+				REQUIRE(k < tm && same_message(&m[i], &mt[k]), "rank %d stage %d message %zu", (int)r,
+				        (int)st, i);
+				k++;
+			}
+		REQUIRE_I(k, ==, tm);
+		k = 0;
+		for (size_t i = 0; i < nb; i++)
+			if (b[i].rank == r) {
+				REQUIRE(k < tb && same_blend(&b[i], &bt[k]), "rank %d stage %d blend %zu", (int)r,
+				        (int)st, i);
+				k++;
+			}
+		REQUIRE_I(k, ==, tb);
+		k = 0;
+		for (size_t i = 0; i < ng; i++)
+			if (has_rank(&g[i], r)) {
+				/* the rank's own entries, in the group's order */
+				REQUIRE(k < tg, "rank %d stage %d group %zu", (int)r, (int)st, i);
+				uint32_t e = 0;
+				for (uint32_t j = 0; j < g[i].size; j++)
+					if (g[i].ranks[j] == r) {
+						REQUIRE(e < gt[k].size && gt[k].ranks[e] == r &&
+						            gt[k].ranges[e].begin == g[i].ranges[j].begin &&
+						            gt[k].ranges[e].end == g[i].ranges[j].end,
+						        "rank %d stage %d group %zu entry %u", (int)r, (int)st, i, j);
+						e++;
+					}
+				REQUIRE_I(e, ==, gt[k].size);
+				k++;
+			}
+		REQUIRE_I(k, ==, tg);
+		/* the slice's program is the whole schedule's for its rank */
+		const struct cs_rank_stage p = cs_schedule_rank(s, st, r), q = cs_schedule_rank(t, st, r);
+		REQUIRE_I(p.nsends, ==, q.nsends);
+		REQUIRE_I(p.nrecvs, ==, q.nrecvs);
+		REQUIRE_I(p.nblends, ==, q.nblends);
+		REQUIRE_I(p.send_partners, ==, q.send_partners);
+		REQUIRE_I(p.recv_partners, ==, q.recv_partners);
+		for (size_t i = 0; i < q.nsends; i++)
+			REQUIRE_T(same_message(&mt[q.sends[i]], &m[p.sends[i]]));
+		for (size_t i = 0; i < q.nrecvs; i++)
+			REQUIRE_T(same_message(&mt[q.recvs[i]], &m[p.recvs[i]]));
+		REQUIRE_T(cs_schedule_rank(t, st, (r + 1) % cs_schedule_ranks(s)).nsends == 0 ||
+		          cs_schedule_ranks(s) == 1);
+	}
+	size_t nf, tf;
+	const struct cs_piece *f = cs_schedule_final(s, &nf), *ft = cs_schedule_final(t, &tf);
+	size_t k = 0;
+	for (size_t i = 0; i < nf; i++)
+		if (f[i].rank == r) {
+			REQUIRE(k < tf && ft[k].begin == f[i].begin && ft[k].end == f[i].end, "final %zu", i);
+			k++;
+		}
+	REQUIRE_I(k, ==, tf);
+}
+
+static char *to_json(const cs_schedule *s, size_t *len)
+{
+	char *text;
+	struct cs_err err;
+	REQUIRE(cs_schedule_to_json(s, &text, len, &err) == CS_OK, "%s", err.msg);
+	return text;
+}
+
+START_TEST(slices_hold_the_records)
+{
+	const char *alg = cs_algorithm_name((size_t)_i);
+	const int32_t ns[] = {1, 2, 3, 7, 12, 100, 1000};
+	for (size_t z = 0; z < sizeof ns / sizeof *ns; z++) {
+		const int32_t n = ns[z];
+		struct cs_err err;
+		if (cs_algorithm_supports(alg, n, &err) != CS_OK)
+			continue;
+		cs_schedule *s = plan_ok(alg, n, 64, 48);
+		size_t total_m = 0, total_b = 0, total_f = 0, whole_m = 0, whole_b = 0, nf;
+		for (int32_t st = 1; st <= cs_schedule_stages(s); st++) {
+			size_t c;
+			cs_schedule_messages(s, st, &c);
+			whole_m += c;
+			cs_schedule_blends(s, st, &c);
+			whole_b += c;
+		}
+		for (int32_t r = 0; r < n; r++) {
+			cs_schedule *t = NULL;
+			REQUIRE(cs_schedule_slice(s, r, &t, &err) == CS_OK, "%s N=%d rank %d: %s", alg, (int)n,
+			        (int)r, err.msg);
+			REQUIRE_I(cs_schedule_slice_rank(t), ==, r);
+			REQUIRE_I(cs_schedule_depth(t, r), ==, cs_schedule_depth(s, r));
+			REQUIRE_T(cs_schedule_order(t) == NULL);
+			REQUIRE_I(cs_schedule_stages(t), ==, cs_schedule_stages(s));
+			validate_ok(t);
+			for (int32_t st = 1; st <= cs_schedule_stages(t); st++) {
+				size_t c;
+				cs_schedule_messages(t, st, &c);
+				total_m += c;
+				cs_schedule_blends(t, st, &c);
+				total_b += c;
+			}
+			cs_schedule_final(t, &nf);
+			total_f += nf;
+			/* every rank of a small N, a sample of the large ones (the
+			 * filter is O(records) a rank) */
+			if (n <= 100 || r % 97 == 0 || r == n - 1)
+				check_slice_records(s, t, r);
+			if (r < 3) {
+				/* JSON round trip, byte-identical */
+				size_t l1, l2;
+				char *j1 = to_json(t, &l1);
+				cs_schedule *u = NULL;
+				REQUIRE(cs_schedule_from_json(j1, l1, &u, &err) == CS_OK, "%s", err.msg);
+				REQUIRE_I(cs_schedule_slice_rank(u), ==, r);
+				char *j2 = to_json(u, &l2);
+				REQUIRE(l1 == l2 && memcmp(j1, j2, l1) == 0, "%s N=%d rank %d: round trip differs",
+				        alg, (int)n, (int)r);
+				REQUIRE_T(strstr(j1, "\"slice\"") != NULL);
+				free(j1);
+				free(j2);
+				cs_schedule_free(u);
+			}
+			cs_schedule_free(t);
+		}
+		/* every message is in its two ranks' slices, every blend and piece in one */
+		cs_schedule_final(s, &nf);
+		REQUIRE_I(total_m, ==, 2 * whole_m);
+		REQUIRE_I(total_b, ==, whole_b);
+		REQUIRE_I(total_f, ==, nf);
+		cs_schedule_free(s);
+	}
+}
+END_TEST
+
+START_TEST(slice_refusals)
+{
+	cs_schedule *s = plan_ok("2-3-swap", 7, 100, 1), *t = NULL, *u = NULL;
+	struct cs_err err;
+	ck_assert_int_eq(cs_schedule_slice(s, 7, &t, &err), CS_EINVAL);
+	ck_assert_ptr_null(t);
+	ck_assert_int_eq(cs_schedule_slice(s, -1, &t, &err), CS_EINVAL);
+	ck_assert_int_eq(cs_schedule_slice(s, 3, &t, &err), CS_OK);
+	ck_assert_int_eq(cs_schedule_slice(t, 3, &u, &err), CS_EINVAL);
+	ck_assert_msg(strstr(err.msg, "already rank 3's slice") != NULL, "%s", err.msg);
+	ck_assert_int_eq(cs_schedule_depth(t, 2), -1);
+	/* a slice's JSON with a record of another rank is refused, by path */
+	size_t len;
+	char *text = to_json(t, &len);
+	size_t off = 0;
+	while (off + 9 <= len && memcmp(text + off, "\"rank\": 3", 9) != 0)
+		off++;
+	REQUIRE_T(off + 9 <= len);
+	text[off + 8] = '2';
+	ck_assert_int_eq(cs_schedule_from_json(text, len, &u, &err), CS_EINVALID);
+	ck_assert_msg(strstr(err.msg, "in rank 3's slice") != NULL, "%s", err.msg);
+	free(text);
+	cs_schedule_free(t);
+	cs_schedule_free(s);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *su = suite_create("program");
@@ -184,6 +375,8 @@ int main(void)
 	tcase_add_loop_test(tc, every_algorithm_every_n, 0, (int)cs_algorithm_count());
 	tcase_add_test(tc, out_of_range_queries);
 	tcase_add_test(tc, loaded_out_of_order);
+	tcase_add_loop_test(tc, slices_hold_the_records, 0, (int)cs_algorithm_count());
+	tcase_add_test(tc, slice_refusals);
 	suite_add_tcase(su, tc);
 	SRunner *sr = srunner_create(su);
 	srunner_run_all(sr, CK_NORMAL);

@@ -87,6 +87,10 @@ CS_API enum cs_status cs_cost_predict(const cs_cost *c, const struct cs_net *net
  * plus blend time; 0 outside 1..stages.  net is not checked: pass one that
  * cs_cost_predict() accepted. */
 CS_API double cs_cost_stage_time(const cs_cost *c, int32_t stage, const struct cs_net *net);
+/* Equation 8 for one rank, summed over stages (its own records only: on a
+ * slice, exact for the slice's rank); 0 for a rank outside 0..N-1.  net as
+ * for cs_cost_stage_time(). */
+CS_API double cs_cost_rank_time(const cs_cost *c, int32_t rank, const struct cs_net *net);
 
 /* Section 5's and Figure 7's statistics of one algorithm over many N:
  * zero-initialise, add each schedule's cost, then read the fields (means

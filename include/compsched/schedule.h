@@ -87,7 +87,7 @@ CS_API int32_t cs_schedule_ranks(const cs_schedule *s);
 CS_API int64_t cs_schedule_width(const cs_schedule *s);
 CS_API int64_t cs_schedule_height(const cs_schedule *s);
 CS_API int64_t cs_schedule_pixels(const cs_schedule *s);
-/* The visibility order, front to back: N ranks. */
+/* The visibility order, front to back: N ranks; NULL for a slice. */
 CS_API const int32_t *cs_schedule_order(const cs_schedule *s);
 CS_API int32_t cs_schedule_stages(const cs_schedule *s);
 
@@ -123,13 +123,35 @@ struct cs_rank_stage {
  * and NULL for an out-of-range stage or rank.  O(1). */
 CS_API struct cs_rank_stage cs_schedule_rank(const cs_schedule *s, int32_t stage, int32_t rank);
 
+/* Slices.  cs_schedule_slice() makes rank `rank`'s part of a whole schedule
+ * as a new schedule (*out, the caller frees it with cs_schedule_free()):
+ * the header, the rank's depth in the visibility order, per stage the
+ * messages it sends or receives (in the whole schedule's order), its blend
+ * records, its own entries of each group it is in (one group record of
+ * those entries: the rank and its piece), and its final pieces; no tree (count 0)
+ * and no order (cs_schedule_order() gives NULL).  Every accessor works on
+ * it; cs_schedule_rank() knows the slice's own rank only (others get an
+ * empty program).  CS_EINVAL for a rank out of range or a slice of a slice.
+ * A slice of a log-depth schedule holds O(stages) records whatever N. */
+CS_API enum cs_status cs_schedule_slice(const cs_schedule *s, int32_t rank, cs_schedule **out,
+                                        struct cs_err *err);
+/* The rank a slice is of; -1 for a whole schedule. */
+CS_API int32_t cs_schedule_slice_rank(const cs_schedule *s);
+/* Rank `rank`'s position in the visibility order (0 = front); -1 for a rank
+ * out of range, or another rank than a slice's own.  O(N) on a whole
+ * schedule, O(1) on a slice. */
+CS_API int32_t cs_schedule_depth(const cs_schedule *s, int32_t rank);
+
 /* Check every rule of the model above: field ranges, messages that read data
  * the sender holds, blends whose sources' data has arrived and whose sources
  * are depth-adjacent layers in front-to-back order, groups that agree with
  * the data each rank holds, a tree whose leaves are the visibility order and
  * whose nodes name every group once, and a final list that partitions
  * [0, P) into fully composited pieces.  On failure err->msg names the field
- * by its JSON path, e.g. "stages[2].messages[17].end: 1048577 > pixels". */
+ * by its JSON path, e.g. "stages[2].messages[17].end: 1048577 > pixels".
+ * A slice is checked for what it shows alone: its records' ranges and
+ * types, and that each is its rank's; the rules across ranks were checked
+ * on the whole schedule where it was planned. */
 CS_API enum cs_status cs_schedule_validate(const cs_schedule *s, struct cs_err *err);
 
 #ifdef __cplusplus
