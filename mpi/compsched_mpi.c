@@ -271,16 +271,128 @@ static enum cs_status make_schedule(const struct args *a, const char *alg, cs_sc
 	return st;
 }
 
-static enum cs_status make_layers(const struct args *a, const cs_schedule *s, cs_layers **l,
-                                  struct cs_err *err)
+static enum cs_status make_layers(const struct args *a, const cs_schedule *s,
+                                  const int32_t *order, cs_layers **l, struct cs_err *err)
 {
 	if (a->images)
 		return cs_layers_npy(a->images, cs_schedule_ranks(s), cs_schedule_width(s),
 		                     cs_schedule_height(s), a->clamp, l, err);
 	struct cs_scene_params sp = {a->scene ? a->scene : "full", cs_schedule_ranks(s),
 	                             cs_schedule_width(s), cs_schedule_height(s), a->seed, a->coverage,
-	                             cs_schedule_order(s)};
+	                             order};
 	return cs_layers_scene(&sp, l, err);
+}
+
+/* The schedule of a run, as every rank holds it: rank 0 makes and checks
+ * the whole schedule (plans or loads it), cuts each rank's slice and
+ * scatters them, one MPI_Scatterv of their JSON, which each rank loads (and
+ * so validates as a slice); the visibility order, which the scenes need,
+ * is broadcast.  No other rank holds the whole schedule. */
+struct job {
+	cs_schedule *whole; /* rank 0 only */
+	cs_schedule *mine;  /* this rank's slice */
+	int32_t *order;     /* the visibility order, N ranks */
+};
+
+static void job_free(struct job *j)
+{
+	cs_schedule_free(j->whole);
+	cs_schedule_free(j->mine);
+	free(j->order);
+	*j = (struct job){0};
+}
+
+/* Rank 0: every slice's JSON, one after another in *buf, sizes in len. */
+static enum cs_status pack_slices(const cs_schedule *s, char **buf, int *len, struct cs_err *err)
+{
+	size_t total = 0, cap = 0;
+	enum cs_status st = CS_OK;
+	*buf = NULL;
+	for (int r = 0; r < nranks && st == CS_OK; r++) {
+		cs_schedule *t;
+		char *text = NULL;
+		size_t n = 0;
+		if ((st = cs_schedule_slice(s, r, &t, err)) != CS_OK)
+			break;
+		st = cs_schedule_to_json(t, &text, &n, err);
+		cs_schedule_free(t);
+		if (st == CS_OK && n > (size_t)INT_MAX - total)
+			st = cs__fail(err, CS_ELIMIT,
+			              "the ranks' slices take more than 2 GiB, beyond one MPI_Scatterv");
+		if (st == CS_OK && total + n > cap) {
+			size_t c = cap ? cap : (size_t)1 << 16;
+			while (c < total + n)
+				c *= 2;
+			char *q = realloc(*buf, c);
+			if (q) {
+				*buf = q;
+				cap = c;
+			} else {
+				st = cs__fail(err, CS_ENOMEM, "out of memory packing the slices");
+			}
+		}
+		if (st == CS_OK) {
+			memcpy(*buf + total, text, n);
+			len[r] = (int)n;
+			total += n;
+		}
+		free(text);
+	}
+	if (st != CS_OK) {
+		free(*buf);
+		*buf = NULL;
+	}
+	return st;
+}
+
+static int get_job(const struct args *a, const char *alg, enum cs_format fmt, struct job *j,
+                   struct cs_err *err)
+{
+	*j = (struct job){0};
+	int rc = 0;
+	if (me == 0) {
+		rc = make_schedule(a, alg, &j->whole, err) != CS_OK;
+		if (!rc && cs_schedule_ranks(j->whole) != nranks)
+			rc = snprintf(err->msg, sizeof err->msg,
+			              "the schedule is for %d ranks but the job has %d (mpirun -np %d)",
+			              (int)cs_schedule_ranks(j->whole), nranks,
+			              (int)cs_schedule_ranks(j->whole)) > 0;
+		if (!rc)
+			rc = exec_check(j->whole, fmt, err) != CS_OK;
+	}
+	char *buf = NULL, *text = NULL;
+	int *len = me == 0 ? malloc((size_t)nranks * sizeof *len) : NULL,
+	    *at = me == 0 ? malloc((size_t)nranks * sizeof *at) : NULL, mine = 0;
+	j->order = malloc((size_t)nranks * sizeof *j->order);
+	if (!j->order || (me == 0 && (!len || !at)))
+		rc = snprintf(err->msg, sizeof err->msg, "rank %d: out of memory", me) > 0;
+	if (!rc && me == 0)
+		rc = pack_slices(j->whole, &buf, len, err) != CS_OK;
+	if ((rc = agree(rc ? 2 : 0, err->msg)))
+		goto out;
+	if (me == 0) {
+		memcpy(j->order, cs_schedule_order(j->whole), (size_t)nranks * sizeof *j->order);
+		for (int r = 0, sum = 0; r < nranks; r++) {
+			at[r] = sum;
+			sum += len[r];
+		}
+	}
+	MPI_Bcast(j->order, nranks, MPI_INT32_T, 0, MPI_COMM_WORLD);
+	MPI_Scatter(len, 1, MPI_INT, &mine, 1, MPI_INT, 0, MPI_COMM_WORLD);
+	text = malloc(mine ? (size_t)mine : 1);
+	if (!text)
+		MPI_Abort(MPI_COMM_WORLD, 1); /* the scatter below needs every rank */
+	MPI_Scatterv(buf, len, at, MPI_CHAR, text, mine, MPI_CHAR, 0, MPI_COMM_WORLD);
+	rc = cs_schedule_from_json(text, (size_t)mine, &j->mine, err) != CS_OK;
+	rc = agree(rc ? 2 : 0, err->msg);
+out:
+	free(buf);
+	free(text);
+	free(len);
+	free(at);
+	if (rc)
+		job_free(j);
+	return rc;
 }
 
 /* ---- calibration --------------------------------------------------------- */
@@ -380,9 +492,10 @@ struct timing {
 };
 
 /* Execute R times; keep the fastest repetition's figures (rank 0). */
-static void execute(const cs_schedule *s, cs_layers *l, const struct exec_options *o, int repeat,
+static void execute(const struct job *j, cs_layers *l, const struct exec_options *o, int repeat,
                     struct timing *best, float **image)
 {
+	const cs_schedule *s = j->mine;
 	const int32_t ns = cs_schedule_stages(s);
 	const size_t n = ns ? (size_t)ns : 1;
 	best->total = INFINITY;
@@ -397,7 +510,7 @@ static void execute(const cs_schedule *s, cs_layers *l, const struct exec_option
 	*image = NULL;
 	struct exec *x;
 	struct cs_err err;
-	if (exec_new(MPI_COMM_WORLD, s, l, o, &x, &err) != CS_OK)
+	if (exec_new(MPI_COMM_WORLD, s, j->whole, l, o, &x, &err) != CS_OK)
 		die(&err);
 	for (int rep = 0; rep < repeat; rep++) {
 		struct exec_result r;
@@ -458,17 +571,15 @@ static void predict_stage(const cs_cost *c, int32_t i, const struct cs_net *net,
 static int run_mode(const struct args *a, struct exec_options *o)
 {
 	struct cs_err err = {0};
-	cs_schedule *s = NULL;
 	cs_layers *l = NULL;
 	cs_cost *cost = NULL;
-	int rc = make_schedule(a, a->algorithm, &s, &err) != CS_OK;
-	if (!rc && cs_schedule_ranks(s) != nranks)
-		rc = snprintf(err.msg, sizeof err.msg,
-		              "the schedule is for %d ranks but the job has %d (mpirun -np %d)",
-		              (int)cs_schedule_ranks(s), nranks, (int)cs_schedule_ranks(s)) > 0;
-	if (!rc)
-		rc = exec_check(s, o->format, &err) != CS_OK || make_layers(a, s, &l, &err) != CS_OK ||
-		     cs_cost_create(s, &cost, &err) != CS_OK;
+	struct job j;
+	int rc = get_job(a, a->algorithm, o->format, &j, &err);
+	if (rc)
+		return rc;
+	const cs_schedule *s = j.mine; /* the header and stage count are the whole's */
+	rc = make_layers(a, s, j.order, &l, &err) != CS_OK ||
+	     (me == 0 && cs_cost_create(j.whole, &cost, &err) != CS_OK);
 	struct output img = {.f = NULL}, rep = {.f = NULL};
 	if (!rc && me == 0 && a->output && !output_open(&img, a->output))
 		rc = snprintf(err.msg, sizeof err.msg, "cannot write %s: %s", a->output, strerror(errno)) > 0;
@@ -479,7 +590,7 @@ static int run_mode(const struct args *a, struct exec_options *o)
 		output_abort(&rep);
 		cs_cost_free(cost);
 		cs_layers_free(l);
-		cs_schedule_free(s);
+		job_free(&j);
 		return rc;
 	}
 	struct cs_net net = a->net;
@@ -489,7 +600,7 @@ static int run_mode(const struct args *a, struct exec_options *o)
 		calibrate(o->format, &net, &measured);
 	struct timing t;
 	float *image;
-	execute(s, l, o, a->repeat, &t, &image);
+	execute(&j, l, o, a->repeat, &t, &image);
 	if (me == 0) {
 		const int32_t ns = cs_schedule_stages(s);
 		const size_t bpp = cs_format_bytes(o->format);
@@ -543,7 +654,7 @@ static int run_mode(const struct args *a, struct exec_options *o)
 	timing_free(&t);
 	cs_cost_free(cost);
 	cs_layers_free(l);
-	cs_schedule_free(s);
+	job_free(&j);
 	MPI_Bcast(&rc, 1, MPI_INT, 0, MPI_COMM_WORLD);
 	return rc;
 }
@@ -560,11 +671,7 @@ static void over_op(void *in, void *inout, int *len, MPI_Datatype *dt)
 static double reduce_scatter(const cs_schedule *s, cs_layers *l, int repeat, float **image)
 {
 	const int64_t p = cs_schedule_pixels(s);
-	const int32_t *order = cs_schedule_order(s);
-	int depth = 0;
-	for (int i = 0; i < nranks; i++)
-		if (order[i] == me)
-			depth = i;
+	const int depth = cs_schedule_depth(s, me);
 	/* ranks in visibility order: the operator's order is the rank order */
 	MPI_Comm ordered;
 	MPI_Comm_split(MPI_COMM_WORLD, 0, depth, &ordered);
@@ -635,17 +742,20 @@ static int bench_mode(const struct args *a, struct exec_options *o)
 	}
 	/* MPI's own algorithm first, so every row can give its ratio */
 	struct cs_err err = {0};
-	cs_schedule *s0 = NULL;
+	struct job j0;
 	cs_layers *l0 = NULL;
-	int rc = make_schedule(a, "direct-send", &s0, &err) != CS_OK ||
-	         exec_check(s0, o->format, &err) != CS_OK || make_layers(a, s0, &l0, &err) != CS_OK;
-	if ((rc = agree(rc ? 2 : 0, err.msg))) {
+	int rc = get_job(a, "direct-send", o->format, &j0, &err);
+	if (rc) {
 		free(copy);
-		cs_schedule_free(s0);
+		return rc;
+	}
+	if ((rc = agree(make_layers(a, j0.mine, j0.order, &l0, &err) != CS_OK ? 2 : 0, err.msg))) {
+		free(copy);
+		job_free(&j0);
 		return rc;
 	}
 	float *ref = NULL;
-	const double t_rs = reduce_scatter(s0, l0, a->repeat, &ref);
+	const double t_rs = reduce_scatter(j0.mine, l0, a->repeat, &ref);
 	if (me == 0) {
 		printf("%-22s %12s %12s %10s %14s\n", "algorithm", "measured s", "model s", "model/meas",
 		       "vs reduce_scat");
@@ -657,14 +767,18 @@ static int bench_mode(const struct args *a, struct exec_options *o)
 				printf("%-22s %12s (N = %d not supported)\n", alg, "-", nranks);
 			continue;
 		}
-		cs_schedule *s = NULL;
+		struct job j;
 		cs_cost *c = NULL;
-		rc = make_schedule(a, alg, &s, &err) != CS_OK || cs_cost_create(s, &c, &err) != CS_OK;
-		if ((rc = agree(rc ? 2 : 0, err.msg)))
+		if ((rc = get_job(a, alg, o->format, &j, &err)))
 			break;
+		const cs_schedule *s = j.mine;
+		if ((rc = agree(me == 0 && cs_cost_create(j.whole, &c, &err) != CS_OK ? 2 : 0, err.msg))) {
+			job_free(&j);
+			break;
+		}
 		struct timing t;
 		float *image;
-		execute(s, l0, o, a->repeat, &t, &image);
+		execute(&j, l0, o, a->repeat, &t, &image);
 		if (me == 0) {
 			double model = 0;
 			for (int32_t i = 1; i <= cs_schedule_stages(s); i++) {
@@ -685,12 +799,12 @@ static int bench_mode(const struct args *a, struct exec_options *o)
 		}
 		timing_free(&t);
 		cs_cost_free(c);
-		cs_schedule_free(s);
+		job_free(&j);
 	}
 	free(ref);
 	free(copy);
 	cs_layers_free(l0);
-	cs_schedule_free(s0);
+	job_free(&j0);
 	fflush(stdout);
 	return rc;
 }

@@ -36,7 +36,7 @@ struct exec {
 	cs_layers *layers;
 	struct exec_options opt;
 	int me, n;
-	const cs_schedule *s;
+	const cs_schedule *s, *gather; /* this rank's part; the pieces to gather */
 	enum cs_format fmt;
 	size_t bpp;
 	float opaque;
@@ -389,7 +389,8 @@ static enum cs_status gather(struct exec *e, float *image, double *t)
 	const double t0 = now();
 	const int tag = cs_schedule_stages(e->s) + 1;
 	size_t nf;
-	const struct cs_piece *f = cs_schedule_final(e->s, &nf);
+	/* rank 0 walks every piece (the whole schedule's); a slice lists its own */
+	const struct cs_piece *f = cs_schedule_final(e->gather, &nf);
 	MPI_Datatype px;
 	MPI_Type_contiguous(16, MPI_BYTE, &px);
 	MPI_Type_commit(&px);
@@ -466,8 +467,9 @@ static void engine_free(struct exec *e)
 	free(e->done);
 }
 
-enum cs_status exec_new(MPI_Comm comm, const cs_schedule *s, cs_layers *layers,
-                        const struct exec_options *o, struct exec **out, struct cs_err *err)
+enum cs_status exec_new(MPI_Comm comm, const cs_schedule *s, const cs_schedule *gather_from,
+                        cs_layers *layers, const struct exec_options *o, struct exec **out,
+                        struct cs_err *err)
 {
 	*out = NULL;
 	enum cs_status st = exec_check(s, o->format, err);
@@ -476,7 +478,8 @@ enum cs_status exec_new(MPI_Comm comm, const cs_schedule *s, cs_layers *layers,
 	struct exec *e = calloc(1, sizeof *e);
 	if (!e)
 		return cs__fail(err, CS_ENOMEM, "out of memory");
-	*e = (struct exec){.comm = comm, .s = s, .fmt = o->format, .layers = layers, .opt = *o};
+	*e = (struct exec){.comm = comm, .s = s, .gather = gather_from ? gather_from : s,
+	                   .fmt = o->format, .layers = layers, .opt = *o};
 	MPI_Comm_rank(comm, &e->me);
 	MPI_Comm_size(comm, &e->n);
 	e->bpp = cs_format_bytes(e->fmt);

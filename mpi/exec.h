@@ -40,11 +40,15 @@ struct exec_result {
 enum cs_status exec_check(const cs_schedule *s, enum cs_format f, struct cs_err *err);
 
 /* This rank's executor: its buffers live as long as it does, so repeated
- * runs (timing) reuse them.  It keeps pointers to s and layers, which must
+ * runs (timing) reuse them.  s is this rank's slice (cs_schedule_slice) or
+ * the whole schedule; gather_from, on the rank that gathers (0), the whole
+ * schedule, whose final pieces it collects (NULL elsewhere, or when s is
+ * whole).  It keeps pointers to s, gather_from and layers, which must
  * outlive it.  exec_free() accepts NULL. */
 struct exec;
-enum cs_status exec_new(MPI_Comm comm, const cs_schedule *s, cs_layers *layers,
-                        const struct exec_options *o, struct exec **out, struct cs_err *err);
+enum cs_status exec_new(MPI_Comm comm, const cs_schedule *s, const cs_schedule *gather_from,
+                        cs_layers *layers, const struct exec_options *o, struct exec **out,
+                        struct cs_err *err);
 void exec_free(struct exec *x);
 
 /* Load this rank's partial image and execute its part.  A failure (out of
