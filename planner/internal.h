@@ -67,6 +67,10 @@ void cs_arena_free(struct cs_arena *a);
 struct cs_stage_program {
 	size_t *off, *at;
 	uint32_t *partners;
+	/* whole schedules only (slice.c reads them): each rank's group entries,
+	 * goff N + 1 offsets into gent, an entry (group << 32) | position */
+	size_t *goff;
+	uint64_t *gent;
 };
 
 struct cs_stage_data {
@@ -80,6 +84,8 @@ struct cs_stage_data {
  * out of memory (the stage then has none). */
 bool cs__program_build(cs_schedule *s, int32_t stage);
 void cs__program_free(struct cs_stage_program *p);
+/* The final pieces by rank (whole schedules); false when out of memory. */
+bool cs__final_index(cs_schedule *s);
 
 struct cs_schedule {
 	char *algorithm;
@@ -96,6 +102,9 @@ struct cs_schedule {
 	/* A slice (slice.c): the rank it is of, or -1 for a whole schedule;
 	 * a slice has no order (NULL) but its rank's depth in it, and no tree. */
 	int32_t slice, depth;
+	/* whole schedules: each rank's final pieces, foff N + 1 offsets into
+	 * fat, positions in `final` (program.c) */
+	size_t *foff, *fat;
 };
 
 /* Builder.  Calls never fail individually: an allocation failure sets

@@ -110,35 +110,112 @@ static bool message_lists(const struct cs_message *m, size_t nm, int32_t n, bool
 	return true;
 }
 
-/* A slice keeps its own rank's lists only (N offsets a stage would be most
- * of a slice): off becomes 3 x 2 offsets, partners 2. */
-static bool compact(struct cs_stage_program *p, int32_t r, int32_t n, size_t nm)
+struct keyed {
+	int64_t peer, begin;
+	size_t at;
+};
+
+static int cmp_keyed(const void *x, const void *y)
 {
-	const size_t n1 = (size_t)n + 1, q = (size_t)r;
-	size_t off[6], total = 0;
-	const size_t *from[3];
-	for (int k = 0; k < 3; k++) {
-		const size_t a = p->off[(size_t)k * n1 + q], b = p->off[(size_t)k * n1 + q + 1];
-		from[k] = p->at + (k == 0 ? 0 : k == 1 ? nm : 2 * nm) + a;
-		off[2 * k] = total;
-		total += b - a;
-		off[2 * k + 1] = total;
-	}
-	size_t *at = malloc((total ? total : 1) * sizeof *at), *o = malloc(sizeof off);
-	uint32_t *partners = malloc(2 * sizeof *partners);
-	if (!at || !o || !partners) {
-		free(at);
-		free(o);
-		free(partners);
+	const struct keyed *a = x, *b = y;
+	if (a->peer != b->peer)
+		return a->peer < b->peer ? -1 : 1;
+	if (a->begin != b->begin)
+		return a->begin < b->begin ? -1 : 1;
+	return (a->at > b->at) - (a->at < b->at);
+}
+
+/* A slice's program, in O(its records log its records): no N-sized arrays,
+ * which would be most of a slice.  off: 3 x 2 offsets, partners 2. */
+static bool slice_program(const cs_schedule *s, const struct cs_stage_data *st,
+                          struct cs_stage_program *p)
+{
+	const int32_t r = s->slice;
+	const size_t nm = st->messages.len, nb = st->blends.len;
+	const struct cs_message *m = st->messages.data;
+	const struct cs_blend *b = st->blends.data;
+	struct keyed *k = malloc((nm + nb ? nm + nb : 1) * sizeof *k);
+	p->off = malloc(6 * sizeof *p->off);
+	p->at = malloc((nm + nb ? nm + nb : 1) * sizeof *p->at);
+	p->partners = malloc(2 * sizeof *p->partners);
+	if (!k || !p->off || !p->at || !p->partners) {
+		free(k);
 		return false;
 	}
-	for (int k = 0; k < 3; k++)
-		memcpy(at + off[2 * k], from[k], (off[2 * k + 1] - off[2 * k]) * sizeof *at);
-	memcpy(o, off, sizeof off);
-	partners[0] = p->partners[q];
-	partners[1] = p->partners[(size_t)n + q];
-	cs__program_free(p);
-	*p = (struct cs_stage_program){o, at, partners};
+	size_t n = 0;
+	for (int dir = 0; dir < 3; dir++) {
+		const size_t from = n;
+		if (dir < 2) {
+			for (size_t i = 0; i < nm; i++)
+				if ((dir == 0 ? m[i].src : m[i].dst) == r)
+					k[n++] = (struct keyed){dir == 0 ? m[i].dst : m[i].src, m[i].begin, i};
+		} else {
+			for (size_t i = 0; i < nb; i++)
+				if (b[i].rank == r)
+					k[n++] = (struct keyed){0, b[i].begin, i};
+		}
+		qsort(k + from, n - from, sizeof *k, cmp_keyed);
+		uint32_t peers = 0;
+		for (size_t i = from; i < n; i++) {
+			p->at[i] = k[i].at;
+			peers += i == from || k[i].peer != k[i - 1].peer;
+		}
+		p->off[2 * dir] = from;
+		p->off[2 * dir + 1] = n;
+		if (dir < 2)
+			p->partners[dir] = peers;
+	}
+	free(k);
+	return true;
+}
+
+/* Each rank's group entries of one stage, by group then position. */
+static bool group_entries(const struct cs_stage_data *st, int32_t n, struct cs_stage_program *p)
+{
+	const struct cs_group *g = st->groups.data;
+	size_t total = 0;
+	for (size_t i = 0; i < st->groups.len; i++)
+		total += g[i].size;
+	p->goff = calloc((size_t)n + 1, sizeof *p->goff);
+	p->gent = malloc((total ? total : 1) * sizeof *p->gent);
+	if (!p->goff || !p->gent)
+		return false;
+	for (size_t i = 0; i < st->groups.len; i++)
+		for (uint32_t j = 0; j < g[i].size; j++)
+			if (valid_rank(g[i].ranks[j], n))
+				p->goff[g[i].ranks[j] + 1]++;
+	for (int32_t r = 0; r < n; r++)
+		p->goff[r + 1] += p->goff[r];
+	for (size_t i = 0; i < st->groups.len; i++)
+		for (uint32_t j = 0; j < g[i].size; j++)
+			if (valid_rank(g[i].ranks[j], n))
+				p->gent[p->goff[g[i].ranks[j]]++] = (uint64_t)i << 32 | j;
+	memmove(p->goff + 1, p->goff, (size_t)n * sizeof *p->goff);
+	p->goff[0] = 0;
+	return true;
+}
+
+bool cs__final_index(cs_schedule *s)
+{
+	free(s->foff);
+	free(s->fat);
+	s->fat = NULL;
+	const size_t nf = s->final.len, n = (size_t)s->nranks;
+	const struct cs_piece *f = s->final.data;
+	s->foff = calloc(n + 1, sizeof *s->foff);
+	s->fat = malloc((nf ? nf : 1) * sizeof *s->fat);
+	if (!s->foff || !s->fat)
+		return false;
+	for (size_t i = 0; i < nf; i++)
+		if (valid_rank(f[i].rank, s->nranks))
+			s->foff[f[i].rank + 1]++;
+	for (size_t r = 0; r < n; r++)
+		s->foff[r + 1] += s->foff[r];
+	for (size_t i = 0; i < nf; i++)
+		if (valid_rank(f[i].rank, s->nranks))
+			s->fat[s->foff[f[i].rank]++] = i;
+	memmove(s->foff + 1, s->foff, n * sizeof *s->foff);
+	s->foff[0] = 0;
 	return true;
 }
 
@@ -147,6 +224,12 @@ bool cs__program_build(cs_schedule *s, int32_t stage)
 	struct cs_stage_data *st = &s->stages[stage - 1];
 	struct cs_stage_program *p = &st->prog;
 	cs__program_free(p);
+	if (s->slice >= 0) {
+		if (slice_program(s, st, p))
+			return true;
+		cs__program_free(p);
+		return false;
+	}
 	const int32_t n = s->nranks;
 	const size_t nm = st->messages.len, nb = st->blends.len, n1 = (size_t)n + 1;
 	const struct cs_message *m = st->messages.data;
@@ -172,8 +255,8 @@ bool cs__program_build(cs_schedule *s, int32_t stage)
 			ok = order_run(at + off[r], off[r + 1] - off[r], (const char *)&b[0].begin, sizeof *b);
 	}
 	free(tmp);
-	if (ok && s->slice >= 0)
-		ok = compact(p, s->slice, n, nm);
+	if (ok)
+		ok = group_entries(st, n, p);
 	if (!ok)
 		cs__program_free(p);
 	return ok;
@@ -184,6 +267,8 @@ void cs__program_free(struct cs_stage_program *p)
 	free(p->off);
 	free(p->at);
 	free(p->partners);
+	free(p->goff);
+	free(p->gent);
 	*p = (struct cs_stage_program){0};
 }
 

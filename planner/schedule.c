@@ -44,6 +44,8 @@ void cs_schedule_free(cs_schedule *s)
 	cs_vec_free(&s->final);
 	cs_vec_free(&s->nodes);
 	cs_arena_free(&s->arena);
+	free(s->foff);
+	free(s->fat);
 	free(s->algorithm);
 	free(s->order);
 	free(s);
@@ -264,6 +266,8 @@ enum cs_status cs__finish(cs_schedule *s, struct cs_err *err)
 	for (int32_t i = 0; i < s->nstages; i++)
 		if (!cs__program_build(s, i + 1))
 			return cs__fail(err, CS_ENOMEM, "out of memory indexing stage %d by rank", (int)i + 1);
+	if (s->slice < 0 && !cs__final_index(s))
+		return cs__fail(err, CS_ENOMEM, "out of memory indexing the final pieces by rank");
 	return CS_OK;
 }
 

@@ -54,33 +54,36 @@ enum cs_status cs_schedule_slice(const cs_schedule *s, int32_t rank, cs_schedule
 	for (int32_t st = 1; st <= s->nstages && !t->oom; st++) {
 		size_t ng, nm, nb;
 		const struct cs_group *g = cs_schedule_groups(s, st, &ng);
+		(void)ng;
 		const struct cs_message *m = cs_schedule_messages(s, st, &nm);
 		const struct cs_blend *b = cs_schedule_blends(s, st, &nb);
-		for (size_t i = 0; i < ng; i++) {
-			/* the rank's own entries of the group (a padded binary swap
-			 * rank may stand in twice): 2-3 swap's last group holds all N */
-			uint32_t k = 0;
-			for (uint32_t j = 0; j < g[i].size; j++)
-				k += g[i].ranks[j] == rank;
-			if (!k)
-				continue;
-			int32_t *rk = malloc(k * sizeof *rk);
-			struct cs_range *rg = malloc(k * sizeof *rg);
+		/* the rank's own entries of each group it is in (a padded binary
+		 * swap rank may stand in twice): 2-3 swap's last group holds all
+		 * N, so the entries come from the rank program's group index */
+		const struct cs_stage_program *pg = &s->stages[st - 1].prog;
+		const uint64_t *ge = pg->gent + pg->goff[rank];
+		const size_t nge = pg->goff[rank + 1] - pg->goff[rank];
+		for (size_t i = 0; i < nge;) {
+			const size_t gi = (size_t)(ge[i] >> 32);
+			size_t e = i;
+			while (e < nge && (size_t)(ge[e] >> 32) == gi)
+				e++;
+			int32_t *rk = malloc((e - i) * sizeof *rk);
+			struct cs_range *rg = malloc((e - i) * sizeof *rg);
 			if (!rk || !rg) {
 				free(rk);
 				free(rg);
 				cs_schedule_free(t);
 				return cs__fail(err, CS_ENOMEM, "out of memory slicing rank %d", (int)rank);
 			}
-			k = 0;
-			for (uint32_t j = 0; j < g[i].size; j++)
-				if (g[i].ranks[j] == rank) {
-					rk[k] = rank;
-					rg[k++] = g[i].ranges[j];
-				}
-			cs__add_group(t, st, k, rk, rg);
+			for (size_t q = i; q < e; q++) {
+				rk[q - i] = rank;
+				rg[q - i] = g[gi].ranges[(uint32_t)ge[q]];
+			}
+			cs__add_group(t, st, (uint32_t)(e - i), rk, rg);
 			free(rk);
 			free(rg);
+			i = e;
 		}
 		/* the rank program: its sends, then its receives, each in the
 		 * whole schedule's order, which keeps a canonical schedule's
@@ -101,9 +104,8 @@ enum cs_status cs_schedule_slice(const cs_schedule *s, int32_t rank, cs_schedule
 	}
 	size_t nf;
 	const struct cs_piece *f = cs_schedule_final(s, &nf);
-	for (size_t i = 0; i < nf; i++)
-		if (f[i].rank == rank)
-			cs__add_final(t, rank, f[i].begin, f[i].end);
+	for (size_t i = s->foff[rank]; i < s->foff[rank + 1]; i++)
+		cs__add_final(t, rank, f[s->fat[i]].begin, f[s->fat[i]].end);
 	enum cs_status st = cs__finish(t, err);
 	if (st != CS_OK) {
 		cs_schedule_free(t);

@@ -367,6 +367,56 @@ START_TEST(slice_refusals)
 }
 END_TEST
 
+/* The per-rank size bound of compsched-mpi's scatter, without MPI: every
+ * rank's slice of each log-depth algorithm at N = 65535 (65536 for binary
+ * swap) holds at most 6 messages, 2 blend records and 2 group entries a
+ * stage, so O(log N) records whatever N; and its JSON, what the scatter
+ * sends, at most 16 KiB (sampled ranks).  The counts are what the
+ * constructions give: a binary-swap stage one partner each way (padded
+ * binary swap's stand-in rank twice), a 2-3 swap stage a merge of 2 or 3
+ * groups where a rank's piece meets at most three others', a 234 swap
+ * stage a merge of up to 4.  Direct send and radix-k are not log-depth: a
+ * direct-send slice holds 2 (N - 1) messages, a radix-k slice 2 (k - 1) a
+ * round.  Under valgrind (CS_SWEEP_STRIDE set) N is 4095. */
+START_TEST(slices_are_small)
+{
+	const char *alg = cs_algorithm_name((size_t)_i);
+	if (strcmp(alg, "direct-send") == 0 || strcmp(alg, "radix-k") == 0)
+		return;
+	const bool quick = getenv("CS_SWEEP_STRIDE") != NULL;
+	const int32_t n = strcmp(alg, "binary-swap") == 0 ? (quick ? 4096 : 65536) : (quick ? 4095 : 65535);
+	cs_schedule *s = plan_ok(alg, n, 1024, 1024);
+	const int32_t ns = cs_schedule_stages(s);
+	size_t worst_json = 0;
+	for (int32_t r = 0; r < n; r++) {
+		cs_schedule *t = NULL;
+		struct cs_err err;
+		REQUIRE(cs_schedule_slice(s, r, &t, &err) == CS_OK, "%s rank %d: %s", alg, (int)r, err.msg);
+		for (int32_t st = 1; st <= ns; st++) {
+			size_t nm, nb, ng;
+			cs_schedule_messages(t, st, &nm);
+			cs_schedule_blends(t, st, &nb);
+			const struct cs_group *g = cs_schedule_groups(t, st, &ng);
+			size_t entries = 0;
+			for (size_t i = 0; i < ng; i++)
+				entries += g[i].size;
+			REQUIRE(nm <= 6 && nb <= 2 && entries <= 2,
+			        "%s N=%d rank %d stage %d: %zu messages, %zu blends, %zu group entries", alg,
+			        (int)n, (int)r, (int)st, nm, nb, entries);
+		}
+		if (r % 257 == 0 || r == n - 1) {
+			size_t len;
+			char *text = to_json(t, &len);
+			worst_json = len > worst_json ? len : worst_json;
+			free(text);
+		}
+		cs_schedule_free(t);
+	}
+	REQUIRE(worst_json <= 16384, "%s N=%d: a slice of %zu bytes of JSON", alg, (int)n, worst_json);
+	cs_schedule_free(s);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *su = suite_create("program");
@@ -377,6 +427,7 @@ int main(void)
 	tcase_add_test(tc, loaded_out_of_order);
 	tcase_add_loop_test(tc, slices_hold_the_records, 0, (int)cs_algorithm_count());
 	tcase_add_test(tc, slice_refusals);
+	tcase_add_loop_test(tc, slices_are_small, 0, (int)cs_algorithm_count());
 	suite_add_tcase(su, tc);
 	SRunner *sr = srunner_create(su);
 	srunner_run_all(sr, CK_NORMAL);
