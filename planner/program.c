@@ -4,7 +4,9 @@
  * arrays, and the rank's partner counts.  Built once, by cs__finish, for
  * every schedule the planner or the loader makes; validation, the cost
  * model, the simulator, the executors and the canonical order read it, so
- * that no consumer re-sorts the records by rank.
+ * that no consumer re-sorts the records by rank.  Whole schedules also
+ * index each rank's group entries and final pieces, which cutting a slice
+ * reads; a slice's own program holds its rank's lists only.
  *
  * The orders come from stable counting sorts on the rank keys (O(records +
  * N) a pass), the least significant key first; only a run of one pair of
@@ -106,7 +108,6 @@ static bool message_lists(const struct cs_message *m, size_t nm, int32_t n, bool
 		}
 		partners[r] = np;
 	}
-	/* ranks past the last valid record keep the end offset */
 	return true;
 }
 
