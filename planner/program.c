@@ -11,8 +11,9 @@
  * The orders come from stable counting sorts on the rank keys (O(records +
  * N) a pass), the least significant key first; only a run of one pair of
  * ranks whose begins are out of order (a hand-written file) is sorted by
- * begin.  Records naming a rank outside 0..N-1 are left out: such a file
- * fails validation, which checks the ranks before it reads the index. */
+ * begin.  Records naming a rank outside 0..N-1 are left out: the loader
+ * refuses them, so only a planner bug brings one, and validation, which
+ * checks the ranks before it reads the index, names it. */
 #include <stdlib.h>
 #include <string.h>
 
