@@ -220,6 +220,7 @@ void cs__canonicalize(cs_schedule *s)
 			continue;
 		}
 		struct cs_message *m = mv->data;
+		const size_t nm0 = mv->len, nb0 = s->stages[i].blends.len;
 		permute(m, r0.sends, mv->len, sizeof *m, tmp);
 		size_t k = 0;
 		for (size_t j = 0; j < mv->len; j++) {
@@ -243,7 +244,23 @@ void cs__canonicalize(cs_schedule *s)
 				b[k++] = b[j];
 		}
 		bv->len = k;
-		cs__program_free(&s->stages[i].prog); /* the records moved; cs__finish rebuilds */
+		struct cs_stage_program *p = &s->stages[i].prog;
+		if (mv->len != nm0 || bv->len != nb0) {
+			cs__program_free(p); /* records merged: cs__finish rebuilds */
+			continue;
+		}
+		/* Nothing merged: the records moved to their send (and blend)
+		 * list positions, so those lists become 0, 1, 2, ... and the
+		 * receive lists follow the move; no second build. */
+		size_t *moved_to = (size_t *)(void *)tmp;
+		for (size_t q = 0; q < nm0; q++)
+			moved_to[p->at[q]] = q;
+		for (size_t q = 0; q < nm0; q++) {
+			p->at[nm0 + q] = moved_to[p->at[nm0 + q]];
+			p->at[q] = q;
+		}
+		for (size_t q = 0; q < nb0; q++)
+			p->at[2 * nm0 + q] = q;
 	}
 	free(tmp);
 	struct cs_piece *f = s->final.data;
@@ -264,7 +281,7 @@ enum cs_status cs__finish(cs_schedule *s, struct cs_err *err)
 	if (s->oom)
 		return cs__fail(err, CS_ENOMEM, "out of memory while building the schedule");
 	for (int32_t i = 0; i < s->nstages; i++)
-		if (!cs__program_build(s, i + 1))
+		if (!s->stages[i].prog.off && !cs__program_build(s, i + 1))
 			return cs__fail(err, CS_ENOMEM, "out of memory indexing stage %d by rank", (int)i + 1);
 	if (s->slice < 0 && !cs__final_index(s))
 		return cs__fail(err, CS_ENOMEM, "out of memory indexing the final pieces by rank");
