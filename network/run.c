@@ -594,20 +594,10 @@ static enum cs_status build(struct sim *S, struct cs_err *err)
 				pr[np++] = (struct pair){x->src, x->dst, x->end - x->begin};
 			}
 		} else {
-			size_t *at = calloc((size_t)n + 1, sizeof *at);
-			if (!at) {
-				free(pr);
-				return cs__fail(err, CS_ENOMEM, "out of memory timing the gather");
-			}
-			for (size_t i = 0; i < nf; i++)
-				at[fin[i].rank + 1] += fin[i].rank != 0;
-			for (int32_t r = 0; r < n; r++)
-				at[r + 1] += at[r];
-			np = at[n];
-			for (size_t i = 0; i < nf; i++)
-				if (fin[i].rank != 0)
-					pr[at[fin[i].rank]++] = (struct pair){fin[i].rank, 0, fin[i].end - fin[i].begin};
-			free(at);
+			/* the schedule's final pieces by rank (program.c); rank 0 keeps its own */
+			const size_t *foff = S->s->foff, *fat = S->s->fat;
+			for (size_t i = foff[1]; i < foff[n]; i++)
+				pr[np++] = (struct pair){fin[fat[i]].rank, 0, fin[fat[i]].end - fin[fat[i]].begin};
 		}
 		for (size_t i = 0; i < np;) {
 			size_t j = i;

@@ -19,14 +19,18 @@
 
 #include "internal.h"
 
-struct by_begin {
-	int64_t begin;
+/* A record's position keyed by (peer, begin), for the sorts that cannot
+ * count: a run's begins out of order, and a slice's few records. */
+struct keyed {
+	int64_t peer, begin;
 	size_t at;
 };
 
-static int cmp_by_begin(const void *x, const void *y)
+static int cmp_keyed(const void *x, const void *y)
 {
-	const struct by_begin *a = x, *b = y;
+	const struct keyed *a = x, *b = y;
+	if (a->peer != b->peer)
+		return a->peer < b->peer ? -1 : 1;
 	if (a->begin != b->begin)
 		return a->begin < b->begin ? -1 : 1;
 	return (a->at > b->at) - (a->at < b->at);
@@ -45,14 +49,14 @@ static bool order_run(size_t *at, size_t n, const char *base, size_t stride)
 	}
 	if (sorted)
 		return true;
-	struct by_begin *v = malloc(n * sizeof *v);
+	struct keyed *v = malloc(n * sizeof *v);
 	if (!v)
 		return false;
 	for (size_t i = 0; i < n; i++) {
+		v[i] = (struct keyed){0, 0, at[i]};
 		memcpy(&v[i].begin, base + at[i] * stride, sizeof v[i].begin);
-		v[i].at = at[i];
 	}
-	qsort(v, n, sizeof *v, cmp_by_begin);
+	qsort(v, n, sizeof *v, cmp_keyed);
 	for (size_t i = 0; i < n; i++)
 		at[i] = v[i].at;
 	free(v);
@@ -110,21 +114,6 @@ static bool message_lists(const struct cs_message *m, size_t nm, int32_t n, bool
 		partners[r] = np;
 	}
 	return true;
-}
-
-struct keyed {
-	int64_t peer, begin;
-	size_t at;
-};
-
-static int cmp_keyed(const void *x, const void *y)
-{
-	const struct keyed *a = x, *b = y;
-	if (a->peer != b->peer)
-		return a->peer < b->peer ? -1 : 1;
-	if (a->begin != b->begin)
-		return a->begin < b->begin ? -1 : 1;
-	return (a->at > b->at) - (a->at < b->at);
 }
 
 /* A slice's program, in O(its records log its records): no N-sized arrays,

@@ -44,10 +44,8 @@ enum cs_status cs_schedule_slice(const cs_schedule *s, int32_t rank, cs_schedule
 		return cs__fail(err, CS_EINVAL, "the schedule is already rank %d's slice", (int)s->slice);
 	if (rank < 0 || rank >= s->nranks)
 		return cs__fail(err, CS_EINVAL, "rank %d is not in 0..%d", (int)rank, (int)s->nranks - 1);
-	int32_t depth = 0;
-	while (s->order[depth] != rank)
-		depth++;
-	cs_schedule *t = cs__slice_new(s->algorithm, s->nranks, s->width, s->height, rank, depth);
+	cs_schedule *t = cs__slice_new(s->algorithm, s->nranks, s->width, s->height, rank,
+	                               cs_schedule_depth(s, rank));
 	if (!t)
 		return cs__fail(err, CS_ENOMEM, "out of memory slicing rank %d", (int)rank);
 	cs__set_stages(t, s->nstages);
@@ -63,28 +61,25 @@ enum cs_status cs_schedule_slice(const cs_schedule *s, int32_t rank, cs_schedule
 		const struct cs_stage_program *pg = &s->stages[st - 1].prog;
 		const uint64_t *ge = pg->gent + pg->goff[rank];
 		const size_t nge = pg->goff[rank + 1] - pg->goff[rank];
-		for (size_t i = 0; i < nge;) {
-			const size_t gi = (size_t)(ge[i] >> 32);
-			size_t e = i;
-			while (e < nge && (size_t)(ge[e] >> 32) == gi)
-				e++;
-			int32_t *rk = malloc((e - i) * sizeof *rk);
-			struct cs_range *rg = malloc((e - i) * sizeof *rg);
-			if (!rk || !rg) {
-				free(rk);
-				free(rg);
-				cs_schedule_free(t);
-				return cs__fail(err, CS_ENOMEM, "out of memory slicing rank %d", (int)rank);
-			}
-			for (size_t q = i; q < e; q++) {
-				rk[q - i] = rank;
-				rg[q - i] = g[gi].ranges[(uint32_t)ge[q]];
-			}
-			cs__add_group(t, st, (uint32_t)(e - i), rk, rg);
+		int32_t *rk = malloc((nge ? nge : 1) * sizeof *rk);
+		struct cs_range *rg = malloc((nge ? nge : 1) * sizeof *rg);
+		if (!rk || !rg) {
 			free(rk);
 			free(rg);
-			i = e;
+			cs_schedule_free(t);
+			return cs__fail(err, CS_ENOMEM, "out of memory slicing rank %d", (int)rank);
 		}
+		for (size_t q = 0; q < nge; q++) {
+			rk[q] = rank;
+			rg[q] = g[ge[q] >> 32].ranges[(uint32_t)ge[q]];
+		}
+		for (size_t i = 0, e; i < nge; i = e) { /* one record a group */
+			for (e = i; e < nge && ge[e] >> 32 == ge[i] >> 32; e++)
+				;
+			cs__add_group(t, st, (uint32_t)(e - i), rk + i, rg + i);
+		}
+		free(rk);
+		free(rg);
 		/* the rank program: its sends, then its receives, each in the
 		 * whole schedule's order, which keeps a canonical schedule's
 		 * slice canonical */

@@ -347,13 +347,10 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 	/* the messages by (dst, src, begin): the receivers' programs, in rank
 	 * order (every rank is in range now) */
 	{
-		size_t k = 0;
-		for (int32_t r = 0; r < v->n; r++) {
-			const struct cs_rank_stage p = cs_schedule_rank(v->s, stage, r);
-			for (size_t j = 0; j < p.nrecvs; j++) {
-				const struct cs_message *x = &m[p.recvs[j]];
-				ms[k++] = (struct ref){r, x->src, x->begin, (uint32_t)p.recvs[j], 0};
-			}
+		const struct cs_rank_stage p0 = cs_schedule_rank(v->s, stage, 0);
+		for (size_t k = 0; k < nm; k++) {
+			const struct cs_message *x = &m[p0.recvs[k]];
+			ms[k] = (struct ref){x->dst, x->src, x->begin, (uint32_t)p0.recvs[k], 0};
 		}
 	}
 	for (size_t i = 1; i < nm; i++)
@@ -424,14 +421,14 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 	 * uses of other ranks' data by (rank, src, begin): read in the blend
 	 * programs' (rank, begin) order, then two stable counting passes, by
 	 * src and then by rank. */
-	for (int32_t r = 0; r < v->n; r++) {
-		const struct cs_rank_stage p = cs_schedule_rank(v->s, stage, r);
-		for (size_t k = 0; k < p.nblends; k++) {
-			const struct cs_blend *b = &bl[p.blends[k]];
+	{
+		const struct cs_rank_stage p0 = cs_schedule_rank(v->s, stage, 0);
+		for (size_t k = 0; k < nb; k++) {
+			const struct cs_blend *b = &bl[p0.blends[k]];
 			for (uint32_t j = 0; j < b->nsources; j++)
-				if (b->sources[j] != r)
-					uses[nuses++] = (struct ref){r, b->sources[j], b->begin,
-					                             (uint32_t)p.blends[k], j};
+				if (b->sources[j] != b->rank)
+					uses[nuses++] = (struct ref){b->rank, b->sources[j], b->begin,
+					                             (uint32_t)p0.blends[k], j};
 		}
 	}
 	{
