@@ -92,7 +92,7 @@ struct cs_schedule {
 	int32_t nranks;
 	int64_t width, height, pixels;
 	int32_t *order;
-	int32_t nstages;
+	int32_t nstages, stages_cap;
 	struct cs_stage_data *stages;
 	struct cs_vec final;    /* struct cs_piece */
 	struct cs_vec nodes;    /* struct cs_tree_node */
@@ -111,10 +111,19 @@ struct cs_schedule {
  * s->oom and cs__finish() reports it, which keeps algorithm code linear. */
 cs_schedule *cs__schedule_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
                               const int32_t *order);
+/* An empty schedule without a header, for the loader, which may meet the
+ * records before the header fields (JSON objects are unordered); then
+ * cs__set_header() gives it one (false when out of memory): order NULL is
+ * the identity, and slice >= 0 makes it that rank's slice (no order). */
+cs_schedule *cs__schedule_blank(void);
+bool cs__set_header(cs_schedule *s, const char *algorithm, int32_t nranks, int64_t width,
+                    int64_t height, const int32_t *order, int32_t slice, int32_t depth);
 /* A slice of rank `rank` at depth `depth`, empty (slice.c). */
 cs_schedule *cs__slice_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
                            int32_t rank, int32_t depth);
 void cs__set_stages(cs_schedule *s, int32_t nstages);
+/* Append one empty stage; returns its number (from 1), or 0 (and s->oom). */
+int32_t cs__add_stage(cs_schedule *s);
 void cs__add_group(cs_schedule *s, int32_t stage, uint32_t size, const int32_t *ranks,
                    const struct cs_range *ranges);
 void cs__add_message(cs_schedule *s, int32_t stage, int32_t src, int32_t dst, int64_t begin,

@@ -4,29 +4,52 @@
 
 #include "internal.h"
 
-cs_schedule *cs__schedule_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
-                              const int32_t *order)
+cs_schedule *cs__schedule_blank(void)
 {
 	cs_schedule *s = calloc(1, sizeof *s);
 	if (!s)
 		return NULL;
-	size_t alen = strlen(algorithm);
-	s->algorithm = malloc(alen + 1);
-	s->order = malloc((size_t)nranks * sizeof *s->order);
-	if (!s->algorithm || !s->order) {
-		cs_schedule_free(s);
-		return NULL;
-	}
-	memcpy(s->algorithm, algorithm, alen + 1);
-	s->nranks = nranks;
 	s->slice = -1;
+	cs_vec_init(&s->final, sizeof(struct cs_piece));
+	cs_vec_init(&s->nodes, sizeof(struct cs_tree_node));
+	return s;
+}
+
+bool cs__set_header(cs_schedule *s, const char *algorithm, int32_t nranks, int64_t width,
+                    int64_t height, const int32_t *order, int32_t slice, int32_t depth)
+{
+	size_t alen = strlen(algorithm);
+	char *name = malloc(alen + 1);
+	int32_t *ord = slice < 0 ? malloc((size_t)nranks * sizeof *ord) : NULL;
+	if (!name || (slice < 0 && !ord)) {
+		free(name);
+		free(ord);
+		return false;
+	}
+	memcpy(name, algorithm, alen + 1);
+	for (int32_t i = 0; ord && i < nranks; i++)
+		ord[i] = order ? order[i] : i;
+	free(s->algorithm);
+	free(s->order);
+	s->algorithm = name;
+	s->order = ord;
+	s->nranks = nranks;
 	s->width = width;
 	s->height = height;
 	s->pixels = width * height;
-	for (int32_t i = 0; i < nranks; i++)
-		s->order[i] = order ? order[i] : i;
-	cs_vec_init(&s->final, sizeof(struct cs_piece));
-	cs_vec_init(&s->nodes, sizeof(struct cs_tree_node));
+	s->slice = slice;
+	s->depth = slice < 0 ? 0 : depth;
+	return true;
+}
+
+cs_schedule *cs__schedule_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
+                              const int32_t *order)
+{
+	cs_schedule *s = cs__schedule_blank();
+	if (s && !cs__set_header(s, algorithm, nranks, width, height, order, -1, 0)) {
+		cs_schedule_free(s);
+		return NULL;
+	}
 	return s;
 }
 
@@ -51,6 +74,13 @@ void cs_schedule_free(cs_schedule *s)
 	free(s);
 }
 
+static void init_stage(struct cs_stage_data *st)
+{
+	cs_vec_init(&st->groups, sizeof(struct cs_group));
+	cs_vec_init(&st->messages, sizeof(struct cs_message));
+	cs_vec_init(&st->blends, sizeof(struct cs_blend));
+}
+
 void cs__set_stages(cs_schedule *s, int32_t nstages)
 {
 	if (nstages <= 0)
@@ -60,12 +90,33 @@ void cs__set_stages(cs_schedule *s, int32_t nstages)
 		s->oom = true;
 		return;
 	}
-	s->nstages = nstages;
-	for (int32_t i = 0; i < nstages; i++) {
-		cs_vec_init(&s->stages[i].groups, sizeof(struct cs_group));
-		cs_vec_init(&s->stages[i].messages, sizeof(struct cs_message));
-		cs_vec_init(&s->stages[i].blends, sizeof(struct cs_blend));
+	s->nstages = s->stages_cap = nstages;
+	for (int32_t i = 0; i < nstages; i++)
+		init_stage(&s->stages[i]);
+}
+
+int32_t cs__add_stage(cs_schedule *s)
+{
+	if (s->nstages == INT32_MAX) {
+		s->oom = true;
+		return 0;
 	}
+	if (s->nstages == s->stages_cap) {
+		/* doubling: a file's stage count is known only at its end */
+		int32_t cap = s->stages_cap > INT32_MAX / 2 ? INT32_MAX
+		            : s->stages_cap ? 2 * s->stages_cap : 8;
+		struct cs_stage_data *grown = realloc(s->stages, (size_t)cap * sizeof *grown);
+		if (!grown) {
+			s->oom = true;
+			return 0;
+		}
+		s->stages = grown;
+		s->stages_cap = cap;
+	}
+	struct cs_stage_data *st = &s->stages[s->nstages];
+	memset(st, 0, sizeof *st);
+	init_stage(st);
+	return ++s->nstages;
 }
 
 static struct cs_stage_data *stage_at(cs_schedule *s, int32_t stage)

@@ -22,17 +22,11 @@
 cs_schedule *cs__slice_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
                            int32_t rank, int32_t depth)
 {
-	int32_t zero = 0;
-	/* one order entry keeps cs__schedule_new's allocation simple; it is
-	 * then dropped: a slice has no order */
-	cs_schedule *s = cs__schedule_new(algorithm, 1, width, height, &zero);
-	if (!s)
+	cs_schedule *s = cs__schedule_blank();
+	if (s && !cs__set_header(s, algorithm, nranks, width, height, NULL, rank, depth)) {
+		cs_schedule_free(s);
 		return NULL;
-	free(s->order);
-	s->order = NULL;
-	s->nranks = nranks;
-	s->slice = rank;
-	s->depth = depth;
+	}
 	return s;
 }
 
