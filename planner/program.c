@@ -242,7 +242,7 @@ bool cs__program_build(cs_schedule *s, int32_t stage)
 				tmp[k++] = i;
 		size_t *off = p->off + 2 * n1, *at = p->at + 2 * nm;
 		by_rank(b, tmp, k, n, off, at);
-		for (int32_t r = 0; r < n && ok; r++)
+		for (int32_t r = 0; r < n && ok && k; r++)
 			ok = order_run(at + off[r], off[r + 1] - off[r], (const char *)&b[0].begin, sizeof *b);
 	}
 	free(tmp);

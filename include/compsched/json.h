@@ -27,7 +27,10 @@ CS_API enum cs_status cs_schedule_to_json(const cs_schedule *s, char **text, siz
  * a schedule that loads is a valid schedule.  Errors name the JSON path. */
 CS_API enum cs_status cs_schedule_from_json(const char *text, size_t length, cs_schedule **out,
                                             struct cs_err *err);
-/* `path` "-" reads standard input. */
+/* The same from a stream, read to its end in pieces (never held whole);
+ * the stream stays the caller's. */
+CS_API enum cs_status cs_schedule_read_json(FILE *in, cs_schedule **out, struct cs_err *err);
+/* `path` "-" reads standard input; messages start with the path. */
 CS_API enum cs_status cs_schedule_load(const char *path, cs_schedule **out, struct cs_err *err);
 
 #ifdef __cplusplus
