@@ -1,5 +1,7 @@
-/* Schedule JSON (planner/json.c): golden files byte for byte, lossless
- * round trips, and a named error for every malformed input. */
+/* Schedule JSON (planner/json_read.c on jsonpull.c, json_write.c): golden
+ * files byte for byte, lossless round trips, the stream and the text
+ * readers agreeing, fields in any order, and a named error for every
+ * malformed input. */
 #include <errno.h>
 #include <unistd.h>
 
@@ -181,6 +183,317 @@ START_TEST(unreadable_files)
 }
 END_TEST
 
+
+/* The schedule read back from a stream of `text` (in 64 KiB pieces). */
+static enum cs_status from_stream(const char *text, size_t len, cs_schedule **out,
+                                  struct cs_err *err)
+{
+	FILE *f = tmpfile();
+	ck_assert_ptr_nonnull(f);
+	ck_assert_uint_eq(fwrite(text, 1, len, f), len);
+	rewind(f);
+	enum cs_status st = cs_schedule_read_json(f, out, err);
+	fclose(f);
+	return st;
+}
+
+/* Both readers: the same status and message, and on success the same
+ * schedule (its JSON); returns the status. */
+static enum cs_status both_readers(const char *text, size_t len, char *msg, size_t cap)
+{
+	cs_schedule *a, *b;
+	struct cs_err ea, eb;
+	enum cs_status sa = cs_schedule_from_json(text, len, &a, &ea);
+	enum cs_status sb = from_stream(text, len, &b, &eb);
+	ck_assert_int_eq(sa, sb);
+	if (sa == CS_OK) {
+		char *ja = json_of(a), *jb = json_of(b);
+		ck_assert_str_eq(ja, jb);
+		free(ja);
+		free(jb);
+		cs_schedule_free(a);
+		cs_schedule_free(b);
+		if (msg)
+			msg[0] = '\0';
+	} else {
+		ck_assert_str_eq(ea.msg, eb.msg);
+		ck_assert_ptr_null(a);
+		ck_assert_ptr_null(b);
+		if (msg)
+			snprintf(msg, cap, "%s", ea.msg);
+	}
+	return sa;
+}
+
+/* Files of many 64 KiB pieces: every token may straddle a boundary */
+START_TEST(stream_and_text_agree)
+{
+	const char *algs[] = {"2-3-swap", "direct-send", "radix-k", "tree"};
+	const int32_t ns[] = {300, 120, 500, 2000};
+	for (int i = 0; i < 4; i++) {
+		cs_schedule *s = plan_ok(algs[i], ns[i], 1024, 1024);
+		char *text = json_of(s);
+		const size_t len = strlen(text);
+		REQUIRE(len > 4 * 65536, "%s: %zu bytes, want several pieces", algs[i], len);
+		ck_assert_int_eq(both_readers(text, len, NULL, 0), CS_OK);
+		cs_schedule *back;
+		struct cs_err err;
+		ck_assert_int_eq(from_stream(text, len, &back, &err), CS_OK);
+		char *again = json_of(back);
+		ck_assert_str_eq(again, text);
+		free(again);
+		cs_schedule_free(back);
+		/* an error far into the file is located alike: a '}' turned
+		 * into ']' on line 4000 */
+		char *p = text;
+		for (int line = 1; line < 4000; line++)
+			p = strchr(p, '\n') + 1;
+		char *brace = strchr(p, '}');
+		*brace = ']';
+		char msg[CS_ERR_MSG_SIZE];
+		ck_assert_int_eq(both_readers(text, len, msg, sizeof msg), CS_EPARSE);
+		char want[64];
+		snprintf(want, sizeof want, "at line 4000, column %d:", (int)(brace - p) + 1);
+		REQUIRE(strstr(msg, want) != NULL, "%s: '%s' lacks '%s'", algs[i], msg, want);
+		free(text);
+		cs_schedule_free(s);
+	}
+}
+END_TEST
+
+/* Rebuild every object of x with its fields in reverse order. */
+static cJSON *reversed(const cJSON *x)
+{
+	if (cJSON_IsArray(x)) {
+		cJSON *a = cJSON_CreateArray();
+		const cJSON *e;
+		cJSON_ArrayForEach(e, x) cJSON_AddItemToArray(a, reversed(e));
+		return a;
+	}
+	if (!cJSON_IsObject(x))
+		return cJSON_Duplicate(x, true);
+	cJSON *o = cJSON_CreateObject();
+	const cJSON *last = x->child;
+	while (last && last->next)
+		last = last->next;
+	for (const cJSON *e = last; e; e = e == x->child ? NULL : e->prev)
+		cJSON_AddItemToObject(o, e->string, reversed(e));
+	return o;
+}
+
+/* JSON objects are unordered: "final" before "ranks", "end" before "src"
+ * (Python's json.dump(sort_keys=True) does much the same) */
+START_TEST(fields_in_any_order)
+{
+	const char *algs[] = {"2-3-swap", "234-swap", "telescoping-binary-swap", "radix-k"};
+	for (int i = 0; i < 4; i++) {
+		cs_schedule *s = plan_ok(algs[i], 13, 64, 8);
+		char *text = json_of(s);
+		cJSON *doc = cJSON_Parse(text);
+		cJSON *rev = reversed(doc);
+		char *rtext = cJSON_Print(rev);
+		REQUIRE(strncmp(rtext, "{\n\t\"final\"", 10) == 0, "%.20s", rtext);
+		ck_assert_int_eq(both_readers(rtext, strlen(rtext), NULL, 0), CS_OK);
+		cs_schedule *back;
+		struct cs_err err;
+		ck_assert_int_eq(cs_schedule_from_json(rtext, strlen(rtext), &back, &err), CS_OK);
+		char *again = json_of(back);
+		ck_assert_str_eq(again, text);
+		free(again);
+		cs_schedule_free(back);
+		/* a slice too */
+		cs_schedule *sl;
+		ck_assert_int_eq(cs_schedule_slice(s, 5, &sl, &err), CS_OK);
+		char *stext = json_of(sl);
+		cJSON *sdoc = cJSON_Parse(stext), *srev = reversed(sdoc);
+		char *srtext = cJSON_PrintUnformatted(srev);
+		ck_assert_int_eq(both_readers(srtext, strlen(srtext), NULL, 0), CS_OK);
+		ck_assert_int_eq(cs_schedule_from_json(srtext, strlen(srtext), &back, &err), CS_OK);
+		again = json_of(back);
+		ck_assert_str_eq(again, stext);
+		free(again);
+		cs_schedule_free(back);
+		free(srtext);
+		cJSON_Delete(srev);
+		cJSON_Delete(sdoc);
+		free(stext);
+		cs_schedule_free(sl);
+		free(rtext);
+		cJSON_Delete(rev);
+		cJSON_Delete(doc);
+		free(text);
+		cs_schedule_free(s);
+	}
+}
+END_TEST
+
+/* Syntax errors say what was expected, at the byte that broke it */
+START_TEST(syntax_is_strict)
+{
+	static const struct {
+		const char *text, *needle;
+	} bad[] = {
+		{"{\"a\": [1, 2,]}", "line 1, column 13: expected a value"},
+		{"{\"a\": 1,}", "line 1, column 9: expected a field name in double quotes"},
+		{"{\"a\" 1}", "line 1, column 6: expected ':' after the field name"},
+		{"{\"a\": 1 \"b\": 2}", "line 1, column 9: expected ',' or '}'"},
+		{"{\"a\": [1 2]}", "line 1, column 10: expected ',' or ']'"},
+		{"{\"a\": 01}", "line 1, column 8: a bad number"},
+		{"{\"a\": 1.}", "line 1, column 9: a bad number (a digit must follow '.')"},
+		{"{\"a\": 1e+}", "line 1, column 10: a bad number (a digit must follow the exponent)"},
+		{"{\"a\": -}", "line 1, column 8: a bad number"},
+		{"{\"a\": +1}", "line 1, column 7: expected a value"},
+		{"{\"a\": tru}", "line 1, column 7: expected a value"},
+		{"{\"a\": \"x\ty\"}", "line 1, column 9: a control character in a string (write it as \\u0009)"},
+		{"{\"a\": \"\\x\"}", "line 1, column 8: a bad escape in a string"},
+		{"{\"a\": \"\\ud800\"}", "line 1, column 8: a bad escape in a string"},
+		{"{\"a\": \"\\udc00\\ud800\"}", "line 1, column 8: a bad escape in a string"},
+		{"{\"a\": \"\\u12g4\"}", "line 1, column 8: a bad escape in a string"},
+		{"{\"a\":\n\n  \"abc", "line 3, column 6 (the input ends too early)"},
+		{"{\"a\": [1, 2", "line 1, column 11 (the input ends too early)"},
+		{"{\"a\": 12", "line 1, column 8 (the input ends too early)"},
+		{"{\"a\": fal", "line 1, column 9 (the input ends too early)"},
+		{"{}\n\n   {}", "text after the document at line 3, column 4"},
+		{"\xef\xbb\xbf{}", "line 1, column 1: expected a value"},
+	};
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		char msg[CS_ERR_MSG_SIZE];
+		enum cs_status st = both_readers(bad[i].text, strlen(bad[i].text), msg, sizeof msg);
+		REQUIRE(st == CS_EPARSE, "%s: %s", bad[i].text, cs_status_str(st));
+		REQUIRE(strstr(msg, bad[i].needle) != NULL, "%s: '%s' lacks '%s'", bad[i].text, msg,
+		        bad[i].needle);
+	}
+	/* a number ending the stream, after the buffer moved (found by the
+	 * fuzzer), and a header field holding an array */
+	char msg0[CS_ERR_MSG_SIZE];
+	ck_assert_int_eq(both_readers(" 0", 2, msg0, sizeof msg0), CS_EFORMAT);
+	ck_assert_str_eq(msg0, "the document: expected an object, got a number");
+	static const char arr[] = "{\"format\": [0, {\"a\": 2}], \"ranks\": 3}";
+	ck_assert_int_eq(both_readers(arr, strlen(arr), msg0, sizeof msg0), CS_EFORMAT);
+	ck_assert_str_eq(msg0, "format: expected \"compsched-schedule\"");
+	/* a NUL byte is not JSON text */
+	char msg[CS_ERR_MSG_SIZE];
+	ck_assert_int_eq(both_readers("{}\0", 3, msg, sizeof msg), CS_EPARSE);
+	ck_assert_ptr_nonnull(strstr(msg, "text after the document at line 1, column 3"));
+	/* unknown fields may hold anything, nested up to 1000 levels */
+	cJSON *d = doc_of("2-3-swap", 3, 4, 1);
+	char *text = cJSON_PrintUnformatted(d);
+	char *deep = malloc(strlen(text) + 5000);
+	for (int levels = 999; levels <= 1001; levels += 2) {
+		int k = sprintf(deep, "{\"later\": ");
+		for (int l = 0; l < levels; l++) {
+			if (l % 2)
+				k += sprintf(deep + k, "{\"x\": ");
+			else
+				deep[k++] = '[';
+		}
+		for (int l = levels - 1; l >= 0; l--)
+			deep[k++] = l % 2 ? '}' : ']';
+		sprintf(deep + k, ", %s", text + 1);
+		enum cs_status st = both_readers(deep, strlen(deep), msg, sizeof msg);
+		if (levels < 1000)
+			REQUIRE(st == CS_OK, "%d levels: %s", levels, msg);
+		else
+			REQUIRE(st == CS_EFORMAT && strstr(msg, "nested deeper than 1000 levels"), "%s", msg);
+	}
+	free(deep);
+	free(text);
+	cJSON_Delete(d);
+}
+END_TEST
+
+/* What the schema says beyond types: a field given twice, a leaf with
+ * children, escapes in names and keys, the header's problems first */
+START_TEST(schema_details)
+{
+	cJSON *d = doc_of("2-3-swap", 5, 10, 1);
+	char *text = cJSON_PrintUnformatted(d);
+	char *p = strstr(text, "\"dst\":");
+	ck_assert_ptr_nonnull(p);
+	/* "src": 0, "dst" -> "src": 0, "src": 0, ... : the field twice */
+	char *twice = malloc(strlen(text) + 32);
+	const char *src = strstr(text, "{\"src\":");
+	size_t pre = (size_t)(src - text) + 1;
+	memcpy(twice, text, pre);
+	sprintf(twice + pre, "\"src\":1,%s", text + pre);
+	expect_text(twice, CS_EFORMAT, "stages[0].messages[0].src: given twice");
+	/* an escaped key is the same key */
+	sprintf(twice + pre, "\"\\u0073rc\":1,%s", text + pre);
+	expect_text(twice, CS_EFORMAT, "stages[0].messages[0].src: given twice");
+	free(twice);
+	cJSON_Delete(d);
+	free(text);
+
+	d = doc_of("2-3-swap", 5, 10, 1);
+	cJSON *leaf = at(d, "tree.children.0");
+	while (!cJSON_GetObjectItemCaseSensitive(leaf, "rank"))
+		leaf = cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(leaf, "children"), 0);
+	cJSON_AddItemToObject(leaf, "children", cJSON_CreateArray());
+	expect(d, CS_EFORMAT, ": a node with a rank is a leaf, but has children");
+	cJSON_Delete(d);
+
+	/* escapes decode, surrogate pairs to one code point */
+	d = doc_of("2-3-swap", 3, 4, 1);
+	cJSON_ReplaceItemInObject(d, "algorithm", cJSON_CreateString("ALG"));
+	text = cJSON_PrintUnformatted(d);
+	char *alg = strstr(text, "\"ALG\"");
+	char *esc = malloc(strlen(text) + 64);
+	memcpy(esc, text, (size_t)(alg - text));
+	sprintf(esc + (alg - text), "\"caf\\u00e9 \\ud83d\\ude00\\t\\/\"%s", alg + 5);
+	cs_schedule *s;
+	struct cs_err err;
+	ck_assert_int_eq(cs_schedule_from_json(esc, strlen(esc), &s, &err), CS_OK);
+	ck_assert_str_eq(cs_schedule_algorithm(s), "caf\xc3\xa9 \xf0\x9f\x98\x80\t/");
+	cs_schedule_free(s);
+	sprintf(esc + (alg - text), "\"a\\u0000b\"%s", alg + 5);
+	expect_text(esc, CS_EFORMAT, "algorithm: holds a NUL character");
+	free(esc);
+	free(text);
+	cJSON_Delete(d);
+
+	/* the header's problem is told before a record's, wherever it is */
+	d = doc_of("2-3-swap", 5, 10, 1);
+	cJSON_ReplaceItemInObject(d, "width", cJSON_CreateString("10"));
+	cJSON_ReplaceItemInObject(at(d, "stages.0.messages.1"), "dst", cJSON_CreateNumber(-1));
+	expect(d, CS_EFORMAT, "width: expected an integer, got a string");
+	cJSON_Delete(d);
+	d = doc_of("2-3-swap", 5, 10, 1);
+	cJSON_DeleteItemFromObject(d, "pixels");
+	cJSON_ReplaceItemInObject(d, "version", cJSON_CreateNumber(7));
+	expect(d, CS_EFORMAT, "version: 7 is not supported");
+	cJSON_Delete(d);
+	d = doc_of("2-3-swap", 5, 10, 1);
+	cJSON_DeleteItemFromObject(d, "pixels");
+	expect(d, CS_EFORMAT, "pixels: missing");
+	cJSON_Delete(d);
+	/* values checked against the header wherever the header comes */
+	d = doc_of("2-3-swap", 5, 10, 1);
+	set_int(d, "order.2", 5);
+	expect(d, CS_EFORMAT, "order[2]: 5 is outside 0..4");
+	set_int(d, "order.2", 2);
+	cJSON_DeleteItemFromArray(at(d, "order"), 4);
+	expect(d, CS_EFORMAT, "order: 4 entries, expected 5");
+	cJSON_Delete(d);
+}
+END_TEST
+
+/* A stream cut anywhere fails cleanly too (sampled prefixes) */
+START_TEST(truncated_stream)
+{
+	cs_schedule *s = plan_ok("2-3-swap", 200, 64, 64);
+	char *text = json_of(s);
+	size_t len = strlen(text);
+	for (size_t cut = 0; cut + 1 < len; cut += 1 + cut / 3) {
+		cs_schedule *back;
+		struct cs_err err;
+		REQUIRE(from_stream(text, cut, &back, &err) == CS_EPARSE, "cut at %zu: %s", cut, err.msg);
+		REQUIRE_T(back == NULL);
+	}
+	free(text);
+	cs_schedule_free(s);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("json");
@@ -193,6 +506,11 @@ int main(void)
 	tcase_add_test(tc, wrong_types_name_the_field);
 	tcase_add_test(tc, extra_fields_and_names);
 	tcase_add_test(tc, unreadable_files);
+	tcase_add_test(tc, stream_and_text_agree);
+	tcase_add_test(tc, fields_in_any_order);
+	tcase_add_test(tc, syntax_is_strict);
+	tcase_add_test(tc, schema_details);
+	tcase_add_test(tc, truncated_stream);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }
