@@ -504,15 +504,18 @@ int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
 	return st == CS_OK ? 0 : fail_err(&err);
 }
 
-/* cJSON's tree of a schedule file takes about ten times the text (the
- * N = 65535 file: 265 MiB of JSON, 2.6 GiB to load); 12 leaves room. */
+/* What loading a schedule file takes, measured (validate's peak RSS over
+ * the file's size, every algorithm at N = 1024 and 16384): 1.0-1.7 times
+ * the text for all but the tree, whose N-sized rank programs outweigh its
+ * few records (3.6-4.4 times a file of a few MiB).  Four times the text
+ * plus 16 MiB covers them all. */
 static int load_checked(const char *file, cs_schedule **s)
 {
 	struct stat st;
 	if (strcmp(file, "-") != 0 && stat(file, &st) == 0 && S_ISREG(st.st_mode)) {
 		char what[600];
 		snprintf(what, sizeof what, "loading %s (%.0f MiB of JSON)", file, mib_of(st.st_size));
-		int rc = check_memory(what, (int64_t)st.st_size * 12, NULL);
+		int rc = check_memory(what, (int64_t)st.st_size * 4 + ((int64_t)16 << 20), NULL);
 		if (rc)
 			return rc;
 	}
