@@ -1,12 +1,13 @@
 /* A pull parser for JSON (RFC 8259): strict syntax, no document tree, the
  * text read whole or in 64 KiB pieces.
  *
- * Why not a library: cJSON builds a tree (2.6 GiB for the 277 MB N = 65535
- * schedule), and Debian's yajl, the event parser the issue suggested, took
- * 0.70-1.06 s on this machine only to tokenize that file with empty
- * callbacks, half the 2 s the whole load may take (BENCHMARKS.md, "Big
- * files").  A schedule is a few kinds of small records, so the lexer here
- * is a few tight loops over a buffer.
+ * Why not a library: cJSON builds a tree (2.7 GiB for the 277 MB N = 65535
+ * schedule), and Debian's yajl 2.1, the event parser the issue suggested,
+ * took 0.70-1.06 s on this machine only to tokenize that file with empty
+ * callbacks, and a reader on it 2.0-2.9 s for the whole load (tried while
+ * writing this, not kept), against the 2 s the load may take.  A schedule
+ * is a few kinds of small records, so the lexer here is a few tight loops
+ * over a buffer (the whole load: 1.8-2.0 s, BENCHMARKS.md "Big files").
  *
  * Details chosen here: strings are not checked to be valid UTF-8 (cJSON,
  * which wrote and read them before, did not either); \u escapes are
