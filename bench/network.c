@@ -46,7 +46,8 @@ int main(int argc, char **argv)
 	int64_t flows = 0, recomputes = 0;
 	double makespan = 0;
 	for (int32_t n = sweep ? 1 : nmax; n <= nmax; n++) {
-		struct cs_plan_params pp = {a[1], n, px, 1, NULL, NULL, 0, 0};
+		struct cs_plan_params pp = {.algorithm = a[1], .ranks = n, .width = px,
+			.height = 1};
 		cs_schedule *s;
 		if (cs_plan(&pp, &s, &err) != CS_OK) {
 			fprintf(stderr, "%s\n", err.msg);

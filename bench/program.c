@@ -44,7 +44,7 @@ int main(int argc, char **argv)
 	}
 	const int32_t n = atoi(argv[2]);
 	const int64_t px = atoll(argv[3]);
-	struct cs_plan_params p = {argv[1], n, px, 1, NULL, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = argv[1], .ranks = n, .width = px, .height = 1};
 	struct cs_err err;
 	cs_schedule *s = NULL;
 	double t0 = now();

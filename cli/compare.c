@@ -42,7 +42,7 @@ struct row {
 static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const struct cs_net *net,
                    const cs_platform *pf, const struct cs_time_options *to, struct row *r)
 {
-	struct cs_plan_params pp = {alg, n, w, h, NULL, NULL, 0, 0};
+	struct cs_plan_params pp = {.algorithm = alg, .ranks = n, .width = w, .height = h};
 	struct cs_err err;
 	cs_schedule *s;
 	int rc = check_plan(&pp);

@@ -267,6 +267,10 @@ static const char *plan_help =
 	"  -o, --output FILE     write FILE (whole or not at all) instead of stdout\n"
 	"      --k LIST          radix-k: the factors per round, e.g. 8,8,4 (product N)\n"
 	"      --k-target K      radix-k: factor N near K (default 8)\n"
+	"      --k-rule RULE     radix-k: how to factor N near K: minigraphics (default:\n"
+	"                        the target, else the largest divisor below it, else the\n"
+	"                        smallest above) or icet (IceT's: the divisor nearest K\n"
+	"                        in [2, 2K), else one round of what remains)\n"
 	"      --explain         with -a auto: every candidate and its predicted time\n"
 	"      --rank R          print only rank R's slice (its messages, blends, groups\n"
 	"                        and final pieces, with \"slice\": R; README, format)\n"
@@ -276,7 +280,7 @@ static const char *plan_help =
 	MODEL_HELP;
 
 struct plan_args {
-	const char *algorithm, *pixels, *order, *output, *ranks, *k, *k_target, *rank;
+	const char *algorithm, *pixels, *order, *output, *ranks, *k, *k_target, *k_rule, *rank;
 	struct cs_net net;
 	bool model, explain; /* a MODEL option or --explain was given */
 	struct platform_args pa; /* -a auto --platform: choose by simulated time */
@@ -307,6 +311,7 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 		{"pixels", required_argument, NULL, 'p'},    {"order", required_argument, NULL, 'O'},
 		{"output", required_argument, NULL, 'o'},    {"help", no_argument, NULL, 'h'},
 		{"k", required_argument, NULL, 'K'},         {"k-target", required_argument, NULL, 'T'},
+		{"k-rule", required_argument, NULL, 'U'},
 		MODEL_OPTIONS,                               {"explain", no_argument, NULL, 'E'},
 		{"rank", required_argument, NULL, 'W'},      PLATFORM_OPTIONS,
 		{NULL, 0, NULL, 0}};
@@ -323,6 +328,7 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 		case 'o': a->output = optarg; break;
 		case 'K': a->k = optarg; break;
 		case 'T': a->k_target = optarg; break;
+		case 'U': a->k_rule = optarg; break;
 		case 'E': a->explain = true; break;
 		case 'W': a->rank = optarg; break;
 		case 'L':
@@ -539,7 +545,8 @@ int load_or_plan(const char *file, const char *algorithm, const char *ranks, con
 	int rc = parse_plan(ranks, pixels, order, &n, &w, &h, &o);
 	if (rc)
 		return rc;
-	struct cs_plan_params p = {algorithm, n, w, h, o, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = algorithm, .ranks = n, .width = w, .height = h,
+		.order = o};
 	const struct cs_net net = cs_net_default();
 	rc = plan_with(&p, &net, NULL, stderr, false, s);
 	free(o);
@@ -550,8 +557,15 @@ int load_or_plan(const char *file, const char *algorithm, const char *ranks, con
 static int parse_k(const struct plan_args *a, struct cs_plan_params *p, int32_t **k)
 {
 	*k = NULL;
-	if ((a->k || a->k_target) && strcmp(a->algorithm, "radix-k") != 0)
-		return fail("--k and --k-target apply to radix-k only");
+	if ((a->k || a->k_target || a->k_rule) && strcmp(a->algorithm, "radix-k") != 0)
+		return fail("--k, --k-target and --k-rule apply to radix-k only");
+	if (a->k && (a->k_target || a->k_rule))
+		return fail("--k gives the factors; --k-target and --k-rule choose them: give one");
+	if (a->k_rule) {
+		struct cs_err err;
+		if (cs_k_rule_from_name(a->k_rule, &p->k_rule, &err) != CS_OK)
+			return fail("--k-rule: %s", err.msg);
+	}
 	if (a->k_target) {
 		int64_t v;
 		if (!parse_i64(a->k_target, 2, CS_MAX_RANKS, &v))
@@ -606,7 +620,8 @@ static int make_schedule(const struct plan_args *a, FILE *say, cs_schedule **s)
 	int rc = parse_plan(a->ranks, a->pixels, a->order, &n, &w, &h, &order);
 	if (rc)
 		return rc;
-	struct cs_plan_params p = {a->algorithm, n, w, h, order, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = a->algorithm, .ranks = n, .width = w, .height = h,
+		.order = order};
 	if ((rc = parse_k(a, &p, &k))) {
 		free(order);
 		return rc;
@@ -684,8 +699,8 @@ static int cmd_validate(int argc, char **argv)
 	int rc = get_plan_opts(argc, argv, &a, validate_help, true, &file);
 	if (rc)
 		return rc < 0 ? 0 : rc;
-	if (a.algorithm || a.ranks || a.pixels || a.order || a.output || a.k || a.k_target || a.model ||
-	    a.explain || a.pa.platform || a.rank)
+	if (a.algorithm || a.ranks || a.pixels || a.order || a.output || a.k || a.k_target ||
+	    a.k_rule || a.model || a.explain || a.pa.platform || a.rank)
 		return fail("validate takes only a FILE; see --help");
 	cs_schedule *s;
 	if ((rc = load_arg(file, &s)))
@@ -758,7 +773,8 @@ static int cmd_cost(int argc, char **argv)
 		return fail("cost prints to standard output; -o does not apply");
 	const struct cs_net net = a.net;
 	cs_schedule *s = NULL;
-	if (file && (a.algorithm || a.ranks || a.pixels || a.order || a.k || a.k_target || a.explain))
+	if (file && (a.algorithm || a.ranks || a.pixels || a.order || a.k || a.k_target || a.k_rule ||
+	             a.explain))
 		return fail("give either a schedule FILE or -a/-n/-p, not both");
 	if ((rc = file ? load_arg(file, &s) : make_schedule(&a, stdout, &s)) ||
 	    (rc = slice_arg(a.rank, &s)))
@@ -930,7 +946,8 @@ static int sweep(const char *algs, const char *ranks, const char *pixels, const 
 	/* every plan's size, checked before any output */
 	for (size_t ai = 0; ai < nalg && !rc; ai++)
 		for (int32_t n = lo; n <= hi && !rc; n++) {
-			struct cs_plan_params pp = {names[ai], n, w, h, NULL, NULL, 0, 0};
+			struct cs_plan_params pp = {.algorithm = names[ai], .ranks = n, .width = w,
+				.height = h};
 			if (cs_algorithm_supports(names[ai], n, NULL) == CS_OK)
 				rc = check_plan(&pp);
 		}
@@ -967,7 +984,8 @@ static int sweep(const char *algs, const char *ranks, const char *pixels, const 
 			struct cs_err err;
 			if (cs_algorithm_supports(names[ai], n, NULL) != CS_OK)
 				continue;
-			struct cs_plan_params pp = {names[ai], n, w, h, NULL, NULL, 0, 0};
+			struct cs_plan_params pp = {.algorithm = names[ai], .ranks = n, .width = w,
+				.height = h};
 			cs_schedule *s;
 			cs_cost *cost;
 			struct cs_prediction pr;

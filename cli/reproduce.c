@@ -176,7 +176,8 @@ int cmd_reproduce(int argc, char **argv)
 				tick(&pg, what);
 				if (cs_algorithm_supports(algs[a], n, NULL) != CS_OK)
 					continue;
-				struct cs_plan_params pp = {algs[a], n, side, side, NULL, NULL, 0, 0};
+				struct cs_plan_params pp = {.algorithm = algs[a], .ranks = n,
+					.width = side, .height = side};
 				cs_schedule *s;
 				struct cs_err err;
 				if (cs_plan(&pp, &s, &err) != CS_OK) {

@@ -54,7 +54,8 @@ static void run_job(struct job *j)
 	cs_schedule *s = NULL;
 	cs_timing *t = NULL;
 	const int64_t side = sides[j->si];
-	struct cs_plan_params pp = {algs[j->a], j->n, side, side, NULL, NULL, 0, 0};
+	struct cs_plan_params pp = {.algorithm = algs[j->a], .ranks = j->n, .width = side,
+		.height = side};
 	char v[16];
 	snprintf(v, sizeof v, "%d", (int)j->k);
 	enum cs_status st = cs_platform_preset("xt4", &p, &err);

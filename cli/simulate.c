@@ -155,7 +155,8 @@ static int make(const struct sim_args *a, cs_schedule **s)
 		free(order);
 		return fail_err(&err);
 	}
-	struct cs_plan_params p = {a->algorithm, n, w, h, order, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = a->algorithm, .ranks = n, .width = w, .height = h,
+		.order = order};
 	const struct cs_net net = cs_net_default();
 	rc = plan_with(&p, &net, NULL, stderr, false, s);
 	free(order);

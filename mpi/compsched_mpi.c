@@ -264,7 +264,8 @@ static enum cs_status make_schedule(const struct args *a, const char *alg, cs_sc
 		q = *end ? end + 1 : end;
 	}
 	if (st == CS_OK) {
-		struct cs_plan_params p = {alg, nranks, w, h, order, nk ? k : NULL, nk, 0};
+		struct cs_plan_params p = {.algorithm = alg, .ranks = nranks, .width = w,
+			.height = h, .order = order, .k = nk ? k : NULL, .nk = nk};
 		st = cs_plan(&p, s, err);
 	}
 	free(order);

@@ -5,10 +5,11 @@
  * (REPRODUCTION.md, Figure 6), and --explain shows every candidate so the
  * user can see how close the others came.
  *
- * Radix-k's factors are the free parameter: we try the default rule's list
- * for every target 2..64 (IceT exposes the same knob as a target k), which
- * covers one round per prime power and the usual 4, 8, 16, 32 choices
- * without enumerating every factorisation. */
+ * Radix-k's factors are the free parameter: we try both rules' lists
+ * (miniGraphics' and IceT's, radix_k.c) for every target 2..64 (both
+ * projects expose the same knob as a target k), which covers one round per
+ * prime power and the usual 4, 8, 16, 32 choices without enumerating every
+ * factorisation; a list both rules give is one candidate. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -42,9 +43,13 @@ static size_t candidates(int32_t n, struct cs_choice *w)
 		if (cs_algorithm_supports(name, n, NULL) != CS_OK)
 			continue;
 		const bool radix = strcmp(name, "radix-k") == 0;
-		for (int32_t t = 2; t <= (radix ? 64 : 2); t++) {
-			int32_t k[32];
-			size_t nk = radix ? cs__radix_k_factors(n, t, k) : 0;
+		for (int32_t t = 2; t <= (radix ? 64 : 2) * CS_K_RULE_COUNT; t++) {
+			int32_t k[CS_RADIX_K_MAX_FACTORS];
+			const int32_t target = radix ? 2 + (t - 2) / CS_K_RULE_COUNT : 0;
+			const enum cs_k_rule rule = (enum cs_k_rule)((t - 2) % CS_K_RULE_COUNT);
+			size_t nk = radix ? cs_radix_k_factors(n, target, rule, k) : 0;
+			if (!radix && t > 2)
+				break;
 			bool seen = false;
 			for (size_t j = 0; radix && j < w->count && !seen; j++)
 				seen = w->c[j].algorithm == name && same_factors(&w->c[j], k, nk);

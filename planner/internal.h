@@ -195,9 +195,6 @@ extern const struct cs_algorithm cs_algo_tree;
 extern const struct cs_algorithm cs_algo_telescoping;
 extern const struct cs_algorithm cs_algo_234_swap;
 
-/* Radix-k's default factors of n for a target k >= 2 (radix_k.c's rule),
- * at most 31 of them for n <= CS_MAX_RANKS; returns their count. */
-size_t cs__radix_k_factors(int32_t n, int32_t target, int32_t *k);
 
 /* Binary swap's image-piece index for depth slot `slot` after `level`
  * halvings: the low `level` bits of slot, reversed.  Shared by the three

@@ -16,15 +16,26 @@
  *    exactly in the next round's split;
  *  - a schedule group (and tree node) is a block of K_i depth-consecutive
  *    ranks, listed in piece order; the k_i-member exchanges are inside it;
- *  - the default factors are IceT's rule as we read it: each round takes
- *    the largest divisor of what remains that is at most the target k
- *    (default 8); a remainder whose smallest prime exceeds the target is
- *    one round of that prime, so a prime N is a single direct-send round. */
+ *  - the factors, when none are given, come from a target k (default 8 in
+ *    both projects) by one of two rules, read from their code:
+ *    miniGraphics' RadixKBase::generateK (RadixK/Base/RadixKBase.cpp), the
+ *    default, and IceT's radixkGetK (src/strategies/radixk.c), whose
+ *    target is ICET_MAGIC_K (default 8, IceTConfig.h).  The default is
+ *    miniGraphics': its rounds stay at or below the target unless a prime
+ *    above it forces one (323 = 17 x 19 is two rounds, where IceT's rule
+ *    makes one direct-send round of 323), and it is the rule every figure
+ *    in BENCHMARKS.md and REPRODUCTION.md was planned with.  IceT also
+ *    stops splitting the image after ICET_MAX_IMAGE_SPLIT (512) pieces;
+ *    our radix-k always splits, so that detail is not reproduced. */
+#include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "internal.h"
 
-size_t cs__radix_k_factors(int32_t n, int32_t target, int32_t *k)
+/* generateK: the target if it divides; else the largest divisor below it;
+ * else the smallest above it (a prime factor). */
+static size_t factors_minigraphics(int32_t n, int32_t target, int32_t *k)
 {
 	size_t nk = 0;
 	while (n > 1) {
@@ -34,7 +45,7 @@ size_t cs__radix_k_factors(int32_t n, int32_t target, int32_t *k)
 				f = d;
 				break;
 			}
-		if (f == 1) /* no divisor up to the target: the smallest prime factor */
+		if (f == 1)
 			for (f = target + 1; n % f != 0; f++)
 				;
 		k[nk++] = f;
@@ -43,18 +54,78 @@ size_t cs__radix_k_factors(int32_t n, int32_t target, int32_t *k)
 	return nk;
 }
 
+/* radixkGetK: the target if it divides; else the divisor nearest it in
+ * [2, 2 target), trying target, target - 1, target + 1, target - 2, ...
+ * (its BEGIN_PIVOT_FOR); else the smallest divisor in [2 target,
+ * floor(sqrt(rest))) (the bound strict, as there); else the rest as one
+ * round. */
+static size_t factors_icet(int32_t n, int32_t target, int32_t *k)
+{
+	size_t nk = 0;
+	while (n > 1) {
+		int32_t f = 0;
+		for (int32_t d = 0; d < target && !f; d++) {
+			if (target - d >= 2 && n % (target - d) == 0)
+				f = target - d;
+			else if (d > 0 && n % (target + d) == 0)
+				f = target + d;
+		}
+		const int32_t root = (int32_t)floor(sqrt((double)n));
+		for (int32_t d = 2 * target; !f && d < root; d++)
+			if (n % d == 0)
+				f = d;
+		if (!f)
+			f = n;
+		k[nk++] = f;
+		n /= f;
+	}
+	return nk;
+}
+
+size_t cs_radix_k_factors(int32_t n, int32_t target, enum cs_k_rule rule,
+                          int32_t k[CS_RADIX_K_MAX_FACTORS])
+{
+	if (n < 1 || n > CS_MAX_RANKS || target < 2 || target > CS_MAX_RANKS)
+		return 0;
+	switch (rule) {
+	case CS_K_RULE_MINIGRAPHICS: return factors_minigraphics(n, target, k);
+	case CS_K_RULE_ICET: return factors_icet(n, target, k);
+	}
+	return 0;
+}
+
+static const char *const rule_names[CS_K_RULE_COUNT] = {"minigraphics", "icet"};
+
+const char *cs_k_rule_name(enum cs_k_rule rule)
+{
+	return (unsigned)rule < CS_K_RULE_COUNT ? rule_names[rule] : NULL;
+}
+
+enum cs_status cs_k_rule_from_name(const char *name, enum cs_k_rule *rule, struct cs_err *err)
+{
+	for (int i = 0; i < CS_K_RULE_COUNT; i++)
+		if (strcmp(name, rule_names[i]) == 0) {
+			*rule = (enum cs_k_rule)i;
+			return CS_OK;
+		}
+	return cs__fail(err, CS_EINVAL, "'%s' is not a radix-k rule: minigraphics or icet", name);
+}
+
 static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, struct cs_err *err)
 {
 	const int32_t n = s->nranks;
 	const int64_t p = s->pixels;
-	int32_t kbuf[32];
+	int32_t kbuf[CS_RADIX_K_MAX_FACTORS];
 	const int32_t *k = params->k;
 	size_t nk = params->nk;
 	if (nk == 0) {
 		int32_t target = params->k_target ? params->k_target : 8;
 		if (target < 2)
 			return cs__fail(err, CS_EINVAL, "radix-k target k %d: need at least 2", (int)target);
-		nk = cs__radix_k_factors(n, target, kbuf);
+		if (!cs_k_rule_name(params->k_rule))
+			return cs__fail(err, CS_EINVAL, "radix-k rule %d: minigraphics (0) or icet (1)",
+			                (int)params->k_rule);
+		nk = cs_radix_k_factors(n, target, params->k_rule, kbuf);
 		k = kbuf;
 	} else {
 		int64_t prod = 1;
@@ -148,11 +219,13 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 
 static void bound(int32_t n, const struct cs_plan_params *p, int64_t *messages, int64_t *sources)
 {
-	int32_t kbuf[32];
+	int32_t kbuf[CS_RADIX_K_MAX_FACTORS];
 	const int32_t *k = p->k;
 	size_t nk = p->nk;
 	if (nk == 0) {
-		nk = cs__radix_k_factors(n, p->k_target >= 2 ? p->k_target : 8, kbuf);
+		nk = cs_radix_k_factors(n, p->k_target >= 2 ? p->k_target : 8,
+		                        cs_k_rule_name(p->k_rule) ? p->k_rule : CS_K_RULE_MINIGRAPHICS,
+		                        kbuf);
 		k = kbuf;
 	}
 	int64_t m = 0, src = 0;

@@ -31,7 +31,7 @@ static inline cs_schedule *plan_ok(const char *alg, int32_t n, int64_t w, int64_
 {
 	struct cs_err err;
 	cs_schedule *s = NULL;
-	struct cs_plan_params p = {alg, n, w, h, NULL, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = alg, .ranks = n, .width = w, .height = h};
 	enum cs_status st = cs_plan(&p, &s, &err);
 	REQUIRE(st == CS_OK, "%s N=%d P=%lldx%lld: %s", alg, (int)n, (long long)w,
 	              (long long)h, err.msg);
@@ -43,7 +43,7 @@ static inline cs_schedule *plan_order(const char *alg, int32_t n, int64_t w, int
 {
 	struct cs_err err;
 	cs_schedule *s = NULL;
-	struct cs_plan_params p = {alg, n, w, h, order, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = alg, .ranks = n, .width = w, .height = h, .order = order};
 	ck_assert_msg(cs_plan(&p, &s, &err) == CS_OK, "%s N=%d: %s", alg, (int)n, err.msg);
 	return s;
 }

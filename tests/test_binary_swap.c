@@ -8,7 +8,8 @@ START_TEST(refuses_non_powers_of_two)
 	const int32_t bad[] = {3, 5, 6, 7, 12, 1000, 1023};
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
 		cs_schedule *s;
-		struct cs_plan_params p = {"binary-swap", bad[i], 64, 64, NULL, NULL, 0, 0};
+		struct cs_plan_params p = {.algorithm = "binary-swap", .ranks = bad[i],
+			.width = 64, .height = 64};
 		ck_assert_int_eq(cs_plan(&p, &s, &err), CS_EUNSUPPORTED);
 		ck_assert_ptr_null(s);
 		/* the message names the algorithms that take any N */

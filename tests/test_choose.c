@@ -1,6 +1,6 @@
 /* cs_plan_auto() (planner/choose.c): the chosen schedule is the fastest
  * candidate under the model, the candidates are every algorithm that takes
- * N plus radix-k's distinct default factor lists, ranked by T_comp with
+ * N plus radix-k's distinct factor lists of both rules, ranked by T_comp with
  * ties in table order, and the model's extremes pick what the model says
  * they should. */
 #include <math.h>
@@ -20,7 +20,7 @@ static double predict(const cs_schedule *s, const struct cs_net *net)
 static cs_schedule *choose(int32_t n, int64_t w, int64_t h, const struct cs_net *net,
                            struct cs_choice *why)
 {
-	struct cs_plan_params p = {"auto", n, w, h, NULL, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = "auto", .ranks = n, .width = w, .height = h};
 	cs_schedule *s = NULL;
 	struct cs_err err;
 	ck_assert_msg(cs_plan_auto(&p, net, why, &s, &err) == CS_OK, "N=%d: %s", (int)n, err.msg);
@@ -69,6 +69,18 @@ START_TEST(chosen_is_fastest_and_candidates_are_ranked)
 		}
 		REQUIRE_I(radix, >=, 1);
 		REQUIRE_I(w.count, ==, algs - 1 + radix);
+		/* both rules' lists at every target 2..64 are among them */
+		for (int rule = 0; rule < CS_K_RULE_COUNT; rule++)
+			for (int32_t target = 2; target <= 64; target++) {
+				int32_t k[CS_RADIX_K_MAX_FACTORS];
+				size_t nk = cs_radix_k_factors(n, target, (enum cs_k_rule)rule, k);
+				bool found = false;
+				for (size_t i = 0; i < w.count && !found; i++)
+					found = strcmp(w.c[i].algorithm, "radix-k") == 0 && w.c[i].nk == nk &&
+					        memcmp(w.c[i].k, k, nk * sizeof *k) == 0;
+				REQUIRE(found, "N = %d: %s's list at target %d is no candidate", (int)n,
+				        cs_k_rule_name((enum cs_k_rule)rule), (int)target);
+			}
 		cs_schedule_free(s);
 	}
 }
@@ -94,7 +106,7 @@ START_TEST(extremes_of_the_model)
 	ck_assert_str_eq(cs_schedule_algorithm(s), "direct-send");
 	cs_schedule_free(s);
 	/* the why argument may be NULL */
-	struct cs_plan_params p = {"auto", 9, 64, 64, NULL, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = "auto", .ranks = 9, .width = 64, .height = 64};
 	ck_assert_int_eq(cs_plan_auto(&p, &net, NULL, &s, NULL), CS_OK);
 	cs_schedule_free(s);
 }
@@ -118,7 +130,7 @@ START_TEST(large_n_skips_quadratic_candidates)
 	ck_assert_str_ne(cs_schedule_algorithm(s), "direct-send");
 	cs_schedule_free(s);
 	/* bad N is refused like cs_plan refuses it */
-	struct cs_plan_params p = {"auto", 0, 64, 64, NULL, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = "auto", .ranks = 0, .width = 64, .height = 64};
 	struct cs_err err;
 	s = (cs_schedule *)&err;
 	ck_assert_int_eq(cs_plan_auto(&p, &net, &w, &s, &err), CS_EINVAL);

@@ -263,7 +263,8 @@ START_TEST(crossbar_lower_bound)
 		const char *alg = cs_algorithm_name(a);
 		const int32_t step = sweep_stride();
 		for (int32_t n = 1; n <= 64; n += step) {
-			struct cs_plan_params pp = {alg, n, 640, 480, NULL, NULL, 0, 0};
+			struct cs_plan_params pp = {.algorithm = alg, .ranks = n, .width = 640,
+				.height = 480};
 			cs_schedule *s;
 			if (cs_plan(&pp, &s, NULL) != CS_OK)
 				continue;

@@ -37,7 +37,8 @@ START_TEST(every_n_validates)
 			}
 			msgs += (int64_t)nm;
 		}
-		struct cs_plan_params pp = {alg, n, wh[0], wh[1], NULL, NULL, 0, 0};
+		struct cs_plan_params pp = {.algorithm = alg, .ranks = n, .width = wh[0],
+			.height = wh[1]};
 		struct cs_plan_size sz;
 		ck_assert_int_eq(cs_plan_size(&pp, &sz, NULL), CS_OK);
 		REQUIRE(msgs <= sz.messages, "%s N=%d: %lld messages > bound %lld", alg, (int)n,
@@ -68,7 +69,7 @@ START_TEST(bad_arguments_are_refused)
 {
 	struct cs_err err;
 	cs_schedule *s = (cs_schedule *)&err; /* must be reset to NULL */
-	struct cs_plan_params p = {"2-3-swap", 0, 4, 4, NULL, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = "2-3-swap", .ranks = 0, .width = 4, .height = 4};
 	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_EINVAL);
 	ck_assert_ptr_null(s);
 	ck_assert_ptr_nonnull(strstr(err.msg, "rank count 0"));

@@ -1,13 +1,14 @@
 /* Radix-k (planner/radix_k.c): binary swap and direct send as its two
  * extremes, byte for byte; rounds, groups and messages as Peterka et al.
- * state them; IceT-style default factors. */
+ * state them; the default factors and both rules' lists. */
 #include "common.h"
 
 static cs_schedule *plan_k(int32_t n, int64_t w, int64_t h, const int32_t *k, size_t nk,
                            int32_t target, struct cs_err *err, enum cs_status *st)
 {
 	cs_schedule *s = NULL;
-	struct cs_plan_params p = {"radix-k", n, w, h, NULL, k, nk, target};
+	struct cs_plan_params p = {.algorithm = "radix-k", .ranks = n, .width = w, .height = h,
+		.k = k, .nk = nk, .k_target = target};
 	*st = cs_plan(&p, &s, err);
 	return s;
 }
@@ -136,6 +137,89 @@ START_TEST(default_factors)
 }
 END_TEST
 
+
+/* The two rules' lists, derived by hand from each project's code (at target
+ * k = 8, both projects' default):
+ * - miniGraphics, RadixK/Base/RadixKBase.cpp, generateK(): the target if it
+ *   divides what remains; else counting down from target - 1, the first
+ *   divisor above 1; else counting up from target + 1, the first divisor.
+ * - IceT, src/strategies/radixk.c, radixkGetK(): the target if it divides;
+ *   else BEGIN_PIVOT_FOR over [2, 2 target) from the target outwards
+ *   (8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 15); else from 2 target up
+ *   to (not including) floor(sqrt(rest)); else the rest as one round.
+ * For example 100: miniGraphics tries 8, then 7, 6, 5: 5, leaving 20: 5,
+ * leaving 4: 4; IceT tries 8, 7, 9, 6, 10: 10, leaving 10: 10. */
+START_TEST(both_rules)
+{
+	static const struct {
+		int32_t n;
+		int32_t mg[8], icet[8];
+	} want[] = {
+		{9, {3, 3}, {9}},
+		{18, {6, 3}, {9, 2}},
+		{64, {8, 8}, {8, 8}},
+		{100, {5, 5, 4}, {10, 10}},
+		{323, {17, 19}, {323}},
+		{1000, {8, 5, 5, 5}, {8, 5, 5, 5}},
+		{1024, {8, 8, 8, 2}, {8, 8, 8, 2}},
+		/* IceT's strict bound: 17^2 = 289 has no divisor in [16, 17) */
+		{289, {17, 17}, {289}},
+		{1, {0}, {0}},
+	};
+	for (size_t i = 0; i < sizeof want / sizeof want[0]; i++)
+		for (int rule = 0; rule < CS_K_RULE_COUNT; rule++) {
+			const int32_t *w = rule == CS_K_RULE_ICET ? want[i].icet : want[i].mg;
+			size_t nw = 0;
+			while (nw < 8 && w[nw])
+				nw++;
+			int32_t k[CS_RADIX_K_MAX_FACTORS];
+			size_t nk = cs_radix_k_factors(want[i].n, 8, (enum cs_k_rule)rule, k);
+			REQUIRE(nk == nw, "N = %d, %s: %zu factors, want %zu", (int)want[i].n,
+			        cs_k_rule_name((enum cs_k_rule)rule), nk, nw);
+			for (size_t j = 0; j < nk; j++)
+				REQUIRE(k[j] == w[j], "N = %d, %s: k%zu = %d, want %d", (int)want[i].n,
+				        cs_k_rule_name((enum cs_k_rule)rule), j + 1, (int)k[j], (int)w[j]);
+			/* and the planner follows the rule: one stage per factor */
+			cs_schedule *s;
+			struct cs_err err;
+			struct cs_plan_params p = {.algorithm = "radix-k", .ranks = want[i].n, .width = 64,
+			                           .height = 1, .k_rule = (enum cs_k_rule)rule};
+			REQUIRE(cs_plan(&p, &s, &err) == CS_OK, "%s", err.msg);
+			REQUIRE_I(cs_schedule_stages(s), ==, (int32_t)nk);
+			for (size_t j = 0; j < nk; j++) {
+				size_t nb;
+				const struct cs_blend *b = cs_schedule_blends(s, (int32_t)j + 1, &nb);
+				REQUIRE_I(b[0].nsources, ==, (uint32_t)k[j]);
+			}
+			cs_schedule_free(s);
+		}
+	/* every list multiplies to N, for every N up to 2000 and several targets */
+	for (int32_t n = 1; n <= 2000; n++)
+		for (int32_t t = 2; t <= 32; t += 5)
+			for (int rule = 0; rule < CS_K_RULE_COUNT; rule++) {
+				int32_t k[CS_RADIX_K_MAX_FACTORS];
+				size_t nk = cs_radix_k_factors(n, t, (enum cs_k_rule)rule, k);
+				int64_t prod = 1;
+				for (size_t j = 0; j < nk; j++) {
+					REQUIRE_T(k[j] >= 2);
+					prod *= k[j];
+				}
+				REQUIRE(prod == n, "N = %d, target %d, rule %d: product %lld", (int)n, (int)t,
+				        rule, (long long)prod);
+			}
+	/* names both ways, and a bad one */
+	enum cs_k_rule r;
+	struct cs_err err;
+	ck_assert_int_eq(cs_k_rule_from_name("icet", &r, &err), CS_OK);
+	ck_assert_int_eq(r, CS_K_RULE_ICET);
+	ck_assert_str_eq(cs_k_rule_name(CS_K_RULE_MINIGRAPHICS), "minigraphics");
+	ck_assert_int_eq(cs_k_rule_from_name("IceT", &r, &err), CS_EINVAL);
+	ck_assert_str_eq(err.msg, "'IceT' is not a radix-k rule: minigraphics or icet");
+	ck_assert_ptr_null(cs_k_rule_name((enum cs_k_rule)7));
+	ck_assert_uint_eq(cs_radix_k_factors(12, 1, CS_K_RULE_ICET, (int32_t[32]){0}), 0);
+}
+END_TEST
+
 START_TEST(bad_factors)
 {
 	struct cs_err err;
@@ -163,6 +247,7 @@ int main(void)
 	tcase_add_loop_test(tc, kn_is_direct_send, 0, 3);
 	tcase_add_test(tc, rounds_groups_and_messages);
 	tcase_add_test(tc, default_factors);
+	tcase_add_test(tc, both_rules);
 	tcase_add_test(tc, bad_factors);
 	suite_add_tcase(s, tc);
 	return run_suite(s);

@@ -12,17 +12,48 @@
 extern "C" {
 #endif
 
+/* Radix-k's rules for factoring N near a target k when no factors are
+ * given (planner/radix_k.c says how each reads its source):
+ * - CS_K_RULE_MINIGRAPHICS, the default: Sandia miniGraphics'
+ *   RadixKBase::generateK: the target when it divides, else the largest
+ *   divisor below it, else the smallest one above; N = 9 -> 3, 3; 18 ->
+ *   6, 3; 323 -> 17, 19.
+ * - CS_K_RULE_ICET: IceT's radixkGetK (src/strategies/radixk.c): the
+ *   target when it divides, else the divisor nearest it in [2, 2k), else
+ *   the smallest one from 2k up to sqrt of what remains, else all that
+ *   remains as one round; N = 9 -> 9; 18 -> 9, 2; 323 -> 323. */
+enum cs_k_rule {
+	CS_K_RULE_MINIGRAPHICS = 0,
+	CS_K_RULE_ICET = 1,
+};
+#define CS_K_RULE_COUNT 2
+/* Factor lists are at most this long (log2 of CS_MAX_RANKS rounds). */
+#define CS_RADIX_K_MAX_FACTORS 32
+
 struct cs_plan_params {
 	const char *algorithm;  /* a name from cs_algorithm_name() */
 	int32_t ranks;          /* N, 1..CS_MAX_RANKS */
 	int64_t width, height;  /* P = width x height, 1..CS_MAX_PIXELS */
 	const int32_t *order;   /* visibility order front to back, N ranks; NULL: 0..N-1 */
 	/* radix-k only: the factors k1 x k2 x ... = N, one per round (nk of
-	 * them); nk = 0 factors N near k_target (0: 8), as IceT does. */
+	 * them); nk = 0 factors N near k_target (0: 8, both projects' default)
+	 * by k_rule. */
 	const int32_t *k;
 	size_t nk;
 	int32_t k_target;
+	enum cs_k_rule k_rule;
 };
+
+/* Radix-k's factors of n (1..CS_MAX_RANKS) near `target` (>= 2) by `rule`
+ * into k; returns their count (0 for n = 1, where IceT runs one round of
+ * k = 1 and we run none; 0 too for a bad argument). */
+CS_API size_t cs_radix_k_factors(int32_t n, int32_t target, enum cs_k_rule rule,
+                                 int32_t k[CS_RADIX_K_MAX_FACTORS]);
+/* "minigraphics" or "icet" (a static string; NULL for no rule), and back
+ * (CS_EINVAL naming the two for another name). */
+CS_API const char *cs_k_rule_name(enum cs_k_rule rule);
+CS_API enum cs_status cs_k_rule_from_name(const char *name, enum cs_k_rule *rule,
+                                          struct cs_err *err);
 
 CS_API enum cs_status cs_plan(const struct cs_plan_params *params, cs_schedule **out,
                               struct cs_err *err);

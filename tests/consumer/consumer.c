@@ -11,7 +11,8 @@ int main(void)
 {
 	struct cs_err err;
 	cs_schedule *s, *back;
-	struct cs_plan_params p = {"2-3-swap", 7, 1024, 1024, NULL, NULL, 0, 0};
+	struct cs_plan_params p = {.algorithm = "2-3-swap", .ranks = 7, .width = 1024,
+		.height = 1024};
 	char *text;
 	size_t len;
 	cs_cost *cost;
