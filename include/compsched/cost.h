@@ -122,10 +122,10 @@ CS_API enum cs_status cs_predict_protocol(const cs_schedule *s, const struct cs_
                                           struct cs_protocol_time *out, struct cs_err *err);
 
 /* Choosing an algorithm ("-a auto"): plan every algorithm that takes N,
- * radix-k once per distinct factor list its default rule gives for targets
- * 2..64, and keep the one with the lowest T_comp of equation 10 under net;
- * ties go to the earlier candidate (the algorithm table's order, radix-k
- * by target).  Candidates whose schedule would hold more than
+ * radix-k once per distinct factor list its two rules (planner.h, enum
+ * cs_k_rule) give for targets 2..64, and keep the one with the lowest
+ * T_comp of equation 10 under net; ties go to the earlier candidate (the
+ * algorithm table's order, radix-k by target, then rule).  Candidates whose schedule would hold more than
  * CS_CHOOSE_MESSAGE_LIMIT messages (direct send and radix-k with large
  * rounds at big N) are listed as skipped instead of planned.
  *
