@@ -1057,23 +1057,14 @@ out:
 
 /* ---- main ------------------------------------------------------------- */
 
-static const char *main_help =
-	"usage: compsched COMMAND [OPTIONS]\n"
-	"Image compositing schedules for sort-last parallel rendering, as data.\n"
-	"Commands:\n"
-	"  plan        print the schedule of an algorithm as JSON\n"
-	"  validate    check a schedule file against every rule of the format\n"
-	"  cost        per-stage costs and the paper's predicted time for a schedule\n"
-	"  sweep       cost figures for algorithms over a range of rank counts\n"
-	"  compare     every algorithm side by side under the model, and a plot\n"
-	"  time        a schedule timed on a modeled network (link and NIC contention)\n"
-	"  platform    list the network presets, or print one in the platform text form\n"
-	"  algorithms  list the algorithms\n"
-	"`compsched COMMAND --help` describes each command.\n";
-
 static int cmd_algorithms(int argc, char **argv)
 {
-	(void)argv;
+	if (argc == 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+		fputs("usage: compsched algorithms\n"
+		      "List the algorithms, a line each: the name -a takes and what it is.\n",
+		      stdout);
+		return 0;
+	}
 	if (argc > 1)
 		return fail("algorithms takes no arguments");
 	for (size_t i = 0; i < cs_algorithm_count(); i++)
@@ -1082,6 +1073,28 @@ static int cmd_algorithms(int argc, char **argv)
 	       "plan/cost/simulate/dot/matrix: the one above with the lowest predicted T_comp");
 	return 0;
 }
+
+/* Every command, in the order the main help lists them. */
+static const struct {
+	const char *name, *summary;
+	int (*run)(int, char **);
+} commands[] = {
+	{"reproduce", "the paper's Figure 7 and Table 1 statistics, plots and a summary",
+	 cmd_reproduce},
+	{"plan", "print the schedule of an algorithm as JSON", cmd_plan},
+	{"validate", "check a schedule file against every rule of the format", cmd_validate},
+	{"cost", "per-stage costs and the paper's predicted time for a schedule", cmd_cost},
+	{"sweep", "cost figures for algorithms over a range of rank counts", cmd_sweep},
+	{"compare", "every algorithm side by side under the model, and a plot", cmd_compare},
+	{"simulate", "run a schedule on images in memory: the composite and its error",
+	 cmd_simulate},
+	{"time", "a schedule timed on a modeled network (link and NIC contention)", cmd_time},
+	{"dot", "a schedule's compositing tree as Graphviz (DOT, SVG, PNG)", cmd_dot},
+	{"matrix", "a schedule's communication matrix, per stage or summed", cmd_matrix},
+	{"platform", "list the network presets, or print one in the platform text form",
+	 cmd_platform},
+	{"algorithms", "list the algorithms", cmd_algorithms},
+};
 
 int main(int argc, char **argv)
 {
@@ -1098,27 +1111,26 @@ int main(int argc, char **argv)
 		return fail("a command is required; see --help");
 	const char *c = argv[1];
 	if (strcmp(c, "--help") == 0 || strcmp(c, "-h") == 0 || strcmp(c, "help") == 0) {
-		fputs(main_help, stdout);
+		/* from the table main() dispatches on, so a command cannot go unlisted */
+		fputs("usage: compsched COMMAND [OPTIONS]\n"
+		      "Image compositing schedules for sort-last parallel rendering, as data.\n"
+		      "Commands:\n",
+		      stdout);
+		for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+			printf("  %-11s %s\n", commands[i].name, commands[i].summary);
+		fputs("`compsched COMMAND --help` describes each command.\n", stdout);
 		return 0;
 	}
 	if (strcmp(c, "--version") == 0) {
 		printf("compsched %s\n", COMPSCHED_VERSION);
 		return 0;
 	}
-	static const struct {
-		const char *name;
-		int (*run)(int, char **);
-	} cmds[] = {{"plan", cmd_plan}, {"validate", cmd_validate}, {"cost", cmd_cost},
-	            {"sweep", cmd_sweep}, {"compare", cmd_compare}, {"simulate", cmd_simulate},
-	            {"dot", cmd_dot},           {"matrix", cmd_matrix},
-	            {"reproduce", cmd_reproduce}, {"time", cmd_time}, {"platform", cmd_platform},
-	            {"algorithms", cmd_algorithms}};
-	for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
-		if (strcmp(c, cmds[i].name) == 0) {
+	for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+		if (strcmp(c, commands[i].name) == 0) {
 			static char name[64];
 			snprintf(name, sizeof name, "compsched %s", c);
 			cmd = name;
-			return cmds[i].run(argc - 1, argv + 1);
+			return commands[i].run(argc - 1, argv + 1);
 		}
 	return fail("unknown command '%s'; see --help", c);
 }

@@ -916,6 +916,54 @@ START_TEST(memory_limits)
 }
 END_TEST
 
+
+/* Help that cannot drift: the main help lists the commands (it is made
+ * from the dispatcher's table); each one answers --help with its usage;
+ * every command the README's Commands section runs is listed. */
+START_TEST(every_command_has_help)
+{
+	struct run r = run(ARGS("--help"), NULL);
+	ck_assert_int_eq(r.status, 0);
+	const char *p = strstr(r.out, "Commands:\n");
+	ck_assert_ptr_nonnull(p);
+	p += strlen("Commands:\n");
+	char names[32][32];
+	size_t n = 0;
+	while (p[0] == ' ' && p[1] == ' ' && n < 32) {
+		ck_assert_int_eq(sscanf(p, "%31s", names[n]), 1);
+		n++;
+		p = strchr(p, '\n') + 1;
+	}
+	REQUIRE_I(n, >=, 12);
+	for (size_t i = 0; i < n; i++) {
+		struct run h = run(ARGS(names[i], "--help"), NULL);
+		REQUIRE(h.status == 0, "%s --help: status %d", names[i], h.status);
+		char want[64];
+		snprintf(want, sizeof want, "usage: compsched %.31s", names[i]);
+		REQUIRE(strncmp(h.out, want, strlen(want)) == 0, "%s --help begins '%.40s'", names[i],
+		        h.out);
+		ck_assert_str_eq(h.err, "");
+		done(&h);
+	}
+	done(&r);
+	/* the README's commands */
+	char path[512];
+	snprintf(path, sizeof path, "%s/README.md", source_dir());
+	char *readme = read_text(path);
+	for (const char *q = strstr(readme, "    compsched "); q; q = strstr(q + 1, "    compsched ")) {
+		char name[32];
+		if (sscanf(q, " compsched %31[a-z]", name) != 1)
+			continue;
+		bool listed = false;
+		for (size_t i = 0; i < n && !listed; i++)
+			listed = strcmp(names[i], name) == 0;
+		REQUIRE(listed, "the README runs 'compsched %s', which --help does not list", name);
+	}
+	free(readme);
+	bad(ARGS("frobnicate"), NULL, "unknown command 'frobnicate'; see --help");
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("cli");
@@ -939,6 +987,7 @@ int main(void)
 	tcase_add_test(tc, on_a_platform);
 	tcase_add_test(tc, time_and_platform);
 	tcase_add_test(tc, memory_limits);
+	tcase_add_test(tc, every_command_has_help);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }
