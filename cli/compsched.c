@@ -426,8 +426,14 @@ void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all)
 		const double tb = sim ? b->simulated : b->predicted.t_comp;
 		const double tc = sim ? c->simulated : c->predicted.t_comp;
 		format_factors(c, k, sizeof k);
-		fprintf(f, "; next %s%s%s%s at %.6g s (%+.1f%%)", c->algorithm, c->nk ? " (k = " : "",
-		        c->nk ? k : "", c->nk ? ")" : "", tc, 100.0 * (tc / tb - 1.0));
+		fprintf(f, "; next %s%s%s%s at %.6g s", c->algorithm, c->nk ? " (k = " : "",
+		        c->nk ? k : "", c->nk ? ")" : "", tc);
+		/* a relative difference only where there is a time to be relative to
+		 * (N = 1 predicts 0 s for every candidate) */
+		if (tb > 0)
+			fprintf(f, " (%+.1f%%)", 100.0 * (tc / tb - 1.0));
+		else if (tc == tb)
+			fputs(" (a tie)", f);
 	}
 	fprintf(f, "; %zu candidates%s\n", w->count, all ? "" : " (--explain lists them)");
 }

@@ -1,5 +1,6 @@
 /* The compsched tool (cli/compsched.c), run as a user would: output, exit
  * status, and one line on stderr for every bad input. */
+#include <ctype.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -964,6 +965,40 @@ START_TEST(every_command_has_help)
 }
 END_TEST
 
+
+/* N = 1 and P = 1: every figure is 0 or 1 there, and a ratio of two zeros
+ * must not come out as "nan" (issue 15: "next binary-swap at 0 s (-nan%)") */
+START_TEST(no_nan_at_one_rank_and_pixel)
+{
+	const char *const *cmds[] = {
+		ARGS("plan", "-a", "auto", "-n", "1", "-p", "1", "-o", "/dev/null"),
+		ARGS("plan", "-a", "auto", "-n", "1", "-p", "7", "-o", "/dev/null"),
+		ARGS("cost", "-a", "auto", "-n", "1", "-p", "1", "--explain"),
+		ARGS("cost", "-a", "2-3-swap", "-n", "1", "-p", "1"),
+		ARGS("cost", "-a", "2-3-swap", "-n", "1", "-p", "1", "--rank", "0"),
+		ARGS("cost", "-a", "direct-send", "-n", "2", "-p", "1"),
+		ARGS("sweep", "-a", "2-3-swap,direct-send,radix-k", "-n", "1..2", "-p", "1", "--summary"),
+		ARGS("compare", "-n", "1,2", "-p", "1"),
+		ARGS("simulate", "-a", "2-3-swap", "-n", "1", "-p", "1x1"),
+		ARGS("simulate", "-a", "binary-swap", "-n", "2", "-p", "1x1"),
+		ARGS("time", "-a", "2-3-swap", "-n", "1", "-p", "1", "--platform", "crossbar"),
+		ARGS("time", "-a", "direct-send", "-n", "2", "-p", "1", "--platform", "xt4"),
+		ARGS("plan", "-a", "auto", "-n", "2", "-p", "1", "--platform", "here", "-o", "/dev/null"),
+	};
+	for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+		struct run r = run(cmds[i], NULL);
+		REQUIRE(r.status == 0, "%s %s: status %d: %s", cmds[i][0], cmds[i][2], r.status, r.err);
+		for (char *c = r.out; *c; c++)
+			*c = (char)tolower((unsigned char)*c);
+		for (char *c = r.err; *c; c++)
+			*c = (char)tolower((unsigned char)*c);
+		REQUIRE(!strstr(r.out, "nan") && !strstr(r.err, "nan"), "%s %s %s: a NaN in '%s%s'",
+		        cmds[i][0], cmds[i][1], cmds[i][2], r.out, r.err);
+		done(&r);
+	}
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("cli");
@@ -988,6 +1023,7 @@ int main(void)
 	tcase_add_test(tc, time_and_platform);
 	tcase_add_test(tc, memory_limits);
 	tcase_add_test(tc, every_command_has_help);
+	tcase_add_test(tc, no_nan_at_one_rank_and_pixel);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }
