@@ -39,7 +39,10 @@ int fail(const char *fmt, ...)
 int fail_err(const struct cs_err *e)
 {
 	fail("%s", e->msg[0] ? e->msg : cs_status_str(e->status));
-	return e->status == CS_ENOMEM ? 1 : 2;
+	/* 2 is bad input (a missing dependency included: the user asked for
+	 * what this installation cannot do); the machine running short and our
+	 * own bugs are not the user's input */
+	return e->status == CS_ENOMEM || e->status == CS_EINTERNAL ? 1 : 2;
 }
 
 bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out)

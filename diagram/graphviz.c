@@ -100,7 +100,7 @@ static enum cs_status emit(Agraph_t *g, enum cs_diagram_format format, FILE *out
 	} else {
 		const char *fmt = format == CS_DIAGRAM_SVG ? "svg" : "png";
 		if (gvRender(gvc, g, fmt, out) != 0)
-			st = cs__fail(err, CS_EUNSUPPORTED,
+			st = cs__fail(err, CS_EDEPENDENCY,
 			              "Graphviz cannot render %s here (is its plugin installed?)", fmt);
 		gvFreeLayout(gvc, g);
 	}

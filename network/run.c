@@ -1059,7 +1059,7 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	if (S.o.engine != CS_ENGINE_FLOW && S.o.engine != CS_ENGINE_SIMGRID)
 		return cs__fail(err, CS_EINVAL, "engine %d: expected flow or simgrid", (int)S.o.engine);
 	if (!cs_engine_available(S.o.engine))
-		return cs__fail(err, CS_EUNSUPPORTED,
+		return cs__fail(err, CS_EDEPENDENCY,
 		                "--engine simgrid: this build has no SimGrid (configure with "
 		                "-Dsimgrid=enabled and libsimgrid-dev installed)");
 	S.n = cs_schedule_ranks(s);

@@ -35,7 +35,7 @@ void *cs__sg_symbol(const char *name, struct cs_err *err)
 			return f;
 		why = "a module without its entry";
 	}
-	cs__fail(err, CS_EUNSUPPORTED, "--engine simgrid: cannot load compsched-simgrid.so (%s)", why);
+	cs__fail(err, CS_EDEPENDENCY, "--engine simgrid: cannot load compsched-simgrid.so (%s)", why);
 	return NULL;
 }
 

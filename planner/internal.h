@@ -99,6 +99,7 @@ struct cs_schedule {
 	uint32_t root;
 	struct cs_arena arena;
 	bool oom;               /* sticky: a builder call ran out of memory */
+	bool bug;               /* sticky: a builder call named a stage that is not there */
 	/* A slice (slice.c): the rank it is of, or -1 for a whole schedule;
 	 * a slice has no order (NULL) but its rank's depth in it, and no tree. */
 	int32_t slice, depth;
@@ -108,7 +109,8 @@ struct cs_schedule {
 };
 
 /* Builder.  Calls never fail individually: an allocation failure sets
- * s->oom and cs__finish() reports it, which keeps algorithm code linear. */
+ * s->oom, a call for a stage that does not exist (a planner bug) s->bug,
+ * and cs__finish() reports them, which keeps algorithm code linear. */
 cs_schedule *cs__schedule_new(const char *algorithm, int32_t nranks, int64_t width, int64_t height,
                               const int32_t *order);
 /* An empty schedule without a header, for the loader, which may meet the

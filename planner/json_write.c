@@ -14,8 +14,8 @@
 
 #include "internal.h"
 
-/* False when the tree is deeper than a valid one can be. */
-static bool write_tree(const cs_schedule *s, FILE *out)
+/* CS_EINVALID when the tree is deeper than a valid one can be. */
+static enum cs_status write_tree(const cs_schedule *s, FILE *out)
 {
 	size_t nn;
 	uint32_t root;
@@ -27,7 +27,7 @@ static bool write_tree(const cs_schedule *s, FILE *out)
 	const size_t cap = (size_t)s->nstages + 2;
 	struct frame *stack = malloc(cap * sizeof *stack);
 	if (!stack)
-		return false;
+		return CS_ENOMEM;
 	size_t depth = 0;
 	stack[depth++] = (struct frame){root, 0};
 	bool first = true;
@@ -60,7 +60,7 @@ static bool write_tree(const cs_schedule *s, FILE *out)
 		if (f->next < x->nchildren) {
 			if (depth == cap) {
 				free(stack);
-				return false;
+				return CS_EINVALID;
 			}
 			stack[depth++] = (struct frame){x->children[f->next++], 0};
 			continue;
@@ -75,7 +75,7 @@ static bool write_tree(const cs_schedule *s, FILE *out)
 		}
 	}
 	free(stack);
-	return true;
+	return CS_OK;
 }
 
 enum cs_status cs_schedule_write_json(const cs_schedule *s, FILE *out, struct cs_err *err)
@@ -100,9 +100,11 @@ enum cs_status cs_schedule_write_json(const cs_schedule *s, FILE *out, struct cs
 		for (int32_t i = 0; i < s->nranks; i++)
 			fprintf(out, "%s%d", i ? ", " : "", (int)s->order[i]);
 		fputs("],\n  \"tree\": ", out);
-		if (!write_tree(s, out))
-			return cs__fail(err, CS_EINVALID,
-			                "tree: deeper than its %d stages allow, or out of memory",
+		const enum cs_status st = write_tree(s, out);
+		if (st == CS_ENOMEM)
+			return cs__fail(err, CS_ENOMEM, "out of memory writing the tree");
+		if (st != CS_OK)
+			return cs__fail(err, CS_EINVALID, "tree: deeper than its %d stages allow",
 			                (int)s->nstages);
 		fputs(",\n  \"stages\": [", out);
 	}

@@ -122,7 +122,7 @@ int32_t cs__add_stage(cs_schedule *s)
 static struct cs_stage_data *stage_at(cs_schedule *s, int32_t stage)
 {
 	if (stage < 1 || stage > s->nstages) {
-		s->oom = true; /* a planner bug; reported as failure, never ignored */
+		s->bug = true; /* reported by cs__finish, never ignored */
 		return NULL;
 	}
 	return &s->stages[stage - 1];
@@ -329,6 +329,11 @@ void cs__canonicalize(cs_schedule *s)
 
 enum cs_status cs__finish(cs_schedule *s, struct cs_err *err)
 {
+	if (s->bug)
+		return cs__fail(err, CS_EINTERNAL,
+		                "internal error: %s wrote a record for a stage outside 1..%d (please "
+		                "report this)",
+		                s->algorithm ? s->algorithm : "the reader", (int)s->nstages);
 	if (s->oom)
 		return cs__fail(err, CS_ENOMEM, "out of memory while building the schedule");
 	for (int32_t i = 0; i < s->nstages; i++)

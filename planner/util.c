@@ -19,6 +19,8 @@ const char *cs_status_str(enum cs_status status)
 	case CS_EFORMAT: return "not a compsched schedule";
 	case CS_EINVALID: return "invalid schedule";
 	case CS_ELIMIT: return "beyond limits";
+	case CS_EINTERNAL: return "internal error";
+	case CS_EDEPENDENCY: return "missing dependency";
 	}
 	return "unknown status";
 }

@@ -40,6 +40,9 @@ foreach t : ['two_three_swap', 'binary_swap', 'reduced_binary_swap', 'padded_bin
   test(t, exe, env : test_env, timeout : 600, is_parallel : true)
 endforeach
 
+exe = executable('test_status', 'test_status.c', dependencies : [internal_dep, check_dep])
+test('status', exe, env : test_env, timeout : 60, is_parallel : true)
+
 exe = executable('test_step', 'test_step.c', dependencies : [internal_dep, check_dep])
 test('step', exe, env : test_env, timeout : 600, is_parallel : true)
 

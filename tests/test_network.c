@@ -726,7 +726,7 @@ START_TEST(simgrid_unavailable)
 	cs_schedule *s = plan_ok("binary-swap", 4, 64, 64);
 	struct cs_time_options o = {.engine = CS_ENGINE_SIMGRID};
 	cs_timing *t = (cs_timing *)1;
-	ck_assert_int_eq(cs_time_schedule(s, p, &o, &t, &err), CS_EUNSUPPORTED);
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &t, &err), CS_EDEPENDENCY);
 	ck_assert_ptr_null(t);
 	ck_assert_msg(strstr(err.msg, "no SimGrid"), "%s", err.msg);
 	cs_schedule_free(s);

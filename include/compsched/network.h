@@ -109,7 +109,7 @@ struct cs_time_options {
 	bool lockstep;           /* every rank starts stage i when all finished i-1 */
 	bool gather;             /* add the gather of the final pieces to rank 0 */
 	enum cs_send_order order;
-	enum cs_engine engine;   /* CS_EUNSUPPORTED when the build lacks it */
+	enum cs_engine engine;   /* CS_EDEPENDENCY when the build lacks it */
 };
 
 /* Per stage and rank: absolute times in seconds from the start. */

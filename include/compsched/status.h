@@ -29,6 +29,9 @@ enum cs_status {
 	CS_EFORMAT,      /* JSON that is not a compsched schedule (types, fields) */
 	CS_EINVALID,     /* a schedule that is well formed but semantically wrong */
 	CS_ELIMIT,       /* a size beyond the library's limits */
+	CS_EINTERNAL,    /* a bug in compsched itself (please report it), never bad input */
+	CS_EDEPENDENCY,  /* a library or plugin missing at run time or from this build
+	                  * (a Graphviz renderer, the SimGrid module) */
 };
 
 #define CS_ERR_MSG_SIZE 512
