@@ -192,9 +192,7 @@ void cs_sweep_stats_add(struct cs_sweep_stats *u, const cs_cost *c)
 	}
 	if (t->stages == 0)
 		return;
-	int32_t clog = 0, flog = cs__log2_floor(n);
-	while (((int64_t)1 << clog) < n)
-		clog++;
+	const int32_t clog = cs__log2_ceil(n), flog = cs__log2_floor(n);
 	const double psr = (double)t->psendrecv / p, pb = (double)t->pblend / p;
 	if (u->count == 0 || psr > u->psr_max) {
 		u->psr_max = psr;

@@ -169,6 +169,12 @@ static inline int32_t cs__log2_floor(int64_t n)
 	return k;
 }
 
+/* ceil(log2 n) for n >= 1: the depth of a binary tree over n leaves. */
+static inline int32_t cs__log2_ceil(int64_t n)
+{
+	return cs__log2_floor(n) + ((n & (n - 1)) != 0);
+}
+
 /* The interface every algorithm file implements: IceT's one-signature
  * strategy table, adapted to emit data instead of sending pixels. */
 struct cs_algorithm {

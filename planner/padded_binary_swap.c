@@ -20,9 +20,7 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 {
 	(void)params;
 	const int32_t n = s->nranks;
-	int32_t k = cs__log2_floor(n);
-	if ((n & (n - 1)) != 0)
-		k++;
+	const int32_t k = cs__log2_ceil(n);
 	const int64_t slots = (int64_t)1 << k;
 	int32_t *rank = malloc((size_t)slots * sizeof *rank);
 	uint32_t *node = malloc((size_t)n * sizeof *node);

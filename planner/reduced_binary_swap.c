@@ -18,9 +18,7 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 {
 	(void)params;
 	const int32_t n = s->nranks;
-	int32_t k = cs__log2_floor(n); /* 2^k <= n */
-	if ((n & (n - 1)) != 0)
-		k++;                        /* K = ceil(log2 n) */
+	const int32_t k = cs__log2_ceil(n); /* K */
 	const int32_t base = (n & (n - 1)) == 0 ? n : (int32_t)1 << (k - 1);
 	const int32_t extra = n - base;
 	const int32_t first = extra > 0 ? 2 : 1;

@@ -95,9 +95,7 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 {
 	(void)params;
 	const int32_t n = s->nranks;
-	int32_t stages = 0;
-	while (((int64_t)1 << stages) < n)
-		stages++;
+	const int32_t stages = cs__log2_ceil(n);
 	uint32_t *leaf = malloc((size_t)n * sizeof *leaf);
 	struct block top = {malloc((size_t)n * sizeof *top.pieces), 0, 0, 0};
 	enum cs_status st = CS_OK;

@@ -30,9 +30,7 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 		alive[t] = s->order[t];
 		node[t] = cs__add_leaf(s, s->order[t]);
 	}
-	int32_t stages = 0;
-	while (((int64_t)1 << stages) < n)
-		stages++;
+	const int32_t stages = cs__log2_ceil(n);
 	cs__set_stages(s, stages);
 	int32_t m = n;
 	for (int32_t stage = 1; stage <= stages; stage++) {

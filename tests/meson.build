@@ -21,12 +21,16 @@ if valgrind.found()
     timeout_multiplier : 20)
 endif
 
+# The planner's algorithm table (planner.c), in its order; the tests split
+# by algorithm take their names from here.
+algorithms = ['2-3-swap', 'binary-swap', 'reduced-binary-swap', 'padded-binary-swap',
+              'direct-send', 'radix-k', 'tree', 'telescoping-binary-swap', '234-swap']
+
 # One file per module.  The planner's every-N sweep is split by algorithm
 # and image size so the longest test runs on every core.
 exe = executable('test_planner', 'test_planner.c', dependencies : test_deps)
 test('planner-api', exe, args : ['api'], env : test_env)
-foreach alg : ['2-3-swap', 'binary-swap', 'reduced-binary-swap', 'padded-binary-swap',
-               'direct-send', 'radix-k', 'tree', 'telescoping-binary-swap', '234-swap']
+foreach alg : algorithms
   foreach size : ['0', '1', '2']
     test('planner-' + alg + '-' + ['1024x1024', '1000', '7'][size.to_int()], exe,
       args : ['every-n', alg, size], env : test_env, timeout : 1200, is_parallel : true,
@@ -54,8 +58,7 @@ test('network-simgrid', exe, args : ['simgrid'], env : test_env, timeout : 1200,
 
 exe = executable('test_simulate', 'test_simulate.c', dependencies : test_deps)
 test('simulate', exe, env : test_env, timeout : 1200, is_parallel : true)
-foreach alg : ['2-3-swap', 'binary-swap', 'reduced-binary-swap', 'padded-binary-swap',
-               'direct-send', 'radix-k', 'tree', 'telescoping-binary-swap', '234-swap']
+foreach alg : algorithms
   foreach size : ['small', 'large', 'edges', 'every']
     test('simulate-' + alg + '-' + size, exe, args : [alg, size], env : test_env,
       timeout : 1200, is_parallel : true, priority : alg == 'direct-send' ? 5 : 0)
@@ -86,9 +89,7 @@ if mpi_dep.found() and mpirun.found()
   # only; memory errors and undefined behaviour still abort them.
   mpi_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1')
   exe = executable('test_mpi', 'test_mpi.c', dependencies : test_deps)
-  foreach alg : ['2-3-swap', 'binary-swap', 'reduced-binary-swap', 'padded-binary-swap',
-                 'direct-send', 'radix-k', 'tree', 'telescoping-binary-swap', '234-swap',
-                 'variants']
+  foreach alg : algorithms + ['variants']
     test('mpi-' + alg, exe, args : [alg], env : mpi_env, timeout : 1200, is_parallel : false,
       suite : 'mpi')
   endforeach
