@@ -28,5 +28,12 @@ enum cs_status cs_plan_auto_on(const struct cs_plan_params *params, const struct
                                struct cs_choice *why, cs_schedule **out, struct cs_err *err)
 {
 	struct scorer k = {platform, o ? *o : (struct cs_time_options){0}};
-	return cs__plan_auto_scored(params, net, score, &k, why, out, err);
+	enum cs_status st = cs__plan_auto_scored(params, net, score, &k, why, out, err);
+	if (st == CS_OK) {
+		struct cs_parameters *p = &(*out)->params;
+		snprintf(p->platform, sizeof p->platform, "%s", cs_platform_name(platform));
+		snprintf(p->engine, sizeof p->engine, "%s",
+		         k.o.engine == CS_ENGINE_SIMGRID ? "simgrid" : "flow");
+	}
+	return st;
 }

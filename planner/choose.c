@@ -10,6 +10,7 @@
  * projects expose the same knob as a target k), which covers one round per
  * prime power and the usual 4, 8, 16, 32 choices without enumerating every
  * factorisation; a list both rules give is one candidate. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -106,6 +107,28 @@ static bool before(const struct cs_candidate *a, const struct cs_candidate *b, b
 	return !a->skipped && a->predicted.t_comp < b->predicted.t_comp;
 }
 
+/* What chose the winner goes into its file (README, format, "parameters"):
+ * the yardstick, the model, the winner's and the runner-up's times. */
+static void record(cs_schedule *best, const struct cs_net *net, bool simulated,
+                   const struct cs_choice *w)
+{
+	struct cs_parameters *p = &best->params;
+	p->chosen = true;
+	snprintf(p->by, sizeof p->by, "%s", simulated ? "platform" : "equation 10");
+	p->latency = net->latency;
+	p->bandwidth = net->bandwidth;
+	p->blend_rate = net->blend_rate;
+	p->bytes_per_pixel = net->bytes_per_pixel;
+	p->time = simulated ? w->c[0].simulated : w->c[0].predicted.t_comp;
+	if (w->count > 1 && !w->c[1].skipped) {
+		const struct cs_candidate *c = &w->c[1];
+		snprintf(p->runner_up, sizeof p->runner_up, "%s", c->algorithm);
+		p->runner_up_nk = c->nk;
+		memcpy(p->runner_up_k, c->k, c->nk * sizeof *c->k);
+		p->runner_up_time = simulated ? c->simulated : c->predicted.t_comp;
+	}
+}
+
 enum cs_status cs_plan_auto(const struct cs_plan_params *params, const struct cs_net *net,
                             struct cs_choice *why, cs_schedule **out, struct cs_err *err)
 {
@@ -157,6 +180,7 @@ enum cs_status cs__plan_auto_scored(const struct cs_plan_params *params, const s
 				w->c[j] = w->c[j - 1];
 			w->c[j] = x;
 		}
+		record(best, net, score != NULL, w);
 		*out = best;
 	} else {
 		cs_schedule_free(best);

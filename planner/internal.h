@@ -106,6 +106,7 @@ struct cs_schedule {
 	/* whole schedules: each rank's final pieces, foff N + 1 offsets into
 	 * fat, positions in `final` (program.c) */
 	size_t *foff, *fat;
+	struct cs_parameters params; /* zero unless the planner or a file set them */
 };
 
 /* Builder.  Calls never fail individually: an allocation failure sets

@@ -45,9 +45,14 @@ enum kind {
 	K_SOURCES,  /* a blend's [rank] */
 	K_FINAL,
 	K_PIECE,
+	K_PARAMS,   /* "parameters": how the schedule was made */
+	K_PK,       /* its radix-k factors */
+	K_AUTO,     /* what -a auto chose by */
+	K_RUK,      /* the runner-up's factors */
 };
 
-enum vtype { T_NUMBER, T_STRING, T_OBJECT, T_ARRAY, T_BOOL, T_NULL };
+/* JSON's types; T_REAL only in field tables: a number kept as a double */
+enum vtype { T_NUMBER, T_STRING, T_OBJECT, T_ARRAY, T_BOOL, T_NULL, T_REAL };
 
 static const char *const type_names[] = {"a number", "a string", "an object",
                                          "an array", "a boolean", "null"};
@@ -67,7 +72,7 @@ struct field {
 
 /* The root's slots */
 enum { R_FORMAT, R_VERSION, R_ALGORITHM, R_RANKS, R_WIDTH, R_HEIGHT, R_PIXELS, R_SLICE, R_DEPTH,
-       R_ORDER, R_TREE, R_STAGES, R_FINAL };
+       R_ORDER, R_TREE, R_STAGES, R_FINAL, R_PARAMS };
 
 static const struct field root_fields[] = {
 	{"format", 6, T_STRING, 0, 0, 0, 0},
@@ -83,6 +88,7 @@ static const struct field root_fields[] = {
 	{"tree", 4, T_OBJECT, 0, 0, 10, K_TREE},
 	{"stages", 6, T_ARRAY, 0, 0, 11, K_STAGES},
 	{"final", 5, T_ARRAY, 0, 0, 12, K_FINAL},
+	{"parameters", 10, T_OBJECT, 0, 0, 13, K_PARAMS},
 	{NULL, 0, 0, 0, 0, 0, 0},
 };
 static const struct field tree_fields[] = {
@@ -125,6 +131,33 @@ static const struct field piece_fields[] = {
 	{NULL, 0, 0, 0, 0, 0, 0},
 };
 
+/* The slots of "parameters" and its "auto" are fields of struct
+ * cs_parameters, filled as they arrive (param_field()). */
+enum { P_K, P_RULE, P_TARGET, P_AUTO };
+static const struct field param_fields[] = {
+	{"k", 1, T_ARRAY, 0, 0, P_K, K_PK},
+	{"k_rule", 6, T_STRING, 0, 0, P_RULE, 0},
+	{"k_target", 8, T_NUMBER, 2, CS_MAX_RANKS, P_TARGET, 0},
+	{"auto", 4, T_OBJECT, 0, 0, P_AUTO, K_AUTO},
+	{NULL, 0, 0, 0, 0, 0, 0},
+};
+enum { A_BY, A_PLATFORM, A_ENGINE, A_LATENCY, A_BANDWIDTH, A_BLEND, A_BPP, A_TIME, A_RUNNER,
+       A_RUNNER_K, A_RUNNER_TIME };
+static const struct field auto_fields[] = {
+	{"by", 2, T_STRING, 0, 0, A_BY, 0},
+	{"platform", 8, T_STRING, 0, 0, A_PLATFORM, 0},
+	{"engine", 6, T_STRING, 0, 0, A_ENGINE, 0},
+	{"latency", 7, T_REAL, 0, 0, A_LATENCY, 0},
+	{"bandwidth", 9, T_REAL, 0, 0, A_BANDWIDTH, 0},
+	{"blend_rate", 10, T_REAL, 0, 0, A_BLEND, 0},
+	{"bytes_per_pixel", 15, T_REAL, 0, 0, A_BPP, 0},
+	{"time", 4, T_REAL, 0, 0, A_TIME, 0},
+	{"runner_up", 9, T_STRING, 0, 0, A_RUNNER, 0},
+	{"runner_up_k", 11, T_ARRAY, 0, 0, A_RUNNER_K, K_RUK},
+	{"runner_up_time", 14, T_REAL, 0, 0, A_RUNNER_TIME, 0},
+	{NULL, 0, 0, 0, 0, 0, 0},
+};
+
 /* Each kind: its fields (objects) or what its elements are (arrays). */
 static const struct kind_info {
 	const struct field *fields;
@@ -150,6 +183,10 @@ static const struct kind_info {
 	[K_SOURCES] = {NULL, T_NUMBER, 0, 0, MAXR},
 	[K_FINAL] = {NULL, T_OBJECT, K_PIECE, 0, 0},
 	[K_PIECE] = {piece_fields, 0, 0, 0, 0},
+	[K_PARAMS] = {param_fields, 0, 0, 0, 0},
+	[K_PK] = {NULL, T_NUMBER, 0, 2, CS_MAX_RANKS},
+	[K_AUTO] = {auto_fields, 0, 0, 0, 0},
+	[K_RUK] = {NULL, T_NUMBER, 0, 2, CS_MAX_RANKS},
 };
 
 /* An open object or array.  Objects: `key` is the field whose value comes
@@ -189,6 +226,7 @@ struct reader {
 	 * read, header[k] field k's problem. */
 	int defer;
 	char header[R_DEPTH + 1][CS_ERR_MSG_SIZE];
+	struct cs_parameters params; /* "parameters", as read */
 };
 
 /* The JSON path of the top frame (with its open member when `member`),
@@ -356,6 +394,75 @@ static int header_field(struct reader *r, struct frame *f, const struct field *f
 	return 1;
 }
 
+/* A scalar field of "parameters" or its "auto", into r->params. */
+static int param_field(struct reader *r, const struct frame *f, const struct field *fd,
+                       enum vtype t, const char *text, size_t len)
+{
+	struct cs_parameters *p = &r->params;
+	if (fd->type == T_NUMBER) { /* k_target */
+		int64_t v;
+		if (t != T_NUMBER)
+			return type_error(r, "an integer", t);
+		if (!integer(r, text, len, fd->min, fd->max, &v))
+			return 0;
+		p->k_target = (int32_t)v;
+		return 1;
+	}
+	if (fd->type == T_REAL) {
+		if (t != T_NUMBER)
+			return type_error(r, "a number", t);
+		char small[64], *tmp = len < sizeof small ? small : malloc(len + 1);
+		if (!tmp)
+			return nomem(r);
+		memcpy(tmp, text, len);
+		tmp[len] = '\0';
+		const double d = strtod(tmp, NULL);
+		if (tmp != small)
+			free(tmp);
+		if (!isfinite(d) || d < 0)
+			return bad(r, true, ": %g is not a finite number >= 0", d);
+		double *dst[] = {[A_LATENCY] = &p->latency,   [A_BANDWIDTH] = &p->bandwidth,
+		                 [A_BLEND] = &p->blend_rate,  [A_BPP] = &p->bytes_per_pixel,
+		                 [A_TIME] = &p->time,         [A_RUNNER_TIME] = &p->runner_up_time};
+		*dst[fd->slot] = d;
+		return 1;
+	}
+	/* a string */
+	if (t != T_STRING)
+		return type_error(r, "a string", t);
+	char name[64];
+	if (len >= sizeof name || memchr(text, '\0', len))
+		return bad(r, true, ": not a name (at most %zu bytes, no NUL)", sizeof name - 1);
+	memcpy(name, text, len);
+	name[len] = '\0';
+	if (f->kind == K_PARAMS) { /* k_rule */
+		struct cs_err e;
+		if (cs_k_rule_from_name(name, &p->k_rule, &e) != CS_OK)
+			return bad(r, true, ": %s", e.msg);
+		return 1;
+	}
+	switch (fd->slot) {
+	case A_BY:
+		if (strcmp(name, "equation 10") != 0 && strcmp(name, "platform") != 0)
+			return bad(r, true, ": expected \"equation 10\" or \"platform\"");
+		memcpy(p->by, name, len + 1); /* one of the two names: it fits */
+		return 1;
+	case A_ENGINE:
+		if (strcmp(name, "flow") != 0 && strcmp(name, "simgrid") != 0)
+			return bad(r, true, ": expected \"flow\" or \"simgrid\"");
+		memcpy(p->engine, name, len + 1);
+		return 1;
+	case A_PLATFORM:
+		memcpy(p->platform, name, len + 1); /* len < sizeof name == sizeof platform */
+		return 1;
+	default: /* runner_up */
+		if (len >= sizeof p->runner_up)
+			return bad(r, true, ": not a name (at most %zu bytes)", sizeof p->runner_up - 1);
+		memcpy(p->runner_up, name, len + 1);
+		return 1;
+	}
+}
+
 /* A scalar, or the start of an object or array (text NULL). */
 static int on_value(struct reader *r, enum vtype t, const char *text, size_t len)
 {
@@ -381,6 +488,12 @@ static int on_value(struct reader *r, enum vtype t, const char *text, size_t len
 	const struct kind_info *ki = &kinds[f->kind];
 	if (ki->fields) {
 		const struct field *fd = &ki->fields[f->key];
+		if ((f->kind == K_PARAMS || f->kind == K_AUTO) && fd->type != T_ARRAY &&
+		    fd->type != T_OBJECT) {
+			const int ok = param_field(r, f, fd, t, text, len);
+			f->key = -1;
+			return ok;
+		}
 		if (f->kind == K_ROOT && fd->slot <= R_DEPTH) {
 			r->defer = fd->slot;
 			header_field(r, f, fd, t, text, len);
@@ -420,6 +533,15 @@ static int on_value(struct reader *r, enum vtype t, const char *text, size_t len
 			return 0;
 		if (f->kind == K_PAIR) {
 			f->v[f->index++] = v;
+			return 1;
+		}
+		if (f->kind == K_PK || f->kind == K_RUK) {
+			size_t *n = f->kind == K_PK ? &r->params.nk : &r->params.runner_up_nk;
+			int32_t *k = f->kind == K_PK ? r->params.k : r->params.runner_up_k;
+			if (*n == CS_RADIX_K_MAX_FACTORS)
+				return bad(r, true, ": more than %d factors", CS_RADIX_K_MAX_FACTORS);
+			k[(*n)++] = (int32_t)v;
+			f->index++;
 			return 1;
 		}
 		int32_t *slot = cs_vec_push(f->kind == K_ORDER ? &r->order : &r->ranks);
@@ -467,6 +589,26 @@ static int on_close(struct reader *r)
 		/* the header is checked once the whole text is read (finish()),
 		 * so that text after the document is reported first */
 		return 1;
+	case K_PARAMS: {
+		/* a rule and its target come together, with the factors */
+		const uint32_t rule = 1u << P_RULE, target = 1u << P_TARGET, k = 1u << P_K;
+		if ((f->seen & (rule | target)) && (gone = first_missing(f, rule | target | k)))
+			return missing(r, gone);
+		break;
+	}
+	case K_AUTO:
+		if ((gone = first_missing(f, (1u << A_BY) | (1u << A_TIME))))
+			return missing(r, gone);
+		if (strcmp(r->params.by, "platform") == 0 &&
+		    (gone = first_missing(f, (1u << A_PLATFORM) | (1u << A_ENGINE))))
+			return missing(r, gone);
+		if ((f->seen & ((1u << A_RUNNER_K) | (1u << A_RUNNER_TIME))) &&
+		    (gone = first_missing(f, (1u << A_RUNNER) | (1u << A_RUNNER_TIME))))
+			return missing(r, gone);
+		if ((f->seen & (1u << A_RUNNER)) && (gone = first_missing(f, 1u << A_RUNNER_TIME)))
+			return missing(r, gone);
+		r->params.chosen = true;
+		break;
 	case K_MESSAGE:
 		if ((gone = first_missing(f, 0xf)))
 			return missing(r, gone);
@@ -617,6 +759,7 @@ static void reader_init(struct reader *r, struct cs_err *err)
 	r->defer = -1;
 	for (int k = 0; k <= R_DEPTH; k++)
 		r->header[k][0] = '\0';
+	memset(&r->params, 0, sizeof r->params);
 	cs_vec_init(&r->order, sizeof(int32_t));
 	cs_vec_init(&r->ranks, sizeof(int32_t));
 	cs_vec_init(&r->ranges, sizeof(struct cs_range));
@@ -698,6 +841,27 @@ static enum cs_status finish(struct reader *r)
 		return cs__fail(r->err, CS_EFORMAT, "tree: missing");
 	if (!(f->seen & (1u << R_FINAL)))
 		return cs__fail(r->err, CS_EFORMAT, "final: missing");
+	const struct cs_parameters *p = &r->params;
+	if (p->nk) {
+		/* the factors are the schedule's rounds: they multiply to N, and a
+		 * rule named gives them */
+		int64_t prod = 1;
+		for (size_t i = 0; i < p->nk && prod <= ranks; i++)
+			prod *= p->k[i];
+		if (prod != ranks)
+			return cs__fail(r->err, CS_EFORMAT,
+			                "parameters.k: the factors multiply to %s%" PRId64 ", not N = %" PRId64,
+			                prod > ranks ? "more than " : "", prod, ranks);
+		int32_t want[CS_RADIX_K_MAX_FACTORS];
+		size_t nw = p->k_target ? cs_radix_k_factors((int32_t)ranks, p->k_target, p->k_rule, want)
+		                        : p->nk;
+		if (p->k_target && (nw != p->nk || memcmp(want, p->k, nw * sizeof *want) != 0))
+			return cs__fail(r->err, CS_EFORMAT,
+			                "parameters.k: not the factors %s gives for N = %" PRId64
+			                " near %d",
+			                cs_k_rule_name(p->k_rule), ranks, (int)p->k_target);
+	}
+	r->s->params = r->params;
 	if (!cs__set_header(r->s, r->algorithm, (int32_t)ranks, width, height,
 	                    slice ? NULL : r->order.data, slice ? (int32_t)v[R_SLICE] : -1,
 	                    slice ? (int32_t)v[R_DEPTH] : 0))

@@ -78,6 +78,80 @@ static enum cs_status write_tree(const cs_schedule *s, FILE *out)
 	return CS_OK;
 }
 
+/* The shortest text that reads back as the same double (as Python's repr):
+ * a file written, read and written again is the same bytes. */
+static void put_double(FILE *out, const char *key, double d)
+{
+	char buf[32];
+	for (int prec = 1; prec <= 17; prec++) {
+		snprintf(buf, sizeof buf, "%.*g", prec, d);
+		if (strtod(buf, NULL) == d)
+			break;
+	}
+	fprintf(out, ", \"%s\": %s", key, buf);
+}
+
+static void put_factors(FILE *out, const char *key, const int32_t *k, size_t nk)
+{
+	fprintf(out, "\"%s\": [", key);
+	for (size_t i = 0; i < nk; i++)
+		fprintf(out, "%s%d", i ? ", " : "", (int)k[i]);
+	fputc(']', out);
+}
+
+/* A string as JSON (cJSON escapes it); false when out of memory. */
+static bool put_string(FILE *out, const char *prefix, const char *v)
+{
+	cJSON *x = cJSON_CreateString(v);
+	char *q = x ? cJSON_PrintUnformatted(x) : NULL;
+	cJSON_Delete(x);
+	if (!q)
+		return false;
+	fprintf(out, "%s%s", prefix, q);
+	free(q);
+	return true;
+}
+
+/* The "parameters" line, when there is anything to say. */
+static bool write_parameters(const struct cs_parameters *p, FILE *out)
+{
+	if (p->nk == 0 && !p->chosen)
+		return true;
+	fputs("  \"parameters\": {", out);
+	const char *sep = "";
+	if (p->nk) {
+		put_factors(out, "k", p->k, p->nk);
+		if (p->k_target)
+			fprintf(out, ", \"k_rule\": \"%s\", \"k_target\": %d", cs_k_rule_name(p->k_rule),
+			        (int)p->k_target);
+		sep = ", ";
+	}
+	if (p->chosen) {
+		if (!put_string(out, sep, "auto") || !put_string(out, ": {\"by\": ", p->by))
+			return false;
+		if (p->platform[0] && (!put_string(out, ", \"platform\": ", p->platform) ||
+		                       !put_string(out, ", \"engine\": ", p->engine)))
+			return false;
+		put_double(out, "latency", p->latency);
+		put_double(out, "bandwidth", p->bandwidth);
+		put_double(out, "blend_rate", p->blend_rate);
+		put_double(out, "bytes_per_pixel", p->bytes_per_pixel);
+		put_double(out, "time", p->time);
+		if (p->runner_up[0]) {
+			if (!put_string(out, ", \"runner_up\": ", p->runner_up))
+				return false;
+			if (p->runner_up_nk) {
+				fputs(", ", out);
+				put_factors(out, "runner_up_k", p->runner_up_k, p->runner_up_nk);
+			}
+			put_double(out, "runner_up_time", p->runner_up_time);
+		}
+		fputc('}', out);
+	}
+	fputs("},\n", out);
+	return true;
+}
+
 enum cs_status cs_schedule_write_json(const cs_schedule *s, FILE *out, struct cs_err *err)
 {
 	cJSON *name = cJSON_CreateString(s->algorithm);
@@ -91,6 +165,8 @@ enum cs_status cs_schedule_write_json(const cs_schedule *s, FILE *out, struct cs
 	        ",\n  \"height\": %" PRId64 ",\n  \"pixels\": %" PRId64 ",\n",
 	        quoted, (int)s->nranks, s->width, s->height, s->pixels);
 	free(quoted);
+	if (!write_parameters(&s->params, out))
+		return cs__fail(err, CS_ENOMEM, "out of memory writing JSON");
 	if (s->slice >= 0) {
 		/* a slice: its rank and depth stand for the order; no tree */
 		fprintf(out, "  \"slice\": %d,\n  \"depth\": %d,\n  \"stages\": [", (int)s->slice,

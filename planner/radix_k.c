@@ -127,6 +127,8 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 			                (int)params->k_rule);
 		nk = cs_radix_k_factors(n, target, params->k_rule, kbuf);
 		k = kbuf;
+		s->params.k_target = target;
+		s->params.k_rule = params->k_rule;
 	} else {
 		int64_t prod = 1;
 		for (size_t i = 0; i < nk; i++) {
@@ -140,7 +142,13 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 		if (prod != n)
 			return cs__fail(err, CS_EINVAL, "radix-k factors multiply to %s%lld, not N = %d",
 			                prod > n ? "more than " : "", (long long)prod, (int)n);
+		if (nk > CS_RADIX_K_MAX_FACTORS) /* cannot be: each factor is >= 2 */
+			return cs__fail(err, CS_EINVAL, "radix-k: more than %d factors",
+			                CS_RADIX_K_MAX_FACTORS);
 	}
+	/* the file records the factors (README, format, "parameters") */
+	s->params.nk = nk;
+	memcpy(s->params.k, k, nk * sizeof *k);
 	uint32_t *node = malloc((size_t)n * sizeof *node);
 	int32_t *ranks = malloc((size_t)n * sizeof *ranks), *src = malloc((size_t)n * sizeof *src);
 	int64_t *pos = malloc((size_t)n * sizeof *pos); /* piece order -> position in block */

@@ -42,6 +42,7 @@ enum cs_status cs_schedule_slice(const cs_schedule *s, int32_t rank, cs_schedule
 	                               cs_schedule_depth(s, rank));
 	if (!t)
 		return cs__fail(err, CS_ENOMEM, "out of memory slicing rank %d", (int)rank);
+	t->params = s->params; /* how the whole was made */
 	cs__set_stages(t, s->nstages);
 	for (int32_t st = 1; st <= s->nstages && !t->oom; st++) {
 		size_t ng, nm, nb;

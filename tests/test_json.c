@@ -494,6 +494,163 @@ START_TEST(truncated_stream)
 }
 END_TEST
 
+
+/* A schedule written, read back and written again: the same bytes, and
+ * the same parameters. */
+static cs_schedule *round_trip_of(const cs_schedule *s)
+{
+	char *text = json_of(s);
+	cs_schedule *back;
+	struct cs_err err;
+	REQUIRE(cs_schedule_from_json(text, strlen(text), &back, &err) == CS_OK, "%s", err.msg);
+	char *again = json_of(back);
+	ck_assert_str_eq(again, text);
+	const struct cs_parameters *a = cs_schedule_parameters(s), *b = cs_schedule_parameters(back);
+	ck_assert_uint_eq(a->nk, b->nk);
+	ck_assert(memcmp(a->k, b->k, a->nk * sizeof *a->k) == 0);
+	ck_assert_int_eq(a->k_target, b->k_target);
+	ck_assert_int_eq(a->k_target ? (int)a->k_rule : 0, b->k_target ? (int)b->k_rule : 0);
+	ck_assert_int_eq(a->chosen, b->chosen);
+	ck_assert_str_eq(a->by, b->by);
+	ck_assert_str_eq(a->platform, b->platform);
+	ck_assert_str_eq(a->engine, b->engine);
+	ck_assert_str_eq(a->runner_up, b->runner_up);
+	ck_assert(a->time == b->time && a->runner_up_time == b->runner_up_time);
+	ck_assert(a->latency == b->latency && a->bandwidth == b->bandwidth &&
+	          a->blend_rate == b->blend_rate && a->bytes_per_pixel == b->bytes_per_pixel);
+	ck_assert_uint_eq(a->runner_up_nk, b->runner_up_nk);
+	free(again);
+	free(text);
+	return back;
+}
+
+/* "parameters": how a schedule was made goes into its file and comes back */
+START_TEST(parameters_recorded)
+{
+	struct cs_err err;
+	cs_schedule *s;
+	/* radix-k's factors, and the rule that chose them */
+	struct cs_plan_params p = {.algorithm = "radix-k", .ranks = 9, .width = 64, .height = 1};
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_OK);
+	char *text = json_of(s);
+	ck_assert_ptr_nonnull(strstr(
+	    text, "\n  \"pixels\": 64,\n  \"parameters\": {\"k\": [3, 3], \"k_rule\": \"minigraphics\", "
+	          "\"k_target\": 8},\n  \"order\""));
+	free(text);
+	cs_schedule_free(round_trip_of(s));
+	cs_schedule_free(s);
+	p.ranks = 18;
+	p.k_rule = CS_K_RULE_ICET;
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_OK);
+	text = json_of(s);
+	ck_assert_ptr_nonnull(
+	    strstr(text, "\"parameters\": {\"k\": [9, 2], \"k_rule\": \"icet\", \"k_target\": 8},"));
+	free(text);
+	/* a slice says how the whole was made */
+	cs_schedule *sl;
+	ck_assert_int_eq(cs_schedule_slice(s, 4, &sl, &err), CS_OK);
+	ck_assert_uint_eq(cs_schedule_parameters(sl)->nk, 2);
+	cs_schedule_free(round_trip_of(sl));
+	cs_schedule_free(sl);
+	cs_schedule_free(s);
+	/* factors given: no rule */
+	p = (struct cs_plan_params){.algorithm = "radix-k", .ranks = 12, .width = 64, .height = 1,
+	                            .k = (const int32_t[]){4, 3}, .nk = 2};
+	ck_assert_int_eq(cs_plan(&p, &s, &err), CS_OK);
+	text = json_of(s);
+	ck_assert_ptr_nonnull(strstr(text, "\"parameters\": {\"k\": [4, 3]},\n"));
+	free(text);
+	cs_schedule_free(s);
+	/* other algorithms record nothing: the golden files stay as they are */
+	s = plan_ok("2-3-swap", 7, 1024, 1024);
+	text = json_of(s);
+	ck_assert_ptr_null(strstr(text, "parameters"));
+	ck_assert_uint_eq(cs_schedule_parameters(s)->nk, 0);
+	ck_assert(!cs_schedule_parameters(s)->chosen);
+	free(text);
+	cs_schedule_free(s);
+	/* -a auto: the yardstick, the winner's time, the runner-up */
+	const struct cs_net net = cs_net_default();
+	struct cs_choice w;
+	p = (struct cs_plan_params){.algorithm = "auto", .ranks = 100, .width = 1024, .height = 1024};
+	ck_assert_int_eq(cs_plan_auto(&p, &net, &w, &s, &err), CS_OK);
+	const struct cs_parameters *q = cs_schedule_parameters(s);
+	ck_assert(q->chosen);
+	ck_assert_str_eq(q->by, "equation 10");
+	ck_assert(q->time == w.c[0].predicted.t_comp && q->runner_up_time == w.c[1].predicted.t_comp);
+	ck_assert_str_eq(q->runner_up, w.c[1].algorithm);
+	ck_assert(q->latency == net.latency && q->bandwidth == net.bandwidth);
+	ck_assert_str_eq(q->platform, "");
+	cs_schedule_free(round_trip_of(s));
+	cs_schedule_free(s);
+	/* -a auto on a platform */
+	cs_platform *pf;
+	ck_assert_int_eq(cs_platform_preset("crossbar", &pf, &err), CS_OK);
+	p.ranks = 12;
+	ck_assert_int_eq(cs_plan_auto_on(&p, &net, pf, NULL, &w, &s, &err), CS_OK);
+	q = cs_schedule_parameters(s);
+	ck_assert_str_eq(q->by, "platform");
+	ck_assert_str_eq(q->platform, "crossbar");
+	ck_assert_str_eq(q->engine, "flow");
+	ck_assert(q->time == w.c[0].simulated);
+	cs_schedule_free(round_trip_of(s));
+	cs_schedule_free(s);
+	cs_platform_free(pf);
+}
+END_TEST
+
+/* A "parameters" object that cannot be this schedule's is refused */
+START_TEST(parameters_checked)
+{
+	static const struct {
+		const char *params, *needle;
+	} bad[] = {
+		{"{\"k\": [3, 2]}", "parameters.k: the factors multiply to 6, not N = 9"},
+		{"{\"k\": [9], \"k_rule\": \"minigraphics\", \"k_target\": 8}",
+		 "parameters.k: not the factors minigraphics gives for N = 9 near 8"},
+		{"{\"k\": [3, 3], \"k_rule\": \"icet\", \"k_target\": 8}",
+		 "parameters.k: not the factors icet gives for N = 9 near 8"},
+		{"{\"k\": [3, 3], \"k_rule\": \"ice\", \"k_target\": 8}",
+		 "parameters.k_rule: 'ice' is not a radix-k rule: minigraphics or icet"},
+		{"{\"k\": [3, 3], \"k_rule\": \"minigraphics\"}", "parameters.k_target: missing"},
+		{"{\"k_rule\": \"minigraphics\", \"k_target\": 8}", "parameters.k: missing"},
+		{"{\"k\": [3, 1]}", "parameters.k[1]: 1 is outside 2..1048576"},
+		{"{\"auto\": {\"time\": 1}}", "parameters.auto.by: missing"},
+		{"{\"auto\": {\"by\": \"guess\", \"time\": 1}}",
+		 "parameters.auto.by: expected \"equation 10\" or \"platform\""},
+		{"{\"auto\": {\"by\": \"platform\", \"time\": 1}}", "parameters.auto.platform: missing"},
+		{"{\"auto\": {\"by\": \"equation 10\", \"time\": -1}}",
+		 "parameters.auto.time: -1 is not a finite number >= 0"},
+		{"{\"auto\": {\"by\": \"equation 10\", \"time\": 1, \"runner_up\": \"tree\"}}",
+		 "parameters.auto.runner_up_time: missing"},
+		{"{\"auto\": {\"by\": \"equation 10\", \"time\": \"1\"}}",
+		 "parameters.auto.time: expected a number, got a string"},
+	};
+	cs_schedule *s = plan_ok("radix-k", 9, 64, 1);
+	char *text = json_of(s);
+	const char *at = strstr(text, "\"parameters\": ");
+	ck_assert_ptr_nonnull(at);
+	const char *end = strstr(at, "},\n") + 1;
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		char *doc = malloc(strlen(text) + strlen(bad[i].params) + 1);
+		size_t pre = (size_t)(at - text) + strlen("\"parameters\": ");
+		memcpy(doc, text, pre);
+		strcpy(doc + pre, bad[i].params);
+		strcat(doc, end);
+		expect_text(doc, CS_EFORMAT, bad[i].needle);
+		free(doc);
+	}
+	/* without the object, the file still loads */
+	char *doc = malloc(strlen(text) + 1);
+	memcpy(doc, text, (size_t)(at - text));
+	strcpy(doc + (at - text), end + 3);
+	expect_text(doc, CS_OK, NULL);
+	free(doc);
+	free(text);
+	cs_schedule_free(s);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("json");
@@ -511,6 +668,8 @@ int main(void)
 	tcase_add_test(tc, syntax_is_strict);
 	tcase_add_test(tc, schema_details);
 	tcase_add_test(tc, truncated_stream);
+	tcase_add_test(tc, parameters_recorded);
+	tcase_add_test(tc, parameters_checked);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }

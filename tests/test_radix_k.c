@@ -13,7 +13,9 @@ static cs_schedule *plan_k(int32_t n, int64_t w, int64_t h, const int32_t *k, si
 	return s;
 }
 
-/* The JSON texts of a and b agree after the "algorithm" field. */
+/* The JSON texts of a and b agree after the "algorithm" field, but for
+ * the "parameters" radix-k writes (its factors): the header from "ranks"
+ * to "pixels", and everything from "order" on. */
 static bool same_after_algorithm(const cs_schedule *a, const cs_schedule *b)
 {
 	char *ja = NULL, *jb = NULL;
@@ -23,7 +25,13 @@ static bool same_after_algorithm(const cs_schedule *a, const cs_schedule *b)
 		return false;
 	}
 	const char *ra = strstr(ja, "\"ranks\""), *rb = strstr(jb, "\"ranks\"");
-	bool same = ra && rb && strcmp(ra, rb) == 0;
+	const char *oa = strstr(ja, "\n  \"order\""), *ob = strstr(jb, "\n  \"order\"");
+	const char *pa = strstr(ja, "\n  \"parameters\""), *pb = strstr(jb, "\n  \"parameters\"");
+	bool same = ra && rb && oa && ob;
+	if (same) {
+		const size_t ha = (size_t)((pa ? pa : oa) - ra), hb = (size_t)((pb ? pb : ob) - rb);
+		same = ha == hb && strncmp(ra, rb, ha) == 0 && strcmp(oa, ob) == 0;
+	}
 	free(ja);
 	free(jb);
 	return same;

@@ -12,24 +12,6 @@
 extern "C" {
 #endif
 
-/* Radix-k's rules for factoring N near a target k when no factors are
- * given (planner/radix_k.c says how each reads its source):
- * - CS_K_RULE_MINIGRAPHICS, the default: Sandia miniGraphics'
- *   RadixKBase::generateK: the target when it divides, else the largest
- *   divisor below it, else the smallest one above; N = 9 -> 3, 3; 18 ->
- *   6, 3; 323 -> 17, 19.
- * - CS_K_RULE_ICET: IceT's radixkGetK (src/strategies/radixk.c): the
- *   target when it divides, else the divisor nearest it in [2, 2k), else
- *   the smallest one from 2k up to sqrt of what remains, else all that
- *   remains as one round; N = 9 -> 9; 18 -> 9, 2; 323 -> 323. */
-enum cs_k_rule {
-	CS_K_RULE_MINIGRAPHICS = 0,
-	CS_K_RULE_ICET = 1,
-};
-#define CS_K_RULE_COUNT 2
-/* Factor lists are at most this long (log2 of CS_MAX_RANKS rounds). */
-#define CS_RADIX_K_MAX_FACTORS 32
-
 struct cs_plan_params {
 	const char *algorithm;  /* a name from cs_algorithm_name() */
 	int32_t ranks;          /* N, 1..CS_MAX_RANKS */

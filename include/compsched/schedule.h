@@ -21,6 +21,7 @@
 #ifndef COMPSCHED_SCHEDULE_H
 #define COMPSCHED_SCHEDULE_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -37,6 +38,52 @@ extern "C" {
 
 struct cs_range {
 	int64_t begin, end;
+};
+
+/* Radix-k's rules for factoring N near a target k when no factors are
+ * given (planner/radix_k.c says how each reads its source):
+ * - CS_K_RULE_MINIGRAPHICS, the default: Sandia miniGraphics'
+ *   RadixKBase::generateK: the target when it divides, else the largest
+ *   divisor below it, else the smallest one above; N = 9 -> 3, 3; 18 ->
+ *   6, 3; 323 -> 17, 19.
+ * - CS_K_RULE_ICET: IceT's radixkGetK (src/strategies/radixk.c): the
+ *   target when it divides, else the divisor nearest it in [2, 2k), else
+ *   the smallest one from 2k up to sqrt of what remains, else all that
+ *   remains as one round; N = 9 -> 9; 18 -> 9, 2; 323 -> 323. */
+enum cs_k_rule {
+	CS_K_RULE_MINIGRAPHICS = 0,
+	CS_K_RULE_ICET = 1,
+};
+#define CS_K_RULE_COUNT 2
+/* Factor lists are at most this long (log2 of CS_MAX_RANKS rounds). */
+#define CS_RADIX_K_MAX_FACTORS 32
+
+/* How a schedule was made, as its file records it (the "parameters" object
+ * of the format, README): the planner fills it, the reader gives back what
+ * a file holds (all zero for a file without it).
+ *  - radix-k: the factors its rounds used (nk of them, 0 for the other
+ *    algorithms), and when a rule chose them, the rule and its target
+ *    (k_target 0: the factors were given);
+ *  - -a auto (chosen true): what ranked the candidates, `by` "equation 10"
+ *    (with the model: latency s, bandwidth and blend rate B/s, bytes per
+ *    pixel) or "platform" (its name and the engine, "flow" or "simgrid");
+ *    the winner's time in seconds (equation 10's T_comp, or the simulated
+ *    makespan), and the runner-up's algorithm ("" when there was none),
+ *    factors and time. */
+struct cs_parameters {
+	size_t nk;
+	int32_t k[CS_RADIX_K_MAX_FACTORS];
+	int32_t k_target;
+	enum cs_k_rule k_rule;
+	bool chosen;
+	char by[16];
+	double latency, bandwidth, blend_rate, bytes_per_pixel;
+	char platform[64], engine[16];
+	double time;
+	char runner_up[32];
+	size_t runner_up_nk;
+	int32_t runner_up_k[CS_RADIX_K_MAX_FACTORS];
+	double runner_up_time;
 };
 
 struct cs_message {
@@ -90,6 +137,8 @@ CS_API int64_t cs_schedule_pixels(const cs_schedule *s);
 /* The visibility order, front to back: N ranks; NULL for a slice. */
 CS_API const int32_t *cs_schedule_order(const cs_schedule *s);
 CS_API int32_t cs_schedule_stages(const cs_schedule *s);
+/* How it was made (struct cs_parameters above); never NULL. */
+CS_API const struct cs_parameters *cs_schedule_parameters(const cs_schedule *s);
 
 /* Per-stage records, stage in 1..cs_schedule_stages(); *count receives the
  * number of records.  An out-of-range stage gives NULL and *count = 0. */
