@@ -110,12 +110,12 @@ struct sim {
 	int64_t *txq_head, *txq_tail, *rxq_head, *rxq_tail;
 	/* ranks */
 	struct rankstate *rs;
-	struct cs_vec jobvec; /* the job pool, struct job, with a free list */
+	struct cs__vec jobvec; /* the job pool, struct job, with a free list */
 	int64_t jfree;
 	int32_t *done_count; /* by stage: ranks that left it */
 	/* events */
-	struct cs_vec events; /* a binary heap of struct event */
-	struct cs_vec ended;  /* struct ended: the flows ending now */
+	struct cs__vec events; /* a binary heap of struct event */
+	struct cs__vec ended;  /* struct ended: the flows ending now */
 	int64_t seq;
 	double now;
 	double *res_bytes; /* ns x nres */
@@ -132,7 +132,7 @@ static bool ev_less(const struct event *a, const struct event *b)
 
 static void ev_push(struct sim *S, double t, int kind, int64_t a)
 {
-	if (!cs_vec_push(&S->events)) {
+	if (!cs__vec_push(&S->events)) {
 		S->oom = true;
 		return;
 	}
@@ -217,7 +217,7 @@ static void job_push(struct sim *S, int32_t r, int kind, int64_t id)
 		j = S->jfree;
 		S->jfree = job_at(S, j)->next;
 	} else {
-		if (!cs_vec_push(&S->jobvec)) {
+		if (!cs__vec_push(&S->jobvec)) {
 			S->oom = true;
 			return;
 		}
@@ -790,7 +790,7 @@ static void run_loop(struct sim *S, const struct cs__engine *e)
 		S->ended.len = 0;
 		int64_t tag, fid;
 		while (S->eng.pop(S->eng.self, due, &tag, &fid)) {
-			struct ended *x = cs_vec_push(&S->ended);
+			struct ended *x = cs__vec_push(&S->ended);
 			if (!x) {
 				S->oom = true;
 				return;
@@ -1013,10 +1013,10 @@ static void sim_free(struct sim *S)
 	free(S->rxq_head);
 	free(S->rxq_tail);
 	free(S->rs);
-	cs_vec_free(&S->jobvec);
+	cs__vec_free(&S->jobvec);
 	free(S->done_count);
-	cs_vec_free(&S->events);
-	cs_vec_free(&S->ended);
+	cs__vec_free(&S->events);
+	cs__vec_free(&S->ended);
 	free(S->res_bytes);
 }
 
@@ -1049,9 +1049,9 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 		return cs__fail(err, CS_EINVAL,
 		                "the schedule is rank %d's slice; timing needs the whole schedule",
 		                (int)cs_schedule_slice_rank(s));
-	cs_vec_init(&S.events, sizeof(struct event));
-	cs_vec_init(&S.jobvec, sizeof(struct job));
-	cs_vec_init(&S.ended, sizeof(struct ended));
+	cs__vec_init(&S.events, sizeof(struct event));
+	cs__vec_init(&S.jobvec, sizeof(struct job));
+	cs__vec_init(&S.ended, sizeof(struct ended));
 	S.o = o ? *o : (struct cs_time_options){0};
 	S.bpp = S.o.bytes_per_pixel > 0 ? S.o.bytes_per_pixel : 16.0;
 	if (!isfinite(S.bpp))

@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <compsched/cost.h>
+#include <compsched/choose.h>
 
 #include "internal.h"
 
@@ -23,16 +23,15 @@ static bool same_factors(const struct cs_candidate *a, const int32_t *k, size_t 
 	return a->nk == nk && memcmp(a->k, k, nk * sizeof *k) == 0;
 }
 
-/* Messages the schedule would hold: direct send and radix-k's rounds are
- * quadratic in the group size; the others stay near N log N. */
+/* Messages the schedule would hold, from the algorithm's own bound
+ * (cs_plan_size(): direct send's and radix-k's are exact, the log-depth
+ * algorithms' stay near N log N). */
 static int64_t estimate(const char *alg, int32_t n, const int32_t *k, size_t nk)
 {
-	if (strcmp(alg, "direct-send") == 0)
-		return (int64_t)n * (n - 1);
-	int64_t per = 0;
-	for (size_t i = 0; i < nk; i++)
-		per += k[i] - 1;
-	return (int64_t)n * per;
+	struct cs_plan_params p = {.algorithm = alg, .ranks = n, .width = 1, .height = 1,
+	                           .k = nk ? k : NULL, .nk = nk};
+	struct cs_plan_size z;
+	return cs_plan_size(&p, &z, NULL) == CS_OK ? z.messages : INT64_MAX;
 }
 
 static size_t candidates(int32_t n, struct cs_choice *w)
@@ -61,7 +60,7 @@ static size_t candidates(int32_t n, struct cs_choice *w)
 			c->algorithm = name;
 			memcpy(c->k, k, nk * sizeof *k);
 			c->nk = nk;
-			c->messages = radix || strcmp(name, "direct-send") == 0 ? estimate(name, n, k, nk) : 0;
+			c->messages = estimate(name, n, k, nk);
 			c->skipped = c->messages > CS_CHOOSE_MESSAGE_LIMIT;
 		}
 	}

@@ -144,14 +144,24 @@ double cs_cost_rank_time(const cs_cost *c, int32_t rank, const struct cs_net *ne
 	return t;
 }
 
-enum cs_status cs_cost_predict(const cs_cost *c, const struct cs_net *net, struct cs_prediction *out,
-                               struct cs_err *err)
+/* Equation 10's parameters: a latency >= 0, the rates and sizes positive
+ * (NaN fails every comparison, so it is refused too). */
+static enum cs_status check_net(const struct cs_net *net, struct cs_err *err)
 {
 	if (!(net->latency >= 0) || !(net->bandwidth > 0) || !(net->blend_rate > 0) ||
 	    !(net->bytes_per_pixel > 0))
 		return cs__fail(err, CS_EINVAL,
 		                "network parameters need latency >= 0 and positive bandwidth, blend "
 		                "rate and bytes per pixel");
+	return CS_OK;
+}
+
+enum cs_status cs_cost_predict(const cs_cost *c, const struct cs_net *net, struct cs_prediction *out,
+                               struct cs_err *err)
+{
+	const enum cs_status st = check_net(net, err);
+	if (st != CS_OK)
+		return st;
 	const double bpp = net->bytes_per_pixel;
 	/* equation 10 */
 	out->t_latency = net->latency * (double)c->totals.nsendrecv;
@@ -217,11 +227,11 @@ enum cs_status cs_predict_protocol(const cs_schedule *s, const struct cs_net *ne
                                    double eager_limit, double rendezvous_extra,
                                    struct cs_protocol_time *out, struct cs_err *err)
 {
-	if (!(net->latency >= 0) || !(net->bandwidth > 0) || !(net->blend_rate > 0) ||
-	    !(net->bytes_per_pixel > 0) || !(rendezvous_extra >= 0))
-		return cs__fail(err, CS_EINVAL,
-		                "network parameters need latency >= 0, rendezvous extra >= 0 and "
-		                "positive bandwidth, blend rate and bytes per pixel");
+	const enum cs_status bad_net = check_net(net, err);
+	if (bad_net != CS_OK)
+		return bad_net;
+	if (!(rendezvous_extra >= 0))
+		return cs__fail(err, CS_EINVAL, "the rendezvous extra time needs to be >= 0");
 	const int32_t n = cs_schedule_ranks(s);
 	const double bpp = net->bytes_per_pixel;
 	double *snd = malloc((size_t)n * sizeof *snd), *rcv = malloc((size_t)n * sizeof *rcv);

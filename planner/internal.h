@@ -41,24 +41,24 @@ enum cs_status cs__read_stream(FILE *f, const char *path, size_t max, char **buf
                                struct cs_err *err);
 
 /* A growable array of fixed-size elements. */
-struct cs_vec {
+struct cs__vec {
 	void *data;
 	size_t len, cap, elem;
 };
-void cs_vec_init(struct cs_vec *v, size_t elem);
-void cs_vec_free(struct cs_vec *v);
+void cs__vec_init(struct cs__vec *v, size_t elem);
+void cs__vec_free(struct cs__vec *v);
 /* Append one element; NULL when out of memory. */
-void *cs_vec_push(struct cs_vec *v);
-bool cs_vec_reserve(struct cs_vec *v, size_t cap);
+void *cs__vec_push(struct cs__vec *v);
+bool cs__vec_reserve(struct cs__vec *v, size_t cap);
 
 /* Bump allocator for variable-length parts (blend sources, group entries,
  * tree children) whose addresses must not move while the schedule grows. */
-struct cs_arena_block;
-struct cs_arena {
-	struct cs_arena_block *head;
+struct cs__arena_block;
+struct cs__arena {
+	struct cs__arena_block *head;
 };
-void *cs_arena_alloc(struct cs_arena *a, size_t bytes);
-void cs_arena_free(struct cs_arena *a);
+void *cs__arena_alloc(struct cs__arena *a, size_t bytes);
+void cs__arena_free(struct cs__arena *a);
 
 /* A stage's rank programs (program.c; cs_schedule_rank reads them): off
  * holds 3 (N + 1) offsets into at (sends, receives, blends), at the record
@@ -74,9 +74,9 @@ struct cs_stage_program {
 };
 
 struct cs_stage_data {
-	struct cs_vec groups;   /* struct cs_group */
-	struct cs_vec messages; /* struct cs_message */
-	struct cs_vec blends;   /* struct cs_blend */
+	struct cs__vec groups;   /* struct cs_group */
+	struct cs__vec messages; /* struct cs_message */
+	struct cs__vec blends;   /* struct cs_blend */
 	struct cs_stage_program prog;
 };
 
@@ -94,10 +94,10 @@ struct cs_schedule {
 	int32_t *order;
 	int32_t nstages, stages_cap;
 	struct cs_stage_data *stages;
-	struct cs_vec final;    /* struct cs_piece */
-	struct cs_vec nodes;    /* struct cs_tree_node */
+	struct cs__vec final;    /* struct cs_piece */
+	struct cs__vec nodes;    /* struct cs_tree_node */
 	uint32_t root;
-	struct cs_arena arena;
+	struct cs__arena arena;
 	bool oom;               /* sticky: a builder call ran out of memory */
 	bool bug;               /* sticky: a builder call named a stage that is not there */
 	/* A slice (slice.c): the rank it is of, or -1 for a whole schedule;

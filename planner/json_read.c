@@ -219,7 +219,7 @@ struct reader {
 	int skip;       /* levels open inside a skipped value */
 	char *algorithm;
 	int32_t stage;  /* the stage being read, from 1 */
-	struct cs_vec order, ranks, ranges, kids; /* int32, int32, cs_range, uint32 */
+	struct cs__vec order, ranks, ranges, kids; /* int32, int32, cs_range, uint32 */
 	/* The header's problems wait for the end (finish()) and are told in
 	 * the header's order, as the tree-walking reader told them (a record's
 	 * problem met first gives way to them): defer is the field being
@@ -544,7 +544,7 @@ static int on_value(struct reader *r, enum vtype t, const char *text, size_t len
 			f->index++;
 			return 1;
 		}
-		int32_t *slot = cs_vec_push(f->kind == K_ORDER ? &r->order : &r->ranks);
+		int32_t *slot = cs__vec_push(f->kind == K_ORDER ? &r->order : &r->ranks);
 		if (!slot)
 			return nomem(r);
 		*slot = (int32_t)v;
@@ -644,7 +644,7 @@ static int on_close(struct reader *r)
 			r->depth++;
 			return 0;
 		}
-		struct cs_range *x = cs_vec_push(&r->ranges);
+		struct cs_range *x = cs__vec_push(&r->ranges);
 		if (!x)
 			return nomem(r);
 		*x = (struct cs_range){f->v[0], f->v[1]};
@@ -666,7 +666,7 @@ static int on_close(struct reader *r)
 		r->kids.len = f->base;
 		r->tree_depth--;
 		if (r->depth >= 2 && r->f[r->depth - 2].kind == K_CHILDREN) {
-			uint32_t *k = cs_vec_push(&r->kids);
+			uint32_t *k = cs__vec_push(&r->kids);
 			if (!k)
 				return nomem(r);
 			*k = node;
@@ -760,19 +760,19 @@ static void reader_init(struct reader *r, struct cs_err *err)
 	for (int k = 0; k <= R_DEPTH; k++)
 		r->header[k][0] = '\0';
 	memset(&r->params, 0, sizeof r->params);
-	cs_vec_init(&r->order, sizeof(int32_t));
-	cs_vec_init(&r->ranks, sizeof(int32_t));
-	cs_vec_init(&r->ranges, sizeof(struct cs_range));
-	cs_vec_init(&r->kids, sizeof(uint32_t));
+	cs__vec_init(&r->order, sizeof(int32_t));
+	cs__vec_init(&r->ranks, sizeof(int32_t));
+	cs__vec_init(&r->ranges, sizeof(struct cs_range));
+	cs__vec_init(&r->kids, sizeof(uint32_t));
 }
 
 static void reader_free(struct reader *r)
 {
 	cs__jpull_free(&r->j);
-	cs_vec_free(&r->order);
-	cs_vec_free(&r->ranks);
-	cs_vec_free(&r->ranges);
-	cs_vec_free(&r->kids);
+	cs__vec_free(&r->order);
+	cs__vec_free(&r->ranks);
+	cs__vec_free(&r->ranges);
+	cs__vec_free(&r->kids);
 	free(r->algorithm);
 	cs_schedule_free(r->s);
 }

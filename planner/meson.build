@@ -1,4 +1,5 @@
 planner_sources = files(
+  'status.c',
   'util.c',
   'schedule.c',
   'program.c',

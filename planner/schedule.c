@@ -10,8 +10,8 @@ cs_schedule *cs__schedule_blank(void)
 	if (!s)
 		return NULL;
 	s->slice = -1;
-	cs_vec_init(&s->final, sizeof(struct cs_piece));
-	cs_vec_init(&s->nodes, sizeof(struct cs_tree_node));
+	cs__vec_init(&s->final, sizeof(struct cs_piece));
+	cs__vec_init(&s->nodes, sizeof(struct cs_tree_node));
 	return s;
 }
 
@@ -58,15 +58,15 @@ void cs_schedule_free(cs_schedule *s)
 	if (!s)
 		return;
 	for (int32_t i = 0; i < s->nstages; i++) {
-		cs_vec_free(&s->stages[i].groups);
-		cs_vec_free(&s->stages[i].messages);
-		cs_vec_free(&s->stages[i].blends);
+		cs__vec_free(&s->stages[i].groups);
+		cs__vec_free(&s->stages[i].messages);
+		cs__vec_free(&s->stages[i].blends);
 		cs__program_free(&s->stages[i].prog);
 	}
 	free(s->stages);
-	cs_vec_free(&s->final);
-	cs_vec_free(&s->nodes);
-	cs_arena_free(&s->arena);
+	cs__vec_free(&s->final);
+	cs__vec_free(&s->nodes);
+	cs__arena_free(&s->arena);
 	free(s->foff);
 	free(s->fat);
 	free(s->algorithm);
@@ -76,9 +76,9 @@ void cs_schedule_free(cs_schedule *s)
 
 static void init_stage(struct cs_stage_data *st)
 {
-	cs_vec_init(&st->groups, sizeof(struct cs_group));
-	cs_vec_init(&st->messages, sizeof(struct cs_message));
-	cs_vec_init(&st->blends, sizeof(struct cs_blend));
+	cs__vec_init(&st->groups, sizeof(struct cs_group));
+	cs__vec_init(&st->messages, sizeof(struct cs_message));
+	cs__vec_init(&st->blends, sizeof(struct cs_blend));
 }
 
 void cs__set_stages(cs_schedule *s, int32_t nstages)
@@ -130,7 +130,7 @@ static struct cs_stage_data *stage_at(cs_schedule *s, int32_t stage)
 
 static void *arena_copy(cs_schedule *s, const void *src, size_t bytes)
 {
-	void *p = cs_arena_alloc(&s->arena, bytes);
+	void *p = cs__arena_alloc(&s->arena, bytes);
 	if (!p) {
 		s->oom = true;
 		return NULL;
@@ -146,7 +146,7 @@ void cs__add_group(cs_schedule *s, int32_t stage, uint32_t size, const int32_t *
 	struct cs_stage_data *st = stage_at(s, stage);
 	if (!st)
 		return;
-	struct cs_group *g = cs_vec_push(&st->groups);
+	struct cs_group *g = cs__vec_push(&st->groups);
 	if (!g) {
 		s->oom = true;
 		return;
@@ -162,7 +162,7 @@ void cs__add_message(cs_schedule *s, int32_t stage, int32_t src, int32_t dst, in
 	struct cs_stage_data *st = stage_at(s, stage);
 	if (!st)
 		return;
-	struct cs_message *m = cs_vec_push(&st->messages);
+	struct cs_message *m = cs__vec_push(&st->messages);
 	if (!m) {
 		s->oom = true;
 		return;
@@ -176,7 +176,7 @@ void cs__add_blend(cs_schedule *s, int32_t stage, int32_t rank, int64_t begin, i
 	struct cs_stage_data *st = stage_at(s, stage);
 	if (!st)
 		return;
-	struct cs_blend *b = cs_vec_push(&st->blends);
+	struct cs_blend *b = cs__vec_push(&st->blends);
 	if (!b) {
 		s->oom = true;
 		return;
@@ -187,7 +187,7 @@ void cs__add_blend(cs_schedule *s, int32_t stage, int32_t rank, int64_t begin, i
 
 void cs__add_final(cs_schedule *s, int32_t rank, int64_t begin, int64_t end)
 {
-	struct cs_piece *p = cs_vec_push(&s->final);
+	struct cs_piece *p = cs__vec_push(&s->final);
 	if (!p) {
 		s->oom = true;
 		return;
@@ -206,7 +206,7 @@ uint32_t cs__add_leaf(cs_schedule *s, int32_t rank)
 uint32_t cs__add_node(cs_schedule *s, int32_t stage, int32_t group, uint32_t nchildren,
                       const uint32_t *children)
 {
-	struct cs_tree_node *n = cs_vec_push(&s->nodes);
+	struct cs_tree_node *n = cs__vec_push(&s->nodes);
 	if (!n) {
 		s->oom = true;
 		return UINT32_MAX;
@@ -263,7 +263,7 @@ void cs__canonicalize(cs_schedule *s)
 		}
 		const struct cs_rank_stage r0 = cs_schedule_rank(s, i + 1, 0),
 		                           rl = cs_schedule_rank(s, i + 1, s->nranks - 1);
-		struct cs_vec *mv = &s->stages[i].messages;
+		struct cs__vec *mv = &s->stages[i].messages;
 		if ((size_t)(rl.sends + rl.nsends - r0.sends) != mv->len ||
 		    (size_t)(rl.blends + rl.nblends - r0.blends) != s->stages[i].blends.len) {
 			/* a rank out of range: left as emitted, for validation to name */
@@ -283,7 +283,7 @@ void cs__canonicalize(cs_schedule *s)
 		}
 		mv->len = k;
 
-		struct cs_vec *bv = &s->stages[i].blends;
+		struct cs__vec *bv = &s->stages[i].blends;
 		struct cs_blend *b = bv->data;
 		permute(b, r0.blends, bv->len, sizeof *b, tmp);
 		k = 0;
@@ -353,7 +353,7 @@ int64_t cs_schedule_pixels(const cs_schedule *s) { return s->pixels; }
 const int32_t *cs_schedule_order(const cs_schedule *s) { return s->order; }
 int32_t cs_schedule_stages(const cs_schedule *s) { return s->nstages; }
 
-static const struct cs_vec *stage_vec(const cs_schedule *s, int32_t stage, size_t which)
+static const struct cs__vec *stage_vec(const cs_schedule *s, int32_t stage, size_t which)
 {
 	if (stage < 1 || stage > s->nstages)
 		return NULL;
@@ -364,7 +364,7 @@ static const struct cs_vec *stage_vec(const cs_schedule *s, int32_t stage, size_
 #define CS_STAGE_ACCESSOR(fn, type, which)                                           \
 	const type *fn(const cs_schedule *s, int32_t stage, size_t *count)               \
 	{                                                                                \
-		const struct cs_vec *v = stage_vec(s, stage, which);                         \
+		const struct cs__vec *v = stage_vec(s, stage, which);                         \
 		*count = v ? v->len : 0;                                                     \
 		return v ? v->data : NULL;                                                   \
 	}

@@ -1,65 +1,26 @@
-/* Status strings, error contexts, and the two containers the library uses. */
+/* The two containers the library uses, and reading a stream whole. */
 #include <errno.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "internal.h"
 
-const char *cs_status_str(enum cs_status status)
-{
-	switch (status) {
-	case CS_OK: return "ok";
-	case CS_EINVAL: return "invalid argument";
-	case CS_EUNSUPPORTED: return "unsupported rank count";
-	case CS_ENOMEM: return "out of memory";
-	case CS_EIO: return "input/output error";
-	case CS_EPARSE: return "malformed JSON";
-	case CS_EFORMAT: return "not a compsched schedule";
-	case CS_EINVALID: return "invalid schedule";
-	case CS_ELIMIT: return "beyond limits";
-	case CS_EINTERNAL: return "internal error";
-	case CS_EDEPENDENCY: return "missing dependency";
-	}
-	return "unknown status";
-}
-
-void cs_err_clear(struct cs_err *err)
-{
-	if (err) {
-		err->status = CS_OK;
-		err->msg[0] = '\0';
-	}
-}
-
-enum cs_status cs__fail(struct cs_err *err, enum cs_status status, const char *fmt, ...)
-{
-	if (err) {
-		va_list ap;
-		va_start(ap, fmt);
-		vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-		va_end(ap);
-		err->status = status;
-	}
-	return status;
-}
-
-void cs_vec_init(struct cs_vec *v, size_t elem)
+void cs__vec_init(struct cs__vec *v, size_t elem)
 {
 	v->data = NULL;
 	v->len = v->cap = 0;
 	v->elem = elem;
 }
 
-void cs_vec_free(struct cs_vec *v)
+void cs__vec_free(struct cs__vec *v)
 {
 	free(v->data);
 	v->data = NULL;
 	v->len = v->cap = 0;
 }
 
-bool cs_vec_reserve(struct cs_vec *v, size_t cap)
+bool cs__vec_reserve(struct cs__vec *v, size_t cap)
 {
 	if (cap <= v->cap)
 		return true;
@@ -73,27 +34,27 @@ bool cs_vec_reserve(struct cs_vec *v, size_t cap)
 	return true;
 }
 
-void *cs_vec_push(struct cs_vec *v)
+void *cs__vec_push(struct cs__vec *v)
 {
-	if (v->len == v->cap && !cs_vec_reserve(v, v->cap ? v->cap * 2 : 16))
+	if (v->len == v->cap && !cs__vec_reserve(v, v->cap ? v->cap * 2 : 16))
 		return NULL;
 	return (char *)v->data + v->len++ * v->elem;
 }
 
-struct cs_arena_block {
-	struct cs_arena_block *next;
+struct cs__arena_block {
+	struct cs__arena_block *next;
 	size_t used, size;
 	max_align_t data[];
 };
 
 #define CS_ARENA_BLOCK ((size_t)1 << 16)
 
-void *cs_arena_alloc(struct cs_arena *a, size_t bytes)
+void *cs__arena_alloc(struct cs__arena *a, size_t bytes)
 {
 	bytes = (bytes + sizeof(max_align_t) - 1) / sizeof(max_align_t) * sizeof(max_align_t);
 	if (bytes == 0)
 		bytes = sizeof(max_align_t);
-	struct cs_arena_block *b = a->head;
+	struct cs__arena_block *b = a->head;
 	if (!b || b->size - b->used < bytes) {
 		size_t size = bytes > CS_ARENA_BLOCK ? bytes : CS_ARENA_BLOCK;
 		b = malloc(sizeof *b + size);
@@ -109,11 +70,11 @@ void *cs_arena_alloc(struct cs_arena *a, size_t bytes)
 	return p;
 }
 
-void cs_arena_free(struct cs_arena *a)
+void cs__arena_free(struct cs__arena *a)
 {
-	struct cs_arena_block *b = a->head;
+	struct cs__arena_block *b = a->head;
 	while (b) {
-		struct cs_arena_block *next = b->next;
+		struct cs__arena_block *next = b->next;
 		free(b);
 		b = next;
 	}

@@ -1,4 +1,4 @@
-/* Status codes (planner/util.c): every code has its own name, and each
+/* Status codes (planner/status.c): every code has its own name, and each
  * failure says what kind it is: a builder's misuse (a planner bug) is an
  * internal error, never "out of memory". */
 #include "common.h"

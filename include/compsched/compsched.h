@@ -8,6 +8,7 @@
 #include <compsched/planner.h>
 #include <compsched/json.h>
 #include <compsched/cost.h>
+#include <compsched/choose.h>
 #include <compsched/simulate.h>
 #include <compsched/image.h>
 #include <compsched/diagram.h>

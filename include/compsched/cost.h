@@ -121,41 +121,6 @@ CS_API enum cs_status cs_predict_protocol(const cs_schedule *s, const struct cs_
                                           double eager_limit, double rendezvous_extra,
                                           struct cs_protocol_time *out, struct cs_err *err);
 
-/* Choosing an algorithm ("-a auto"): plan every algorithm that takes N,
- * radix-k once per distinct factor list its two rules (planner.h, enum
- * cs_k_rule) give for targets 2..64, and keep the one with the lowest
- * T_comp of equation 10 under net; ties go to the earlier candidate (the
- * algorithm table's order, radix-k by target, then rule).  Candidates whose schedule would hold more than
- * CS_CHOOSE_MESSAGE_LIMIT messages (direct send and radix-k with large
- * rounds at big N) are listed as skipped instead of planned.
- *
- * params->algorithm is ignored; its k and nk are too.  On success *out is a
- * new schedule the caller frees with cs_schedule_free().  `why`, when not
- * NULL, is the caller's and receives every candidate, fastest first and the
- * skipped ones last. */
-#define CS_CHOOSE_MAX 96
-#define CS_CHOOSE_MESSAGE_LIMIT ((int64_t)1 << 24)
-
-struct cs_candidate {
-	const char *algorithm;  /* static name from the algorithm table */
-	int32_t k[32];          /* radix-k's factors, nk of them (0 otherwise) */
-	size_t nk;
-	bool skipped;           /* too many messages to plan: see messages */
-	int64_t messages;       /* planned, or the estimate for a skipped one */
-	int32_t stages;
-	int64_t nsendrecv, psendrecv, pblend, pixels_moved; /* equation 9, pixels */
-	struct cs_prediction predicted;
-	double simulated;       /* seconds on a modeled network (cs_plan_auto_on), else 0 */
-};
-struct cs_choice {
-	bool by_simulation;     /* ranked by .simulated (cs_plan_auto_on), not equation 10 */
-	size_t count;
-	struct cs_candidate c[CS_CHOOSE_MAX];
-};
-
-CS_API enum cs_status cs_plan_auto(const struct cs_plan_params *params, const struct cs_net *net,
-                                   struct cs_choice *why, cs_schedule **out, struct cs_err *err);
-
 #ifdef __cplusplus
 }
 #endif

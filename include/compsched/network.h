@@ -31,6 +31,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include <compsched/choose.h>
 #include <compsched/cost.h>
 #include <compsched/schedule.h>
 #include <compsched/status.h>
