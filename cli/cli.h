@@ -30,6 +30,9 @@ int parse_algorithms(const char *algs, int32_t only_n, const char **names, size_
 /* -n: comma-separated rank counts and ranges A..B, in the order given;
  * *out (count entries) is the caller's to free. */
 int parse_rank_list(const char *s, int32_t **out, size_t *count);
+/* -n A..B (or one N): the bounds; prints its message and returns 2 on bad
+ * input. */
+int parse_rank_range(const char *s, int32_t *lo, int32_t *hi);
 /* -n N, -p WxH|PIXELS and --order front|reverse|LIST together: prints its
  * own message and returns 2 on bad input, else 0.  *order_out is NULL for
  * the default (front) order, else N ranks the caller frees. */
@@ -121,6 +124,9 @@ int check_plan(const struct cs_plan_params *p);
 
 /* A schedule from a file (or - for stdin), or planned from -a/-n/-p/--order;
  * exactly one of the two.  Prints its message and returns 2 on bad input. */
+/* Load FILE ("-": standard input) after checking its size against the
+ * memory limit; 0 or the exit status. */
+int load_checked(const char *file, cs_schedule **s);
 int load_or_plan(const char *file, const char *algorithm, const char *ranks, const char *pixels,
                  const char *order, cs_schedule **s);
 

@@ -1,0 +1,469 @@
+/* The helpers the tool's commands share (cli.h): one-line failures,
+ * argument parsers that say what they reject, the memory limit, and making
+ * a schedule by planning (with -a auto's report) or loading. */
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <compsched/compsched.h>
+
+#include "cli.h"
+
+const char *cmd = "compsched";
+
+int fail(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	fprintf(stderr, "%s: ", cmd);
+	vfprintf(stderr, fmt, ap);
+	fputc('\n', stderr);
+	va_end(ap);
+	return 2;
+}
+
+/* Exit 2 for anything the input caused; 1 when the machine ran out of memory. */
+int fail_err(const struct cs_err *e)
+{
+	fail("%s", e->msg[0] ? e->msg : cs_status_str(e->status));
+	/* 2 is bad input (a missing dependency included: the user asked for
+	 * what this installation cannot do); the machine running short and our
+	 * own bugs are not the user's input */
+	return e->status == CS_ENOMEM || e->status == CS_EINTERNAL ? 1 : 2;
+}
+
+bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out)
+{
+	if (!s || !*s || *s == '+' || *s == ' ')
+		return false;
+	errno = 0;
+	char *end;
+	long long v = strtoll(s, &end, 10);
+	if (errno || *end || v < min || v > max)
+		return false;
+	*out = v;
+	return true;
+}
+
+bool parse_double(const char *s, double *out)
+{
+	if (!s || !*s)
+		return false;
+	errno = 0;
+	char *end;
+	double v = strtod(s, &end);
+	if (errno || *end || !isfinite(v))
+		return false;
+	*out = v;
+	return true;
+}
+
+static int parse_ranks(const char *s, int32_t *out)
+{
+	int64_t v;
+	if (!parse_i64(s, INT64_MIN, INT64_MAX, &v))
+		return fail("-n: '%s' is not a rank count (an integer 1..%d)", s, (int)CS_MAX_RANKS);
+	if (v < 1 || v > CS_MAX_RANKS)
+		return fail("-n: %s is outside 1..%d", s, (int)CS_MAX_RANKS);
+	*out = (int32_t)v;
+	return 0;
+}
+
+/* "A..B" or "N" */
+int parse_rank_range(const char *s, int32_t *lo, int32_t *hi)
+{
+	const char *dots = strstr(s, "..");
+	if (!dots) {
+		int rc = parse_ranks(s, lo);
+		*hi = *lo;
+		return rc;
+	}
+	char a[32];
+	size_t len = (size_t)(dots - s);
+	if (len == 0 || len >= sizeof a || dots[2] == '\0')
+		return fail("-n: '%s' is not a range A..B of rank counts", s);
+	memcpy(a, s, len);
+	a[len] = '\0';
+	int rc = parse_ranks(a, lo);
+	if (!rc)
+		rc = parse_ranks(dots + 2, hi);
+	if (!rc && *hi < *lo)
+		return fail("-n: the range %s is empty (%d > %d)", s, (int)*lo, (int)*hi);
+	return rc;
+}
+
+int parse_rank_list(const char *s, int32_t **out, size_t *count)
+{
+	*out = NULL;
+	*count = 0;
+	char *copy = strdup(s);
+	if (!copy)
+		return fail("out of memory");
+	size_t cap = 0;
+	int rc = 0;
+	for (char *save = NULL, *tok = strtok_r(copy, ",", &save); tok && !rc;
+	     tok = strtok_r(NULL, ",", &save)) {
+		int32_t lo, hi;
+		if ((rc = parse_rank_range(tok, &lo, &hi)))
+			break;
+		if (*count + (size_t)(hi - lo) + 1 > (size_t)CS_MAX_RANKS) {
+			rc = fail("-n: '%s' lists more than %d rank counts", s, (int)CS_MAX_RANKS);
+			break;
+		}
+		for (int32_t n = lo; n <= hi; n++) {
+			if (*count == cap) {
+				cap = cap ? 2 * cap : 64;
+				int32_t *t = realloc(*out, cap * sizeof *t);
+				if (!t) {
+					rc = fail("out of memory");
+					break;
+				}
+				*out = t;
+			}
+			(*out)[(*count)++] = n;
+		}
+	}
+	free(copy);
+	if (!rc && *count == 0)
+		rc = fail("-n: '%s' names no rank count", s);
+	if (rc) {
+		free(*out);
+		*out = NULL;
+		*count = 0;
+	}
+	return rc;
+}
+
+int parse_algorithms(const char *algs, int32_t only_n, const char **names, size_t *nalg,
+                     char **list)
+{
+	*nalg = 0;
+	if (!(*list = strdup(algs)))
+		return fail("out of memory");
+	int rc = 0;
+	for (char *save = NULL, *tok = strtok_r(*list, ",", &save); tok && !rc;
+	     tok = strtok_r(NULL, ",", &save)) {
+		struct cs_err err;
+		if (*nalg == 64)
+			rc = fail("-a: too many algorithms");
+		else if (cs_algorithm_supports(tok, 1, &err) != CS_OK)
+			rc = fail_err(&err);
+		else if (only_n && cs_algorithm_supports(tok, only_n, &err) != CS_OK)
+			rc = fail_err(&err);
+		else
+			names[(*nalg)++] = tok;
+	}
+	if (!rc && *nalg == 0)
+		rc = fail("-a: no algorithm named");
+	if (rc) {
+		free(*list);
+		*list = NULL;
+	}
+	return rc;
+}
+
+/* "WxH" or a pixel count (then width = P, height = 1) */
+int parse_pixels(const char *s, int64_t *w, int64_t *h)
+{
+	if (!s)
+		return fail("-p: missing; give WxH or a pixel count");
+	const char *x = strchr(s, 'x');
+	if (!x) {
+		if (!parse_i64(s, 1, CS_MAX_PIXELS, w))
+			return fail("-p: '%s' is not WxH or a pixel count in 1..2^53", s);
+		*h = 1;
+		return 0;
+	}
+	char a[32];
+	size_t len = (size_t)(x - s);
+	if (len == 0 || len >= sizeof a)
+		return fail("-p: '%s' is not WxH", s);
+	memcpy(a, s, len);
+	a[len] = '\0';
+	if (!parse_i64(a, 1, CS_MAX_PIXELS, w) || !parse_i64(x + 1, 1, CS_MAX_PIXELS, h))
+		return fail("-p: '%s' is not WxH with positive integers", s);
+	if (*h > CS_MAX_PIXELS / *w)
+		return fail("-p: %s is more than 2^53 pixels", s);
+	return 0;
+}
+
+/* "reverse", "front" (the default) or a comma list of ranks */
+static int parse_order(const char *s, int32_t n, int32_t **out)
+{
+	*out = NULL;
+	if (!s || strcmp(s, "front") == 0)
+		return 0;
+	int32_t *o = malloc((size_t)n * sizeof *o);
+	if (!o)
+		return fail("out of memory");
+	if (strcmp(s, "reverse") == 0) {
+		for (int32_t i = 0; i < n; i++)
+			o[i] = n - 1 - i;
+		*out = o;
+		return 0;
+	}
+	int32_t k = 0;
+	const char *p = s;
+	while (*p) {
+		char tok[32];
+		const char *c = strchr(p, ',');
+		size_t len = c ? (size_t)(c - p) : strlen(p);
+		int64_t v;
+		if (len == 0 || len >= sizeof tok) {
+			free(o);
+			return fail("--order: '%s' is not a comma list of ranks", s);
+		}
+		memcpy(tok, p, len);
+		tok[len] = '\0';
+		if (!parse_i64(tok, 0, n - 1, &v)) {
+			free(o);
+			return fail("--order: '%s' is not a rank in 0..%d", tok, (int)n - 1);
+		}
+		if (k == n) {
+			free(o);
+			return fail("--order: more than %d ranks", (int)n);
+		}
+		o[k++] = (int32_t)v;
+		p = c ? c + 1 : p + len;
+		if (c && !*p) {
+			free(o);
+			return fail("--order: '%s' ends with a comma", s);
+		}
+	}
+	if (k != n) {
+		free(o);
+		return fail("--order: %d ranks listed, the schedule has %d", (int)k, (int)n);
+	}
+	*out = o;
+	return 0;
+}
+
+int write_failed(const char *path)
+{
+	return fail("cannot write %s: %s", path ? path : "standard output", strerror(errno));
+}
+
+
+int parse_model_opt(int c, const char *v, struct cs_net *net)
+{
+	static const struct {
+		int c;
+		const char *name;
+	} names[] = {{'L', "latency"}, {'B', "bandwidth"}, {'R', "blend-rate"}, {'b', "bpp"}};
+	double *dst = c == 'L' ? &net->latency : c == 'B' ? &net->bandwidth
+	            : c == 'R' ? &net->blend_rate : &net->bytes_per_pixel;
+	if (parse_double(v, dst) && *dst >= 0 && (*dst > 0 || c == 'L'))
+		return 0;
+	const char *name = "";
+	for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+		if (names[i].c == c)
+			name = names[i].name;
+	return fail("--%s: '%s' is not a %s number", name, v, c == 'L' ? "non-negative" : "positive");
+}
+
+int parse_plan(const char *ranks, const char *pixels, const char *order, int32_t *n, int64_t *w,
+               int64_t *h, int32_t **order_out)
+{
+	*order_out = NULL;
+	if (!ranks)
+		return fail("-n N is required");
+	int rc = parse_ranks(ranks, n);
+	if (!rc)
+		rc = parse_pixels(pixels, w, h);
+	if (!rc)
+		rc = parse_order(order, *n, order_out);
+	return rc;
+}
+
+static void format_factors(const struct cs_candidate *c, char *buf, size_t cap)
+{
+	size_t len = 0;
+	buf[0] = '\0';
+	for (size_t i = 0; i < c->nk && len < cap; i++)
+		len += (size_t)snprintf(buf + len, cap - len, "%s%d", i ? "," : "", (int)c->k[i]);
+	if (c->nk == 0)
+		snprintf(buf, cap, "-");
+}
+
+void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all)
+{
+	const struct cs_candidate *b = &w->c[0];
+	char k[160];
+	const bool sim = w->by_simulation;
+	if (all) {
+		fprintf(f, "%4s  %-24s %-14s %6s %9s %11s %9s %9s %12s%s\n", "", "candidate", "k",
+		        "stages", "Nsendrecv", "messages", "Psr/P", "Pblend/P", "T_comp (s)",
+		        sim ? "  simulated (s)" : "");
+		for (size_t i = 0; i < w->count; i++) {
+			const struct cs_candidate *c = &w->c[i];
+			format_factors(c, k, sizeof k);
+			if (c->skipped) {
+				fprintf(f, "%4s  %-24s %-14s skipped: about %" PRId64 " messages\n", "-",
+				        c->algorithm, k, c->messages);
+				continue;
+			}
+			fprintf(f, "%4zu  %-24s %-14s %6d %9" PRId64 " %11" PRId64 " %9.4f %9.4f %12.6g",
+			        i + 1, c->algorithm, k, (int)c->stages, c->nsendrecv, c->messages,
+			        (double)c->psendrecv / (double)pixels, (double)c->pblend / (double)pixels,
+			        c->predicted.t_comp);
+			if (sim)
+				fprintf(f, "  %13.6g", c->simulated);
+			fputc('\n', f);
+		}
+	}
+	format_factors(b, k, sizeof k);
+	if (sim)
+		fprintf(f, "auto: chose %s%s%s%s: simulated %.6g s on the platform (equation 10: %.6g s)",
+		        b->algorithm, b->nk ? " (k = " : "", b->nk ? k : "", b->nk ? ")" : "",
+		        b->simulated, b->predicted.t_comp);
+	else
+		fprintf(f, "auto: chose %s%s%s%s: predicted T_comp %.6g s (latency %.3g + transfer %.3g + "
+		           "blend %.3g)",
+		        b->algorithm, b->nk ? " (k = " : "", b->nk ? k : "", b->nk ? ")" : "",
+		        b->predicted.t_comp, b->predicted.t_latency, b->predicted.t_transfer,
+		        b->predicted.t_blend);
+	/* the runner-up of another algorithm, or radix-k with other factors */
+	if (w->count > 1 && !w->c[1].skipped) {
+		const struct cs_candidate *c = &w->c[1];
+		const double tb = sim ? b->simulated : b->predicted.t_comp;
+		const double tc = sim ? c->simulated : c->predicted.t_comp;
+		format_factors(c, k, sizeof k);
+		fprintf(f, "; next %s%s%s%s at %.6g s", c->algorithm, c->nk ? " (k = " : "",
+		        c->nk ? k : "", c->nk ? ")" : "", tc);
+		/* a relative difference only where there is a time to be relative to
+		 * (N = 1 predicts 0 s for every candidate) */
+		if (tb > 0)
+			fprintf(f, " (%+.1f%%)", 100.0 * (tc / tb - 1.0));
+		else if (tc == tb)
+			fputs(" (a tie)", f);
+	}
+	fprintf(f, "; %zu candidates%s\n", w->count, all ? "" : " (--explain lists them)");
+}
+
+int64_t memory_limit(void)
+{
+	const char *v = getenv("COMPSCHED_MAX_MEMORY");
+	if (v && *v) {
+		char *end;
+		double x = strtod(v, &end);
+		double unit = *end == 'K' ? 0x1p10 : *end == 'M' ? 0x1p20 : *end == 'G' ? 0x1p30
+		            : *end == 'T' ? 0x1p40 : 1;
+		if (x > 0 && (unit == 1 ? *end == '\0' : end[1] == '\0') && x * unit < 0x1p62)
+			return (int64_t)(x * unit);
+		return -1; /* not a size: check_memory() says so */
+	}
+	/* the machine's memory: beyond it a plan would only swap or be killed */
+	long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+	return pages > 0 && size > 0 ? (int64_t)pages * size : INT64_MAX;
+}
+
+static double mib_of(int64_t bytes) { return (double)bytes / 1048576.0; }
+
+int check_memory(const char *what, int64_t need, const char *detail)
+{
+	const int64_t limit = memory_limit();
+	if (limit < 0)
+		return fail("COMPSCHED_MAX_MEMORY: '%s' is not a size (bytes, or with K, M, G or T)",
+		            getenv("COMPSCHED_MAX_MEMORY"));
+	if (need <= limit)
+		return 0;
+	return fail("%s would need about %.0f MiB%s, beyond the limit of %.0f MiB (set "
+	            "COMPSCHED_MAX_MEMORY, e.g. 64G, to change it)",
+	            what, mib_of(need), detail ? detail : "", mib_of(limit));
+}
+
+int check_plan(const struct cs_plan_params *p)
+{
+	struct cs_plan_size z;
+	struct cs_err err;
+	if (cs_plan_size(p, &z, &err) != CS_OK)
+		return 0; /* cs_plan() itself will name the problem */
+	char what[96], detail[64];
+	snprintf(what, sizeof what, "planning %s for %d ranks", p->algorithm, (int)p->ranks);
+	snprintf(detail, sizeof detail, " (up to %" PRId64 " messages)", z.messages);
+	return check_memory(what, z.bytes, detail);
+}
+
+int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
+              const struct platform_args *pa, FILE *say, bool explain, cs_schedule **s)
+{
+	struct cs_err err;
+	if (!p->algorithm || strcmp(p->algorithm, "auto") != 0) {
+		int rc = check_plan(p);
+		if (rc)
+			return rc;
+		return cs_plan(p, s, &err) == CS_OK ? 0 : fail_err(&err);
+	}
+	struct cs_choice *w = malloc(sizeof *w);
+	if (!w)
+		return fail("out of memory");
+	enum cs_status st;
+	if (pa && pa->platform) {
+		cs_platform *pf;
+		int rc = open_platform(pa, &pf);
+		if (rc) {
+			free(w);
+			return rc;
+		}
+		const struct cs_time_options to = {.bytes_per_pixel = net->bytes_per_pixel,
+		                                   .engine = pa->engine};
+		st = cs_plan_auto_on(p, net, pf, &to, w, s, &err);
+		cs_platform_free(pf);
+	} else {
+		st = cs_plan_auto(p, net, w, s, &err);
+	}
+	if (st == CS_OK && say)
+		print_choice(say, w, p->width * p->height, explain);
+	free(w);
+	return st == CS_OK ? 0 : fail_err(&err);
+}
+
+/* What loading a schedule file takes, measured (validate's peak RSS over
+ * the file's size, every algorithm at N = 1024 and 16384): 1.0-1.7 times
+ * the text for all but the tree, whose N-sized rank programs outweigh its
+ * few records (3.6-4.4 times a file of a few MiB).  Four times the text
+ * plus 16 MiB covers them all. */
+int load_checked(const char *file, cs_schedule **s)
+{
+	struct stat st;
+	if (strcmp(file, "-") != 0 && stat(file, &st) == 0 && S_ISREG(st.st_mode)) {
+		char what[600];
+		snprintf(what, sizeof what, "loading %s (%.0f MiB of JSON)", file, mib_of(st.st_size));
+		int rc = check_memory(what, (int64_t)st.st_size * 4 + ((int64_t)16 << 20), NULL);
+		if (rc)
+			return rc;
+	}
+	struct cs_err err;
+	return cs_schedule_load(file, s, &err) == CS_OK ? 0 : fail_err(&err);
+}
+
+int load_or_plan(const char *file, const char *algorithm, const char *ranks, const char *pixels,
+                 const char *order, cs_schedule **s)
+{
+	if (file) {
+		if (algorithm || ranks || pixels || order)
+			return fail("give a SCHEDULE file or -a/-n/-p, not both");
+		return load_checked(file, s);
+	}
+	if (!algorithm)
+		return fail("a SCHEDULE file or -a ALGO -n N -p PIXELS is required; see --help");
+	int32_t n;
+	int64_t w, h;
+	int32_t *o;
+	int rc = parse_plan(ranks, pixels, order, &n, &w, &h, &o);
+	if (rc)
+		return rc;
+	struct cs_plan_params p = {.algorithm = algorithm, .ranks = n, .width = w, .height = h,
+		.order = o};
+	const struct cs_net net = cs_net_default();
+	rc = plan_with(&p, &net, NULL, stderr, false, s);
+	free(o);
+	return rc;
+}
