@@ -30,6 +30,11 @@ enum cs_status cs__plan_auto_scored(const struct cs_plan_params *params, const s
                                     cs__score_fn score, void *ctx, struct cs_choice *why,
                                     cs_schedule **out, struct cs_err *err);
 
+/* Equation 10's parameters: a latency >= 0, the rates and sizes positive
+ * (NaN fails every comparison, so it is refused too); cost.c. */
+struct cs_net;
+enum cs_status cs__check_net(const struct cs_net *net, struct cs_err *err);
+
 /* Fill err (if any) and return status, so callers can `return cs__fail(...)`. */
 enum cs_status cs__fail(struct cs_err *err, enum cs_status status, const char *fmt, ...)
 	CS_PRINTF(3, 4);

@@ -10,6 +10,7 @@ planner_sources = files(
   'json_read.c',
   'json_write.c',
   'cost.c',
+  'protocol.c',
   'two_three_swap.c',
   'binary_swap.c',
   'reduced_binary_swap.c',
