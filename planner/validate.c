@@ -286,52 +286,47 @@ static bool in_group(const struct vstate *v, int32_t r, int32_t stage)
 	return v->group_stamp[r] == stage;
 }
 
-static enum cs_status check_stage(struct vstate *v, int32_t stage)
+/* One stage's records, and the orders its checks share (check_stage()). */
+struct stage_check {
+	struct vstate *v;
+	int32_t stage, si; /* from 1; from 0, as the JSON paths count */
+	const struct cs_message *m;
+	const struct cs_blend *bl;
+	size_t nm, nb, ngr;
+	struct span *gr; /* the groups' pieces by rank (check_groups()) */
+	struct span *bs; /* each blend's rank, layers and range */
+	struct ref *ms;  /* the messages by (dst, src, begin) */
+	struct ref *uses; /* the blends' uses of other ranks' data */
+	struct ends mend, bend;
+};
+
+/* Messages read what the sender held before the stage, from a rank of a
+ * group to another, and two between the same pair do not overlap. */
+static enum cs_status check_messages(struct stage_check *c)
 {
-	const int32_t si = stage - 1;
-	size_t nm, nb;
-	const struct cs_message *m = cs_schedule_messages(v->s, stage, &nm);
-	const struct cs_blend *bl = cs_schedule_blends(v->s, stage, &nb);
-	struct span *gr = NULL, *bs = NULL;
-	struct ref *ms = NULL, *uses = NULL;
-	const struct ends mend = {m ? (const char *)&m[0].end : NULL, sizeof *m};
-	const struct ends bend = {bl ? (const char *)&bl[0].end : NULL, sizeof *bl};
-	if (nm > UINT32_MAX || nb > UINT32_MAX)
-		return cs__fail(v->err, CS_ELIMIT, "stages[%d]: more than 2^32 records in one stage",
-		                (int)si);
-	size_t ngr = 0, nuses = 0;
+	struct vstate *v = c->v;
+	const int32_t stage = c->stage, si = c->si;
+	const struct cs_message *m = c->m;
+	const size_t nm = c->nm;
+	struct ref *ms = c->ms;
+	const struct ends mend = c->mend;
 	char path[128];
-	enum cs_status st = check_groups(v, stage, &gr, &ngr);
-	if (st != CS_OK)
-		return st;
-
-	ms = malloc((nm ? nm : 1) * sizeof *ms);
-	bs = malloc((nb ? nb : 1) * sizeof *bs);
-	size_t nsrc = 0;
-	for (size_t i = 0; i < nb; i++)
-		nsrc += bl[i].nsources;
-	uses = malloc((nsrc ? nsrc : 1) * sizeof *uses);
-	if (!ms || !bs || !uses) {
-		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
-		goto out;
-	}
-
-	/* Messages read what the sender held before the stage. */
+	enum cs_status st = CS_OK;
 	for (size_t i = 0; i < nm; i++) {
 #define MPATH "stages[%d].messages[%zu]", (int)si, i
 		if ((st = check_rank(v, m[i].src, "stages[%d].messages[%zu].src", (int)si, i)) != CS_OK ||
 		    (st = check_rank(v, m[i].dst, "stages[%d].messages[%zu].dst", (int)si, i)) != CS_OK ||
 		    (st = check_range(v, m[i].begin, m[i].end, false, MPATH)) != CS_OK)
-			goto out;
+			return st;
 		if (m[i].src == m[i].dst) {
 			st = FAIL(v, "stages[%d].messages[%zu]: rank %d sends to itself", (int)si, i,
 			          (int)m[i].src);
-			goto out;
+			return st;
 		}
 		if (!in_group(v, m[i].src, stage) || !in_group(v, m[i].dst, stage)) {
 			st = FAIL(v, "stages[%d].messages[%zu]: rank %d is in no group of stage %d", (int)si, i,
 			          (int)(in_group(v, m[i].src, stage) ? m[i].dst : m[i].src), (int)stage);
-			goto out;
+			return st;
 		}
 		int32_t lo, hi;
 		int64_t at;
@@ -340,7 +335,7 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 			snprintf(path, sizeof path, MPATH);
 			st = describe_hold(v, q, path, m[i].src, m[i].begin, m[i].end, at,
 			                   "before the stage, so it cannot send it");
-			goto out;
+			return st;
 		}
 #undef MPATH
 	}
@@ -358,24 +353,37 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 			uint32_t x = ms[i].i, y = ms[i - 1].i;
 			st = FAIL(v, "stages[%d].messages[%u]: overlaps messages[%u] (same src and dst)",
 			          (int)si, x > y ? x : y, x > y ? y : x);
-			goto out;
+			return st;
 		}
 
-	/* Blends read the rank's own data or what arrived from the source. */
+	return st;
+}
+
+/* Blends read the rank's own data or what arrived from the source: each
+ * source held the range before the stage, once, the sources consecutive
+ * layers front to back. */
+static enum cs_status check_blends(struct stage_check *c)
+{
+	struct vstate *v = c->v;
+	const int32_t stage = c->stage, si = c->si;
+	const struct cs_blend *bl = c->bl;
+	const size_t nb = c->nb;
+	struct span *bs = c->bs;
+	enum cs_status st = CS_OK;
 	for (size_t i = 0; i < nb; i++) {
 		const struct cs_blend *b = &bl[i];
 #define BPATH "stages[%d].blends[%zu]", (int)si, i
 		if ((st = check_rank(v, b->rank, "stages[%d].blends[%zu].rank", (int)si, i)) != CS_OK ||
 		    (st = check_range(v, b->begin, b->end, false, BPATH)) != CS_OK)
-			goto out;
+			return st;
 		if (!in_group(v, b->rank, stage)) {
 			st = FAIL(v, "stages[%d].blends[%zu].rank: rank %d is in no group of stage %d",
 			          (int)si, i, (int)b->rank, (int)stage);
-			goto out;
+			return st;
 		}
 		if (b->nsources == 0) {
 			st = FAIL(v, "stages[%d].blends[%zu].sources: empty", (int)si, i);
-			goto out;
+			return st;
 		}
 		int32_t run_lo = 0, run_hi = 0;
 		const uint64_t serial = ++v->blend_serial;
@@ -383,12 +391,12 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 			const int32_t src = b->sources[j];
 #define SPATH "stages[%d].blends[%zu].sources[%u]", (int)si, i, j
 			if ((st = check_rank(v, src, SPATH)) != CS_OK)
-				goto out;
+				return st;
 			char sub[160];
 			if (v->src_stamp[src] == serial) {
 				snprintf(sub, sizeof sub, SPATH);
 				st = FAIL(v, "%s: rank %d is listed twice", sub, (int)src);
-				goto out;
+				return st;
 			}
 			v->src_stamp[src] = serial;
 			int32_t lo, hi;
@@ -397,7 +405,7 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 			if (q != Q_OK) {
 				snprintf(sub, sizeof sub, SPATH);
 				st = describe_hold(v, q, sub, src, b->begin, b->end, at, "before the stage");
-				goto out;
+				return st;
 			}
 			if (j == 0) {
 				run_lo = lo;
@@ -406,7 +414,7 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 				st = FAIL(v, "%s: rank %d brings layers %d..%d but the sources before it end at "
 				             "layer %d; sources must be consecutive layers, front to back",
 				          sub, (int)src, (int)lo, (int)hi, (int)run_hi);
-				goto out;
+				return st;
 			}
 			run_hi = hi;
 #undef SPATH
@@ -416,11 +424,24 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 		v->blend_stamp[b->rank] = stage;
 	}
 
-	/* Every pixel a blend takes from another rank arrived in a message of
-	 * this stage, and every pixel sent is blended by its receiver.  The
-	 * uses of other ranks' data by (rank, src, begin): read in the blend
-	 * programs' (rank, begin) order, then two stable counting passes, by
-	 * src and then by rank. */
+	return st;
+}
+
+/* Every pixel a blend takes from another rank arrived in a message of
+ * this stage, and every pixel sent is blended by its receiver.  The
+ * uses of other ranks' data by (rank, src, begin): read in the blend
+ * programs' (rank, begin) order, then two stable counting passes, by
+ * src and then by rank. */
+static enum cs_status check_coverage(struct stage_check *c)
+{
+	struct vstate *v = c->v;
+	const int32_t stage = c->stage, si = c->si;
+	const struct cs_blend *bl = c->bl;
+	const size_t nm = c->nm, nb = c->nb;
+	struct ref *ms = c->ms, *uses = c->uses;
+	const struct ends mend = c->mend, bend = c->bend;
+	size_t nuses = 0;
+	enum cs_status st = CS_OK;
 	{
 		const struct cs_rank_stage p0 = cs_schedule_rank(v->s, stage, 0);
 		for (size_t k = 0; k < nb; k++) {
@@ -435,7 +456,7 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 		struct ref *tmp = malloc((nuses ? nuses : 1) * sizeof *tmp);
 		if (!tmp) {
 			st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
-			goto out;
+			return st;
 		}
 		count_refs(uses, tmp, nuses, v->n, v->count, false);
 		count_refs(uses, tmp, nuses, v->n, v->count, true);
@@ -448,23 +469,34 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 			st = FAIL(v, "stages[%d].blends[%u].sources[%u]: no message of stage %d brings rank "
 			             "%d's pixel %" PRId64 " to rank %d", (int)si, uses[i].i, uses[i].j,
 			          (int)stage, (int)uses[i].c, gap, (int)uses[i].a);
-			goto out;
+			return st;
 		}
 		i = uncovered(ms, nm, &mend, uses, nuses, &bend, &gap);
 		if (i < nm) {
 			st = FAIL(v, "stages[%d].messages[%u]: pixel %" PRId64
 			             " reaches rank %d but no blend of stage %d uses it",
 			          (int)si, ms[i].i, gap, (int)ms[i].a, (int)stage);
-			goto out;
+			return st;
 		}
 	}
 
-	/* After the stage: blend results replace a rank's data, others keep it. */
+	return st;
+}
+
+/* After the stage: blend results replace a rank's data, others keep it;
+ * two blends of one rank do not overlap. */
+static enum cs_status apply_blends(struct stage_check *c)
+{
+	struct vstate *v = c->v;
+	const int32_t stage = c->stage, si = c->si;
+	const size_t nb = c->nb;
+	struct span *bs = c->bs;
+	enum cs_status st = CS_OK;
 	{
 		struct span *order = malloc((nb ? nb : 1) * sizeof *order);
 		if (!order) {
 			st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
-			goto out;
+			return st;
 		}
 		{
 			/* by (rank, begin): the blend programs */
@@ -478,7 +510,7 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 				st = FAIL(v, "stages[%d].blends[%zu]: overlaps blends[%zu] (same rank %d)",
 				          (int)si, x > y ? x : y, x > y ? y : x, (int)order[i].a);
 				free(order);
-				goto out;
+				return st;
 			}
 		size_t total = 0;
 		for (int32_t r = 0; r < v->n; r++)
@@ -488,7 +520,7 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 		if (!ns) {
 			free(order);
 			st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
-			goto out;
+			return st;
 		}
 		size_t k = 0, bi = 0;
 		for (int32_t r = 0; r < v->n; r++) {
@@ -512,7 +544,17 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 		v->next.off = t;
 	}
 
-	/* Groups agree with the data: a rank's pieces are exactly what it holds. */
+	return st;
+}
+
+/* Groups agree with the data: a rank's pieces are exactly what it holds. */
+static enum cs_status check_group_pieces(struct stage_check *c)
+{
+	struct vstate *v = c->v;
+	const int32_t stage = c->stage, si = c->si;
+	const struct span *gr = c->gr;
+	const size_t ngr = c->ngr;
+	enum cs_status st = CS_OK;
 	{
 		size_t gi = 0;
 		for (int32_t r = 0; r < v->n; r++) {
@@ -529,7 +571,7 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 				if (v->blend_stamp[r] == stage) {
 					st = FAIL(v, "stages[%d].groups[%d]: rank %d has an empty piece but blends "
 					             "in stage %d", (int)si, (int)v->group_of[r], (int)r, (int)stage);
-					goto out;
+					return st;
 				}
 				continue;
 			}
@@ -548,16 +590,51 @@ static enum cs_status check_stage(struct vstate *v, int32_t stage)
 					          (int)si, (int)v->group_of[r], (int)r,
 					          gb < 0 ? "it also holds" : "piece", gb < 0 ? hb : gb,
 					          gb < 0 ? he : ge);
-					goto out;
+					return st;
 				}
 			}
 		}
 	}
-out:
-	free(gr);
-	free(ms);
-	free(bs);
-	free(uses);
+	return st;
+}
+
+/* One stage, rule by rule, on the holdings before it; on success v->cur
+ * holds what the ranks hold after it. */
+static enum cs_status check_stage(struct vstate *v, int32_t stage)
+{
+	struct stage_check c = {.v = v, .stage = stage, .si = stage - 1};
+	c.m = cs_schedule_messages(v->s, stage, &c.nm);
+	c.bl = cs_schedule_blends(v->s, stage, &c.nb);
+	c.mend = (struct ends){c.m ? (const char *)&c.m[0].end : NULL, sizeof *c.m};
+	c.bend = (struct ends){c.bl ? (const char *)&c.bl[0].end : NULL, sizeof *c.bl};
+	if (c.nm > UINT32_MAX || c.nb > UINT32_MAX)
+		return cs__fail(v->err, CS_ELIMIT, "stages[%d]: more than 2^32 records in one stage",
+		                (int)c.si);
+	enum cs_status st = check_groups(v, stage, &c.gr, &c.ngr);
+	if (st != CS_OK)
+		return st;
+	size_t nsrc = 0;
+	for (size_t i = 0; i < c.nb; i++)
+		nsrc += c.bl[i].nsources;
+	c.ms = malloc((c.nm ? c.nm : 1) * sizeof *c.ms);
+	c.bs = malloc((c.nb ? c.nb : 1) * sizeof *c.bs);
+	c.uses = malloc((nsrc ? nsrc : 1) * sizeof *c.uses);
+	if (!c.ms || !c.bs || !c.uses)
+		st = cs__fail(v->err, CS_ENOMEM, "out of memory validating");
+	if (st == CS_OK)
+		st = check_messages(&c);
+	if (st == CS_OK)
+		st = check_blends(&c);
+	if (st == CS_OK)
+		st = check_coverage(&c);
+	if (st == CS_OK)
+		st = apply_blends(&c);
+	if (st == CS_OK)
+		st = check_group_pieces(&c);
+	free(c.gr);
+	free(c.ms);
+	free(c.bs);
+	free(c.uses);
 	return st;
 }
 
