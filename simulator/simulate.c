@@ -19,6 +19,7 @@
 #include <time.h>
 
 #include "internal.h"
+#include "bound.h"
 #include "layers.h"
 #include "step.h"
 
@@ -36,57 +37,6 @@ struct cs_sim_result {
 	int64_t window, windows;
 	double t_total, t_ref;
 };
-
-const char *cs_format_name(enum cs_format f)
-{
-	switch (f) {
-	case CS_RGBA32F: return "rgba32f";
-	case CS_RGBA16F: return "rgba16f";
-	case CS_RGBA8: return "rgba8";
-	}
-	return "unknown";
-}
-
-size_t cs_format_bytes(enum cs_format f)
-{
-	switch (f) {
-	case CS_RGBA32F: return 16;
-	case CS_RGBA16F: return 8;
-	case CS_RGBA8: return 4;
-	}
-	return 16;
-}
-
-enum cs_status cs_format_parse(const char *name, enum cs_format *out, struct cs_err *err)
-{
-	static const enum cs_format all[] = {CS_RGBA32F, CS_RGBA16F, CS_RGBA8};
-	for (size_t i = 0; name && i < 3; i++)
-		if (strcmp(name, cs_format_name(all[i])) == 0) {
-			*out = all[i];
-			return CS_OK;
-		}
-	return cs__fail(err, CS_EINVAL, "unknown pixel format '%s' (known: rgba32f, rgba16f, rgba8)",
-	                name ? name : "(null)");
-}
-
-struct cs_sim_options cs_sim_options_default(void)
-{
-	return (struct cs_sim_options){.format = CS_RGBA32F};
-}
-
-int64_t cs_schedule_over_depth(const cs_schedule *s)
-{
-	int64_t d = 0;
-	for (int32_t st = 1; st <= cs_schedule_stages(s); st++) {
-		size_t nb;
-		const struct cs_blend *b = cs_schedule_blends(s, st, &nb);
-		uint32_t m = 1;
-		for (size_t i = 0; i < nb; i++)
-			m = b[i].nsources > m ? b[i].nsources : m;
-		d += m - 1;
-	}
-	return d;
-}
 
 /* memset through a volatile pointer: the compiler turns malloc + memset(0)
  * into calloc, which maps zero pages without touching them, and touching
@@ -689,21 +639,9 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 		goto done;
 	}
 
-	/* The bound of docs/error-bound.md: 6 u32 per over level (D of them),
-	 * plus 2 (u_s + a_s Wsum) per storage rounding level (the input and
-	 * each stage). */
 	r->depth = cs_schedule_over_depth(s);
 	r->levels = m.ns + 1;
-	const double u32 = 0x1p-24;
-	m.depth_term = 6.0 * (double)r->depth * u32 + (double)r->depth * 0x1p-148;
-	if (m.fmt == CS_RGBA16F) {
-		m.level_rel = 2.0 * r->levels * 0x1p-11;
-		m.level_abs = 2.0 * r->levels * 0x1p-25;
-	} else if (m.fmt == CS_RGBA8) {
-		m.level_abs = 2.0 * r->levels * (0.5 / 255.0);
-	}
-	if (m.depth_term + m.level_rel == 0)
-		m.depth_term = u32; /* N = 1 or no blends: exact, but allow the last ulp */
+	cs__error_bound(r->depth, r->levels, m.fmt, &m.depth_term, &m.level_rel, &m.level_abs);
 
 	for (int64_t w0 = 0; w0 < m.P; w0 += m.W) {
 		int64_t w1 = m.P - w0 < m.W ? m.P : w0 + m.W;
