@@ -1,6 +1,7 @@
 simulator_sources = files(
   'step.c',
   'layers.c',
+  'bricks.c',
   'simulate.c',
   'formats.c',
   'bound.c',

@@ -1,0 +1,257 @@
+/* The bricks scene's renderer (layers.c says what the scene is): the grid
+ * of bricks, the camera, the procedural volume, each brick's screen
+ * footprint and the ray caster that renders it front to back. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+#include "layers.h"
+
+/* N = nx ny nz, as even as the factors allow: each prime factor, largest
+ * first, multiplies the smallest side. */
+void cs__bricks_factor3(int32_t n, int32_t d[3])
+{
+	d[0] = d[1] = d[2] = 1;
+	int32_t f[32], nf = 0, m = n;
+	for (int32_t p = 2; (int64_t)p * p <= m; p++)
+		while (m % p == 0) {
+			f[nf++] = p;
+			m /= p;
+		}
+	if (m > 1)
+		f[nf++] = m;
+	for (int32_t i = nf - 1; i >= 0; i--) {
+		int k = d[0] <= d[1] && d[0] <= d[2] ? 0 : d[1] <= d[2] ? 1 : 2;
+		d[k] *= f[i];
+	}
+}
+
+void cs__bricks_camera(cs_layers *l)
+{
+	/* An oblique view (35 degrees around y, 25 around x) so that bricks
+	 * overlap on screen in a non-trivial visibility order. */
+	const double deg = 3.14159265358979323846 / 180.0;
+	const double yaw = 35.0 * deg, pitch = 25.0 * deg;
+	double d[3] = {sin(yaw) * cos(pitch), sin(pitch), cos(yaw) * cos(pitch)};
+	double up[3] = {0, 1, 0};
+	/* u = up x d normalised, v = d x u */
+	double u[3] = {up[1] * d[2] - up[2] * d[1], up[2] * d[0] - up[0] * d[2],
+	               up[0] * d[1] - up[1] * d[0]};
+	double nu = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+	for (int i = 0; i < 3; i++)
+		u[i] /= nu;
+	double v[3] = {d[1] * u[2] - d[2] * u[1], d[2] * u[0] - d[0] * u[2], d[0] * u[1] - d[1] * u[0]};
+	memcpy(l->dir, d, sizeof d);
+	memcpy(l->u, u, sizeof u);
+	memcpy(l->v, v, sizeof v);
+	/* The cube's diagonal (sqrt 3) fits the shorter image side. */
+	double side = (double)(l->w < l->h ? l->w : l->h);
+	l->scale = sqrt(3.0) / side; /* world units per pixel */
+	for (int i = 0; i < 3; i++)
+		l->origin[i] = 0.5 - d[i] * 1.0; /* rays start one unit in front of the centre */
+	l->dt = sqrt(3.0) / 128.0;
+}
+
+static void ray_of(const cs_layers *l, int64_t x, int64_t y, double o[3])
+{
+	double sx = ((double)x + 0.5 - (double)l->w / 2) * l->scale;
+	double sy = ((double)l->h / 2 - ((double)y + 0.5)) * l->scale;
+	for (int i = 0; i < 3; i++)
+		o[i] = l->origin[i] + sx * l->u[i] + sy * l->v[i];
+}
+
+static double depth_of(const cs_layers *l, const struct brick *b)
+{
+	double c = 0;
+	for (int i = 0; i < 3; i++)
+		c += (b->lo[i] + b->hi[i]) / 2 * l->dir[i];
+	return c;
+}
+
+struct brick cs__bricks_grid_brick(const int32_t d[3], int32_t r)
+{
+	int32_t ix = r % d[0], iy = (r / d[0]) % d[1], iz = r / (d[0] * d[1]);
+	int32_t id[3] = {ix, iy, iz};
+	struct brick b;
+	for (int i = 0; i < 3; i++) {
+		b.lo[i] = (double)id[i] / d[i];
+		b.hi[i] = (double)(id[i] + 1) / d[i];
+	}
+	return b;
+}
+
+/* Grid bricks sorted front to back (smaller depth along the view first);
+ * ties, which only a degenerate view makes, by index. */
+int32_t *cs__bricks_view_sorted(const cs_layers *l, const int32_t d[3])
+{
+	int32_t n = l->n;
+	int32_t *idx = malloc((size_t)n * sizeof *idx);
+	double *key = malloc((size_t)n * sizeof *key);
+	if (!idx || !key) {
+		free(idx);
+		free(key);
+		return NULL;
+	}
+	for (int32_t r = 0; r < n; r++) {
+		struct brick b = cs__bricks_grid_brick(d, r);
+		key[r] = depth_of(l, &b);
+		idx[r] = r;
+	}
+	/* Shell sort: deterministic ties without qsort's comparator state */
+	for (int32_t gap = n / 2; gap > 0; gap /= 2)
+		for (int32_t i = gap; i < n; i++) {
+			int32_t t = idx[i];
+			int32_t j = i;
+			while (j >= gap && (key[idx[j - gap]] > key[t] ||
+			                    (key[idx[j - gap]] == key[t] && idx[j - gap] > t))) {
+				idx[j] = idx[j - gap];
+				j -= gap;
+			}
+			idx[j] = t;
+		}
+	free(key);
+	return idx;
+}
+
+static float density_at(const float *g, const double p[3])
+{
+	double f[3];
+	int32_t i0[3];
+	for (int k = 0; k < 3; k++) {
+		double x = p[k] * (GRID - 1);
+		if (x < 0)
+			x = 0;
+		if (x > GRID - 1)
+			x = GRID - 1;
+		int32_t i = (int32_t)x;
+		if (i > GRID - 2)
+			i = GRID - 2;
+		i0[k] = i;
+		f[k] = x - i;
+	}
+	const float *c = g + ((size_t)i0[2] * GRID + (size_t)i0[1]) * GRID + (size_t)i0[0];
+	double v00 = c[0] + f[0] * (c[1] - c[0]);
+	double v10 = c[GRID] + f[0] * (c[GRID + 1] - c[GRID]);
+	double v01 = c[GRID * GRID] + f[0] * (c[GRID * GRID + 1] - c[GRID * GRID]);
+	double v11 = c[GRID * GRID + GRID] + f[0] * (c[GRID * GRID + GRID + 1] - c[GRID * GRID + GRID]);
+	double v0 = v00 + f[1] * (v10 - v00), v1 = v01 + f[1] * (v11 - v01);
+	return (float)(v0 + f[2] * (v1 - v0));
+}
+
+bool cs__bricks_volume(cs_layers *l)
+{
+	l->grid = malloc((size_t)GRID * GRID * GRID * sizeof *l->grid);
+	if (!l->grid)
+		return false;
+	enum { BLOBS = 16 };
+	double c[BLOBS][3], s2[BLOBS], wgt[BLOBS];
+	for (int k = 0; k < BLOBS; k++) {
+		uint64_t h = hash3(l->seed, 0xb10b, (uint64_t)k);
+		for (int i = 0; i < 3; i++)
+			c[k][i] = 0.12 + 0.76 * u16f(h, i);
+		double s = 0.05 + 0.09 * u16f(h, 3);
+		s2[k] = 2 * s * s;
+		wgt[k] = 0.5 + 0.5 * u16f(hash3(l->seed, 0xb10c, (uint64_t)k), 0);
+	}
+	for (int z = 0; z < GRID; z++)
+		for (int y = 0; y < GRID; y++)
+			for (int x = 0; x < GRID; x++) {
+				double p[3] = {(double)x / (GRID - 1), (double)y / (GRID - 1), (double)z / (GRID - 1)};
+				double v = 0;
+				for (int k = 0; k < BLOBS; k++) {
+					double dd = 0;
+					for (int i = 0; i < 3; i++)
+						dd += (p[i] - c[k][i]) * (p[i] - c[k][i]);
+					v += wgt[k] * exp(-dd / s2[k]);
+				}
+				/* a thin shell of each blob reads as a surface */
+				l->grid[((size_t)z * GRID + (size_t)y) * GRID + (size_t)x] = (float)(v > 1 ? 1 : v);
+			}
+	return true;
+}
+
+struct rect cs__bricks_footprint(const cs_layers *l, const struct brick *b)
+{
+	double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+	for (int k = 0; k < 8; k++) {
+		double p[3] = {k & 1 ? b->hi[0] : b->lo[0], k & 2 ? b->hi[1] : b->lo[1],
+		               k & 4 ? b->hi[2] : b->lo[2]};
+		double su = 0, sv = 0;
+		for (int i = 0; i < 3; i++) {
+			su += (p[i] - l->origin[i]) * l->u[i];
+			sv += (p[i] - l->origin[i]) * l->v[i];
+		}
+		double x = su / l->scale + (double)l->w / 2 - 0.5, y = (double)l->h / 2 - sv / l->scale - 0.5;
+		xmin = fmin(xmin, x);
+		xmax = fmax(xmax, x);
+		ymin = fmin(ymin, y);
+		ymax = fmax(ymax, y);
+	}
+	struct rect r = {(int64_t)floor(xmin) - 1, (int64_t)floor(ymin) - 1, (int64_t)ceil(xmax) + 2,
+	                 (int64_t)ceil(ymax) + 2};
+	r.x0 = r.x0 < 0 ? 0 : r.x0;
+	r.y0 = r.y0 < 0 ? 0 : r.y0;
+	r.x1 = r.x1 > l->w ? l->w : r.x1;
+	r.y1 = r.y1 > l->h ? l->h : r.y1;
+	if (r.x1 < r.x0)
+		r.x1 = r.x0;
+	if (r.y1 < r.y0)
+		r.y1 = r.y0;
+	return r;
+}
+
+/* One ray through one brick, front to back; false when it leaves the
+ * pixel blank. */
+bool cs__bricks_cast(const cs_layers *l, const struct brick *b, int64_t x, int64_t y, float out[4])
+{
+	double o[3];
+	ray_of(l, x, y, o);
+	double t0 = 0, t1 = INFINITY;
+	for (int i = 0; i < 3; i++) {
+		if (l->dir[i] == 0) {
+			if (o[i] < b->lo[i] || o[i] >= b->hi[i])
+				return false;
+			continue;
+		}
+		double ta = (b->lo[i] - o[i]) / l->dir[i], tb = (b->hi[i] - o[i]) / l->dir[i];
+		if (ta > tb) {
+			double t = ta;
+			ta = tb;
+			tb = t;
+		}
+		t0 = fmax(t0, ta);
+		t1 = fmin(t1, tb);
+	}
+	if (!(t0 < t1))
+		return false;
+	/* samples t = k dt with t0 <= t < t1: a sample on a shared face goes to
+	 * the brick that starts there */
+	int64_t k0 = (int64_t)ceil(t0 / l->dt), k1 = (int64_t)ceil(t1 / l->dt);
+	float r = 0, g = 0, bl = 0, a = 0;
+	const float kappa = 24.0f;
+	for (int64_t k = k0; k < k1 && a < 1.0f; k++) {
+		double t = (double)k * l->dt, p[3];
+		for (int i = 0; i < 3; i++)
+			p[i] = o[i] + t * l->dir[i];
+		float s = density_at(l->grid, p);
+		if (s < 0.15f)
+			continue; /* transparent below the transfer function's floor */
+		float sa = kappa * (s - 0.15f) * (float)l->dt;
+		sa = sa > 1 ? 1 : sa;
+		float w = (1 - a) * sa;
+		r += w * (0.2f + 0.8f * s);
+		g += w * (0.3f + 0.4f * s * s);
+		bl += w * (0.9f - 0.7f * s);
+		a += w;
+	}
+	if (a <= 0)
+		return false;
+	/* colour <= alpha by construction (each ramp value is <= 1); keep it so
+	 * after rounding */
+	out[0] = r < a ? r : a;
+	out[1] = g < a ? g : a;
+	out[2] = bl < a ? bl : a;
+	out[3] = a > 1 ? 1 : a;
+	return true;
+}
