@@ -10,6 +10,19 @@
 
 #include "internal.h"
 
+void cs__direct_send_round(cs_schedule *s, int32_t stage, uint32_t k, const int32_t *owner,
+                           const struct cs_range *parts, const int32_t *layers)
+{
+	for (uint32_t j = 0; j < k; j++) {
+		if (parts[j].begin == parts[j].end)
+			continue;
+		for (uint32_t m = 0; m < k; m++)
+			if (layers[m] != owner[j])
+				cs__add_message(s, stage, layers[m], owner[j], parts[j].begin, parts[j].end);
+		cs__add_blend(s, stage, owner[j], parts[j].begin, parts[j].end, k, layers);
+	}
+}
+
 static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, struct cs_err *err)
 {
 	(void)params;
@@ -36,15 +49,10 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 		leaf[r] = cs__add_leaf(s, s->order[r]);
 	}
 	cs__add_group(s, 1, (uint32_t)n, ranks, ranges);
-	for (int32_t dst = 0; dst < n; dst++) {
-		if (ranges[dst].begin == ranges[dst].end)
-			continue;
-		for (int32_t src = 0; src < n; src++)
-			if (src != dst)
-				cs__add_message(s, 1, src, dst, ranges[dst].begin, ranges[dst].end);
-		cs__add_blend(s, 1, dst, ranges[dst].begin, ranges[dst].end, (uint32_t)n, s->order);
-		cs__add_final(s, dst, ranges[dst].begin, ranges[dst].end);
-	}
+	cs__direct_send_round(s, 1, (uint32_t)n, ranks, ranges, s->order);
+	for (int32_t dst = 0; dst < n; dst++)
+		if (ranges[dst].begin != ranges[dst].end)
+			cs__add_final(s, dst, ranges[dst].begin, ranges[dst].end);
 	cs__add_node(s, 1, 0, (uint32_t)n, leaf);
 	free(ranks);
 	free(leaf);

@@ -210,6 +210,13 @@ extern const struct cs_algorithm cs_algo_telescoping;
 extern const struct cs_algorithm cs_algo_234_swap;
 
 
+/* One direct-send exchange among k ranks (direct_send.c; radix-k's rounds
+ * are one per group): owner[j] receives part j from every other member and
+ * blends all k layers, front to back as layers[0..k) lists them (the same
+ * k ranks).  Empty parts are skipped.  The caller canonicalizes. */
+void cs__direct_send_round(cs_schedule *s, int32_t stage, uint32_t k, const int32_t *owner,
+                           const struct cs_range *parts, const int32_t *layers);
+
 /* Binary swap's image-piece index for depth slot `slot` after `level`
  * halvings: the low `level` bits of slot, reversed.  Shared by the three
  * binary-swap variants, which differ only in which slots hold ranks. */

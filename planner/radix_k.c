@@ -194,20 +194,16 @@ static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, 
 			if (kid != kids)
 				free(kid);
 			/* the exchanges: for each old piece q' of the block, its ki
-			 * holders at positions pos'[q'] + kb j */
+			 * holders at positions pos'[q'] + kb j, front to back, do a
+			 * direct send of its ki parts (as miniGraphics' RadixK calls
+			 * DirectSend on each subgroup) */
 			for (int64_t qq = 0; qq < kb; qq++) {
 				const int64_t base = start + pos[qq * ki]; /* j = 0 */
-				for (int32_t j = 0; j < ki; j++)
-					src[j] = s->order[base + kb * j];
 				for (int32_t j = 0; j < ki; j++) {
-					const struct cs_range part = cs__piece(qq * ki + j, K, p);
-					if (part.begin == part.end)
-						continue;
-					for (int32_t m = 0; m < ki; m++)
-						if (m != j)
-							cs__add_message(s, stage, src[m], src[j], part.begin, part.end);
-					cs__add_blend(s, stage, src[j], part.begin, part.end, (uint32_t)ki, src);
+					src[j] = s->order[base + kb * j];
+					ranges[j] = cs__piece(qq * ki + j, K, p);
 				}
+				cs__direct_send_round(s, stage, (uint32_t)ki, src, ranges, src);
 			}
 		}
 		kb = K;
