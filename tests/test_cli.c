@@ -642,6 +642,32 @@ START_TEST(auto_and_compare)
 	ck_assert_int_eq(memcmp(img, "\x89PNG", 4), 0);
 	free(img);
 	unlink(png);
+	done(&r);
+	/* what the plot draws: times over the fastest, in the two panels (an
+	 * SVG keeps its text readable) */
+	char svg[256];
+	snprintf(svg, sizeof svg, "%s/t.svg", dir);
+	r = run(ARGS("compare", "-n", "1..20", "-p", "1024x1024", "-o", "/dev/null", "--plot", svg),
+	        NULL);
+	ck_assert_msg(r.status == 0, "compare --plot: %s", r.err);
+	img = read_text(svg);
+	ck_assert_ptr_nonnull(strstr(img, "over the fastest at each N"));
+	ck_assert_ptr_nonnull(strstr(img, "at most 4 partners for every rank in every stage"));
+	ck_assert_ptr_nonnull(strstr(img, "more than 4 partners for some rank in some stage"));
+	ck_assert_ptr_nonnull(strstr(img, "time / fastest"));
+	free(img);
+	unlink(svg);
+	done(&r);
+	/* one family alone is one panel */
+	r = run(ARGS("compare", "-n", "1..20", "-p", "64", "-a", "2-3-swap,tree", "-o", "/dev/null",
+	             "--plot", svg),
+	        NULL);
+	ck_assert_msg(r.status == 0, "compare --plot: %s", r.err);
+	img = read_text(svg);
+	ck_assert_ptr_nonnull(strstr(img, "at most 4 partners"));
+	ck_assert_ptr_null(strstr(img, "more than 4 partners"));
+	free(img);
+	unlink(svg);
 	rmdir(dir);
 	done(&r);
 	bad(ARGS("compare", "-n", "5..2", "-p", "64"), NULL, "empty (5 > 2)");
