@@ -1,7 +1,12 @@
-/* The simulator's error bound, docs/error-bound.md: how deep the schedule
- * nests "over" (D, the most sources a blend record folds, less one, summed
- * over stages), and what that and the storage format allow a pixel to
- * differ from the float64 reference. */
+/* The simulator's yardstick: the float64 reference a window's layers fold
+ * into, front to back; the error of an image against it; and the bound of
+ * docs/error-bound.md, from how deep the schedule nests "over" (D, the most
+ * sources a blend record folds, less one, summed over stages) and the
+ * storage format. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
 #include <compsched/simulate.h>
 
 #include "internal.h"
@@ -21,20 +26,74 @@ int64_t cs_schedule_over_depth(const cs_schedule *s)
 	return d;
 }
 
-void cs__error_bound(int64_t depth, int32_t levels, enum cs_format fmt, double *depth_term,
-                     double *level_rel, double *level_abs)
+bool cs__meter_init(struct cs__meter *m, int64_t w)
+{
+	*m = (struct cs__meter){0};
+	m->ref = malloc((size_t)w * 4 * sizeof *m->ref);
+	m->wsum = malloc((size_t)w * sizeof *m->wsum);
+	return m->ref && m->wsum;
+}
+
+void cs__meter_free(struct cs__meter *m)
+{
+	free(m->ref);
+	free(m->wsum);
+	m->ref = m->wsum = NULL;
+}
+
+void cs__meter_clear(struct cs__meter *m, uint32_t len)
+{
+	memset(m->ref, 0, (size_t)len * 4 * sizeof *m->ref);
+	memset(m->wsum, 0, (size_t)len * sizeof *m->wsum);
+}
+
+void cs__meter_under(struct cs__meter *m, const float *layer, const struct cs_runs *runs)
+{
+	for (size_t k = 0; k < runs->n; k++)
+		for (uint32_t x = runs->v[k].b; x < runs->v[k].e; x++) {
+			const float *p = layer + 4 * (size_t)x;
+			double *q = m->ref + 4 * (size_t)x;
+			double t = 1.0 - q[3];
+			m->wsum[x] += t;
+			for (int c = 0; c < 4; c++)
+				q[c] += t * (double)p[c];
+		}
+}
+
+void cs__meter_measure(struct cs__meter *m, int kind, const float *img, int64_t w0, int64_t w1,
+                       bool bound)
+{
+	for (int64_t x = 0; x < w1 - w0; x++) {
+		const double *q = m->ref + 4 * x;
+		double lim = m->depth_term + m->level_rel + m->level_abs * m->wsum[x];
+		for (int c = 0; c < 4; c++) {
+			double d = fabs((double)img[4 * x + c] - q[c]);
+			m->sq[kind] += d * d;
+			if (d > m->maxe[kind]) {
+				m->maxe[kind] = d;
+				m->maxp[kind] = w0 + x;
+			}
+			if (bound && d / lim > m->bound_ratio)
+				m->bound_ratio = d / lim;
+		}
+		if (bound && lim > m->bound_max)
+			m->bound_max = lim;
+	}
+}
+
+void cs__error_bound(int64_t depth, int32_t levels, enum cs_format fmt, struct cs__meter *m)
 {
 	/* 6 u32 per over level (D of them), plus 2 (u_s + a_s Wsum) per
 	 * storage rounding level (the input and each stage) */
 	const double u32 = 0x1p-24;
-	*depth_term = 6.0 * (double)depth * u32 + (double)depth * 0x1p-148;
-	*level_rel = *level_abs = 0;
+	m->depth_term = 6.0 * (double)depth * u32 + (double)depth * 0x1p-148;
+	m->level_rel = m->level_abs = 0;
 	if (fmt == CS_RGBA16F) {
-		*level_rel = 2.0 * levels * 0x1p-11;
-		*level_abs = 2.0 * levels * 0x1p-25;
+		m->level_rel = 2.0 * levels * 0x1p-11;
+		m->level_abs = 2.0 * levels * 0x1p-25;
 	} else if (fmt == CS_RGBA8) {
-		*level_abs = 2.0 * levels * (0.5 / 255.0);
+		m->level_abs = 2.0 * levels * (0.5 / 255.0);
 	}
-	if (*depth_term + *level_rel == 0)
-		*depth_term = u32; /* N = 1 or no blends: exact, but allow the last ulp */
+	if (m->depth_term + m->level_rel == 0)
+		m->depth_term = u32; /* N = 1 or no blends: exact, but allow the last ulp */
 }

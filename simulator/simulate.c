@@ -223,16 +223,10 @@ struct sim {
 	struct cs_blend_scratch scratch;
 	float *layer;              /* W x 4: one partial image as read */
 	struct cs_runs layer_runs;
-	double *ref;               /* W x 4 float64 reference */
-	double *wsum;              /* W: sum of transmittances of active layers */
+	struct cs__meter meter;    /* the float64 reference and the errors against it */
 	float *seq[2];             /* W x 4 float32 sequential, f2b and b2f */
 	const int32_t *order;
 	uint64_t stamp;
-	/* error sums */
-	double sq[3], maxe[3];
-	int64_t maxp[3];
-	double bound_ratio, bound_max;
-	double depth_term, level_rel, level_abs;
 	cs_sim_result *r;
 };
 
@@ -270,8 +264,7 @@ static void sim_free(struct sim *m)
 	cs__blend_scratch_free(&m->scratch);
 	free(m->layer);
 	cs__runs_free(&m->layer_runs);
-	free(m->ref);
-	free(m->wsum);
+	cs__meter_free(&m->meter);
 	free(m->seq[0]);
 	free(m->seq[1]);
 }
@@ -295,8 +288,7 @@ static bool threshold_runs(struct cs_runs *in, struct cs_runs *out, const float 
 static enum cs_status load_window(struct sim *m, int64_t w0, int64_t w1, struct cs_err *err)
 {
 	uint32_t len = (uint32_t)(w1 - w0);
-	memset(m->ref, 0, (size_t)len * 4 * sizeof *m->ref);
-	memset(m->wsum, 0, (size_t)len * sizeof *m->wsum);
+	cs__meter_clear(&m->meter, len);
 	if (m->opt.sequential) {
 		memset(m->seq[0], 0, (size_t)len * 16);
 		memset(m->seq[1], 0, (size_t)len * 16);
@@ -315,17 +307,12 @@ static enum cs_status load_window(struct sim *m, int64_t w0, int64_t w1, struct 
 			cs__layers_read_sparse(m->layers, r, w0, w1, layer, &m->layer_runs, err);
 		if (st)
 			return st;
-		for (size_t k = 0; k < m->layer_runs.n; k++)
-			for (uint32_t x = m->layer_runs.v[k].b; x < m->layer_runs.v[k].e; x++) {
-				const float *p = layer + 4 * (size_t)x;
-				double *q = m->ref + 4 * (size_t)x;
-				double t = 1.0 - q[3];
-				m->wsum[x] += t;
-				for (int c = 0; c < 4; c++)
-					q[c] += t * (double)p[c];
-				if (m->opt.sequential)
-					cs__over(m->seq[0] + 4 * (size_t)x, m->seq[0] + 4 * (size_t)x, p, 1);
-			}
+		cs__meter_under(&m->meter, layer, &m->layer_runs);
+		if (m->opt.sequential)
+			for (size_t k = 0; k < m->layer_runs.n; k++)
+				for (uint32_t x = m->layer_runs.v[k].b; x < m->layer_runs.v[k].e; x++)
+					cs__over(m->seq[0] + 4 * (size_t)x, m->seq[0] + 4 * (size_t)x,
+					         layer + 4 * (size_t)x, 1);
 		struct cs_runs *rr = &m->runs[r];
 		rr->n = 0;
 		if (m->opt.dense) {
@@ -485,26 +472,6 @@ static void gather(struct sim *m, int64_t w0, int64_t w1)
 	}
 }
 
-static void measure(struct sim *m, int kind, const float *img, int64_t w0, int64_t w1, bool bound)
-{
-	for (int64_t x = 0; x < w1 - w0; x++) {
-		const double *q = m->ref + 4 * x;
-		double lim = m->depth_term + m->level_rel + m->level_abs * m->wsum[x];
-		for (int c = 0; c < 4; c++) {
-			double d = fabs((double)img[4 * x + c] - q[c]);
-			m->sq[kind] += d * d;
-			if (d > m->maxe[kind]) {
-				m->maxe[kind] = d;
-				m->maxp[kind] = w0 + x;
-			}
-			if (bound && d / lim > m->bound_ratio)
-				m->bound_ratio = d / lim;
-		}
-		if (bound && lim > m->bound_max)
-			m->bound_max = lim;
-	}
-}
-
 void cs_sim_result_free(cs_sim_result *r)
 {
 	if (!r)
@@ -590,15 +557,14 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 	m.held = malloc((size_t)m.n * W * m.bpp);
 	m.runs = calloc((size_t)m.n, sizeof *m.runs);
 	m.layer = malloc(W * 16);
-	m.ref = malloc(W * 4 * sizeof *m.ref);
-	m.wsum = malloc(W * sizeof *m.wsum);
+	const bool meter_ok = cs__meter_init(&m.meter, (int64_t)W);
 	m.order = cs_schedule_order(s);
 	if (m.opt.sequential) {
 		m.seq[0] = malloc(W * 16);
 		m.seq[1] = malloc(W * 16);
 	}
-	if (!r->stage || !r->rank || !r->image || !m.ix || !m.held || !m.runs || !m.layer || !m.ref ||
-	    !m.wsum || (m.opt.sequential && (!m.seq[0] || !m.seq[1]))) {
+	if (!r->stage || !r->rank || !r->image || !m.ix || !m.held || !m.runs || !m.layer || !meter_ok ||
+	    (m.opt.sequential && (!m.seq[0] || !m.seq[1]))) {
 		st = cs__fail(err, CS_ENOMEM, "out of memory: %d ranks x %zu pixels per window", (int)m.n,
 		              W);
 		goto done;
@@ -641,7 +607,7 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 
 	r->depth = cs_schedule_over_depth(s);
 	r->levels = m.ns + 1;
-	cs__error_bound(r->depth, r->levels, m.fmt, &m.depth_term, &m.level_rel, &m.level_abs);
+	cs__error_bound(r->depth, r->levels, m.fmt, &m.meter);
 
 	for (int64_t w0 = 0; w0 < m.P; w0 += m.W) {
 		int64_t w1 = m.P - w0 < m.W ? m.P : w0 + m.W;
@@ -656,21 +622,22 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 		gather(&m, w0, w1);
 		r->t_total += now() - t1;
 		bool exact = m.opt.blank_alpha == 0 && m.opt.opaque_alpha == 0;
-		measure(&m, CS_SIM_SCHEDULE, r->image + 4 * w0, w0, w1, exact);
+		cs__meter_measure(&m.meter, CS_SIM_SCHEDULE, r->image + 4 * w0, w0, w1, exact);
 		if (m.opt.sequential) {
-			measure(&m, CS_SIM_SEQUENTIAL_F2B, m.seq[0], w0, w1, false);
-			measure(&m, CS_SIM_SEQUENTIAL_B2F, m.seq[1], w0, w1, false);
+			cs__meter_measure(&m.meter, CS_SIM_SEQUENTIAL_F2B, m.seq[0], w0, w1, false);
+			cs__meter_measure(&m.meter, CS_SIM_SEQUENTIAL_B2F, m.seq[1], w0, w1, false);
 		}
 		r->windows++;
 	}
 	for (int k = 0; k < 3; k++) {
 		r->have[k] = k == 0 || m.opt.sequential;
-		double rmse = sqrt(m.sq[k] / (4.0 * (double)m.P));
-		r->error[k] = (struct cs_sim_error){m.maxe[k], rmse, rmse > 0 ? -20 * log10(rmse) : INFINITY,
-		                                    m.maxe[k] > 0 ? m.maxp[k] : -1};
+		const struct cs__meter *e = &m.meter;
+		double rmse = sqrt(e->sq[k] / (4.0 * (double)m.P));
+		r->error[k] = (struct cs_sim_error){e->maxe[k], rmse, rmse > 0 ? -20 * log10(rmse) : INFINITY,
+		                                    e->maxe[k] > 0 ? e->maxp[k] : -1};
 	}
-	r->bound_ratio = m.bound_ratio;
-	r->bound_max = m.bound_max;
+	r->bound_ratio = m.meter.bound_ratio;
+	r->bound_max = m.meter.bound_max;
 	for (int32_t i = 0; i < m.ns; i++) {
 		struct cs_sim_stage *ss = &r->stage[i];
 		const struct cs_sim_rank *rk = &r->rank[(size_t)i * (size_t)m.n];
