@@ -1,6 +1,7 @@
 /* The compsched tool (cli/compsched.c), run as a user would: output, exit
  * status, and one line on stderr for every bad input. */
 #include <ctype.h>
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -1025,6 +1026,38 @@ START_TEST(no_nan_at_one_rank_and_pixel)
 }
 END_TEST
 
+
+/* The README's Layout section names every source file there is, so it
+ * cannot fall behind the tree. */
+START_TEST(layout_names_every_file)
+{
+	char path[512];
+	snprintf(path, sizeof path, "%s/README.md", source_dir());
+	char *readme = read_text(path);
+	char *start = strstr(readme, "\n## Layout\n");
+	ck_assert_ptr_nonnull(start);
+	char *end = strstr(start + 1, "\n## ");
+	if (end)
+		*end = '\0';
+	static const char *const dirs[] = {"planner", "simulator", "cli", "network", "diagram",
+	                                   "mpi", "simgrid"};
+	for (size_t d = 0; d < sizeof dirs / sizeof dirs[0]; d++) {
+		snprintf(path, sizeof path, "%s/%s", source_dir(), dirs[d]);
+		DIR *dir = opendir(path);
+		ck_assert_msg(dir != NULL, "%s", path);
+		for (struct dirent *e; (e = readdir(dir));) {
+			const size_t len = strlen(e->d_name);
+			if (len < 3 || strcmp(e->d_name + len - 2, ".c") != 0)
+				continue;
+			REQUIRE(strstr(start, e->d_name) != NULL,
+			        "README's Layout does not name %s/%s", dirs[d], e->d_name);
+		}
+		closedir(dir);
+	}
+	free(readme);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("cli");
@@ -1050,6 +1083,7 @@ int main(void)
 	tcase_add_test(tc, memory_limits);
 	tcase_add_test(tc, every_command_has_help);
 	tcase_add_test(tc, no_nan_at_one_rank_and_pixel);
+	tcase_add_test(tc, layout_names_every_file);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }
