@@ -99,6 +99,8 @@ static enum cs_status syntax(struct cs_jpull *j, size_t at, const char *what, ..
  * more() always keeps, as cJSON's reader located it. */
 static enum cs_status early_end(struct cs_jpull *j)
 {
+	if (j->ioerr && j->errnum == ENOMEM) /* a token longer than memory allows */
+		return cs__fail(j->err, CS_ENOMEM, "out of memory reading JSON");
 	if (j->ioerr)
 		return cs__fail(j->err, CS_EIO, "cannot read: %s", strerror(j->errnum));
 	if (!j->started)
