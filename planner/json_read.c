@@ -283,6 +283,21 @@ static int nomem(struct reader *r)
 	return 0;
 }
 
+/* A JSON number's text (its syntax checked by the parser, not
+ * NUL-terminated) as a double, as strtod reads it. */
+static int real(struct reader *r, const char *t, size_t len, double *out)
+{
+	char small[64], *tmp = len < sizeof small ? small : malloc(len + 1);
+	if (!tmp)
+		return nomem(r);
+	memcpy(tmp, t, len);
+	tmp[len] = '\0';
+	*out = strtod(tmp, NULL);
+	if (tmp != small)
+		free(tmp);
+	return 1;
+}
+
 /* A JSON number as an integer in min..max (the path's member is the
  * value).  Plain integers of up to 15 digits, nearly every number in a
  * schedule, are exact in a double, so the fast path agrees with strtod. */
@@ -303,15 +318,8 @@ static int integer(struct reader *r, const char *t, size_t len, int64_t min, int
 			return 1;
 		}
 		d = (double)v;
-	} else {
-		char small[64], *tmp = len < sizeof small ? small : malloc(len + 1);
-		if (!tmp)
-			return nomem(r);
-		memcpy(tmp, t, len);
-		tmp[len] = '\0';
-		d = strtod(tmp, NULL);
-		if (tmp != small)
-			free(tmp);
+	} else if (!real(r, t, len, &d)) {
+		return 0;
 	}
 	if (!isfinite(d) || d != floor(d))
 		return bad(r, true, ": %g is not an integer", d);
@@ -411,14 +419,9 @@ static int param_field(struct reader *r, const struct frame *f, const struct fie
 	if (fd->type == T_REAL) {
 		if (t != T_NUMBER)
 			return type_error(r, "a number", t);
-		char small[64], *tmp = len < sizeof small ? small : malloc(len + 1);
-		if (!tmp)
-			return nomem(r);
-		memcpy(tmp, text, len);
-		tmp[len] = '\0';
-		const double d = strtod(tmp, NULL);
-		if (tmp != small)
-			free(tmp);
+		double d;
+		if (!real(r, text, len, &d))
+			return 0;
 		if (!isfinite(d) || d < 0)
 			return bad(r, true, ": %g is not a finite number >= 0", d);
 		double *dst[] = {[A_LATENCY] = &p->latency,   [A_BANDWIDTH] = &p->bandwidth,
