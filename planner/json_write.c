@@ -154,17 +154,13 @@ static bool write_parameters(const struct cs_parameters *p, FILE *out)
 
 enum cs_status cs_schedule_write_json(const cs_schedule *s, FILE *out, struct cs_err *err)
 {
-	cJSON *name = cJSON_CreateString(s->algorithm);
-	char *quoted = name ? cJSON_PrintUnformatted(name) : NULL;
-	cJSON_Delete(name);
-	if (!quoted)
+	fputs("{\n  \"format\": \"compsched-schedule\",\n  \"version\": 1,\n", out);
+	if (!put_string(out, "  \"algorithm\": ", s->algorithm))
 		return cs__fail(err, CS_ENOMEM, "out of memory writing JSON");
 	fprintf(out,
-	        "{\n  \"format\": \"compsched-schedule\",\n  \"version\": 1,\n"
-	        "  \"algorithm\": %s,\n  \"ranks\": %d,\n  \"width\": %" PRId64
-	        ",\n  \"height\": %" PRId64 ",\n  \"pixels\": %" PRId64 ",\n",
-	        quoted, (int)s->nranks, s->width, s->height, s->pixels);
-	free(quoted);
+	        ",\n  \"ranks\": %d,\n  \"width\": %" PRId64 ",\n  \"height\": %" PRId64
+	        ",\n  \"pixels\": %" PRId64 ",\n",
+	        (int)s->nranks, s->width, s->height, s->pixels);
 	if (!write_parameters(&s->params, out))
 		return cs__fail(err, CS_ENOMEM, "out of memory writing JSON");
 	if (s->slice >= 0) {
