@@ -34,6 +34,27 @@ static int64_t estimate(const char *alg, int32_t n, const int32_t *k, size_t nk)
 	return cs_plan_size(&p, &z, NULL) == CS_OK ? z.messages : INT64_MAX;
 }
 
+/* One more candidate, unless the algorithm is there with these factors
+ * already (radix-k's lists repeat across targets and rules) or the list is
+ * full. */
+static void add_candidate(struct cs_choice *w, const char *name, int32_t n, const int32_t *k,
+                          size_t nk)
+{
+	for (size_t j = 0; j < w->count; j++)
+		if (w->c[j].algorithm == name && same_factors(&w->c[j], k, nk))
+			return;
+	if (w->count == CS_CHOOSE_MAX)
+		return;
+	struct cs_candidate *c = &w->c[w->count++];
+	memset(c, 0, sizeof *c);
+	c->algorithm = name;
+	if (nk)
+		memcpy(c->k, k, nk * sizeof *k);
+	c->nk = nk;
+	c->messages = estimate(name, n, k, nk);
+	c->skipped = c->messages > CS_CHOOSE_MESSAGE_LIMIT;
+}
+
 static size_t candidates(int32_t n, struct cs_choice *w)
 {
 	w->count = 0;
@@ -42,27 +63,17 @@ static size_t candidates(int32_t n, struct cs_choice *w)
 		const char *name = cs_algorithm_name(i);
 		if (cs_algorithm_supports(name, n, NULL) != CS_OK)
 			continue;
-		const bool radix = strcmp(name, "radix-k") == 0;
-		for (int32_t t = 2; t <= (radix ? 64 : 2) * CS_K_RULE_COUNT; t++) {
-			int32_t k[CS_RADIX_K_MAX_FACTORS];
-			const int32_t target = radix ? 2 + (t - 2) / CS_K_RULE_COUNT : 0;
-			const enum cs_k_rule rule = (enum cs_k_rule)((t - 2) % CS_K_RULE_COUNT);
-			size_t nk = radix ? cs_radix_k_factors(n, target, rule, k) : 0;
-			if (!radix && t > 2)
-				break;
-			bool seen = false;
-			for (size_t j = 0; radix && j < w->count && !seen; j++)
-				seen = w->c[j].algorithm == name && same_factors(&w->c[j], k, nk);
-			if (seen || w->count == CS_CHOOSE_MAX)
-				continue;
-			struct cs_candidate *c = &w->c[w->count++];
-			memset(c, 0, sizeof *c);
-			c->algorithm = name;
-			memcpy(c->k, k, nk * sizeof *k);
-			c->nk = nk;
-			c->messages = estimate(name, n, k, nk);
-			c->skipped = c->messages > CS_CHOOSE_MESSAGE_LIMIT;
+		if (strcmp(name, "radix-k") != 0) {
+			add_candidate(w, name, n, NULL, 0);
+			continue;
 		}
+		/* by target, then rule: the order ties are broken in */
+		for (int32_t target = 2; target <= 64; target++)
+			for (int rule = 0; rule < CS_K_RULE_COUNT; rule++) {
+				int32_t k[CS_RADIX_K_MAX_FACTORS];
+				const size_t nk = cs_radix_k_factors(n, target, (enum cs_k_rule)rule, k);
+				add_candidate(w, name, n, k, nk);
+			}
 	}
 	return w->count;
 }
