@@ -281,7 +281,8 @@ static int cmd_validate(int argc, char **argv)
 
 static const char *cost_help =
 	"usage: compsched cost FILE|- [MODEL]\n"
-	"       compsched cost -a ALGO -n N -p PIXELS [--order ORDER] [--k LIST] [MODEL]\n"
+	"       compsched cost -a ALGO -n N -p PIXELS [--order ORDER] [--k LIST | --k-target K\n"
+	"                      --k-rule RULE] [MODEL]   (radix-k's options: `compsched plan --help`)\n"
 	"Per-stage cost table and totals of the paper's model (section 4.1).\n"
 	"--rank R prints rank R's own costs per stage instead, and its equation 8 time.\n"
 	"-a auto plans the algorithm with the lowest predicted T_comp under MODEL and\n"
