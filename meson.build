@@ -78,6 +78,7 @@ pkg.generate(libcompsched,
 subdir('cli')
 if mpi_dep.found()
   subdir('mpi')
+  subdir('examples')
 endif
 if check_dep.found()
   subdir('tests')

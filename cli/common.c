@@ -1,6 +1,7 @@
-/* The helpers the tool's commands share (cli.h): one-line failures,
- * argument parsers that say what they reject, the memory limit, and making
- * a schedule by planning (with -a auto's report) or loading. */
+/* The helpers the tools share (cli.h), in the helper library that
+ * compsched and compsched-mpi link: one-line failures, argument parsers
+ * that say what they reject, the memory limit, the platform options, and
+ * making a schedule by planning (with -a auto's report) or loading. */
 #include <errno.h>
 #include <inttypes.h>
 #include <math.h>
@@ -423,6 +424,61 @@ int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
 		print_choice(say, w, p->width * p->height, explain);
 	free(w);
 	return st == CS_OK ? 0 : fail_err(&err);
+}
+
+/* --platform and its overrides (PLATFORM_OPTIONS in cli.h). */
+int parse_platform_opt(int c, const char *v, struct platform_args *a)
+{
+	switch (c) {
+	case PO_PLATFORM:
+		a->platform = v;
+		return 0;
+	case PO_ENGINE:
+		if (strcmp(v, "flow") == 0)
+			a->engine = CS_ENGINE_FLOW;
+		else if (strcmp(v, "simgrid") == 0)
+			a->engine = CS_ENGINE_SIMGRID;
+		else
+			return fail("--engine: '%s': expected flow or simgrid", v);
+		return 0;
+	default:
+		break;
+	}
+	if (a->nsets == sizeof a->values / sizeof a->values[0])
+		return fail("too many platform overrides (at most 64)");
+	const char *key = c == PO_RPN ? "ranks_per_node" : c == PO_MAPPING ? "mapping" : "send_order";
+	size_t klen = strlen(key);
+	if (c == PO_SET) {
+		const char *eq = strchr(v, '=');
+		if (!eq || eq == v)
+			return fail("--set: '%s' is not KEY=VALUE", v);
+		key = v;
+		klen = (size_t)(eq - v);
+		v = eq + 1;
+	}
+	if (klen >= sizeof a->keys[0])
+		return fail("--set: '%.*s' is not a platform field", (int)klen, key);
+	memcpy(a->keys[a->nsets], key, klen);
+	a->keys[a->nsets][klen] = '\0';
+	a->values[a->nsets++] = v;
+	return 0;
+}
+
+int open_platform(const struct platform_args *a, cs_platform **p)
+{
+	struct cs_err err;
+	*p = NULL;
+	if (!a->platform)
+		return a->nsets || a->engine ? fail("platform overrides need --platform; see --help") : 0;
+	if (cs_platform_open(a->platform, p, &err) != CS_OK)
+		return fail("--platform: %s", err.msg);
+	for (size_t i = 0; i < a->nsets; i++)
+		if (cs_platform_set(*p, a->keys[i], a->values[i], &err) != CS_OK) {
+			cs_platform_free(*p);
+			*p = NULL;
+			return fail("%s", err.msg);
+		}
+	return 0;
 }
 
 /* What loading a schedule file takes, measured (validate's peak RSS over

@@ -1,3 +1,10 @@
-compsched_exe = executable('compsched', 'compsched.c', 'common.c', 'simulate.c', 'diagram.c', 'reproduce.c', 'reproduce_net.c', 'compare.c', 'time.c', 'gnuplot.c', 'output.c',
-  dependencies : [compsched_dep, m_dep, dependency('threads')],
+# The helpers both programs share (cli.h, output.h): one static library,
+# so that no program compiles another's files.  Public headers only.
+cli_helpers = static_library('compsched-cli', 'common.c', 'output.c', 'gnuplot.c',
+  dependencies : [compsched_dep, m_dep])
+cli_helpers_dep = declare_dependency(link_with : cli_helpers,
+  include_directories : include_directories('.'))
+
+compsched_exe = executable('compsched', 'compsched.c', 'simulate.c', 'diagram.c', 'reproduce.c', 'reproduce_net.c', 'compare.c', 'time.c',
+  dependencies : [cli_helpers_dep, compsched_dep, m_dep, dependency('threads')],
   install : true)

@@ -20,12 +20,26 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "exec.h"
-#include "internal.h"
+#include <stdarg.h>
+
+#include <compsched/compsched.h>
+#include <compsched/mpi.h>
+
+#include "cli.h"
 #include "output.h"
-#include "step.h"
 
 static int me, nranks;
+
+static enum cs_status say(struct cs_err *err, enum cs_status st, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+static enum cs_status say(struct cs_err *err, enum cs_status st, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+	va_end(ap);
+	return err->status = st;
+}
 
 static const char *help =
 	"usage: mpirun -np N compsched-mpi SCHEDULE.json|-a ALGO -p WxH [options]\n"
@@ -36,9 +50,12 @@ static const char *help =
 	"blend times (maximum over ranks), the bytes sent, and the cost model's\n"
 	"prediction.  The image is the simulator's bit for bit (compsched simulate with\n"
 	"the same schedule, scene, seed and format).\n"
-	"  -a ALGO             plan ALGO for N ranks (in the scene's visibility order)\n"
+	"  -a ALGO             plan ALGO for N ranks (in the scene's visibility order);\n"
+	"                      auto: the fastest by equation 10 with the model's rates\n"
+	"                      (the calibrated ones with --calibrate)\n"
 	"  -p WxH              image size with -a\n"
 	"  --k LIST            radix-k factors with -a radix-k\n"
+	"  --k-rule R          radix-k's factoring rule: minigraphics (default) or icet\n"
 	"  --scene NAME        full (default), bricks, thin, opaque, denormal, mixed\n"
 	"  --seed S            scene seed (1); --coverage F active fraction (1)\n"
 	"  --images DIR        the ranks' partial images, DIR/0.npy .. DIR/N-1.npy, float32\n"
@@ -47,7 +64,9 @@ static const char *help =
 	"  --format F          rgba32f (default), rgba16f, rgba8\n"
 	"  --blank-alpha E, --opaque-alpha E, --dense   the simulator's skip options\n"
 	"  -o OUT.npy          write the image (rank 0), whole or not at all\n"
-	"  --report FILE       the per-stage table as TSV\n"
+	"  --report FILE       per rank: exchange, blend and gather time (the paper's\n"
+	"                      Figures 8 and 9) and the time to take in the image, TSV\n"
+	"  --stages FILE       the per-stage table as TSV\n"
 	"  --repeat R          execute R times and report the fastest (1)\n"
 	"  --calibrate         measure l_sendrecv, B_sendrecv, B_blend first and predict\n"
 	"                      with them (else the MODEL options or their defaults)\n"
@@ -59,8 +78,8 @@ static const char *help =
 
 struct args {
 	const char *mode; /* NULL: run */
-	const char *file, *algorithm, *pixels, *k, *scene, *images, *format, *output, *report,
-		*algs;
+	const char *file, *algorithm, *pixels, *k, *k_rule, *scene, *images, *format, *output,
+		*report, *stages, *algs;
 	uint64_t seed;
 	double coverage, blank, opaque;
 	bool clamp, dense, calibrate, help;
@@ -69,7 +88,8 @@ struct args {
 };
 
 /* All ranks agree on a status; rank 0 prints the first failing rank's
- * message.  Returns the exit code (0 when every rank is fine). */
+ * message (msg NULL: the rank printed it already, as cli.h's helpers do).
+ * Returns the exit code (0 when every rank is fine). */
 static int agree(int rc, const char *msg)
 {
 	int worst = 0;
@@ -77,8 +97,8 @@ static int agree(int rc, const char *msg)
 	if (worst == 0)
 		return 0;
 	char mine[CS_ERR_MSG_SIZE] = "";
-	if (rc)
-		snprintf(mine, sizeof mine, "%s", msg && *msg ? msg : "failed");
+	if (rc && msg)
+		snprintf(mine, sizeof mine, "%s", *msg ? msg : "failed");
 	char *all = me == 0 ? calloc((size_t)nranks, sizeof mine) : NULL;
 	MPI_Gather(mine, (int)sizeof mine, MPI_CHAR, all, (int)sizeof mine, MPI_CHAR, 0,
 	           MPI_COMM_WORLD);
@@ -128,6 +148,7 @@ static int parse(int argc, char **argv, struct args *a, char *msg, size_t cap)
 		{"format", required_argument, NULL, 'f'},    {"blank-alpha", required_argument, NULL, 'x'},
 		{"opaque-alpha", required_argument, NULL, 'y'}, {"dense", no_argument, NULL, 'd'},
 		{"output", required_argument, NULL, 'o'},    {"report", required_argument, NULL, 'r'},
+		{"stages", required_argument, NULL, 's'},    {"k-rule", required_argument, NULL, 'Q'},
 		{"repeat", required_argument, NULL, 'R'},    {"calibrate", no_argument, NULL, 'Z'},
 		{"latency", required_argument, NULL, 'L'},   {"bandwidth", required_argument, NULL, 'B'},
 		{"blend-rate", required_argument, NULL, 'b'}, {"help", no_argument, NULL, 'h'},
@@ -159,6 +180,8 @@ static int parse(int argc, char **argv, struct args *a, char *msg, size_t cap)
 		case 'd': a->dense = true; break;
 		case 'o': a->output = optarg; break;
 		case 'r': a->report = optarg; break;
+		case 's': a->stages = optarg; break;
+		case 'Q': a->k_rule = optarg; break;
 		case 'Z': a->calibrate = true; break;
 		case 'h': a->help = true; return 0;
 		case 'e':
@@ -204,8 +227,8 @@ static int parse(int argc, char **argv, struct args *a, char *msg, size_t cap)
 		return snprintf(msg, cap, "give a SCHEDULE file or -a ALGO -p WxH (not both); see --help"), 2;
 	if ((a->algorithm || (a->mode && strcmp(a->mode, "bench") == 0)) && !a->pixels)
 		return snprintf(msg, cap, "-p WxH is required"), 2;
-	if (a->file && (a->pixels || a->k))
-		return snprintf(msg, cap, "-p and --k go with -a, not with a schedule file"), 2;
+	if (a->file && (a->pixels || a->k || a->k_rule))
+		return snprintf(msg, cap, "-p, --k and --k-rule go with -a, not with a schedule file"), 2;
 	if (a->images && (a->scene || a->coverage != 1 || a->seed != 1))
 		return snprintf(msg, cap, "--images replaces --scene, --seed and --coverage"), 2;
 	return 0;
@@ -230,22 +253,26 @@ static int parse_wxh(const char *s, int64_t *w, int64_t *h, char *msg, size_t ca
 	return 0;
 }
 
-/* The schedule for this job: loaded, or planned for the job's N in the
- * scene's visibility order as `compsched simulate -a` plans it. */
-static enum cs_status make_schedule(const struct args *a, const char *alg, cs_schedule **s,
-                                    struct cs_err *err)
+/* The schedule for this job (rank 0): loaded, or planned for the job's N
+ * in the scene's visibility order as `compsched simulate -a` plans it,
+ * -a auto by equation 10 with the model's rates (calibrated ones with
+ * --calibrate).  The helpers print their own failures: returns 2 then
+ * with an empty message. */
+static int make_schedule(const struct args *a, const char *alg, const struct cs_net *net,
+                         cs_schedule **s, struct cs_err *err)
 {
 	if (a->file)
-		return cs_schedule_load(a->file, s, err);
+		return load_checked(a->file, s) ? 2 : 0;
 	int64_t w, h;
 	if (parse_wxh(a->pixels, &w, &h, err->msg, sizeof err->msg))
-		return err->status = CS_EINVAL;
+		return 2;
 	int32_t *order = malloc((size_t)nranks * sizeof *order);
-	int32_t k[32];
+	int32_t k[CS_RADIX_K_MAX_FACTORS];
 	size_t nk = 0;
 	if (!order)
-		return cs__fail(err, CS_ENOMEM, "out of memory");
+		return say(err, CS_ENOMEM, "out of memory"), 2;
 	enum cs_status st = CS_OK;
+	enum cs_k_rule rule = CS_K_RULE_MINIGRAPHICS;
 	if (a->images) {
 		for (int i = 0; i < nranks; i++)
 			order[i] = i;
@@ -257,19 +284,24 @@ static enum cs_status make_schedule(const struct args *a, const char *alg, cs_sc
 	for (const char *q = a->k; st == CS_OK && q && *q;) {
 		char *end;
 		long v = strtol(q, &end, 10);
-		if (end == q || v < 2 || v > CS_MAX_RANKS || nk == 32 || (*end && *end != ','))
-			st = cs__fail(err, CS_EINVAL, "--k: '%s' is not a comma list of factors", a->k);
+		if (end == q || v < 2 || v > CS_MAX_RANKS || nk == CS_RADIX_K_MAX_FACTORS ||
+		    (*end && *end != ','))
+			st = say(err, CS_EINVAL, "--k: '%s' is not a comma list of factors", a->k);
 		else
 			k[nk++] = (int32_t)v;
 		q = *end ? end + 1 : end;
 	}
-	if (st == CS_OK) {
-		struct cs_plan_params p = {.algorithm = alg, .ranks = nranks, .width = w,
-			.height = h, .order = order, .k = nk ? k : NULL, .nk = nk};
-		st = cs_plan(&p, s, err);
+	if (st == CS_OK && a->k_rule)
+		st = cs_k_rule_from_name(a->k_rule, &rule, err);
+	int rc = st != CS_OK ? 2 : 0;
+	if (!rc) {
+		struct cs_plan_params p = {.algorithm = alg, .ranks = nranks, .width = w, .height = h,
+			.order = order, .k = nk ? k : NULL, .nk = nk, .k_rule = rule};
+		rc = plan_with(&p, net, NULL, stderr, false, s);
+		err->msg[0] = '\0';
 	}
 	free(order);
-	return st;
+	return rc;
 }
 
 static enum cs_status make_layers(const struct args *a, const cs_schedule *s,
@@ -318,8 +350,7 @@ static enum cs_status pack_slices(const cs_schedule *s, char **buf, int *len, st
 		st = cs_schedule_to_json(t, &text, &n, err);
 		cs_schedule_free(t);
 		if (st == CS_OK && n > (size_t)INT_MAX - total)
-			st = cs__fail(err, CS_ELIMIT,
-			              "the ranks' slices take more than 2 GiB, beyond one MPI_Scatterv");
+			st = say(err, CS_ELIMIT, "the ranks' slices take more than 2 GiB, beyond one MPI_Scatterv");
 		if (st == CS_OK && total + n > cap) {
 			size_t c = cap ? cap : (size_t)1 << 16;
 			while (c < total + n)
@@ -329,7 +360,7 @@ static enum cs_status pack_slices(const cs_schedule *s, char **buf, int *len, st
 				*buf = q;
 				cap = c;
 			} else {
-				st = cs__fail(err, CS_ENOMEM, "out of memory packing the slices");
+				st = say(err, CS_ENOMEM, "out of memory packing the slices");
 			}
 		}
 		if (st == CS_OK) {
@@ -346,20 +377,19 @@ static enum cs_status pack_slices(const cs_schedule *s, char **buf, int *len, st
 	return st;
 }
 
-static int get_job(const struct args *a, const char *alg, enum cs_format fmt, struct job *j,
+static int get_job(const struct args *a, const char *alg, const struct cs_net *net, struct job *j,
                    struct cs_err *err)
 {
 	*j = (struct job){0};
 	int rc = 0;
+	err->msg[0] = '\0';
 	if (me == 0) {
-		rc = make_schedule(a, alg, &j->whole, err) != CS_OK;
+		rc = make_schedule(a, alg, net, &j->whole, err);
 		if (!rc && cs_schedule_ranks(j->whole) != nranks)
 			rc = snprintf(err->msg, sizeof err->msg,
 			              "the schedule is for %d ranks but the job has %d (mpirun -np %d)",
 			              (int)cs_schedule_ranks(j->whole), nranks,
 			              (int)cs_schedule_ranks(j->whole)) > 0;
-		if (!rc)
-			rc = exec_check(j->whole, fmt, err) != CS_OK;
 	}
 	char *buf = NULL, *text = NULL;
 	int *len = me == 0 ? malloc((size_t)nranks * sizeof *len) : NULL,
@@ -369,7 +399,7 @@ static int get_job(const struct args *a, const char *alg, enum cs_format fmt, st
 		rc = snprintf(err->msg, sizeof err->msg, "rank %d: out of memory", me) > 0;
 	if (!rc && me == 0)
 		rc = pack_slices(j->whole, &buf, len, err) != CS_OK;
-	if ((rc = agree(rc ? 2 : 0, err->msg)))
+	if ((rc = agree(rc ? 2 : 0, rc && !err->msg[0] ? NULL : err->msg)))
 		goto out;
 	if (me == 0) {
 		memcpy(j->order, cs_schedule_order(j->whole), (size_t)nranks * sizeof *j->order);
@@ -398,90 +428,11 @@ out:
 
 /* ---- calibration --------------------------------------------------------- */
 
-/* n round trips of `bytes` between this rank (0 or 1) and `other` */
-static void ping_pong(char *buf, int bytes, int other, int n)
-{
-	for (int i = 0; i < n; i++) {
-		if (me == 0) {
-			MPI_Send(buf, bytes, MPI_BYTE, other, 7, MPI_COMM_WORLD);
-			MPI_Recv(buf, bytes, MPI_BYTE, other, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-		} else {
-			MPI_Recv(buf, bytes, MPI_BYTE, other, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-			MPI_Send(buf, bytes, MPI_BYTE, other, 7, MPI_COMM_WORLD);
-		}
-	}
-}
-
-/* l_sendrecv and B_sendrecv from a ping-pong of ranks 0 and 1, B_blend from
- * two-source blend records in the format on rank 0; every rank gets them. */
 static void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net)
 {
-	double v[3] = {net->latency, net->bandwidth, net->blend_rate};
-	*measured_net = nranks >= 2;
-	MPI_Barrier(MPI_COMM_WORLD);
-	if (nranks >= 2 && me < 2) {
-		const int other = 1 - me, iters = 1000, big_iters = 20;
-		const int big = 4 << 20;
-		char *buf = calloc((size_t)big, 1);
-		if (!buf)
-			MPI_Abort(MPI_COMM_WORLD, 1);
-		double lat = 0, bw = 0;
-		for (int pass = 0; pass < 2; pass++) {
-			const int bytes = pass ? big : 8, n = pass ? big_iters : iters;
-			ping_pong(buf, bytes, other, n / 10 + 2); /* warm up */
-			double t0 = MPI_Wtime();
-			ping_pong(buf, bytes, other, n);
-			double one_way = (MPI_Wtime() - t0) / (2.0 * n);
-			if (pass == 0)
-				lat = one_way;
-			else
-				bw = (double)big / (one_way - lat > 0 ? one_way - lat : one_way);
-		}
-		free(buf);
-		v[0] = lat;
-		v[1] = bw;
-	}
-	if (me == 0) {
-		/* two dense sources of n pixels: 2n pixels enter the record */
-		const size_t n = 1 << 20, bpp = cs_format_bytes(fmt);
-		uint8_t *a = malloc(n * bpp), *b = malloc(n * bpp), *o = malloc(n * bpp);
-		float *f = malloc(n * 16);
-		struct cs_blend_scratch sc = {0};
-		struct cs_runs out = {0};
-		struct cs_run all = {0, (uint32_t)n};
-		if (!a || !b || !o || !f || !cs__blend_scratch_reserve(&sc, n))
-			MPI_Abort(MPI_COMM_WORLD, 1);
-		for (size_t i = 0; i < n; i++) {
-			float al = (float)(i % 97) / 200.0f;
-			f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = al * 0.5f;
-			f[4 * i + 3] = al;
-		}
-		cs__encode(fmt, a, f, n);
-		cs__encode(fmt, b, f, n);
-		struct cs_source src[2] = {{&all, 1, a, false}, {&all, 1, b, false}};
-		double best = INFINITY;
-		for (int rep = 0; rep < 7; rep++) {
-			struct cs_blend_count cnt;
-			out.n = 0;
-			double t0 = MPI_Wtime();
-			cs__blend(fmt, src, 2, 0, (uint32_t)n, o, &out, 2.0f, &sc, &cnt);
-			double t = MPI_Wtime() - t0;
-			best = t < best ? t : best;
-		}
-		v[2] = 2.0 * (double)n * (double)bpp / best;
-		free(a);
-		free(b);
-		free(o);
-		free(f);
-		cs__runs_free(&out);
-		cs__blend_scratch_free(&sc);
-	}
-	MPI_Bcast(v, 3, MPI_DOUBLE, 0, MPI_COMM_WORLD);
-	if (*measured_net) {
-		net->latency = v[0];
-		net->bandwidth = v[1];
-	}
-	net->blend_rate = v[2];
+	struct cs_err err;
+	if (cs_mpi_calibrate(MPI_COMM_WORLD, fmt, net, measured_net, &err) != CS_OK)
+		die(&err);
 }
 
 /* ---- one run ------------------------------------------------------------- */
@@ -490,11 +441,27 @@ struct timing {
 	double total;                 /* max over ranks of the rank's compositing time */
 	double *ex, *bl;              /* per stage, max over ranks */
 	int64_t *bytes, *messages;    /* per stage, summed over ranks */
+	/* rank 0: per rank, of the fastest repetition: exchange, blend, gather,
+	 * taking in the image (4 per rank) */
+	double *rank;
 };
 
-/* Execute R times; keep the fastest repetition's figures (rank 0). */
-static void execute(const struct job *j, cs_layers *l, const struct exec_options *o, int repeat,
-                    struct timing *best, float **image)
+/* Each rank's partial image, dense float32 as a renderer hands it over. */
+static float *render(cs_layers *l, int64_t p)
+{
+	struct cs_err err;
+	float *im = malloc((size_t)p * 16);
+	if (!im)
+		MPI_Abort(MPI_COMM_WORLD, 1);
+	if (cs_layers_read(l, me, 0, p, im, &err) != CS_OK)
+		die(&err);
+	return im;
+}
+
+/* Composite R times, each gathered on rank 0 (every repetition gives the
+ * same image); keep the fastest repetition's figures (rank 0). */
+static void execute(const struct job *j, const float *layer, const struct cs_mpi_options *o,
+                    int repeat, struct timing *best, float **image)
 {
 	const cs_schedule *s = j->mine;
 	const int32_t ns = cs_schedule_stages(s);
@@ -504,32 +471,46 @@ static void execute(const struct job *j, cs_layers *l, const struct exec_options
 	best->bl = calloc(n, sizeof(double));
 	best->bytes = calloc(n, sizeof(int64_t));
 	best->messages = calloc(n, sizeof(int64_t));
+	best->rank = me == 0 ? calloc(4 * (size_t)nranks, sizeof(double)) : NULL;
 	double *loc = malloc(2 * n * sizeof(double)), *red = malloc(2 * n * sizeof(double));
+	double *ranks = me == 0 ? malloc(4 * (size_t)nranks * sizeof(double)) : NULL;
 	int64_t *lb = malloc(2 * n * sizeof(int64_t)), *rb = malloc(2 * n * sizeof(int64_t));
-	if (!best->ex || !best->bl || !best->bytes || !best->messages || !loc || !red || !lb || !rb)
+	if (!best->ex || !best->bl || !best->bytes || !best->messages || !loc || !red || !lb || !rb ||
+	    (me == 0 && (!best->rank || !ranks)))
 		MPI_Abort(MPI_COMM_WORLD, 1);
-	*image = NULL;
-	struct exec *x;
+	const int64_t p = cs_schedule_pixels(s);
+	*image = me == 0 ? calloc((size_t)p * 4, sizeof **image) : NULL;
+	if (me == 0 && !*image)
+		MPI_Abort(MPI_COMM_WORLD, 1);
+	cs_mpi *c;
 	struct cs_err err;
-	if (exec_new(MPI_COMM_WORLD, s, j->whole, l, o, &x, &err) != CS_OK)
+	if (cs_mpi_create(MPI_COMM_WORLD, s, o, &c, &err) != CS_OK)
 		die(&err);
+	const struct cs_mpi_image im = {.format = CS_RGBA32F, .pixels = layer};
 	for (int rep = 0; rep < repeat; rep++) {
-		struct exec_result r;
+		const struct cs_mpi_piece *pieces;
+		size_t npieces;
 		MPI_Barrier(MPI_COMM_WORLD); /* start together; none between stages */
-		if (exec_run(x, &r, &err) != CS_OK)
+		if (cs_mpi_composite(c, &im, &pieces, &npieces, &err) != CS_OK ||
+		    cs_mpi_gather(c, 0, *image, &err) != CS_OK)
 			die(&err);
-		double mine = 0;
+		int32_t count;
+		const struct cs_mpi_stage_time *st = cs_mpi_stage_times(c, &count);
+		double mine[4] = {0, 0, cs_mpi_gather_time(c), cs_mpi_load_time(c)};
 		for (size_t i = 0; i < (size_t)ns; i++) {
-			loc[i] = r.stages[i].t_exchange;
-			loc[n + i] = r.stages[i].t_blend;
-			lb[i] = r.stages[i].sent_bytes;
-			lb[n + i] = r.stages[i].messages;
-			mine += r.stages[i].t_exchange + r.stages[i].t_blend;
+			loc[i] = st[i].exchange;
+			loc[n + i] = st[i].blend;
+			lb[i] = st[i].bytes_sent;
+			lb[n + i] = st[i].messages_sent;
+			mine[0] += st[i].exchange;
+			mine[1] += st[i].blend;
 		}
+		const double t = mine[0] + mine[1];
 		double total;
 		MPI_Reduce(loc, red, (int)(2 * n), MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
 		MPI_Reduce(lb, rb, (int)(2 * n), MPI_INT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
-		MPI_Allreduce(&mine, &total, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+		MPI_Gather(mine, 4, MPI_DOUBLE, ranks, 4, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+		MPI_Allreduce(&t, &total, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
 		if (total < best->total) {
 			best->total = total;
 			for (size_t i = 0; i < (size_t)ns; i++) {
@@ -538,16 +519,14 @@ static void execute(const struct job *j, cs_layers *l, const struct exec_options
 				best->bytes[i] = rb[i];
 				best->messages[i] = rb[n + i];
 			}
+			if (me == 0)
+				memcpy(best->rank, ranks, 4 * (size_t)nranks * sizeof *ranks);
 		}
-		if (rep == 0 && me == 0) {
-			*image = r.image;
-			r.image = NULL;
-		}
-		exec_result_free(&r);
 	}
-	exec_free(x);
+	cs_mpi_free(c);
 	free(loc);
 	free(red);
+	free(ranks);
 	free(lb);
 	free(rb);
 }
@@ -558,6 +537,7 @@ static void timing_free(struct timing *t)
 	free(t->bl);
 	free(t->bytes);
 	free(t->messages);
+	free(t->rank);
 }
 
 /* Equation 10 per stage with the schedule's own per-stage maxima. */
@@ -569,51 +549,79 @@ static void predict_stage(const cs_cost *c, int32_t i, const struct cs_net *net,
 	*bl = (double)sc->max_pblend * (double)bpp / net->blend_rate;
 }
 
-static int run_mode(const struct args *a, struct exec_options *o)
+/* --report: per rank, the fastest repetition's exchange, blend and gather
+ * times (the paper's Figures 8 and 9) and the time taken to take in the
+ * image; T = exchange + blend + gather. */
+static void rank_report(FILE *f, const struct timing *t)
+{
+	fputs("rank\texchange_s\tblend_s\tgather_s\tload_s\ttotal_s\n", f);
+	for (int r = 0; r < nranks; r++) {
+		const double *v = t->rank + 4 * r;
+		fprintf(f, "%d\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\n", r, v[0], v[1], v[2], v[3],
+		        v[0] + v[1] + v[2]);
+	}
+}
+
+/* (max T - min T) / max T over ranks, T = exchange + blend + gather: the
+ * paper's difference ratio (section 5, Figures 8 and 9). */
+static double difference_ratio(const struct timing *t)
+{
+	double lo = INFINITY, hi = 0;
+	for (int r = 0; r < nranks; r++) {
+		const double *v = t->rank + 4 * r;
+		const double T = v[0] + v[1] + v[2];
+		lo = T < lo ? T : lo;
+		hi = T > hi ? T : hi;
+	}
+	return hi > 0 ? (hi - lo) / hi : 0;
+}
+
+static int run_mode(const struct args *a, struct cs_mpi_options *o)
 {
 	struct cs_err err = {0};
 	cs_layers *l = NULL;
 	cs_cost *cost = NULL;
 	struct job j;
-	int rc = get_job(a, a->algorithm, o->format, &j, &err);
+	struct cs_net net = a->net;
+	net.bytes_per_pixel = (double)cs_format_bytes(o->format);
+	bool measured = false;
+	/* first, so that -a auto chooses with the measured rates */
+	if (a->calibrate)
+		calibrate(o->format, &net, &measured);
+	int rc = get_job(a, a->algorithm, &net, &j, &err);
 	if (rc)
 		return rc;
 	const cs_schedule *s = j.mine; /* the header and stage count are the whole's */
 	rc = make_layers(a, s, j.order, &l, &err) != CS_OK ||
 	     (me == 0 && cs_cost_create(j.whole, &cost, &err) != CS_OK);
-	struct output img = {.f = NULL}, rep = {.f = NULL};
-	if (!rc && me == 0 && a->output && !output_open(&img, a->output))
-		rc = snprintf(err.msg, sizeof err.msg, "cannot write %s: %s", a->output, strerror(errno)) > 0;
-	if (!rc && me == 0 && a->report && !output_open(&rep, a->report))
-		rc = snprintf(err.msg, sizeof err.msg, "cannot write %s: %s", a->report, strerror(errno)) > 0;
+	struct output img = {.f = NULL}, rep = {.f = NULL}, stg = {.f = NULL};
+	const char *outs[3] = {a->output, a->report, a->stages};
+	struct output *opened[3] = {&img, &rep, &stg};
+	for (int k = 0; k < 3; k++)
+		if (!rc && me == 0 && outs[k] && !output_open(opened[k], outs[k]))
+			rc = snprintf(err.msg, sizeof err.msg, "cannot write %s: %s", outs[k], strerror(errno)) > 0;
 	if ((rc = agree(rc ? 2 : 0, err.msg))) {
-		output_abort(&img);
-		output_abort(&rep);
+		for (int k = 0; k < 3; k++)
+			output_abort(opened[k]);
 		cs_cost_free(cost);
 		cs_layers_free(l);
 		job_free(&j);
 		return rc;
 	}
-	struct cs_net net = a->net;
-	net.bytes_per_pixel = (double)cs_format_bytes(o->format);
-	bool measured = false;
-	if (a->calibrate)
-		calibrate(o->format, &net, &measured);
+	float *layer = render(l, cs_schedule_pixels(s));
 	struct timing t;
 	float *image;
-	execute(&j, l, o, a->repeat, &t, &image);
+	execute(&j, layer, o, a->repeat, &t, &image);
+	free(layer);
 	if (me == 0) {
 		const int32_t ns = cs_schedule_stages(s);
 		const size_t bpp = cs_format_bytes(o->format);
-		bool ok = true;
-		if (a->output) {
-			ok = cs_npy_write(img.f, image, cs_schedule_width(s), cs_schedule_height(s), &err) ==
-			     CS_OK;
-			ok = output_commit(&img) && ok;
-			if (!ok) {
-				fprintf(stderr, "compsched-mpi: cannot write %s\n", a->output);
-				rc = 2;
-			}
+		if (a->output && (cs_npy_write(img.f, image, cs_schedule_width(s), cs_schedule_height(s),
+		                               &err) != CS_OK ||
+		                  !output_commit(&img))) {
+			output_abort(&img);
+			fprintf(stderr, "compsched-mpi: cannot write %s\n", a->output);
+			rc = 2;
 		}
 		printf("%s, %d ranks, %" PRId64 "x%" PRId64 ", %s, %s; best of %d\n",
 		       cs_schedule_algorithm(s), nranks, cs_schedule_width(s), cs_schedule_height(s),
@@ -623,7 +631,7 @@ static int run_mode(const struct args *a, struct exec_options *o)
 		       net.latency, net.bandwidth, net.blend_rate,
 		       a->calibrate ? (measured ? "calibrated" : "blend calibrated; one rank: no network")
 		                    : "given or default");
-		FILE *f = a->report ? rep.f : NULL;
+		FILE *f = a->stages ? stg.f : NULL;
 		const char *hdr = "stage\texchange_s\tblend_s\tsent_bytes\tmessages\tpredicted_exchange_s"
 		                  "\tpredicted_blend_s\n";
 		printf("%5s %12s %12s %14s %9s %14s %14s\n", "stage", "exchange s", "blend s", "sent bytes",
@@ -645,8 +653,25 @@ static int run_mode(const struct args *a, struct exec_options *o)
 		printf("compositing %.6f s (slowest rank); model %.6f s (equation 10 per stage, worst case "
 		       "of dense images)\n",
 		       t.total, pe_sum + pb_sum);
-		if (f && !output_commit(&rep)) {
-			fprintf(stderr, "compsched-mpi: cannot write %s\n", a->report);
+		double lo = INFINITY, hi = 0;
+		for (int r = 0; r < nranks; r++) {
+			lo = fmin(lo, t.rank[4 * r + 3]);
+			hi = fmax(hi, t.rank[4 * r + 3]);
+		}
+		printf("per rank (exchange + blend + gather): difference ratio %.1f%% (max T - min T) / "
+		       "max T; taking in the image %.6f to %.6f s (not in the compositing time)\n",
+		       100 * difference_ratio(&t), lo, hi);
+		if (a->report) {
+			rank_report(rep.f, &t);
+			if (!output_commit(&rep)) {
+				output_abort(&rep);
+				fprintf(stderr, "compsched-mpi: cannot write %s\n", a->report);
+				rc = 2;
+			}
+		}
+		if (f && !output_commit(&stg)) {
+			output_abort(&stg);
+			fprintf(stderr, "compsched-mpi: cannot write %s\n", a->stages);
 			rc = 2;
 		}
 		free(image);
@@ -665,11 +690,21 @@ static int run_mode(const struct args *a, struct exec_options *o)
 static void over_op(void *in, void *inout, int *len, MPI_Datatype *dt)
 {
 	(void)dt;
-	/* non-commutative: in comes from the lower ranks, which are in front */
-	cs__over((float *)inout, (const float *)in, (const float *)inout, (size_t)*len);
+	/* non-commutative: in comes from the lower ranks, which are in front;
+	 * premultiplied over, out = front + (1 - front alpha) back */
+	const float *f = in;
+	float *b = inout;
+	for (size_t i = 0; i < (size_t)*len; i++, f += 4, b += 4) {
+		const float t = 1.0f - f[3];
+		for (int k = 0; k < 4; k++)
+			b[k] = f[k] + t * b[k];
+	}
 }
 
-static double reduce_scatter(const cs_schedule *s, cs_layers *l, int repeat, float **image)
+/* The start of part i of p pixels cut in n equal parts. */
+static int64_t cut(int64_t i, int64_t n, int64_t p) { return p * i / n; }
+
+static double reduce_scatter(const cs_schedule *s, const float *layer, int repeat, float **image)
 {
 	const int64_t p = cs_schedule_pixels(s);
 	const int depth = cs_schedule_depth(s, me);
@@ -682,19 +717,16 @@ static double reduce_scatter(const cs_schedule *s, cs_layers *l, int repeat, flo
 	MPI_Op op;
 	MPI_Op_create(over_op, 0, &op);
 	int *counts = malloc((size_t)nranks * sizeof *counts);
-	float *mine = malloc((size_t)p * 16), *piece = malloc((size_t)(p / nranks + 1) * 16);
-	struct cs_err err;
-	if (!counts || !mine || !piece)
+	float *piece = malloc((size_t)(p / nranks + 1) * 16);
+	if (!counts || !piece)
 		MPI_Abort(MPI_COMM_WORLD, 1);
 	for (int i = 0; i < nranks; i++)
-		counts[i] = (int)(cs__cut(i + 1, nranks, p) - cs__cut(i, nranks, p));
-	if (cs_layers_read(l, me, 0, p, mine, &err) != CS_OK)
-		die(&err);
+		counts[i] = (int)(cut(i + 1, nranks, p) - cut(i, nranks, p));
 	double best = INFINITY;
 	for (int rep = 0; rep < repeat; rep++) {
 		MPI_Barrier(MPI_COMM_WORLD);
 		double t0 = MPI_Wtime();
-		MPI_Reduce_scatter(mine, piece, counts, px, op, ordered);
+		MPI_Reduce_scatter(layer, piece, counts, px, op, ordered);
 		double t = MPI_Wtime() - t0, worst;
 		MPI_Allreduce(&t, &worst, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
 		best = worst < best ? worst : best;
@@ -704,7 +736,7 @@ static double reduce_scatter(const cs_schedule *s, cs_layers *l, int repeat, flo
 	if (!displs)
 		MPI_Abort(MPI_COMM_WORLD, 1);
 	for (int i = 0; i < nranks; i++)
-		displs[i] = (int)cs__cut(i, nranks, p);
+		displs[i] = (int)cut(i, nranks, p);
 	int rk;
 	MPI_Comm_rank(ordered, &rk);
 	/* the front rank gathers; the comparison is printed when that is rank 0 */
@@ -716,7 +748,6 @@ static double reduce_scatter(const cs_schedule *s, cs_layers *l, int repeat, flo
 	}
 	free(displs);
 	free(counts);
-	free(mine);
 	free(piece);
 	MPI_Op_free(&op);
 	MPI_Type_free(&px);
@@ -724,7 +755,7 @@ static double reduce_scatter(const cs_schedule *s, cs_layers *l, int repeat, flo
 	return best;
 }
 
-static int bench_mode(const struct args *a, struct exec_options *o)
+static int bench_mode(const struct args *a, struct cs_mpi_options *o)
 {
 	const char *list = a->algs ? a->algs : "2-3-swap,binary-swap,radix-k,direct-send";
 	char *copy = strdup(list);
@@ -745,7 +776,7 @@ static int bench_mode(const struct args *a, struct exec_options *o)
 	struct cs_err err = {0};
 	struct job j0;
 	cs_layers *l0 = NULL;
-	int rc = get_job(a, "direct-send", o->format, &j0, &err);
+	int rc = get_job(a, "direct-send", &net, &j0, &err);
 	if (rc) {
 		free(copy);
 		return rc;
@@ -755,8 +786,8 @@ static int bench_mode(const struct args *a, struct exec_options *o)
 		job_free(&j0);
 		return rc;
 	}
-	float *ref = NULL;
-	const double t_rs = reduce_scatter(j0.mine, l0, a->repeat, &ref);
+	float *ref = NULL, *layer = render(l0, cs_schedule_pixels(j0.mine));
+	const double t_rs = reduce_scatter(j0.mine, layer, a->repeat, &ref);
 	if (me == 0) {
 		printf("%-22s %12s %12s %10s %14s\n", "algorithm", "measured s", "model s", "model/meas",
 		       "vs reduce_scat");
@@ -770,7 +801,7 @@ static int bench_mode(const struct args *a, struct exec_options *o)
 		}
 		struct job j;
 		cs_cost *c = NULL;
-		if ((rc = get_job(a, alg, o->format, &j, &err)))
+		if ((rc = get_job(a, alg, &net, &j, &err)))
 			break;
 		const cs_schedule *s = j.mine;
 		if ((rc = agree(me == 0 && cs_cost_create(j.whole, &c, &err) != CS_OK ? 2 : 0, err.msg))) {
@@ -779,7 +810,7 @@ static int bench_mode(const struct args *a, struct exec_options *o)
 		}
 		struct timing t;
 		float *image;
-		execute(&j, l0, o, a->repeat, &t, &image);
+		execute(&j, layer, o, a->repeat, &t, &image);
 		if (me == 0) {
 			double model = 0;
 			for (int32_t i = 1; i <= cs_schedule_stages(s); i++) {
@@ -803,6 +834,7 @@ static int bench_mode(const struct args *a, struct exec_options *o)
 		job_free(&j);
 	}
 	free(ref);
+	free(layer);
 	free(copy);
 	cs_layers_free(l0);
 	job_free(&j0);
@@ -812,6 +844,7 @@ static int bench_mode(const struct args *a, struct exec_options *o)
 
 int main(int argc, char **argv)
 {
+	cmd = "compsched-mpi"; /* the helpers' messages */
 	MPI_Init(&argc, &argv);
 	MPI_Comm_rank(MPI_COMM_WORLD, &me);
 	MPI_Comm_size(MPI_COMM_WORLD, &nranks);
@@ -821,7 +854,7 @@ int main(int argc, char **argv)
 	struct args a;
 	char msg[CS_ERR_MSG_SIZE] = "";
 	int rc = parse(argc, argv, &a, msg, sizeof msg);
-	struct exec_options o = {CS_RGBA32F, a.blank, a.opaque, a.dense};
+	struct cs_mpi_options o = {CS_RGBA32F, a.blank, a.opaque, a.dense};
 	struct cs_err err;
 	if (!rc && a.format && cs_format_parse(a.format, &o.format, &err) != CS_OK) {
 		snprintf(msg, sizeof msg, "%s", err.msg);

@@ -1,6 +1,27 @@
-# compsched-mpi links the static library: it uses the simulator's internal
-# per-rank step (simulator/step.h), which the shared library hides.
-compsched_mpi_exe = executable('compsched-mpi', 'compsched_mpi.c', 'exec.c', '../cli/output.c',
-  include_directories : include_directories('../cli'),
+# libcompsched-mpi (compsched/mpi.h): the compositor a renderer links.  It
+# takes the simulator's per-rank step (simulator/step.h) from libcompsched's
+# static archive and keeps it to itself: --exclude-libs hides every symbol
+# that comes from the archive, so the shared library exports the cs_mpi_
+# functions only, and programs reach libcompsched's API through
+# libcompsched itself.
+libcompsched_mpi = library('compsched-mpi', 'compositor.c', 'calibrate.c',
   dependencies : [internal_dep, mpi_dep, m_dep],
+  gnu_symbol_visibility : 'hidden',
+  c_args : ['-DCS_BUILDING_MPI_LIBRARY'],
+  link_args : cc.get_supported_link_arguments('-Wl,--exclude-libs,ALL'),
+  version : meson.project_version(),
+  install : true)
+install_headers('../include/compsched/mpi.h', subdir : 'compsched')
+compsched_mpi_dep = declare_dependency(link_with : libcompsched_mpi, include_directories : inc,
+  dependencies : [compsched_dep, mpi_dep])
+
+pkg.generate(libcompsched_mpi,
+  name : 'compsched-mpi',
+  description : 'compsched schedules composited on MPI ranks: the library a renderer links',
+  requires : ['compsched', 'ompi-c'],
+  libraries_private : [m_dep])
+
+# The program: public headers, libcompsched-mpi and the CLI helpers only.
+compsched_mpi_exe = executable('compsched-mpi', 'compsched_mpi.c',
+  dependencies : [compsched_mpi_dep, cli_helpers_dep, compsched_dep, mpi_dep, m_dep],
   install : true)

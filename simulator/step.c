@@ -79,6 +79,14 @@ bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t pixels)
 {
 	if (!s->tmp && !(s->tmp = malloc(8 * CHUNK * sizeof(float))))
 		return false;
+	const size_t nchunks = (pixels + CHUNK - 1) / CHUNK;
+	if (s->sat_cap < nchunks) {
+		uint8_t *v = realloc(s->sat, nchunks);
+		if (!v)
+			return false;
+		s->sat = v;
+		s->sat_cap = nchunks;
+	}
 	if (s->acc_cap < pixels) {
 		float *a = realloc(s->acc, pixels * 4 * sizeof(float));
 		if (!a)
@@ -452,6 +460,17 @@ static bool same_place(const struct cs_source *s, const uint8_t *out)
 
 /* Two sources straight into out: the common case (binary swap, most of
  * 2-3 swap), one pass over the pixels. */
+/* Room for the runs a blend over [b, e) appends to r, given a bound from
+ * the sources' run counts: the appended runs are merged, disjoint and
+ * never adjacent inside [b, e), so there are at most ceil((e - b) / 2) of
+ * them whatever the sources hold; the smaller bound keeps a record's room
+ * to its own size (an executor reserves it once, per record). */
+static bool reserve_within(struct cs_runs *r, size_t bound, uint32_t b, uint32_t e)
+{
+	const size_t most = (size_t)(e - b + 1) / 2 + 1;
+	return cs__runs_reserve(r, r->n + (bound < most ? bound : most));
+}
+
 static enum cs_status blend2(enum cs_format f, const struct cs_source *src, uint32_t b, uint32_t e,
                              uint8_t *out, struct cs_runs *out_runs, float opaque,
                              struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
@@ -460,8 +479,7 @@ static enum cs_status blend2(enum cs_format f, const struct cs_source *src, uint
 	struct walk A, B;
 	walk_start(&A, &src[0], b, e);
 	walk_start(&B, &src[1], b, e);
-	size_t need = out_runs->n + (src[0].nruns + src[1].nruns) + 1;
-	if (!cs__runs_reserve(out_runs, need))
+	if (!reserve_within(out_runs, src[0].nruns + src[1].nruns + 1, b, e))
 		return CS_ENOMEM;
 	uint32_t x = b;
 	while (A.rb != UINT32_MAX || B.rb != UINT32_MAX) {
@@ -509,7 +527,7 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 	if (k == 1) {
 		struct walk A;
 		walk_start(&A, &sources[0], b, e);
-		if (!cs__runs_reserve(out_runs, out_runs->n + sources[0].nruns + 1))
+		if (!reserve_within(out_runs, sources[0].nruns + 1, b, e))
 			return CS_ENOMEM;
 		for (; A.rb != UINT32_MAX; walk_next(&A, b, e)) {
 			if (!same_place(A.s, out))
@@ -536,22 +554,14 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 	 * N layers in one record, saves most of its blends this way. */
 	size_t nchunks = (e - b + CHUNK - 1) / CHUNK, nsat = 0;
 	bool cut = opaque < 1.0f;
-	if (cut) {
-		if (sc->sat_cap < nchunks) {
-			uint8_t *v = realloc(sc->sat, nchunks);
-			if (!v)
-				return CS_ENOMEM;
-			sc->sat = v;
-			sc->sat_cap = nchunks;
-		}
-		memset(sc->sat, 0, nchunks);
-	}
+	if (cut)
+		memset(sc->sat, 0, nchunks); /* reserved with acc */
 	struct cs_runs *cur = &sc->ra, *nxt = &sc->rb;
 	cur->n = 0;
 	{
 		struct walk A;
 		walk_start(&A, &sources[0], b, e);
-		if (!cs__runs_reserve(cur, sources[0].nruns + 1))
+		if (!reserve_within(cur, sources[0].nruns + 1, b, e))
 			return CS_ENOMEM;
 		for (; A.rb != UINT32_MAX; walk_next(&A, b, e)) {
 			cs__decode(f, acc + 4 * (size_t)A.rb, walk_at(&A, A.rb, bpp), A.re - A.rb);
@@ -564,9 +574,9 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 			break;
 		struct walk B;
 		walk_start(&B, &sources[j], b, e);
-		if (!cs__runs_reserve(nxt, cur->n + sources[j].nruns + 1))
-			return CS_ENOMEM;
 		nxt->n = 0;
+		if (!reserve_within(nxt, cur->n + sources[j].nruns + 1, b, e))
+			return CS_ENOMEM;
 		size_t ai = 0;
 		uint32_t x = b;
 		for (;;) {
@@ -611,7 +621,7 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 		cur = nxt;
 		nxt = t;
 	}
-	if (!cs__runs_reserve(out_runs, out_runs->n + cur->n))
+	if (!reserve_within(out_runs, cur->n, b, e))
 		return CS_ENOMEM;
 	for (size_t i = 0; i < cur->n; i++) {
 		cs__encode(f, out + (size_t)cur->v[i].b * bpp, acc + 4 * (size_t)cur->v[i].b,

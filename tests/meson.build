@@ -16,8 +16,11 @@ if valgrind.found()
                    '--suppressions=' + (meson.current_source_dir() / 'valgrind.supp')],
     env : ['CK_FORK=no', 'CS_SWEEP_STRIDE=64'],
     # SimGrid's C++ runtime, in the child each SimGrid timing forks, is
-    # not ours to check; the sanitizer run covers our side of it
-    exclude_suites : ['simgrid'],
+    # not ours to check; the sanitizer run covers our side of it.  The
+    # library's MPI tests are mpirun itself starting the ranks, which the
+    # wrapper would put under memcheck instead of them; the sanitizer run
+    # covers the ranks
+    exclude_suites : ['simgrid', 'mpi-api'],
     timeout_multiplier : 20)
 endif
 
@@ -79,6 +82,8 @@ if mpi_dep.found() and mpirun.found()
   mpi_env = test_env
   mpi_env.set('MPIRUN', mpirun.full_path())
   mpi_env.set('COMPSCHED_MPI', compsched_mpi_exe.full_path())
+  mpi_env.set('EXAMPLE_VOLUME', example_volume.full_path())
+  mpi_env.set('LIBCOMPSCHED_MPI', libcompsched_mpi.get_shared_lib().full_path())
   mpi_env.set('OMPI_ALLOW_RUN_AS_ROOT', '1')
   mpi_env.set('OMPI_ALLOW_RUN_AS_ROOT_CONFIRM', '1')
   mpi_env.set('OMPI_MCA_btl_vader_single_copy_mechanism', 'none')
@@ -88,6 +93,15 @@ if mpi_dep.found() and mpirun.found()
   # so no suppression can name them: leak checking is off for these tests
   # only; memory errors and undefined behaviour still abort them.
   mpi_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1')
+  # libcompsched-mpi's API: the suite runs on every rank of one mpirun, at
+  # each N the issue asks for; --timeout ends ranks left waiting by a
+  # failure on another.
+  exe = executable('test_mpi_api', 'test_mpi_api.c', dependencies : test_deps + [compsched_mpi_dep])
+  foreach n : [1, 2, 3, 4, 5, 7, 8]
+    test('mpi-api-@0@'.format(n), mpirun,
+      args : ['--timeout', '1000', '-np', n.to_string(), exe],
+      env : mpi_env, timeout : 1200, is_parallel : false, suite : ['mpi', 'mpi-api'])
+  endforeach
   exe = executable('test_mpi', 'test_mpi.c', dependencies : test_deps)
   foreach alg : algorithms + ['variants']
     test('mpi-' + alg, exe, args : [alg], env : mpi_env, timeout : 1200, is_parallel : false,

@@ -4,6 +4,8 @@
  * bad input ends every rank with exit status 2 and rank 0's message.
  * argv: ALGO (the sweep for one algorithm) or "variants". */
 #include <fcntl.h>
+#include <math.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,10 +19,12 @@ struct run {
 };
 
 /* mpirun -np n --oversubscribe compsched-mpi args...; stdout discarded */
-static struct run mpirun(int n, const char *const *args)
+/* `mpirun -np n PROGRAM args`, PROGRAM the environment variable prog
+ * names; stdout to out (NULL: /dev/null). */
+static struct run mpirun_of(const char *prog, int n, const char *const *args, const char *out)
 {
-	const char *mpi = getenv("MPIRUN"), *exe = getenv("COMPSCHED_MPI");
-	ck_assert_msg(mpi && exe, "MPIRUN and COMPSCHED_MPI must be set");
+	const char *mpi = getenv("MPIRUN"), *exe = getenv(prog);
+	ck_assert_msg(mpi && exe, "MPIRUN and %s must be set", prog);
 	char np[16];
 	snprintf(np, sizeof np, "%d", n);
 	const char *argv[48] = {mpi, "--oversubscribe", "-np", np, exe};
@@ -35,7 +39,7 @@ static struct run mpirun(int n, const char *const *args)
 	pid_t pid = fork();
 	ck_assert(pid >= 0);
 	if (pid == 0) {
-		int dn = open("/dev/null", O_WRONLY);
+		int dn = out ? open(out, O_WRONLY | O_CREAT | O_TRUNC, 0644) : open("/dev/null", O_WRONLY);
 		dup2(dn, 1);
 		dup2(err, 2);
 		execv(mpi, (char *const *)argv);
@@ -50,6 +54,11 @@ static struct run mpirun(int n, const char *const *args)
 	(void)got;
 	close(err);
 	return (struct run){WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), buf};
+}
+
+static struct run mpirun(int n, const char *const *args)
+{
+	return mpirun_of("COMPSCHED_MPI", n, args, NULL);
 }
 
 static char *npy_of(const cs_sim_result *r, size_t *len)
@@ -241,6 +250,154 @@ START_TEST(calibrate_and_bench_run)
 }
 END_TEST
 
+/* The rows of a TSV file, its header included; fields of row i in
+ * cells[i] (tab-split in place). */
+static size_t tsv_rows(char *text, char *cells[][8], size_t max_rows)
+{
+	size_t n = 0;
+	for (char *save = NULL, *line = strtok_r(text, "\n", &save); line && n < max_rows;
+	     line = strtok_r(NULL, "\n", &save), n++) {
+		size_t k = 0;
+		for (char *s2 = NULL, *c = strtok_r(line, "\t", &s2); c && k < 8; c = strtok_r(NULL, "\t", &s2))
+			cells[n][k++] = c;
+		for (; k < 8; k++)
+			cells[n][k] = NULL;
+	}
+	return n;
+}
+
+/* --report: per rank exchange, blend, gather (Figures 8 and 9), the total
+ * their sum; the summary's difference ratio is that of the totals. */
+START_TEST(report_per_rank_and_difference_ratio)
+{
+	char rep[] = "/tmp/cs-mpi-rep-XXXXXX", stg[] = "/tmp/cs-mpi-stg-XXXXXX", out[] = "/tmp/cs-mpi-out-XXXXXX";
+	ck_assert(close(mkstemp(rep)) == 0 && close(mkstemp(stg)) == 0 && close(mkstemp(out)) == 0);
+	struct run r = mpirun_of("COMPSCHED_MPI", 5,
+	                         ARGS("-a", "2-3-swap", "-p", "64x48", "--repeat", "3", "--report", rep,
+	                              "--stages", stg),
+	                         out);
+	ck_assert_msg(r.status == 0, "%s", r.err);
+	free(r.err);
+	char *text = read_text(rep), *cells[16][8];
+	ck_assert_uint_eq(tsv_rows(text, cells, 16), 6);
+	ck_assert_str_eq(cells[0][0], "rank");
+	ck_assert_str_eq(cells[0][3], "gather_s");
+	ck_assert_str_eq(cells[0][5], "total_s");
+	double lo = INFINITY, hi = 0;
+	for (int i = 1; i <= 5; i++) {
+		ck_assert_int_eq(atoi(cells[i][0]), i - 1);
+		ck_assert_ptr_nonnull(cells[i][5]);
+		const double ex = atof(cells[i][1]), bl = atof(cells[i][2]), ga = atof(cells[i][3]);
+		const double t = atof(cells[i][5]);
+		ck_assert(ex >= 0 && bl >= 0 && ga >= 0);
+		ck_assert_msg(fabs(t - (ex + bl + ga)) <= 1e-8 * (t + 1e-9) + 3e-9, "%g != %g", t, ex + bl + ga);
+		lo = fmin(lo, t);
+		hi = fmax(hi, t);
+	}
+	free(text);
+	text = read_text(stg);
+	ck_assert_uint_eq(tsv_rows(text, cells, 16), 3); /* 2-3 swap at N = 5: two stages */
+	free(text);
+	text = read_text(out);
+	char want[64];
+	snprintf(want, sizeof want, "difference ratio %.1f%%", 100 * (hi - lo) / hi);
+	/* the file's 9 digits against the summary's own: the last digit of the
+	 * percentage may round apart */
+	ck_assert_msg(strstr(text, "difference ratio "), "%s", text);
+	const double got = atof(strstr(text, "difference ratio ") + strlen("difference ratio "));
+	ck_assert_msg(fabs(got - 100 * (hi - lo) / hi) <= 0.06, "%s vs %s", want, text);
+	free(text);
+	unlink(rep);
+	unlink(stg);
+	unlink(out);
+}
+END_TEST
+
+/* -a auto, --k-rule and the memory limit, as compsched has them */
+START_TEST(auto_k_rule_and_memory_limit)
+{
+	struct run r = mpirun(6, ARGS("-a", "auto", "-p", "64x48"));
+	ck_assert_msg(r.status == 0 && strstr(r.err, "auto: chose "), "%d: %s", r.status, r.err);
+	free(r.err);
+	r = mpirun(4, ARGS("-a", "radix-k", "--k-rule", "icet", "-p", "64x48"));
+	ck_assert_msg(r.status == 0, "%s", r.err);
+	free(r.err);
+	bad(4, ARGS("-a", "radix-k", "--k-rule", "fastest", "-p", "64x48"), "fastest");
+	setenv("COMPSCHED_MAX_MEMORY", "1K", 1);
+	bad(3, ARGS("-a", "direct-send", "-p", "1024x1024"), "beyond the limit of");
+	unsetenv("COMPSCHED_MAX_MEMORY");
+}
+END_TEST
+
+/* examples/volume.c composites its ray-cast slabs through the library;
+ * compsched simulate on the same partial images writes the same PNG. */
+START_TEST(example_renders_as_the_simulator)
+{
+	char dir[] = "/tmp/cs-volume-XXXXXX";
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	char png[256], sim[256], cmd[1024];
+	snprintf(png, sizeof png, "%s/mpi.png", dir);
+	snprintf(sim, sizeof sim, "%s/sim.png", dir);
+	static const char *const algs[] = {"2-3-swap", "radix-k", "binary-swap"};
+	for (size_t i = 0; i < 3; i++) {
+		struct run r = mpirun_of("EXAMPLE_VOLUME", 4,
+		                         ARGS("-a", algs[i], "-p", "96x80", "-o", png, "--layers", dir), NULL);
+		ck_assert_msg(r.status == 0, "%s", r.err);
+		free(r.err);
+		snprintf(cmd, sizeof cmd, "%s simulate -a %s -n 4 -p 96x80 --images %s --png %s >/dev/null",
+		         getenv("COMPSCHED"), algs[i], dir, sim);
+		ck_assert_int_eq(system(cmd), 0);
+		struct stat sa, sb;
+		ck_assert(stat(png, &sa) == 0 && stat(sim, &sb) == 0);
+		char *x = read_text(png), *y = read_text(sim);
+		ck_assert_msg(sa.st_size == sb.st_size && memcmp(x, y, (size_t)sa.st_size) == 0,
+		              "%s: the example's PNG differs", algs[i]);
+		free(x);
+		free(y);
+	}
+	snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+	ck_assert_int_eq(system(cmd), 0);
+}
+END_TEST
+
+/* What `nm` lists of a file, one symbol a line. */
+static char *nm_of(const char *opts, const char *path)
+{
+	char cmd[4096];
+	snprintf(cmd, sizeof cmd, "nm %s '%s' 2>/dev/null", opts, path);
+	FILE *p = popen(cmd, "r");
+	ck_assert_ptr_nonnull(p);
+	char *text = calloc(1, 1 << 20);
+	ck_assert_ptr_nonnull(text);
+	size_t got = fread(text, 1, (1 << 20) - 1, p);
+	ck_assert_int_eq(pclose(p), 0);
+	ck_assert_uint_gt(got, 0);
+	return text;
+}
+
+/* The program reaches no hidden symbol: what it needs is public API or
+ * libcompsched-mpi's; the library exports its cs_mpi_ functions only. */
+START_TEST(no_hidden_symbols)
+{
+	char *text = nm_of("", getenv("COMPSCHED_MPI"));
+	ck_assert_msg(!strstr(text, " cs__"), "compsched-mpi refers to a hidden symbol: %s",
+	              strstr(text, " cs__"));
+	ck_assert_msg(strstr(text, "U cs_mpi_composite"), "compsched-mpi does not use the library");
+	free(text);
+	text = nm_of("-D --defined-only", getenv("LIBCOMPSCHED_MPI"));
+	for (char *save = NULL, *line = strtok_r(text, "\n", &save); line;
+	     line = strtok_r(NULL, "\n", &save)) {
+		const char *name = strrchr(line, ' ');
+		name = name ? name + 1 : line;
+		/* the loader's own entries aside, every export is the API's */
+		if (strncmp(name, "_", 1) == 0)
+			continue;
+		ck_assert_msg(strncmp(name, "cs_mpi_", 7) == 0, "libcompsched-mpi exports %s", name);
+	}
+	free(text);
+}
+END_TEST
+
 int main(int argc, char **argv)
 {
 	arg = argc > 1 ? argv[1] : "variants";
@@ -252,6 +409,10 @@ int main(int argc, char **argv)
 		tcase_add_test(tc, bad_input_ends_every_rank);
 		tcase_add_test(tc, calibrate_and_bench_run);
 		tcase_add_test(tc, help_names_the_image_files);
+		tcase_add_test(tc, report_per_rank_and_difference_ratio);
+		tcase_add_test(tc, auto_k_rule_and_memory_limit);
+		tcase_add_test(tc, example_renders_as_the_simulator);
+		tcase_add_test(tc, no_hidden_symbols);
 	} else {
 		tcase_add_test(tc, every_n_is_bit_identical);
 	}
