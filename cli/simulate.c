@@ -23,7 +23,8 @@ static const char *simulate_help =
 	"      --scene NAME      full (default), bricks, thin, opaque, denormal, mixed\n"
 	"      --seed S          scene seed (1)\n"
 	"      --coverage F      active fraction of each rank's image, (0, 1] (1)\n"
-	"      --images DIR      DIR/0.npy .. DIR/N-1.npy, float32 RGBA (H, W, 4),\n"
+	"      --images DIR      DIR/0.npy .. DIR/N-1.npy, RGBA (H, W, 4) float32 or\n"
+	"                        float64, C or Fortran order (as numpy saves them),\n"
 	"                        premultiplied; bad pixels are refused unless --clamp\n"
 	"      --clamp           clamp images into 0 <= colour <= alpha <= 1\n"
 	"Execution:\n"
@@ -166,11 +167,14 @@ static int make(const struct sim_args *a, cs_schedule **s)
 static double mib(int64_t bytes) { return (double)bytes / (1024.0 * 1024.0); }
 
 static void print_report(const struct sim_args *a, const cs_schedule *s, const cs_sim_result *r,
-                         const cs_cost *cost, enum cs_format fmt)
+                         const cs_cost *cost, enum cs_format fmt, int32_t converted)
 {
 	printf("%s, %d ranks, %" PRId64 "x%" PRId64 ", %s, %s\n", cs_schedule_algorithm(s),
 	       (int)cs_schedule_ranks(s), cs_schedule_width(s), cs_schedule_height(s),
 	       a->images ? a->images : a->scene ? a->scene : "full", cs_format_name(fmt));
+	if (converted)
+		printf("images: %d of %d were float64 or Fortran-ordered, converted to float32 C order once\n",
+		       (int)converted, (int)cs_schedule_ranks(s));
 	printf("windows: %" PRId64 " of up to %" PRId64 " pixels%s\n", cs_sim_windows(r),
 	       cs_sim_window(r), a->dense ? ", dense" : "");
 	printf("%5s %12s %10s %10s %9s %12s %12s %12s %10s %10s %9s %9s\n", "stage", "sent_px",
@@ -283,6 +287,7 @@ int cmd_simulate(int argc, char **argv)
 	cs_sim_result *r = NULL;
 	if (st == CS_OK)
 		st = cs_simulate(s, layers, &opt, &r, &err);
+	const int32_t converted = layers ? cs_layers_npy_converted(layers) : 0;
 	cs_layers_free(layers);
 	if (st != CS_OK) {
 		cs_schedule_free(s);
@@ -330,7 +335,7 @@ int cmd_simulate(int argc, char **argv)
 			rc = write_failed(names[i]);
 	}
 	if (!rc)
-		print_report(&a, s, r, cost, opt.format);
+		print_report(&a, s, r, cost, opt.format, converted);
 	cs_cost_free(cost);
 	cs_sim_result_free(r);
 	cs_schedule_free(s);

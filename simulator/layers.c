@@ -58,6 +58,9 @@ void cs_layers_free(cs_layers *l)
 	free(l->grid);
 	free(l->dir_path);
 	free(l->offset);
+	free(l->converted);
+	if (l->scratch)
+		fclose(l->scratch);
 	free(l);
 }
 
@@ -204,6 +207,35 @@ static char *join(const char *dir, int32_t r)
 	return s;
 }
 
+/* Rank r's image (f, at its start) into the scratch file as float32 C
+ * order. */
+static enum cs_status convert(cs_layers *l, int32_t r, FILE *f, const char *path,
+                              struct cs_err *err)
+{
+	if (!l->scratch && !(l->scratch = tmpfile()))
+		return cs__fail(err, CS_EIO, "a scratch file for converting %s: %s", path, strerror(errno));
+	rewind(f);
+	float *px;
+	int64_t w, h;
+	enum cs_status st = cs_npy_read(f, path, &px, &w, &h, err);
+	if (st)
+		return st;
+	if (fseeko(l->scratch, 0, SEEK_END) != 0) {
+		free(px);
+		return cs__fail(err, CS_EIO, "scratch file: %s", strerror(errno));
+	}
+	l->offset[r] = (int64_t)ftello(l->scratch);
+	const size_t n = (size_t)(w * h) * 4;
+	if (fwrite(px, sizeof *px, n, l->scratch) != n || fflush(l->scratch) != 0)
+		st = cs__fail(err, CS_EIO, "scratch file for %s: %s", path, strerror(errno));
+	free(px);
+	l->converted[r] = true;
+	l->nconverted++;
+	return st;
+}
+
+int32_t cs_layers_npy_converted(const cs_layers *l) { return l->kind == SC_NPY ? l->nconverted : 0; }
+
 enum cs_status cs_layers_npy(const char *dir, int32_t ranks, int64_t width, int64_t height,
                              bool clamp, cs_layers **out, struct cs_err *err)
 {
@@ -213,7 +245,8 @@ enum cs_status cs_layers_npy(const char *dir, int32_t ranks, int64_t width, int6
 		return st;
 	cs_layers *l = calloc(1, sizeof *l);
 	if (!l || !(l->dir_path = strdup(dir)) ||
-	    !(l->offset = malloc((size_t)ranks * sizeof *l->offset))) {
+	    !(l->offset = malloc((size_t)ranks * sizeof *l->offset)) ||
+	    !(l->converted = calloc((size_t)ranks, sizeof *l->converted))) {
 		cs_layers_free(l);
 		return cs__fail(err, CS_ENOMEM, "out of memory");
 	}
@@ -235,12 +268,19 @@ enum cs_status cs_layers_npy(const char *dir, int32_t ranks, int64_t width, int6
 			cs_layers_free(l);
 			return st;
 		}
-		int64_t w, h;
-		st = cs_npy_header(f, path, &w, &h, &l->offset[r], err);
+		struct cs_npy_info in;
+		st = cs_npy_info(f, path, &in, err);
+		const int64_t w = st ? 0 : in.width, h = st ? 0 : in.height;
 		if (!st && (w != width || h != height))
 			st = cs__fail(err, CS_EINVAL, "%s: image is %lldx%lld, the schedule's is %lldx%lld",
 			              path, (long long)w, (long long)h, (long long)width, (long long)height);
-		if (!st) {
+		if (!st && (in.element_bytes != 4 || in.fortran_order)) {
+			/* as numpy writes float64 or transposed images: read whole (one
+			 * image at a time), once, into the scratch file in float32 C
+			 * order, where the windows are read from */
+			st = convert(l, r, f, path, err);
+		} else if (!st) {
+			l->offset[r] = in.data_offset;
 			/* the file must hold all the pixels its header promises */
 			if (fseeko(f, 0, SEEK_END) != 0) {
 				st = cs__fail(err, CS_EIO, "%s: %s", path, strerror(errno));
@@ -305,7 +345,9 @@ static enum cs_status read_npy(cs_layers *l, int32_t rank, int64_t begin, int64_
 	if (!path)
 		return cs__fail(err, CS_ENOMEM, "out of memory");
 	enum cs_status st = CS_OK;
-	int fd = open(path, O_RDONLY);
+	/* a converted image: from the scratch file (its own descriptor, so
+	 * that the reads below may close it) */
+	int fd = l->converted[rank] ? dup(fileno(l->scratch)) : open(path, O_RDONLY);
 	if (fd < 0) {
 		st = cs__fail(err, CS_EIO, "%s: %s", path, strerror(errno));
 		free(path);

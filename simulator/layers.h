@@ -33,6 +33,11 @@ struct cs_layers {
 	char *dir_path;
 	int64_t *offset;       /* per rank: where the pixels start */
 	bool clamp;
+	/* ranks whose file is float64 or Fortran-ordered: converted once to
+	 * float32 C order into one unlinked scratch file, at offset[rank] */
+	bool *converted;
+	int32_t nconverted;
+	FILE *scratch;
 };
 
 /* Seeded hashing: the same bits for a (seed, a, b) whatever the order in

@@ -1,6 +1,9 @@
-/* .npy reading and writing for float32 RGBA images (NumPy's format
- * description, versions 1.0, 2.0 and 3.0: magic, version, header length,
- * a Python dict literal padded with spaces to a 64-byte boundary). */
+/* .npy reading and writing for RGBA images (NumPy's format description,
+ * versions 1.0, 2.0 and 3.0: magic, version, header length, a Python dict
+ * literal padded with spaces to a 64-byte boundary).  Written as float32 in
+ * C order; read also as numpy writes by default what a user computed in
+ * float64 or transposed: '<f8' and fortran_order True, converted to float32
+ * C order once (cs_npy_read, and cs_layers_npy for the simulator). */
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -60,8 +63,8 @@ static const char *dict_value(const char *h, const char *key)
 	return p;
 }
 
-enum cs_status cs_npy_header(FILE *f, const char *name, int64_t *width, int64_t *height,
-                             int64_t *data_offset, struct cs_err *err)
+enum cs_status cs_npy_info(FILE *f, const char *name, struct cs_npy_info *info,
+                           struct cs_err *err)
 {
 	unsigned char pre[12];
 	if (fread(pre, 1, 8, f) != 8 || memcmp(pre, "\x93NUMPY", 6) != 0)
@@ -94,14 +97,16 @@ enum cs_status cs_npy_header(FILE *f, const char *name, int64_t *width, int64_t 
 	int nd = 0;
 	if (!d || !fo || !sh) {
 		st = cs__fail(err, CS_EINVAL, "%s: .npy header lacks descr, fortran_order or shape", name);
-	} else if (strncmp(d, "'<f4'", 5) != 0 && strncmp(d, "\"<f4\"", 5) != 0) {
+	} else if (!(d[0] == '\'' || d[0] == '"') || d[1] != '<' || d[2] != 'f' ||
+	           (d[3] != '4' && d[3] != '8') || d[4] != d[0]) {
 		int k = 0;
 		while (d[k] && d[k] != ',' && k < 16)
 			k++;
-		st = cs__fail(err, CS_EINVAL, "%s: dtype %.*s, need '<f4' (little-endian float32)", name, k,
-		              d);
-	} else if (strncmp(fo, "False", 5) != 0) {
-		st = cs__fail(err, CS_EINVAL, "%s: fortran_order is not False (need C order)", name);
+		st = cs__fail(err, CS_EINVAL,
+		              "%s: dtype %.*s, need '<f4' or '<f8' (little-endian float32 or float64)", name,
+		              k, d);
+	} else if (strncmp(fo, "False", 5) != 0 && strncmp(fo, "True", 4) != 0) {
+		st = cs__fail(err, CS_EINVAL, "%s: fortran_order is neither True nor False", name);
 	} else if (*sh != '(') {
 		st = cs__fail(err, CS_EINVAL, "%s: malformed shape", name);
 	} else {
@@ -137,47 +142,99 @@ enum cs_status cs_npy_header(FILE *f, const char *name, int64_t *width, int64_t 
 			              name, dims[0], dims[1]);
 		}
 	}
+	if (!st)
+		*info = (struct cs_npy_info){.width = dims[1], .height = dims[0],
+			.data_offset = (int64_t)(8 + lenbytes + hl), .element_bytes = d[3] == '8' ? 8 : 4,
+			.fortran_order = *fo == 'T'};
 	free(h);
+	return st;
+}
+
+enum cs_status cs_npy_header(FILE *f, const char *name, int64_t *width, int64_t *height,
+                             int64_t *data_offset, struct cs_err *err)
+{
+	struct cs_npy_info in;
+	enum cs_status st = cs_npy_info(f, name, &in, err);
 	if (st)
 		return st;
-	*height = dims[0];
-	*width = dims[1];
-	*data_offset = (int64_t)(8 + lenbytes + hl);
+	if (in.element_bytes != 4)
+		return cs__fail(err, CS_EINVAL, "%s: dtype '<f8', need '<f4' here (float32)", name);
+	if (in.fortran_order)
+		return cs__fail(err, CS_EINVAL, "%s: fortran_order is True, need C order here", name);
+	*width = in.width;
+	*height = in.height;
+	*data_offset = in.data_offset;
 	return CS_OK;
+}
+
+/* The n = H x W x 4 elements of an array, as numpy laid them out, to
+ * float32 in C order: element (y, x, c) is at (y W + x) 4 + c in C order,
+ * at y + H (x + W c) in Fortran order. */
+static void to_float32_c(const struct cs_npy_info *in, const void *raw, float *out)
+{
+	const size_t h = (size_t)in->height, w = (size_t)in->width, n = h * w * 4;
+	for (size_t i = 0; i < n; i++) {
+		size_t from = i;
+		if (in->fortran_order) {
+			const size_t c = i % 4, x = (i / 4) % w, y = i / (4 * w);
+			from = y + h * (x + w * c);
+		}
+		if (in->element_bytes == 8) {
+			double v;
+			memcpy(&v, (const unsigned char *)raw + 8 * from, sizeof v);
+			out[i] = (float)v;
+		} else {
+			memcpy(&out[i], (const unsigned char *)raw + 4 * from, sizeof *out);
+		}
+	}
 }
 
 enum cs_status cs_npy_read(FILE *f, const char *name, float **rgba, int64_t *width,
                            int64_t *height, struct cs_err *err)
 {
 	*rgba = NULL;
-	int64_t off;
-	enum cs_status st = cs_npy_header(f, name, width, height, &off, err);
+	struct cs_npy_info in;
+	enum cs_status st = cs_npy_info(f, name, &in, err);
 	if (st)
 		return st;
 	/* a header can claim any shape: refuse one the data cannot fill before
 	 * allocating for it */
-	const int64_t need = *width * *height * 16;
+	const int64_t need = in.width * in.height * 4 * in.element_bytes;
 	long here = ftell(f);
 	if (here >= 0 && fseek(f, 0, SEEK_END) == 0) {
 		long end = ftell(f);
 		if (end >= 0 && (int64_t)(end - here) < need)
 			return cs__fail(err, CS_EINVAL,
 			                "%s: shape (%lld, %lld, 4) needs %lld bytes of pixels, the file has %lld",
-			                name, (long long)*height, (long long)*width, (long long)need,
+			                name, (long long)in.height, (long long)in.width, (long long)need,
 			                (long long)(end - here));
 		if (fseek(f, here, SEEK_SET) != 0)
 			return cs__fail(err, CS_EIO, "%s: %s", name, strerror(errno));
 	}
-	size_t n = (size_t)(*width * *height) * 4;
+	const size_t n = (size_t)(in.width * in.height) * 4;
+	const bool as_is = in.element_bytes == 4 && !in.fortran_order;
 	float *p = malloc(n * sizeof *p);
-	if (!p)
-		return cs__fail(err, CS_ENOMEM, "%s: out of memory for %lldx%lld", name,
-		                (long long)*width, (long long)*height);
-	if (fread(p, sizeof *p, n, f) != n) {
+	void *raw = as_is ? p : malloc(n * (size_t)in.element_bytes);
+	if (!p || !raw) {
 		free(p);
+		if (raw != p)
+			free(raw);
+		return cs__fail(err, CS_ENOMEM, "%s: out of memory for %lldx%lld", name,
+		                (long long)in.width, (long long)in.height);
+	}
+	if (fread(raw, (size_t)in.element_bytes, n, f) != n) {
+		free(p);
+		if (raw != p)
+			free(raw);
 		return cs__fail(err, CS_EINVAL, "%s: truncated pixel data", name);
 	}
+	if (!as_is) {
+		to_float32_c(&in, raw, p);
+		free(raw);
+	}
 	*rgba = p;
+	*width = in.width;
+	*height = in.height;
 	return CS_OK;
 }
 

@@ -813,7 +813,7 @@ START_TEST(bad_input_table)
 	char *doc = read_text(path), *gold = golden(5);
 	char root[] = "/tmp/cs-bad-XXXXXX";
 	ck_assert_ptr_nonnull(mkdtemp(root));
-	npy_variant(root, "dtype", "'<f4'", "'<f8'", 0);
+	npy_variant(root, "dtype", "'<f4'", "'>f4'", 0);
 	npy_variant(root, "shape", "(2, 4, 4)", "(2, 4, 3)", 0);
 	npy_variant(root, "size", "(2, 4, 4)", "(4, 2, 4)", 0);
 	npy_variant(root, "short", NULL, NULL, 20);

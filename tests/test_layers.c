@@ -329,8 +329,10 @@ START_TEST(npy_headers_that_do_not_fit)
 	struct {
 		const char *dict, *says;
 	} cases[] = {
-		{"{'descr': '<f8', 'fortran_order': False, 'shape': (3, 4, 4), }", "dtype '<f8'"},
-		{"{'descr': '<f4', 'fortran_order': True, 'shape': (3, 4, 4), }", "fortran_order"},
+		{"{'descr': '>f8', 'fortran_order': False, 'shape': (3, 4, 4), }",
+		 "dtype '>f8', need '<f4' or '<f8'"},
+		{"{'descr': '<f4', 'fortran_order': 0, 'shape': (3, 4, 4), }",
+		 "fortran_order is neither True nor False"},
 		{"{'descr': '<f4', 'fortran_order': False, 'shape': (3, 4, 3), }", "shape (3, 4, 3)"},
 		{"{'descr': '<f4', 'fortran_order': False, 'shape': (12, 4), }", "shape (12, 4)"},
 		{"{'descr': '<f4', 'fortran_order': False, 'shape': (4, 3, 4), }", "image is 3x4"},
@@ -355,6 +357,118 @@ START_TEST(npy_headers_that_do_not_fit)
 	free(p);
 	rmdir(dir);
 	free(dir);
+}
+END_TEST
+
+/* An (H, W, 4) array of element type e (4 or 8 bytes) in C or Fortran
+ * order, as numpy's np.save writes it. */
+static void write_numpy(const char *dir, int32_t r, const float *v, int64_t w, int64_t h, int e,
+                        bool fortran)
+{
+	char dict[128], name[32];
+	int len = snprintf(dict, sizeof dict, "{'descr': '<f%d', 'fortran_order': %s, 'shape': (%d, %d, 4), }",
+	                   e, fortran ? "True" : "False", (int)h, (int)w);
+	size_t hl = (size_t)len + 1 + (64 - ((size_t)len + 11) % 64) % 64;
+	size_t n = (size_t)(w * h) * 4, total = 10 + hl + n * (size_t)e;
+	unsigned char *buf = malloc(total);
+	ck_assert_ptr_nonnull(buf);
+	memcpy(buf, "\x93NUMPY\x01\x00", 8);
+	buf[8] = (unsigned char)(hl & 0xff);
+	buf[9] = (unsigned char)(hl >> 8);
+	memset(buf + 10, ' ', hl);
+	memcpy(buf + 10, dict, (size_t)len);
+	buf[10 + hl - 1] = '\n';
+	unsigned char *data = buf + 10 + hl;
+	for (int64_t y = 0; y < h; y++)
+		for (int64_t x = 0; x < w; x++)
+			for (int c = 0; c < 4; c++) {
+				const float f = v[4 * (y * w + x) + c];
+				const size_t at = fortran ? (size_t)(y + h * (x + w * c)) : (size_t)(4 * (y * w + x) + c);
+				if (e == 8) {
+					/* a float64 a little off the float32 value, as a float64
+					 * pipeline gives: it must round back to f */
+					const double d = (double)f * (1 + 0x1p-30);
+					memcpy(data + 8 * at, &d, 8);
+				} else {
+					memcpy(data + 4 * at, &f, 4);
+				}
+			}
+	snprintf(name, sizeof name, "%d.npy", (int)r);
+	write_raw(dir, name, buf, total);
+	free(buf);
+}
+
+/* numpy's defaults for float64 and transposed arrays: read as the float32
+ * C-order file of the same values, converted once (and counted). */
+START_TEST(npy_float64_and_fortran_as_numpy_writes)
+{
+	const int64_t w = 23, h = 17;
+	cs_layers *l = make("mixed", 4, w, h, 9, 1.0);
+	cs_schedule *s = plan_ok("2-3-swap", 4, w, h);
+	struct cs_err err;
+	cs_sim_result *want;
+	ck_assert_int_eq(cs_simulate(s, l, NULL, &want, &err), CS_OK);
+	static const struct {
+		int e;
+		bool fortran;
+	} kinds[] = {{4, false}, {8, false}, {4, true}, {8, true}};
+	for (size_t k = 0; k < 4; k++) {
+		char *dir = mkdtemp(strdup(dir_template));
+		ck_assert_ptr_nonnull(dir);
+		/* ranks mix the kinds: rank r is written as kind (k + r) % 4 */
+		int32_t expect = 0;
+		for (int32_t r = 0; r < 4; r++) {
+			float *v = read_all(l, r);
+			const size_t kr = (k + (size_t)r) % 4;
+			write_numpy(dir, r, v, w, h, kinds[kr].e, kinds[kr].fortran);
+			expect += kinds[kr].e == 8 || kinds[kr].fortran;
+			/* cs_npy_load converts alike */
+			char name[32];
+			snprintf(name, sizeof name, "%d.npy", (int)r);
+			char *path = path_in(dir, name);
+			float *back;
+			int64_t bw, bh;
+			ck_assert_int_eq(cs_npy_load(path, &back, &bw, &bh, &err), CS_OK);
+			ck_assert(bw == w && bh == h);
+			ck_assert_mem_eq(back, v, (size_t)(w * h) * 16);
+			free(back);
+			free(path);
+			free(v);
+		}
+		cs_layers *f;
+		ck_assert_msg(cs_layers_npy(dir, 4, w, h, false, &f, &err) == CS_OK, "%s", err.msg);
+		ck_assert_int_eq(cs_layers_npy_converted(f), expect);
+		cs_sim_result *got;
+		ck_assert_int_eq(cs_simulate(s, f, NULL, &got, &err), CS_OK);
+		ck_assert_mem_eq(cs_sim_image(got), cs_sim_image(want), (size_t)(w * h) * 16);
+		cs_sim_result_free(got);
+		cs_layers_free(f);
+		for (int32_t r = 0; r < 4; r++) {
+			char name[32];
+			snprintf(name, sizeof name, "%d.npy", (int)r);
+			char *path = path_in(dir, name);
+			remove(path);
+			free(path);
+		}
+		rmdir(dir);
+		free(dir);
+	}
+	ck_assert_int_eq(cs_layers_npy_converted(l), 0);
+	/* a bad value in a converted file is named with that file and pixel */
+	char *dir = mkdtemp(strdup(dir_template));
+	float v[48] = {0};
+	v[4 * 6 + 3] = NAN;
+	write_numpy(dir, 0, v, 4, 3, 8, true);
+	ck_assert_int_eq(open_one(dir, false, &err, NULL), CS_EINVAL);
+	ck_assert_msg(strstr(err.msg, "/0.npy: pixel (x 2, y 1) A = nan is NaN"), "%s", err.msg);
+	char *p = path_in(dir, "0.npy");
+	remove(p);
+	free(p);
+	rmdir(dir);
+	free(dir);
+	cs_sim_result_free(want);
+	cs_schedule_free(s);
+	cs_layers_free(l);
 }
 END_TEST
 
@@ -392,6 +506,7 @@ int main(void)
 	tcase_add_test(tc, npy_pixels_that_break_the_contract);
 	tcase_add_test(tc, npy_headers_that_do_not_fit);
 	tcase_add_test(tc, png_has_the_image_size);
+	tcase_add_test(tc, npy_float64_and_fortran_as_numpy_writes);
 	suite_add_tcase(s, tc);
 	return run_suite(s);
 }

@@ -79,8 +79,12 @@ CS_API enum cs_status cs_layers_scene(const struct cs_scene_params *p, cs_layers
 CS_API enum cs_status cs_scene_order(const struct cs_scene_params *p, int32_t *order,
                                      struct cs_err *err);
 
-/* dir/0.npy ... dir/(N-1).npy, each float32 RGBA (H, W, 4) in C order.  The
- * headers are checked here; the pixels when they are read.  Pixels that
+/* dir/0.npy ... dir/(N-1).npy, each RGBA (H, W, 4) as numpy writes it:
+ * float32 or float64, C or Fortran order.  float32 C-order files are read
+ * in place, window by window; the others are converted once, here, one
+ * image at a time, into a scratch file of float32 C order (the conversion
+ * rounds float64 to float32, as a float32 pipeline would; memory for one
+ * image).  The headers are checked here; the pixels when they are read.  Pixels that
  * break the premultiplied contract (NaN, Inf, alpha outside [0, 1], colour
  * outside [0, alpha]) fail the read with file, pixel and value in the
  * message, unless clamp is set, which clamps them into the contract.  dir
@@ -88,6 +92,9 @@ CS_API enum cs_status cs_scene_order(const struct cs_scene_params *p, int32_t *o
 CS_API enum cs_status cs_layers_npy(const char *dir, int32_t ranks, int64_t width, int64_t height,
                                     bool clamp, cs_layers **out, struct cs_err *err);
 CS_API void cs_layers_free(cs_layers *layers);
+/* How many of cs_layers_npy's images were converted (float64 or Fortran
+ * order); 0 for the built-in scenes. */
+CS_API int32_t cs_layers_npy_converted(const cs_layers *l);
 
 CS_API int32_t cs_layers_ranks(const cs_layers *l);
 CS_API int64_t cs_layers_width(const cs_layers *l);
