@@ -76,6 +76,7 @@ pkg.generate(libcompsched,
   libraries_private : [m_dep])
 
 subdir('cli')
+subdir('python')
 if mpi_dep.found()
   subdir('mpi')
   subdir('examples')

@@ -1,6 +1,6 @@
 # The SimGrid engine: the only code that includes SimGrid's headers, a
 # module loaded at run time (see engine.c for why it is not linked in).
-shared_module('compsched-simgrid', 'engine.c',
+simgrid_module = shared_module('compsched-simgrid', 'engine.c',
   name_prefix : '',
   include_directories : [inc, include_directories('../planner', '../network')],
   dependencies : simgrid_dep,

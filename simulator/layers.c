@@ -59,6 +59,7 @@ void cs_layers_free(cs_layers *l)
 	free(l->dir_path);
 	free(l->offset);
 	free(l->converted);
+	free(l->mem);
 	if (l->scratch)
 		fclose(l->scratch);
 	free(l);
@@ -207,6 +208,32 @@ static char *join(const char *dir, int32_t r)
 	return s;
 }
 
+enum cs_status cs_layers_memory(int32_t ranks, int64_t width, int64_t height,
+                                const float *const *images, bool clamp, cs_layers **out,
+                                struct cs_err *err)
+{
+	*out = NULL;
+	enum cs_status st = check_dims(ranks, width, height, err);
+	if (st)
+		return st;
+	for (int32_t r = 0; r < ranks; r++)
+		if (!images || !images[r])
+			return cs__fail(err, CS_EINVAL, "image %d: no pixels", (int)r);
+	cs_layers *l = calloc(1, sizeof *l);
+	if (!l || !(l->mem = malloc((size_t)ranks * sizeof *l->mem))) {
+		cs_layers_free(l);
+		return cs__fail(err, CS_ENOMEM, "out of memory");
+	}
+	memcpy(l->mem, images, (size_t)ranks * sizeof *l->mem);
+	l->kind = SC_MEMORY;
+	l->n = ranks;
+	l->w = width;
+	l->h = height;
+	l->clamp = clamp;
+	*out = l;
+	return CS_OK;
+}
+
 /* Rank r's image (f, at its start) into the scratch file as float32 C
  * order. */
 static enum cs_status convert(cs_layers *l, int32_t r, FILE *f, const char *path,
@@ -338,6 +365,58 @@ static void hash_pixel(enum scene_id kind, uint64_t h, float px[4])
 	px[3] = a;
 }
 
+/* Pixels [begin, end) of rank r's user image, read into rgba: refuse (or
+ * clamp) what breaks the premultiplied contract, naming `name` and the
+ * pixel, and append the runs of pixels with any non-zero channel. */
+static enum cs_status check_user_pixels(const cs_layers *l, const char *name, int64_t begin,
+                                        int64_t end, float *rgba, struct cs_runs *runs,
+                                        struct cs_err *err)
+{
+	static const char chan[] = "RGBA";
+	if (!cs__runs_reserve(runs, runs->n + (size_t)(end - begin + 1) / 2 + 1))
+		return cs__fail(err, CS_ENOMEM, "out of memory");
+	for (int64_t x = 0; x < end - begin; x++) {
+		float *p = rgba + 4 * x;
+		/* alpha first, so a bad alpha is named as such */
+		static const int check_order[4] = {3, 0, 1, 2};
+		for (int ci = 0; ci < 4; ci++) {
+			int c = check_order[ci];
+			float v = p[c], hi = c == 3 ? 1.0f : p[3];
+			const char *why = NULL;
+			if (isnan(v))
+				why = "is NaN";
+			else if (isinf(v))
+				why = "is infinite";
+			else if (v < 0)
+				why = "is negative";
+			else if (c == 3 && v > 1)
+				why = "exceeds 1";
+			else if (c < 3 && v > hi)
+				why = "exceeds alpha";
+			if (!why)
+				continue;
+			if (!l->clamp) {
+				int64_t pix = begin + x;
+				return cs__fail(err, CS_EINVAL,
+				                "%s: pixel (x %lld, y %lld) %c = %.9g %s (premultiplied RGBA needs "
+				                "0 <= colour <= alpha <= 1)",
+				                name, (long long)(pix % l->w), (long long)(pix / l->w), chan[c],
+				                (double)v, why);
+			}
+		}
+		if (l->clamp) {
+			float a = p[3];
+			a = isnan(a) || a < 0 ? 0 : a > 1 ? 1 : a;
+			p[3] = a;
+			for (int c = 0; c < 3; c++)
+				p[c] = isnan(p[c]) || p[c] < 0 ? 0 : p[c] > a ? a : p[c];
+		}
+		if (p[3] > 0 || p[0] > 0 || p[1] > 0 || p[2] > 0)
+			cs__runs_append(runs, (uint32_t)x, (uint32_t)x + 1);
+	}
+	return CS_OK;
+}
+
 static enum cs_status read_npy(cs_layers *l, int32_t rank, int64_t begin, int64_t end, float *rgba,
                                struct cs_runs *runs, struct cs_err *err)
 {
@@ -371,54 +450,18 @@ static enum cs_status read_npy(cs_layers *l, int32_t rank, int64_t begin, int64_
 		return st;
 	}
 	/* .npy is little endian; so are the machines we build for. */
-	static const char chan[] = "RGBA";
-	if (!cs__runs_reserve(runs, runs->n + (size_t)(end - begin + 1) / 2 + 1)) {
-		free(path);
-		return cs__fail(err, CS_ENOMEM, "out of memory");
-	}
-	for (int64_t x = 0; x < end - begin; x++) {
-		float *p = rgba + 4 * x;
-		/* alpha first, so a bad alpha is named as such */
-		static const int check_order[4] = {3, 0, 1, 2};
-		for (int ci = 0; ci < 4; ci++) {
-			int c = check_order[ci];
-			float v = p[c], hi = c == 3 ? 1.0f : p[3];
-			const char *why = NULL;
-			if (isnan(v))
-				why = "is NaN";
-			else if (isinf(v))
-				why = "is infinite";
-			else if (v < 0)
-				why = "is negative";
-			else if (c == 3 && v > 1)
-				why = "exceeds 1";
-			else if (c < 3 && v > hi)
-				why = "exceeds alpha";
-			if (!why)
-				continue;
-			if (!l->clamp) {
-				int64_t pix = begin + x;
-				st = cs__fail(err, CS_EINVAL,
-				              "%s: pixel (x %lld, y %lld) %c = %.9g %s (premultiplied RGBA needs "
-				              "0 <= colour <= alpha <= 1)",
-				              path, (long long)(pix % l->w), (long long)(pix / l->w), chan[c],
-				              (double)v, why);
-				free(path);
-				return st;
-			}
-		}
-		if (l->clamp) {
-			float a = p[3];
-			a = isnan(a) || a < 0 ? 0 : a > 1 ? 1 : a;
-			p[3] = a;
-			for (int c = 0; c < 3; c++)
-				p[c] = isnan(p[c]) || p[c] < 0 ? 0 : p[c] > a ? a : p[c];
-		}
-		if (p[3] > 0 || p[0] > 0 || p[1] > 0 || p[2] > 0)
-			cs__runs_append(runs, (uint32_t)x, (uint32_t)x + 1);
-	}
+	st = check_user_pixels(l, path, begin, end, rgba, runs, err);
 	free(path);
-	return CS_OK;
+	return st;
+}
+
+static enum cs_status read_memory(cs_layers *l, int32_t rank, int64_t begin, int64_t end, float *rgba,
+                                  struct cs_runs *runs, struct cs_err *err)
+{
+	memcpy(rgba, l->mem[rank] + 4 * begin, (size_t)(end - begin) * 16);
+	char name[32];
+	snprintf(name, sizeof name, "image %d", (int)rank);
+	return check_user_pixels(l, name, begin, end, rgba, runs, err);
 }
 
 enum cs_status cs__layers_read_sparse(cs_layers *l, int32_t rank, int64_t begin, int64_t end,
@@ -431,6 +474,8 @@ enum cs_status cs__layers_read_sparse(cs_layers *l, int32_t rank, int64_t begin,
 		return cs__fail(err, CS_ELIMIT, "read of %lld pixels at once", (long long)(end - begin));
 	if (l->kind == SC_NPY)
 		return read_npy(l, rank, begin, end, rgba, runs, err);
+	if (l->kind == SC_MEMORY)
+		return read_memory(l, rank, begin, end, rgba, runs, err);
 	const struct rect *rc = &l->rect[rank];
 	int64_t y0 = begin / l->w, y1 = (end - 1) / l->w;
 	if (y0 < rc->y0)

@@ -7,7 +7,7 @@
 
 #include "step.h"
 
-enum scene_id { SC_FULL, SC_BRICKS, SC_THIN, SC_OPAQUE, SC_DENORMAL, SC_MIXED, SC_NPY };
+enum scene_id { SC_FULL, SC_BRICKS, SC_THIN, SC_OPAQUE, SC_DENORMAL, SC_MIXED, SC_NPY, SC_MEMORY };
 
 #define GRID 64
 
@@ -38,6 +38,8 @@ struct cs_layers {
 	bool *converted;
 	int32_t nconverted;
 	FILE *scratch;
+	/* memory: the caller's images, one pointer per rank (cs_layers_memory) */
+	const float **mem;
 };
 
 /* Seeded hashing: the same bits for a (seed, a, b) whatever the order in

@@ -472,6 +472,39 @@ START_TEST(npy_float64_and_fortran_as_numpy_writes)
 }
 END_TEST
 
+/* The caller's images in memory simulate as the scene they were read from;
+ * a bad pixel is named with its image. */
+START_TEST(memory_layers_as_the_scene)
+{
+	const int64_t w = 19, h = 13;
+	cs_layers *l = make("mixed", 5, w, h, 3, 1.0);
+	float *v[5];
+	for (int32_t r = 0; r < 5; r++)
+		v[r] = read_all(l, r);
+	struct cs_err err;
+	cs_layers *m;
+	ck_assert_int_eq(cs_layers_memory(5, w, h, (const float *const *)v, false, &m, &err), CS_OK);
+	cs_schedule *s = plan_ok("radix-k", 5, w, h);
+	cs_sim_result *a, *b;
+	ck_assert_int_eq(cs_simulate(s, l, NULL, &a, &err), CS_OK);
+	ck_assert_int_eq(cs_simulate(s, m, NULL, &b, &err), CS_OK);
+	ck_assert_mem_eq(cs_sim_image(a), cs_sim_image(b), (size_t)(w * h) * 16);
+	cs_sim_result_free(a);
+	cs_sim_result_free(b);
+	v[2][4 * (3 * w + 4) + 1] = 2.0f; /* G > alpha at (4, 3) */
+	ck_assert_int_eq(cs_simulate(s, m, NULL, &b, &err), CS_EINVAL);
+	ck_assert_msg(strstr(err.msg, "image 2: pixel (x 4, y 3) G = 2 exceeds alpha"), "%s", err.msg);
+	cs_layers_free(m);
+	const float *none[5] = {v[0], v[1], NULL, v[3], v[4]};
+	ck_assert_int_eq(cs_layers_memory(5, w, h, none, false, &m, &err), CS_EINVAL);
+	ck_assert_ptr_nonnull(strstr(err.msg, "image 2: no pixels"));
+	for (int32_t r = 0; r < 5; r++)
+		free(v[r]);
+	cs_schedule_free(s);
+	cs_layers_free(l);
+}
+END_TEST
+
 START_TEST(png_has_the_image_size)
 {
 	float v[4 * 6 * 5];
@@ -507,6 +540,7 @@ int main(void)
 	tcase_add_test(tc, npy_headers_that_do_not_fit);
 	tcase_add_test(tc, png_has_the_image_size);
 	tcase_add_test(tc, npy_float64_and_fortran_as_numpy_writes);
+	tcase_add_test(tc, memory_layers_as_the_scene);
 	suite_add_tcase(s, tc);
 	return run_suite(s);
 }

@@ -91,6 +91,15 @@ CS_API enum cs_status cs_scene_order(const struct cs_scene_params *p, int32_t *o
  * is copied. */
 CS_API enum cs_status cs_layers_npy(const char *dir, int32_t ranks, int64_t width, int64_t height,
                                     bool clamp, cs_layers **out, struct cs_err *err);
+/* The ranks' images in memory, images[r] rank r's H x W x 4 float32
+ * premultiplied RGBA in C order, checked as cs_layers_npy's pixels are
+ * (messages name "image R").  The pointer array is copied; the images
+ * stay the caller's and must outlive the layers (no pixel is copied until
+ * a simulation reads it).  For bindings (Python's numpy arrays) and
+ * programs that render in-process. */
+CS_API enum cs_status cs_layers_memory(int32_t ranks, int64_t width, int64_t height,
+                                       const float *const *images, bool clamp, cs_layers **out,
+                                       struct cs_err *err);
 CS_API void cs_layers_free(cs_layers *layers);
 /* How many of cs_layers_npy's images were converted (float64 or Fortran
  * order); 0 for the built-in scenes. */

@@ -1,0 +1,427 @@
+"""compsched for numpy users: compositing schedules as data.
+
+A thin layer over the installed libcompsched (no second implementation of
+anything): plan a schedule, read its records as numpy structured arrays,
+evaluate the paper's cost model, sweep N, simulate on your own images and
+time the schedule on a modeled network.
+
+    >>> import compsched
+    >>> s = compsched.plan("2-3-swap", 7, (1024, 1024))
+    >>> s.stages, len(s.messages)
+    (2, 28)
+    >>> s.cost().totals["nsendrecv"]
+    6
+
+Every failure raises compsched.Error, whose message is the one line the
+command-line tool prints after "compsched COMMAND: ".
+"""
+import ctypes
+
+import numpy as np
+
+from . import _lib
+from ._lib import lib
+
+__all__ = ["Error", "Schedule", "Cost", "Model", "plan", "sweep", "simulate", "algorithms"]
+__version__ = _lib._config.VERSION
+
+_FORMATS = {"rgba32f": 0, "rgba16f": 1, "rgba8": 2}
+
+
+class Error(Exception):
+    """A libcompsched failure: .status is its enum cs_status name (as
+    cs_status_str() gives it), .code the number, str() the message."""
+
+    def __init__(self, code, message):
+        self.code = code
+        self.status = lib.cs_status_str(code).decode()
+        self.message = message or self.status
+        super().__init__(self.message)
+
+
+def _check(code, err):
+    if code != 0:
+        raise Error(code, err.msg.decode("utf-8", "replace"))
+
+
+def algorithms():
+    """The planner's algorithm names, in its table's order."""
+    return [lib.cs_algorithm_name(i).decode() for i in range(lib.cs_algorithm_count())]
+
+
+class Model:
+    """Equation 10's machine: l_sendrecv (s), B_sendrecv and B_blend (bytes
+    per second) and bytes per pixel; the defaults resemble the paper's Cray
+    XT4, as the CLI's."""
+
+    def __init__(self, latency=None, bandwidth=None, blend_rate=None, bytes_per_pixel=None):
+        d = lib.cs_net_default()
+        self.latency = d.latency if latency is None else float(latency)
+        self.bandwidth = d.bandwidth if bandwidth is None else float(bandwidth)
+        self.blend_rate = d.blend_rate if blend_rate is None else float(blend_rate)
+        self.bytes_per_pixel = d.bytes_per_pixel if bytes_per_pixel is None else float(bytes_per_pixel)
+
+    def _net(self):
+        return _lib.Net(self.latency, self.bandwidth, self.blend_rate, self.bytes_per_pixel)
+
+    def __repr__(self):
+        return (f"Model(latency={self.latency!r}, bandwidth={self.bandwidth!r}, "
+                f"blend_rate={self.blend_rate!r}, bytes_per_pixel={self.bytes_per_pixel!r})")
+
+
+def _model(model):
+    if model is None:
+        return Model()
+    if isinstance(model, Model):
+        return model
+    if isinstance(model, dict):
+        return Model(**model)
+    raise TypeError("model: a compsched.Model, a dict of its fields, or None")
+
+
+MESSAGE_DTYPE = np.dtype([("stage", "i4"), ("src", "i4"), ("dst", "i4"), ("begin", "i8"),
+                          ("end", "i8")])
+BLEND_DTYPE = np.dtype([("stage", "i4"), ("rank", "i4"), ("begin", "i8"), ("end", "i8"),
+                        ("sources", "O")])
+# struct cs_message as it lies in memory (no padding: 4 + 4 + 8 + 8)
+_RAW_MESSAGE = np.dtype([("src", "<i4"), ("dst", "<i4"), ("begin", "<i8"), ("end", "<i8")])
+PIECE_DTYPE = np.dtype([("rank", "i4"), ("begin", "i8"), ("end", "i8")])
+STAGE_COST_DTYPE = np.dtype([("stage", "i4"), ("messages", "i8"), ("max_nsend", "i4"),
+                             ("max_nrecv", "i4"), ("max_partners", "i4"), ("max_psend", "i8"),
+                             ("max_precv", "i8"), ("max_psendrecv", "i8"), ("max_pblend", "i8"),
+                             ("pixels_moved", "i8"), ("time", "f8")])
+STAGE_TIME_DTYPE = np.dtype([("stage", "i4"), ("start", "f8"), ("end", "f8"), ("exchange", "f8"),
+                             ("blend", "f8"), ("slowest", "f8")])
+
+
+class Schedule:
+    """A compositing schedule (the library's cs_schedule, freed with the
+    object).  Make one with plan(), Schedule.load() or Schedule.from_json()."""
+
+    def __init__(self, handle):
+        if not handle:
+            raise ValueError("Schedule() takes a library handle; use compsched.plan()")
+        self._h = ctypes.c_void_p(handle)
+        self._messages = self._blends = None
+
+    def __del__(self):
+        h = getattr(self, "_h", None)
+        if h:
+            lib.cs_schedule_free(h)
+            self._h = None
+
+    # -- making and storing ---------------------------------------------
+    @classmethod
+    def load(cls, path):
+        """Read and validate a schedule file (the JSON format, streamed)."""
+        out, err = ctypes.c_void_p(), _lib.Err()
+        _check(lib.cs_schedule_load(str(path).encode(), ctypes.byref(out), ctypes.byref(err)), err)
+        return cls(out.value)
+
+    @classmethod
+    def from_json(cls, text):
+        data = text.encode() if isinstance(text, str) else bytes(text)
+        out, err = ctypes.c_void_p(), _lib.Err()
+        _check(lib.cs_schedule_from_json(data, len(data), ctypes.byref(out), ctypes.byref(err)), err)
+        return cls(out.value)
+
+    def to_json(self):
+        """The schedule as the JSON text `compsched plan -o` writes."""
+        text, n, err = ctypes.c_void_p(), ctypes.c_size_t(), _lib.Err()
+        _check(lib.cs_schedule_to_json(self._h, ctypes.byref(text), ctypes.byref(n),
+                                       ctypes.byref(err)), err)
+        try:
+            return ctypes.string_at(text.value, n.value).decode()
+        finally:
+            _lib.libc.free(text)
+
+    def save(self, path):
+        """Write the JSON to path, whole or not at all (a temporary file
+        beside it, renamed)."""
+        import os
+        import tempfile
+        data = self.to_json().encode()
+        path = os.fspath(path)
+        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), prefix=".compsched-")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+
+    def validate(self):
+        """Raise Error if the schedule breaks a rule (docs: the schedule
+        format); return self otherwise."""
+        err = _lib.Err()
+        _check(lib.cs_schedule_validate(self._h, ctypes.byref(err)), err)
+        return self
+
+    # -- the header -------------------------------------------------------
+    algorithm = property(lambda self: lib.cs_schedule_algorithm(self._h).decode())
+    ranks = property(lambda self: lib.cs_schedule_ranks(self._h))
+    width = property(lambda self: lib.cs_schedule_width(self._h))
+    height = property(lambda self: lib.cs_schedule_height(self._h))
+    pixels = property(lambda self: lib.cs_schedule_pixels(self._h))
+    stages = property(lambda self: lib.cs_schedule_stages(self._h))
+
+    @property
+    def order(self):
+        """The visibility order, front to back."""
+        p = lib.cs_schedule_order(self._h)
+        return np.ctypeslib.as_array(p, shape=(self.ranks,)).copy()
+
+    def __repr__(self):
+        return (f"<compsched.Schedule {self.algorithm} N={self.ranks} "
+                f"{self.width}x{self.height}, {self.stages} stages>")
+
+    # -- the records as numpy arrays ----------------------------------------
+    @property
+    def messages(self):
+        """Every message, stage by stage in the file's order: a structured
+        array (stage, src, dst, begin, end); [begin, end) are pixels."""
+        if self._messages is None:
+            parts = []
+            for st in range(1, self.stages + 1):
+                n = ctypes.c_size_t()
+                p = lib.cs_schedule_messages(self._h, st, ctypes.byref(n))
+                a = np.zeros(n.value, MESSAGE_DTYPE)
+                if n.value:
+                    raw = np.frombuffer(ctypes.string_at(p, n.value * ctypes.sizeof(_lib.Message)),
+                                        _RAW_MESSAGE)
+                    for f in ("src", "dst", "begin", "end"):
+                        a[f] = raw[f]
+                a["stage"] = st
+                parts.append(a)
+            self._messages = np.concatenate(parts) if parts else np.zeros(0, MESSAGE_DTYPE)
+        return self._messages
+
+    @property
+    def blends(self):
+        """Every blend record: (stage, rank, begin, end, sources), sources
+        an int32 array of ranks front to back."""
+        if self._blends is None:
+            rows = []
+            for st in range(1, self.stages + 1):
+                n = ctypes.c_size_t()
+                p = lib.cs_schedule_blends(self._h, st, ctypes.byref(n))
+                for i in range(n.value):
+                    b = p[i]
+                    src = np.ctypeslib.as_array(b.sources, shape=(b.nsources,)).copy() \
+                        if b.nsources else np.zeros(0, np.int32)
+                    rows.append((st, b.rank, b.begin, b.end, src))
+            a = np.empty(len(rows), BLEND_DTYPE)
+            for i, r in enumerate(rows):
+                a[i] = r
+            self._blends = a
+        return self._blends
+
+    @property
+    def final(self):
+        """Where the composite ends: (rank, begin, end) pieces."""
+        n = ctypes.c_size_t()
+        p = lib.cs_schedule_final(self._h, ctypes.byref(n))
+        return np.array([(p[i].rank, p[i].begin, p[i].end) for i in range(n.value)], PIECE_DTYPE)
+
+    # -- models -------------------------------------------------------------
+    def cost(self, model=None):
+        """The paper's cost model: per-stage maxima (equation 9's terms and
+        equation 8's stage time under model), totals and equation 10."""
+        return Cost(self, _model(model))
+
+    def time(self, platform, engine="flow", lockstep=False, gather=False, bytes_per_pixel=16,
+             **fields):
+        """The schedule on a modeled network (`compsched time`): platform a
+        preset name (xt4, fat-tree, dragonfly, crossbar, here) or a platform
+        file, fields overrides of its fields (ranks_per_node=4, ...).
+        Returns (makespan in seconds, per-stage structured array)."""
+        pf, err = ctypes.c_void_p(), _lib.Err()
+        _check(lib.cs_platform_open(str(platform).encode(), ctypes.byref(pf), ctypes.byref(err)), err)
+        t = ctypes.c_void_p()
+        try:
+            for k, v in fields.items():
+                _check(lib.cs_platform_set(pf, k.encode(), str(v).encode(), ctypes.byref(err)), err)
+            engines = {"flow": 0, "simgrid": 1}
+            if engine not in engines:
+                raise Error(1, f"engine: '{engine}': expected flow or simgrid")
+            o = _lib.TimeOptions(float(bytes_per_pixel), bool(lockstep), bool(gather), 0,
+                                 engines[engine])
+            _check(lib.cs_time_schedule(self._h, pf, ctypes.byref(o), ctypes.byref(t),
+                                        ctypes.byref(err)), err)
+            n = lib.cs_timing_stages(t)
+            rows = []
+            for i in range(1, n + 1):
+                s = lib.cs_timing_stage(t, i).contents
+                rows.append((s.stage, s.start, s.end, s.exchange, s.blend, s.slowest))
+            return lib.cs_timing_makespan(t), np.array(rows, STAGE_TIME_DTYPE)
+        finally:
+            if t:
+                lib.cs_timing_free(t)
+            lib.cs_platform_free(pf)
+
+
+class Cost:
+    """Schedule.cost(): .stages (structured array, one row per stage: the
+    maxima over ranks, pixels, and `time`, equation 8's stage time),
+    .totals (equation 9: per-stage maxima summed; the busiest rank's own
+    sums) and .prediction (equation 10's T_comp and its terms; t_comp_rank
+    is equation 8 summed for the slowest rank), all under .model."""
+
+    def __init__(self, schedule, model):
+        self.model = model
+        h, err = ctypes.c_void_p(), _lib.Err()
+        _check(lib.cs_cost_create(schedule._h, ctypes.byref(h), ctypes.byref(err)), err)
+        try:
+            net = model._net()
+            t = lib.cs_cost_totals(h).contents
+            self.totals = {f: getattr(t, f) for f, _ in _lib.CostTotals._fields_}
+            rows = []
+            for i in range(1, t.stages + 1):
+                c = lib.cs_cost_stage(h, i).contents
+                rows.append(tuple(getattr(c, f) for f, _ in _lib.StageCost._fields_) +
+                            (lib.cs_cost_stage_time(h, i, ctypes.byref(net)),))
+            self.stages = np.array(rows, STAGE_COST_DTYPE)
+            p = _lib.Prediction()
+            _check(lib.cs_cost_predict(h, ctypes.byref(net), ctypes.byref(p), ctypes.byref(err)), err)
+            self.prediction = {f: getattr(p, f) for f, _ in _lib.Prediction._fields_}
+        finally:
+            lib.cs_cost_free(h)
+
+    def __repr__(self):
+        return (f"<compsched.Cost {len(self.stages)} stages, T_comp "
+                f"{self.prediction['t_comp']:.6g} s>")
+
+
+def plan(algorithm, n, pixels, order=None, k=None, k_target=None, k_rule=None):
+    """Plan `algorithm` (see algorithms(), or "auto" by equation 10) for n
+    ranks over pixels = (width, height) or a pixel count; order the
+    visibility order front to back (default 0..n-1); k radix-k's factors,
+    or k_target and k_rule ("minigraphics", "icet") to choose them."""
+    if isinstance(pixels, (tuple, list)):
+        w, h = (int(x) for x in pixels)
+    else:
+        w, h = int(pixels), 1
+    err = _lib.Err()
+    p = _lib.PlanParams(algorithm=str(algorithm).encode(), ranks=int(n), width=w, height=h)
+    keep = []
+    if order is not None:
+        o = np.ascontiguousarray(order, dtype=np.int32)
+        if o.shape != (int(n),):
+            raise Error(1, f"order: {o.size} ranks, need {int(n)}")
+        keep.append(o)
+        p.order = o.ctypes.data_as(ctypes.POINTER(ctypes.c_int32))
+    if k is not None:
+        kk = np.ascontiguousarray(k, dtype=np.int32)
+        keep.append(kk)
+        p.k = kk.ctypes.data_as(ctypes.POINTER(ctypes.c_int32))
+        p.nk = kk.size
+    if k_target is not None:
+        p.k_target = int(k_target)
+    if k_rule is not None:
+        r = ctypes.c_int()
+        _check(lib.cs_k_rule_from_name(str(k_rule).encode(), ctypes.byref(r), ctypes.byref(err)), err)
+        p.k_rule = r.value
+    out = ctypes.c_void_p()
+    if str(algorithm) == "auto":
+        raise Error(1, "plan: 'auto' chooses by a model: use the command line's -a auto")
+    _check(lib.cs_plan(ctypes.byref(p), ctypes.byref(out), ctypes.byref(err)), err)
+    return Schedule(out.value)
+
+
+SWEEP_DTYPE = np.dtype([("algorithm", "U32"), ("ranks", "i4"), ("stages", "i4"),
+                        ("max_partners_per_stage", "O"), ("nsendrecv", "i8"),
+                        ("psendrecv", "f8"), ("pblend", "f8"), ("rank_nsendrecv", "i8"),
+                        ("rank_psendrecv", "f8"), ("rank_pblend", "f8"), ("messages", "i8"),
+                        ("pixels_moved", "f8"), ("t_comp", "f8"), ("t_comp_rank", "f8")])
+
+
+def sweep(algorithms, ranks, pixels, model=None, frame=None):
+    """One row per algorithm and N, as `compsched sweep` prints them
+    (psendrecv, pblend and pixels_moved in units of P; times by equation
+    10 and 8 under model; max_partners_per_stage the comma list of each
+    stage's largest partner count); an N an algorithm cannot plan is
+    skipped.
+    ranks is an iterable of N (range(1, 1025)); algorithms a name or a
+    list.  Returns a structured array, or a pandas DataFrame when pandas is
+    importable and frame is not False."""
+    if isinstance(algorithms, str):
+        algorithms = [algorithms]
+    m = _model(model)
+    rows = []
+    for a in algorithms:
+        for n in ranks:
+            err = _lib.Err()
+            if lib.cs_algorithm_supports(str(a).encode(), int(n), ctypes.byref(err)) != 0:
+                if err.status == 1 and b"unknown" in err.msg:
+                    _check(err.status, err)
+                continue
+            s = plan(a, int(n), pixels)
+            c = s.cost(m)
+            t, pr, P = c.totals, c.prediction, float(s.pixels)
+            # the CLI's column: each stage's largest partner count, in order
+            most = ",".join(str(int(x)) for x in c.stages["max_partners"])
+            rows.append((a, int(n), t["stages"], most, t["nsendrecv"], t["psendrecv"] / P,
+                         t["pblend"] / P, t["rank_nsendrecv"], t["rank_psendrecv"] / P,
+                         t["rank_pblend"] / P, t["messages"], t["pixels_moved"] / P,
+                         pr["t_comp"], pr["t_comp_rank"]))
+    out = np.array(rows, SWEEP_DTYPE)
+    if frame is not False:
+        try:
+            import pandas
+        except ImportError:
+            if frame:
+                raise
+            return out
+        return pandas.DataFrame(out)
+    return out
+
+
+def simulate(schedule, images, format="rgba32f", blank_alpha=0.0, opaque_alpha=0.0,
+             dense=False, clamp=False):
+    """Execute schedule on images, one (H, W, 4) premultiplied RGBA array
+    per rank (float32 or float64, C or Fortran order: converted to float32
+    C order once).  Returns (composite, report): the composite an (H, W, 4)
+    float32 array; the report a dict with the error against the float64
+    serial composite (max_abs, rmse, psnr), the a-priori bound, the worst
+    error / bound ratio (within when <= 1), the over depth D and rounding
+    levels R of the bound, and the images converted."""
+    if format not in _FORMATS:
+        raise Error(1, f"unknown format '{format}' (rgba32f, rgba16f, rgba8)")
+    n, w, h = schedule.ranks, schedule.width, schedule.height
+    if len(images) != n:
+        raise Error(1, f"{len(images)} images for a schedule of {n} ranks")
+    arrays, converted = [], 0
+    for r, im in enumerate(images):
+        a = np.asarray(im)
+        if a.shape != (h, w, 4):
+            raise Error(1, f"image {r}: shape {a.shape}, the schedule's is ({h}, {w}, 4)")
+        c = np.ascontiguousarray(a, dtype=np.float32)
+        converted += c is not a and not (a.dtype == np.float32 and a.flags.c_contiguous)
+        arrays.append(c)
+    ptrs = (ctypes.POINTER(ctypes.c_float) * n)(
+        *[a.ctypes.data_as(ctypes.POINTER(ctypes.c_float)) for a in arrays])
+    err, layers, res = _lib.Err(), ctypes.c_void_p(), ctypes.c_void_p()
+    _check(lib.cs_layers_memory(n, w, h, ptrs, bool(clamp), ctypes.byref(layers), ctypes.byref(err)),
+           err)
+    try:
+        o = lib.cs_sim_options_default()
+        o.format = _FORMATS[format]
+        o.blank_alpha, o.opaque_alpha, o.dense = float(blank_alpha), float(opaque_alpha), bool(dense)
+        _check(lib.cs_simulate(schedule._h, layers, ctypes.byref(o), ctypes.byref(res),
+                               ctypes.byref(err)), err)
+        try:
+            img = np.ctypeslib.as_array(lib.cs_sim_image(res), shape=(h, w, 4)).copy()
+            e = lib.cs_sim_error_of(res, 0).contents
+            ratio = lib.cs_sim_bound_ratio(res)
+            report = {"max_abs": e.max_abs, "rmse": e.rmse, "psnr": e.psnr,
+                      "max_pixel": e.max_pixel, "bound": lib.cs_sim_bound(res),
+                      "bound_ratio": ratio, "within": ratio <= 1.0,
+                      "depth": lib.cs_sim_depth(res), "levels": lib.cs_sim_levels(res),
+                      "converted": converted}
+        finally:
+            lib.cs_sim_result_free(res)
+    finally:
+        lib.cs_layers_free(layers)
+        del arrays
+    return img, report

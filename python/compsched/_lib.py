@@ -1,0 +1,181 @@
+"""ctypes declarations of libcompsched's public C API (include/compsched/).
+
+Only what the package uses is declared; each Structure mirrors its C
+struct field for field (ctypes applies the same alignment rules as the C
+compiler on the platforms Debian builds for).  The library is found, in
+order, at $COMPSCHED_LIBRARY, where `meson install` put it (_config.py),
+then by the loader's own search.
+"""
+import ctypes
+import ctypes.util
+import os
+
+from . import _config
+
+
+class Err(ctypes.Structure):
+    _fields_ = [("status", ctypes.c_int), ("msg", ctypes.c_char * 512)]
+
+
+class PlanParams(ctypes.Structure):
+    _fields_ = [("algorithm", ctypes.c_char_p), ("ranks", ctypes.c_int32),
+                ("width", ctypes.c_int64), ("height", ctypes.c_int64),
+                ("order", ctypes.POINTER(ctypes.c_int32)),
+                ("k", ctypes.POINTER(ctypes.c_int32)), ("nk", ctypes.c_size_t),
+                ("k_target", ctypes.c_int32), ("k_rule", ctypes.c_int)]
+
+
+class Message(ctypes.Structure):
+    _fields_ = [("src", ctypes.c_int32), ("dst", ctypes.c_int32),
+                ("begin", ctypes.c_int64), ("end", ctypes.c_int64)]
+
+
+class Blend(ctypes.Structure):
+    _fields_ = [("rank", ctypes.c_int32), ("nsources", ctypes.c_uint32),
+                ("begin", ctypes.c_int64), ("end", ctypes.c_int64),
+                ("sources", ctypes.POINTER(ctypes.c_int32))]
+
+
+class Piece(ctypes.Structure):
+    _fields_ = [("rank", ctypes.c_int32), ("begin", ctypes.c_int64), ("end", ctypes.c_int64)]
+
+
+class StageCost(ctypes.Structure):
+    _fields_ = [("stage", ctypes.c_int32), ("messages", ctypes.c_size_t),
+                ("max_nsend", ctypes.c_int32), ("max_nrecv", ctypes.c_int32),
+                ("max_partners", ctypes.c_int32),
+                ("max_psend", ctypes.c_int64), ("max_precv", ctypes.c_int64),
+                ("max_psendrecv", ctypes.c_int64), ("max_pblend", ctypes.c_int64),
+                ("pixels_moved", ctypes.c_int64)]
+
+
+class CostTotals(ctypes.Structure):
+    _fields_ = [("stages", ctypes.c_int32),
+                ("nsendrecv", ctypes.c_int64), ("psendrecv", ctypes.c_int64),
+                ("pblend", ctypes.c_int64),
+                ("rank_nsendrecv", ctypes.c_int64), ("rank_psendrecv", ctypes.c_int64),
+                ("rank_pblend", ctypes.c_int64),
+                ("pixels_moved", ctypes.c_int64), ("messages", ctypes.c_size_t)]
+
+
+class Net(ctypes.Structure):
+    _fields_ = [("latency", ctypes.c_double), ("bandwidth", ctypes.c_double),
+                ("blend_rate", ctypes.c_double), ("bytes_per_pixel", ctypes.c_double)]
+
+
+class Prediction(ctypes.Structure):
+    _fields_ = [("t_latency", ctypes.c_double), ("t_transfer", ctypes.c_double),
+                ("t_blend", ctypes.c_double), ("t_comp", ctypes.c_double),
+                ("t_comp_rank", ctypes.c_double)]
+
+
+class SimOptions(ctypes.Structure):
+    _fields_ = [("format", ctypes.c_int), ("blank_alpha", ctypes.c_double),
+                ("opaque_alpha", ctypes.c_double), ("dense", ctypes.c_bool),
+                ("sequential", ctypes.c_bool), ("window", ctypes.c_int64),
+                ("memory_budget", ctypes.c_int64)]
+
+
+class SimError(ctypes.Structure):
+    _fields_ = [("max_abs", ctypes.c_double), ("rmse", ctypes.c_double),
+                ("psnr", ctypes.c_double), ("max_pixel", ctypes.c_int64)]
+
+
+class TimeOptions(ctypes.Structure):
+    _fields_ = [("bytes_per_pixel", ctypes.c_double), ("lockstep", ctypes.c_bool),
+                ("gather", ctypes.c_bool), ("order", ctypes.c_int), ("engine", ctypes.c_int)]
+
+
+class ResourceLoad(ctypes.Structure):
+    _fields_ = [("id", ctypes.c_int64), ("bytes", ctypes.c_double),
+                ("utilisation", ctypes.c_double)]
+
+
+class StageTime(ctypes.Structure):
+    _fields_ = [("stage", ctypes.c_int32), ("start", ctypes.c_double), ("end", ctypes.c_double),
+                ("exchange", ctypes.c_double), ("blend", ctypes.c_double),
+                ("slowest", ctypes.c_double), ("link", ResourceLoad), ("nic", ResourceLoad)]
+
+
+def _open():
+    tried = []
+    for path in (os.environ.get("COMPSCHED_LIBRARY"), _config.LIBRARY,
+                 ctypes.util.find_library("compsched")):
+        if not path:
+            continue
+        try:
+            return ctypes.CDLL(path)
+        except OSError as e:
+            tried.append(f"{path}: {e}")
+    raise ImportError("cannot load libcompsched (set COMPSCHED_LIBRARY): " + "; ".join(tried))
+
+
+lib = _open()
+libc = ctypes.CDLL(None)
+libc.free.argtypes = [ctypes.c_void_p]
+libc.free.restype = None
+
+P = ctypes.POINTER
+vp = ctypes.c_void_p
+i32, i64, sz = ctypes.c_int32, ctypes.c_int64, ctypes.c_size_t
+ERR = P(Err)
+
+
+def _decl(name, restype, *argtypes):
+    f = getattr(lib, name)
+    f.restype = restype
+    f.argtypes = list(argtypes)
+
+
+for _name, _res, _args in [
+    ("cs_status_str", ctypes.c_char_p, [ctypes.c_int]),
+    ("cs_plan", ctypes.c_int, [P(PlanParams), P(vp), ERR]),
+    ("cs_algorithm_count", sz, []),
+    ("cs_algorithm_name", ctypes.c_char_p, [sz]),
+    ("cs_algorithm_supports", ctypes.c_int, [ctypes.c_char_p, i32, ERR]),
+    ("cs_k_rule_from_name", ctypes.c_int, [ctypes.c_char_p, P(ctypes.c_int), ERR]),
+    ("cs_schedule_free", None, [vp]),
+    ("cs_schedule_algorithm", ctypes.c_char_p, [vp]),
+    ("cs_schedule_ranks", i32, [vp]),
+    ("cs_schedule_width", i64, [vp]),
+    ("cs_schedule_height", i64, [vp]),
+    ("cs_schedule_pixels", i64, [vp]),
+    ("cs_schedule_order", P(i32), [vp]),
+    ("cs_schedule_stages", i32, [vp]),
+    ("cs_schedule_messages", P(Message), [vp, i32, P(sz)]),
+    ("cs_schedule_blends", P(Blend), [vp, i32, P(sz)]),
+    ("cs_schedule_final", P(Piece), [vp, P(sz)]),
+    ("cs_schedule_validate", ctypes.c_int, [vp, ERR]),
+    ("cs_schedule_to_json", ctypes.c_int, [vp, P(vp), P(sz), ERR]),
+    ("cs_schedule_from_json", ctypes.c_int, [ctypes.c_char_p, sz, P(vp), ERR]),
+    ("cs_schedule_load", ctypes.c_int, [ctypes.c_char_p, P(vp), ERR]),
+    ("cs_cost_create", ctypes.c_int, [vp, P(vp), ERR]),
+    ("cs_cost_free", None, [vp]),
+    ("cs_cost_totals", P(CostTotals), [vp]),
+    ("cs_cost_stage", P(StageCost), [vp, i32]),
+    ("cs_cost_predict", ctypes.c_int, [vp, P(Net), P(Prediction), ERR]),
+    ("cs_cost_stage_time", ctypes.c_double, [vp, i32, P(Net)]),
+    ("cs_net_default", Net, []),
+    ("cs_format_parse", ctypes.c_int, [ctypes.c_char_p, P(ctypes.c_int), ERR]),
+    ("cs_sim_options_default", SimOptions, []),
+    ("cs_layers_memory", ctypes.c_int, [i32, i64, i64, P(P(ctypes.c_float)), ctypes.c_bool,
+                                        P(vp), ERR]),
+    ("cs_layers_free", None, [vp]),
+    ("cs_simulate", ctypes.c_int, [vp, vp, P(SimOptions), P(vp), ERR]),
+    ("cs_sim_result_free", None, [vp]),
+    ("cs_sim_image", P(ctypes.c_float), [vp]),
+    ("cs_sim_error_of", P(SimError), [vp, ctypes.c_int]),
+    ("cs_sim_bound_ratio", ctypes.c_double, [vp]),
+    ("cs_sim_bound", ctypes.c_double, [vp]),
+    ("cs_sim_depth", i64, [vp]),
+    ("cs_sim_levels", i32, [vp]),
+    ("cs_platform_open", ctypes.c_int, [ctypes.c_char_p, P(vp), ERR]),
+    ("cs_platform_free", None, [vp]),
+    ("cs_platform_set", ctypes.c_int, [vp, ctypes.c_char_p, ctypes.c_char_p, ERR]),
+    ("cs_time_schedule", ctypes.c_int, [vp, vp, P(TimeOptions), P(vp), ERR]),
+    ("cs_timing_free", None, [vp]),
+    ("cs_timing_makespan", ctypes.c_double, [vp]),
+    ("cs_timing_stages", i32, [vp]),
+    ("cs_timing_stage", P(StageTime), [vp, i32]),
+]:
+    _decl(_name, _res, *_args)

@@ -1,0 +1,266 @@
+"""The Python package against the command-line tool and numpy (pytest).
+
+Run against the installed package (.ci/run): PYTHONPATH names its site
+directory and COMPSCHED the installed `compsched`, whose output is the
+reference for every comparison here.
+"""
+import ctypes
+import json
+import os
+import re
+import shutil
+import subprocess
+import tracemalloc
+
+import numpy as np
+import pytest
+
+import compsched as cs
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.dirname(os.path.dirname(HERE))
+CLI = os.environ.get("COMPSCHED") or shutil.which("compsched")
+
+
+def run(*args, ok=True):
+    assert CLI, "set COMPSCHED to the compsched program"
+    p = subprocess.run([CLI, *args], capture_output=True, text=True)
+    if ok:
+        assert p.returncode == 0, p.stderr
+    return p
+
+
+def test_plan_save_load_round_trip_is_the_cli_file(tmp_path):
+    for alg, n in [("2-3-swap", 7), ("radix-k", 12), ("binary-swap", 8), ("tree", 5)]:
+        cli = tmp_path / f"{alg}-cli.json"
+        run("plan", "-a", alg, "-n", str(n), "-p", "640x480", "-o", str(cli))
+        ours = tmp_path / f"{alg}-py.json"
+        s = cs.plan(alg, n, (640, 480))
+        s.save(ours)
+        assert ours.read_bytes() == cli.read_bytes()
+        back = cs.Schedule.load(cli).validate()
+        assert back.to_json() == s.to_json()
+        again = tmp_path / f"{alg}-again.json"
+        back.save(again)
+        assert again.read_bytes() == cli.read_bytes()
+        assert cs.Schedule.from_json(cli.read_text()).to_json() == s.to_json()
+    assert (s.algorithm, s.ranks, s.width, s.height, s.pixels) == ("tree", 5, 640, 480, 640 * 480)
+
+
+def test_records_are_the_golden_schedule():
+    path = os.path.join(SOURCE, "schedules", "2-3-swap-n7-1024x1024.json")
+    gold = json.load(open(path))
+    s = cs.plan("2-3-swap", 7, (1024, 1024))
+    want = [(i + 1, m["src"], m["dst"], m["begin"], m["end"])
+            for i, st in enumerate(gold["stages"]) for m in st["messages"]]
+    got = [tuple(int(x) for x in r) for r in s.messages]
+    assert got == want
+    assert s.messages.dtype.names == ("stage", "src", "dst", "begin", "end")
+    blends = [(i + 1, b["rank"], b["begin"], b["end"], list(b["sources"]))
+              for i, st in enumerate(gold["stages"]) for b in st["blends"]]
+    assert [(int(b["stage"]), int(b["rank"]), int(b["begin"]), int(b["end"]),
+             b["sources"].tolist()) for b in s.blends] == blends
+    assert [(int(p["rank"]), int(p["begin"]), int(p["end"])) for p in s.final] == \
+        [(p["rank"], p["begin"], p["end"]) for p in gold["final"]]
+    assert s.order.tolist() == gold["order"]
+    # a loaded schedule gives the same arrays
+    t = cs.Schedule.load(path)
+    assert np.array_equal(t.messages, s.messages)
+
+
+def _cli_cost(args):
+    out = run("cost", *args).stdout
+    tot = re.search(r"^Nsendrecv (\d+)\s+Psendrecv ([\d.]+) P\s+Pblend ([\d.]+) P", out, re.M)
+    t10 = re.search(r"T_comp \(equation 10\) ([\d.]+) s = latency ([\d.]+) \+ transfer ([\d.]+) "
+                    r"\+ blend ([\d.]+)", out)
+    t8 = re.search(r"T_comp of the slowest rank \(equation 8\) ([\d.]+) s", out)
+    rows = [tuple(float(x) for x in line.split()) for line in out.splitlines()
+            if re.match(r"^\s+\d+\s+\d+\s+\d+\s+\d+\s+\d+\s", line)]
+    return tot, t10, t8, rows
+
+
+@pytest.mark.parametrize("alg,n", [("2-3-swap", 7), ("2-3-swap", 1000), ("direct-send", 6),
+                                   ("radix-k", 64), ("reduced-binary-swap", 13)])
+def test_cost_is_the_cli_cost(alg, n):
+    model = {"latency": 2e-6, "bandwidth": 3.5e9, "blend_rate": 8e8}
+    tot, t10, t8, rows = _cli_cost(["-a", alg, "-n", str(n), "-p", "1024x1024", "--latency", "2e-6",
+                                    "--bandwidth", "3.5e9", "--blend-rate", "8e8"])
+    c = cs.plan(alg, n, (1024, 1024)).cost(model)
+    P = 1024 * 1024
+    assert c.totals["nsendrecv"] == int(tot.group(1))
+    assert round(c.totals["psendrecv"] / P, 6) == pytest.approx(float(tot.group(2)), abs=1e-6)
+    assert round(c.totals["pblend"] / P, 6) == pytest.approx(float(tot.group(3)), abs=1e-6)
+    p = c.prediction
+    for k, g in zip(("t_comp", "t_latency", "t_transfer", "t_blend"), range(1, 5)):
+        assert round(p[k], 6) == pytest.approx(float(t10.group(g)), abs=1e-6)
+    assert round(p["t_comp_rank"], 6) == pytest.approx(float(t8.group(1)), abs=1e-6)
+    assert len(rows) == len(c.stages)
+    for row, st in zip(rows, c.stages):
+        assert (int(row[0]), int(row[1]), int(row[2]), int(row[3]), int(row[4])) == \
+            (st["stage"], st["messages"], st["max_nsend"], st["max_nrecv"], st["max_partners"])
+    assert c.stages["time"].sum() == pytest.approx(p["t_comp_rank"], rel=1e-12) or \
+        c.stages["time"].sum() >= p["t_comp_rank"]
+
+
+def test_sweep_is_the_cli_sweep():
+    text = run("sweep", "-a", "2-3-swap,direct-send,binary-swap", "-n", "1..40", "-p",
+               "1024x1024").stdout.splitlines()
+    head = text[0].split("\t")
+    got = cs.sweep(["2-3-swap", "direct-send", "binary-swap"], range(1, 41), (1024, 1024),
+                   frame=False)
+    assert list(got.dtype.names) == head
+    assert len(got) == len(text) - 1
+    for line, row in zip(text[1:], got):
+        cells = line.split("\t")
+        assert cells[0] == row["algorithm"] and int(cells[1]) == row["ranks"]
+        for name, cell in zip(head[2:], cells[2:]):
+            if name == "max_partners_per_stage":
+                assert row[name] == cell
+            elif name in ("psendrecv", "pblend", "rank_psendrecv", "rank_pblend", "pixels_moved"):
+                assert round(float(row[name]), 6) == pytest.approx(float(cell), abs=1e-6)
+            elif name.startswith("t_"):
+                assert float(row[name]) == pytest.approx(float(cell), rel=1e-5)
+            else:
+                assert int(row[name]) == int(cell), name
+
+
+def _images(n, h, w, seed=3):
+    rng = np.random.default_rng(seed)
+    out = []
+    for r in range(n):
+        a = rng.uniform(0, 1, (h, w)).astype(np.float32)
+        a[rng.uniform(size=(h, w)) < 0.3] = 0  # blank pixels
+        rgb = (rng.uniform(0, 1, (h, w, 3)) * a[..., None]).astype(np.float32)
+        out.append(np.concatenate([rgb, a[..., None]], axis=2))
+    return out
+
+
+def _serial_over(images, order):
+    acc = np.zeros(images[0].shape, np.float64)
+    for r in order:  # front to back
+        im = images[r].astype(np.float64)
+        acc = acc + (1 - acc[..., 3:4]) * im
+    return acc
+
+
+@pytest.mark.parametrize("alg,n", [("2-3-swap", 7), ("radix-k", 12), ("direct-send", 5),
+                                   ("binary-swap", 8), ("234-swap", 11)])
+def test_simulate_is_numpy_over_within_the_bound(alg, n):
+    h, w = 29, 37
+    images = _images(n, h, w)
+    order = np.random.default_rng(n).permutation(n)
+    s = cs.plan(alg, n, (w, h), order=order)
+    img, rep = cs.simulate(s, images)
+    assert img.shape == (h, w, 4) and img.dtype == np.float32
+    ref = _serial_over(images, order)
+    assert rep["within"] and rep["bound_ratio"] <= 1
+    assert np.all(np.abs(img.astype(np.float64) - ref) <= rep["bound"] * (1 + 1e-9))
+    assert rep["max_abs"] == pytest.approx(np.abs(img - ref).max(), rel=1e-6, abs=1e-300)
+
+
+def test_float64_and_fortran_inputs_give_the_float32_composite():
+    images = _images(6, 17, 23, seed=11)
+    s = cs.plan("2-3-swap", 6, (23, 17))
+    want, rep = cs.simulate(s, images)
+    assert rep["converted"] == 0
+    for kind in (lambda a: a.astype(np.float64), np.asfortranarray,
+                 lambda a: np.asfortranarray(a.astype(np.float64)), lambda a: a[:, :, :].copy()):
+        got, rep2 = cs.simulate(s, [kind(a) for a in images])
+        assert np.array_equal(got, want)
+        assert rep2["max_abs"] == rep["max_abs"]
+    _, rep3 = cs.simulate(s, [np.asfortranarray(a) for a in images])
+    assert rep3["converted"] == 6
+
+
+def test_npy_files_numpy_writes_by_default(tmp_path):
+    """compsched simulate --images reads np.save's float64 and Fortran files."""
+    images = _images(4, 12, 16, seed=5)
+    for sub, conv in [("f4c", lambda a: a), ("f8", lambda a: a.astype(np.float64)),
+                      ("fortran", np.asfortranarray)]:
+        d = tmp_path / sub
+        d.mkdir()
+        for r, a in enumerate(images):
+            np.save(d / f"{r}.npy", conv(a))
+        out = tmp_path / f"{sub}.npy"
+        p = run("simulate", "-a", "2-3-swap", "-n", "4", "-p", "16x12", "--images", str(d),
+                "-o", str(out))
+        assert ("converted to float32 C order" in p.stdout) == (sub != "f4c")
+    ref = np.load(tmp_path / "f4c.npy")
+    for sub in ("f8", "fortran"):
+        assert np.array_equal(np.load(tmp_path / f"{sub}.npy"), ref)
+    s = cs.plan("2-3-swap", 4, (16, 12))
+    img, _ = cs.simulate(s, images)
+    assert np.array_equal(img, ref)
+
+
+def test_bad_arguments_raise_with_the_cli_message():
+    cases = [
+        (lambda: cs.plan("binary-swap", 3, 4), ["plan", "-a", "binary-swap", "-n", "3", "-p", "4"]),
+        (lambda: cs.plan("fastest", 3, 4), ["plan", "-a", "fastest", "-n", "3", "-p", "4"]),
+        (lambda: cs.plan("radix-k", 8, 64, k=[2, 3]),
+         ["plan", "-a", "radix-k", "-n", "8", "-p", "64", "--k", "2,3"]),
+        (lambda: cs.Schedule.load("/nonexistent/s.json"), ["validate", "/nonexistent/s.json"]),
+    ]
+    for call, args in cases:
+        with pytest.raises(cs.Error) as e:
+            call()
+        p = run(*args, ok=False)
+        assert p.returncode == 2
+        line = p.stderr.strip().splitlines()[-1]
+        assert line == f"compsched {args[0]}: {e.value}", (line, str(e.value))
+        assert e.value.status and isinstance(e.value.code, int)
+    # a pixel outside the premultiplied contract names its image and pixel
+    images = _images(3, 5, 6)
+    images[2][4, 1, 0] = 2.0
+    with pytest.raises(cs.Error, match=r"image 2: pixel \(x 1, y 4\) R = 2 exceeds alpha"):
+        cs.simulate(cs.plan("direct-send", 3, (6, 5)), images)
+    with pytest.raises(cs.Error, match=r"shape"):
+        cs.simulate(cs.plan("direct-send", 3, (6, 5)), [np.zeros((5, 6, 3))] * 3)
+
+
+def test_time_on_a_platform_is_the_cli_time():
+    s = cs.plan("2-3-swap", 16, (1024, 1024))
+    t, stages = s.time("xt4")
+    out = run("time", "-a", "2-3-swap", "-n", "16", "-p", "1024x1024", "--platform", "xt4").stdout
+    m = re.search(r"free-running makespan ([\d.e+-]+) s", out) or \
+        re.search(r"free running[^\d]*([\d.e+-]+) s", out)
+    assert m, out
+    assert t == pytest.approx(float(m.group(1)), rel=1e-5)
+    assert len(stages) == s.stages and np.all(stages["end"] >= stages["start"])
+    with pytest.raises(cs.Error, match="not a preset"):
+        s.time("nowhere")
+
+
+class _Mallinfo2(ctypes.Structure):
+    _fields_ = [(f, ctypes.c_size_t) for f in
+                ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks",
+                 "uordblks", "fordblks", "keepcost")]
+
+
+def _c_heap_in_use():
+    libc = ctypes.CDLL(None)
+    libc.mallinfo2.restype = _Mallinfo2
+    m = libc.mallinfo2()
+    return m.uordblks + m.hblkhd
+
+
+def test_no_leak_across_1000_plan_free_cycles():
+    def cycle():
+        s = cs.plan("2-3-swap", 37, (256, 256))
+        s.messages
+        s.cost()
+        del s
+    for _ in range(50):  # warm: caches, first allocations
+        cycle()
+    tracemalloc.start()
+    c0 = _c_heap_in_use()
+    p0 = tracemalloc.get_traced_memory()[0]
+    for _ in range(1000):
+        cycle()
+    p1 = tracemalloc.get_traced_memory()[0]
+    c1 = _c_heap_in_use()
+    tracemalloc.stop()
+    # one schedule of N = 37 is about 40 KB: a leak of one per cycle would
+    # be 40 MB; the bounds leave room for the allocator's own bookkeeping
+    assert c1 - c0 < 256 * 1024, (c0, c1)
+    assert p1 - p0 < 256 * 1024, (p0, p1)
