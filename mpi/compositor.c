@@ -20,6 +20,7 @@
  * exchange are agreed on with one MPI_Allreduce per call (a few
  * microseconds), so that no rank enters an exchange its partners left. */
 #include <limits.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -44,7 +45,16 @@ struct link {
 	int32_t peer;
 	size_t first, count;
 	int64_t pixels;
+	bool in_place; /* sends: no range meets the rank's own records of the stage */
 };
+
+/* A message whose pixels lie in at most this many runs of the held buffer
+ * is sent from there, where they are (a datatype of the header and the
+ * spans), not packed: the pack is one copy of every byte of the three a
+ * shared-memory transport makes without a single-copy mechanism (pack,
+ * into the shared segment, out of it).  Beyond it a datatype of many
+ * small blocks costs Open MPI's convertor more than the copy. */
+#define IN_PLACE_RUNS 16
 
 struct record {
 	int64_t begin, end;
@@ -75,8 +85,10 @@ struct cs_mpi {
 	int64_t W, H, P;
 	int32_t nstages;
 	struct stage *st;
-	/* the data this rank holds */
+	/* the data this rank holds: cur, in the caller's image until the
+	 * rank's first blend record writes held (load), then held */
 	uint8_t *held;
+	const uint8_t *cur;
 	struct cs_runs runs;
 	struct cs_blend_scratch scratch;
 	/* buffers, reserved for every stage at create */
@@ -198,7 +210,7 @@ static bool make_links(const struct range *r, size_t n, struct link **out, size_
 		int64_t px = 0;
 		for (; j < n && r[j].peer == r[i].peer; j++)
 			px += r[j].end - r[j].begin;
-		(*out)[(*nl)++] = (struct link){r[i].peer, i, j - i, px};
+		(*out)[(*nl)++] = (struct link){r[i].peer, i, j - i, px, false};
 		i = j;
 	}
 	return true;
@@ -234,7 +246,19 @@ static bool copy_stage(const cs_schedule *s, int32_t i, int me, struct stage *t)
 		at += x->nsources;
 	}
 	t->nrec = p.nblends;
-	return make_links(t->out, t->nout, &t->sl, &t->nsl) && make_links(t->in, t->nin, &t->rl, &t->nrl);
+	if (!make_links(t->out, t->nout, &t->sl, &t->nsl) || !make_links(t->in, t->nin, &t->rl, &t->nrl))
+		return false;
+	/* a message carries the pre-stage data: it may be read in place only
+	 * if none of the rank's records of the stage writes into its ranges
+	 * while it is in flight */
+	for (size_t k = 0; k < t->nsl; k++) {
+		bool clear = true;
+		for (size_t x = t->sl[k].first; clear && x < t->sl[k].first + t->sl[k].count; x++)
+			for (size_t q = 0; clear && q < t->nrec; q++)
+				clear = t->out[x].end <= t->rec[q].begin || t->rec[q].end <= t->out[x].begin;
+		t->sl[k].in_place = clear;
+	}
+	return true;
 }
 
 static size_t worst_message(const cs_mpi *c, int64_t pixels)
@@ -487,8 +511,13 @@ static enum cs_status check_image(const cs_mpi *c, const struct cs_mpi_image *im
 	return CS_OK;
 }
 
-/* The image into the held buffer in the storage format, and its active
- * runs: what the simulator's load_window makes of a layer read. */
+/* The image's active runs, what the simulator's load_window makes of a
+ * layer read, and its pixels: borrowed where they lie when the caller's
+ * buffer is already what the rank would hold (the storage format, rows
+ * back to back, and not the dense baseline of a rectangle, whose outside
+ * must read as zeros), as IceT wraps the renderer's buffer; otherwise
+ * copied or converted into the held buffer.  Borrowing saves a copy of the
+ * whole image per frame; nothing is ever written into the caller's. */
 static enum cs_status load(cs_mpi *c, const struct cs_mpi_image *im, struct cs_err *err)
 {
 	const bool whole = !im->rectangle;
@@ -499,6 +528,8 @@ static enum cs_status load(cs_mpi *c, const struct cs_mpi_image *im, struct cs_e
 	const enum cs_format f = c->opt.format;
 	const float eps = (float)c->opt.blank_alpha;
 	const bool dense = c->opt.dense;
+	const bool borrow = im->format == f && (stride == c->W || c->H == 1) && !(dense && !whole);
+	c->cur = borrow ? (const uint8_t *)im->pixels : c->held;
 	c->runs.n = 0;
 	if (dense) {
 		/* every pixel active; those outside the rectangle zero */
@@ -511,7 +542,9 @@ static enum cs_status load(cs_mpi *c, const struct cs_mpi_image *im, struct cs_e
 		const uint8_t *row = (const uint8_t *)im->pixels + ((size_t)(y * stride + x0)) * ibpp;
 		const size_t at = (size_t)(y * c->W + x0), w = (size_t)(x1 - x0);
 		uint8_t *dst = c->held + at * c->bpp;
-		if (im->format == f) {
+		if (borrow) {
+			/* read where it lies */
+		} else if (im->format == f) {
 			memcpy(dst, row, w * c->bpp);
 		} else {
 			for (size_t x = 0; x < w; x += 256) {
@@ -571,11 +604,64 @@ static size_t pack(cs_mpi *c, const struct stage *t, const struct link *L, uint8
 			const size_t len = (size_t)(r.e - r.b) * c->bpp;
 			memcpy(run_out, &r, sizeof r);
 			run_out += sizeof r;
-			memcpy(px_out, c->held + (size_t)r.b * c->bpp, len);
+			memcpy(px_out, c->cur + (size_t)r.b * c->bpp, len);
 			px_out += len;
 		}
 	}
 	return 8 + nr * sizeof(struct cs_run) + (size_t)*active * c->bpp;
+}
+
+/* The held runs a link's ranges clip to. */
+static size_t count_runs(const cs_mpi *c, const struct stage *t, const struct link *L)
+{
+	size_t nr = 0;
+	for (size_t i = L->first; i < L->first + L->count; i++) {
+		const uint32_t b = (uint32_t)t->out[i].begin, en = (uint32_t)t->out[i].end;
+		for (size_t j = cs__runs_seek(c->runs.v, c->runs.n, b); j < c->runs.n && c->runs.v[j].b < en;
+		     j++)
+			nr++;
+	}
+	return nr;
+}
+
+/* The message pack() would build, sent without copying its pixels: the
+ * count and runs written to hdr, the pixels described where they are by
+ * an hindexed datatype (addresses from MPI_BOTTOM), freed once posted (MPI
+ * keeps it until the send completes). */
+static int send_in_place(cs_mpi *c, const struct stage *t, const struct link *L, uint8_t *hdr,
+                         int32_t stage, MPI_Request *req, size_t *bytes, int64_t *active)
+{
+	MPI_Aint disp[IN_PLACE_RUNS + 1];
+	int len[IN_PLACE_RUNS + 1];
+	size_t nr = 0;
+	*active = 0;
+	uint8_t *run_out = hdr + 8;
+	for (size_t i = L->first; i < L->first + L->count; i++) {
+		const uint32_t b = (uint32_t)t->out[i].begin, en = (uint32_t)t->out[i].end;
+		for (size_t j = cs__runs_seek(c->runs.v, c->runs.n, b); j < c->runs.n && c->runs.v[j].b < en;
+		     j++, nr++) {
+			const struct cs_run r = clip(&c->runs.v[j], b, en);
+			memcpy(run_out, &r, sizeof r);
+			run_out += sizeof r;
+			MPI_Get_address(c->cur + (size_t)r.b * c->bpp, &disp[nr + 1]);
+			len[nr + 1] = (int)((size_t)(r.e - r.b) * c->bpp);
+			*active += r.e - r.b;
+		}
+	}
+	const uint64_t nr64 = nr;
+	memcpy(hdr, &nr64, 8);
+	MPI_Get_address(hdr, &disp[0]);
+	len[0] = (int)(8 + nr * sizeof(struct cs_run));
+	*bytes = (size_t)len[0] + (size_t)*active * c->bpp;
+	MPI_Datatype type;
+	int rc = MPI_Type_create_hindexed((int)nr + 1, len, disp, MPI_BYTE, &type);
+	if (rc == MPI_SUCCESS)
+		rc = MPI_Type_commit(&type);
+	if (rc == MPI_SUCCESS) {
+		rc = MPI_Isend(MPI_BOTTOM, 1, type, L->peer, stage, c->comm, req);
+		MPI_Type_free(&type);
+	}
+	return rc;
 }
 
 static void count_growth(cs_mpi *c)
@@ -605,7 +691,7 @@ static enum cs_status blend_ready(cs_mpi *c, const struct stage *t, int32_t stag
 			continue;
 		for (size_t j = 0; j < r->count; j++) {
 			if (srcs[j] == c->me) {
-				c->src[j] = (struct cs_source){c->runs.v, c->runs.n, c->held, false};
+				c->src[j] = (struct cs_source){c->runs.v, c->runs.n, c->cur, false};
 				continue;
 			}
 			const uint8_t *buf = c->rbuf[c->link_of[srcs[j]]].buf;
@@ -651,15 +737,25 @@ static enum cs_status run_stage(cs_mpi *c, int32_t stage, struct cs_err *err)
 		if (rc != MPI_SUCCESS)
 			return mpi_fail(c, rc, "MPI_Irecv", err);
 	}
-	/* then the sends, packed from the data held before the stage */
+	/* then the sends, of the data held before the stage: in place when
+	 * its pixels lie in a few runs, packed otherwise */
 	for (size_t i = 0; i < t->nsl; i++) {
 		int64_t active;
-		const size_t bytes = pack(c, t, &t->sl[i], c->sbuf[i].buf, &active);
-		tm->bytes_sent += (int64_t)bytes;
+		int rc;
+		const size_t nr = t->sl[i].in_place ? count_runs(c, t, &t->sl[i]) : SIZE_MAX;
+		if (nr <= IN_PLACE_RUNS) {
+			size_t bytes;
+			rc = send_in_place(c, t, &t->sl[i], c->sbuf[i].buf, stage, &c->req[t->nrl + i], &bytes,
+			                   &active);
+			tm->bytes_sent += (int64_t)bytes;
+		} else {
+			const size_t bytes = pack(c, t, &t->sl[i], c->sbuf[i].buf, &active);
+			tm->bytes_sent += (int64_t)bytes;
+			rc = MPI_Isend(c->sbuf[i].buf, (int)bytes, MPI_BYTE, t->sl[i].peer, stage, c->comm,
+			               &c->req[t->nrl + i]);
+		}
 		tm->pixels_sent += active;
 		tm->messages_sent++;
-		int rc = MPI_Isend(c->sbuf[i].buf, (int)bytes, MPI_BYTE, t->sl[i].peer, stage, c->comm,
-		                   &c->req[t->nrl + i]);
 		if (rc != MPI_SUCCESS)
 			return mpi_fail(c, rc, "MPI_Isend", err);
 	}
@@ -695,28 +791,35 @@ static enum cs_status run_stage(cs_mpi *c, int32_t stage, struct cs_err *err)
 			for (size_t k = 0; k < c->rec_runs[i].n; k++)
 				cs__runs_append(&c->runs, c->rec_runs[i].v[k].b, c->rec_runs[i].v[k].e);
 		}
+		c->cur = c->held;
 	}
 	tm->exchange = MPI_Wtime() - t0 - tm->blend;
 	return CS_OK;
 }
 
 /* This rank's pieces as float32, blank pixels zero: in place in the held
- * buffer for rgba32f (the gaps between runs cleared), decoded otherwise. */
+ * buffer for rgba32f (the gaps between runs cleared; a rank that never
+ * blended, whose data is still the caller's, copies it there first),
+ * decoded otherwise. */
 static void finish_pieces(cs_mpi *c)
 {
 	float *o = c->out;
+	const bool f32 = c->opt.format == CS_RGBA32F;
 	for (size_t i = 0; i < c->nmine; i++) {
 		struct cs_mpi_piece *p = &c->mine[i];
 		const uint32_t lb = (uint32_t)p->begin, le = (uint32_t)p->end;
-		float *dst = c->opt.format == CS_RGBA32F ? (float *)(void *)(c->held + (size_t)lb * 16) : o;
+		float *dst = f32 ? (float *)(void *)(c->held + (size_t)lb * 16) : o;
 		uint32_t at = lb;
 		for (size_t k = cs__runs_seek(c->runs.v, c->runs.n, lb); k < c->runs.n && c->runs.v[k].b < le;
 		     k++) {
 			const struct cs_run r = clip(&c->runs.v[k], lb, le);
 			memset(dst + 4 * (size_t)(at - lb), 0, (size_t)(r.b - at) * 16);
-			if (c->opt.format != CS_RGBA32F)
+			if (!f32)
 				cs__decode(c->opt.format, dst + 4 * (size_t)(r.b - lb),
-				           c->held + (size_t)r.b * c->bpp, r.e - r.b);
+				           c->cur + (size_t)r.b * c->bpp, r.e - r.b);
+			else if (c->cur != c->held)
+				memcpy(dst + 4 * (size_t)(r.b - lb), c->cur + (size_t)r.b * 16,
+				       (size_t)(r.e - r.b) * 16);
 			at = r.e;
 		}
 		memset(dst + 4 * (size_t)(at - lb), 0, (size_t)(le - at) * 16);

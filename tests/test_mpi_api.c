@@ -187,7 +187,13 @@ START_TEST(strided_and_rectangle_images_as_dense)
 	const struct cs_mpi_image b = {.pixels = wide, .stride = stride};
 	const struct cs_mpi_image r = {.pixels = rect, .rectangle = true, .x0 = x0, .y0 = y0,
 	                               .x1 = x1, .y1 = y1};
+	float *copy = malloc((size_t)p * 16);
+	EXPECT_T(copy);
+	memcpy(copy, dense, (size_t)p * 16);
 	float *want = composite(c, &a, p);
+	/* the compositor reads the caller's pixels where they lie: never writes them */
+	EXPECT(memcmp(copy, dense, (size_t)p * 16) == 0, "the caller's image was written");
+	free(copy);
 	float *got_b = composite(c, &b, p);
 	float *got_r = composite(c, &r, p);
 	if (me == 0) {
