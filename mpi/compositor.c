@@ -492,6 +492,13 @@ static float alpha_at(enum cs_format f, const uint8_t *px)
 	return 0;
 }
 
+static inline float float_alpha(const uint8_t *row, size_t x)
+{
+	float a;
+	memcpy(&a, row + 16 * x + 12, sizeof a);
+	return a;
+}
+
 static enum cs_status check_image(const cs_mpi *c, const struct cs_mpi_image *im, struct cs_err *err)
 {
 	if (!im || !im->pixels)
@@ -556,16 +563,27 @@ static enum cs_status load(cs_mpi *c, const struct cs_mpi_image *im, struct cs_e
 				cs__encode(f, dst + x * c->bpp, tmp, k);
 			}
 		}
+		/* the caller's value decides, as the simulator's runs come from the
+		 * float32 layer before it is encoded; a run is appended once, at
+		 * its end */
+		size_t start = SIZE_MAX;
 		for (size_t x = 0; x < w; x++) {
-			/* the caller's value decides, as the simulator's runs come
-			 * from the float32 layer before it is encoded */
-			const float a = alpha_at(im->format, row + x * ibpp);
+			const float a = im->format == CS_RGBA32F ? float_alpha(row, x)
+			                                         : alpha_at(im->format, row + x * ibpp);
 			if (!(a >= 0 && a <= 1))
 				return cs__fail(err, CS_EINVAL, "rank %d: pixel (%lld, %lld): alpha %g outside [0, 1]",
 				                c->me, (long long)(x0 + (int64_t)x), (long long)y, (double)a);
-			if (!dense && (eps > 0 ? a >= eps : a > 0))
-				cs__runs_append(&c->runs, (uint32_t)(at + x), (uint32_t)(at + x + 1));
+			const bool on = eps > 0 ? a >= eps : a > 0;
+			if (on && start == SIZE_MAX)
+				start = x;
+			else if (!on && start != SIZE_MAX) {
+				if (!dense)
+					cs__runs_append(&c->runs, (uint32_t)(at + start), (uint32_t)(at + x));
+				start = SIZE_MAX;
+			}
 		}
+		if (start != SIZE_MAX && !dense)
+			cs__runs_append(&c->runs, (uint32_t)(at + start), (uint32_t)(at + w));
 	}
 	return CS_OK;
 }

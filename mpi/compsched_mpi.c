@@ -447,22 +447,38 @@ struct timing {
 	double *rank;
 };
 
-/* Each rank's partial image, dense float32 as a renderer hands it over. */
-static float *render(cs_layers *l, int64_t p)
+/* Each rank's partial image, dense float32 as a renderer hands it over,
+ * with the rectangle its active pixels lie in (a renderer knows its
+ * footprint on the screen; here it is measured, outside the timing). */
+static float *render(cs_layers *l, struct cs_mpi_image *out)
 {
 	struct cs_err err;
+	const int64_t w = cs_layers_width(l), h = cs_layers_height(l), p = w * h;
 	float *im = malloc((size_t)p * 16);
 	if (!im)
 		MPI_Abort(MPI_COMM_WORLD, 1);
 	if (cs_layers_read(l, me, 0, p, im, &err) != CS_OK)
 		die(&err);
+	int64_t x0 = w, y0 = h, x1 = 0, y1 = 0;
+	for (int64_t i = 0; i < p; i++)
+		if (im[4 * i + 3] != 0 || im[4 * i] != 0 || im[4 * i + 1] != 0 || im[4 * i + 2] != 0) {
+			const int64_t x = i % w, y = i / w;
+			x0 = x < x0 ? x : x0;
+			x1 = x + 1 > x1 ? x + 1 : x1;
+			y0 = y < y0 ? y : y0;
+			y1 = y + 1 > y1 ? y + 1 : y1;
+		}
+	if (x1 == 0)
+		x0 = y0 = 0;
+	*out = (struct cs_mpi_image){.format = CS_RGBA32F, .pixels = im, .rectangle = true,
+	                             .x0 = x0, .y0 = y0, .x1 = x1, .y1 = y1};
 	return im;
 }
 
 /* Composite R times, each gathered on rank 0 (every repetition gives the
  * same image); keep the fastest repetition's figures (rank 0). */
-static void execute(const struct job *j, const float *layer, const struct cs_mpi_options *o,
-                    int repeat, struct timing *best, float **image)
+static void execute(const struct job *j, const struct cs_mpi_image *im,
+                    const struct cs_mpi_options *o, int repeat, struct timing *best, float **image)
 {
 	const cs_schedule *s = j->mine;
 	const int32_t ns = cs_schedule_stages(s);
@@ -487,12 +503,11 @@ static void execute(const struct job *j, const float *layer, const struct cs_mpi
 	struct cs_err err;
 	if (cs_mpi_create(MPI_COMM_WORLD, s, o, &c, &err) != CS_OK)
 		die(&err);
-	const struct cs_mpi_image im = {.format = CS_RGBA32F, .pixels = layer};
 	for (int rep = 0; rep < repeat; rep++) {
 		const struct cs_mpi_piece *pieces;
 		size_t npieces;
 		MPI_Barrier(MPI_COMM_WORLD); /* start together; none between stages */
-		if (cs_mpi_composite(c, &im, &pieces, &npieces, &err) != CS_OK ||
+		if (cs_mpi_composite(c, im, &pieces, &npieces, &err) != CS_OK ||
 		    cs_mpi_gather(c, 0, *image, &err) != CS_OK)
 			die(&err);
 		int32_t count;
@@ -609,10 +624,11 @@ static int run_mode(const struct args *a, struct cs_mpi_options *o)
 		job_free(&j);
 		return rc;
 	}
-	float *layer = render(l, cs_schedule_pixels(s));
+	struct cs_mpi_image im;
+	float *layer = render(l, &im);
 	struct timing t;
 	float *image;
-	execute(&j, layer, o, a->repeat, &t, &image);
+	execute(&j, &im, o, a->repeat, &t, &image);
 	free(layer);
 	if (me == 0) {
 		const int32_t ns = cs_schedule_stages(s);
@@ -787,7 +803,8 @@ static int bench_mode(const struct args *a, struct cs_mpi_options *o)
 		job_free(&j0);
 		return rc;
 	}
-	float *ref = NULL, *layer = render(l0, cs_schedule_pixels(j0.mine));
+	struct cs_mpi_image im;
+	float *ref = NULL, *layer = render(l0, &im);
 	const double t_rs = reduce_scatter(j0.mine, layer, a->repeat, &ref);
 	if (me == 0) {
 		printf("%-22s %12s %12s %10s %14s\n", "algorithm", "measured s", "model s", "model/meas",
@@ -811,7 +828,7 @@ static int bench_mode(const struct args *a, struct cs_mpi_options *o)
 		}
 		struct timing t;
 		float *image;
-		execute(&j, layer, o, a->repeat, &t, &image);
+		execute(&j, &im, o, a->repeat, &t, &image);
 		if (me == 0) {
 			double model = 0;
 			for (int32_t i = 1; i <= cs_schedule_stages(s); i++) {

@@ -102,7 +102,10 @@ CS_MPI_API void cs_mpi_free(cs_mpi *c);
  *    outside it are blank and never read.  false (the default): the whole
  *    image.
  * Inside the rectangle a pixel is blank when its alpha is 0 (or below the
- * blank_alpha option); blank pixels are neither sent nor blended.  Float
+ * blank_alpha option); blank pixels are neither sent nor blended.  The
+ * compositor reads the image during cs_mpi_composite only (in place when
+ * it is in the storage format with rows back to back, so no copy is made),
+ * never writes it, and keeps no pointer to it once the call returns.  Float
  * alphas must lie in [0, 1]: a NaN or an alpha outside it is refused with
  * the rank and pixel (colour channels are not checked). */
 struct cs_mpi_image {
