@@ -167,10 +167,16 @@ int main(int argc, char **argv)
 		MPI_Abort(MPI_COMM_WORLD, 1);
 	if (me == 0) {
 		const float *icet = icetImageGetColorcf(ref);
-		double d = 0;
-		for (int64_t i = 0; i < 4 * p; i++)
+		double d = 0, sum = 0;
+		int64_t differ = 0;
+		for (int64_t i = 0; i < 4 * p; i++) {
 			d = fmax(d, fabs((double)icet[i] - (double)mine[i]));
-		printf("check: IceT's image against compsched's: max |diff| %.3g\n", d);
+			differ += icet[i] != mine[i];
+			sum += mine[i];
+		}
+		printf("check: IceT's image against compsched's 2-3 swap: max |diff| %.3g, %lld of %lld "
+		       "values differ (mean value %.4f)\n",
+		       d, (long long)differ, (long long)(4 * p), sum / (double)(4 * p));
 	}
 	free(mine);
 	icetDisable(ICET_COLLECT_IMAGES);

@@ -5,7 +5,7 @@
 #
 #   bench/icet.sh [BUILD_DIR]        (default: build-bench, a release build)
 #
-# IceT comes from Debian's paraview packages (IceT 2.1 inside ParaView
+# IceT comes from Debian's paraview packages (IceT 2.2.0 inside ParaView
 # 5.11): they are downloaded with apt-get download and unpacked into
 # $ICET_DIR (default /tmp/compsched-icet), never installed; only IceT's own
 # libraries (libvtkIceTCore, libvtkIceTMPI: libc and libmpi) are used.

@@ -3,7 +3,8 @@
 # one mpirun of `compsched-mpi bench`, which calibrates the model on the
 # spot, then times 2-3 swap, binary swap (powers of two), radix-k and direct
 # send and MPI_Reduce_scatter with a non-commutative over operator on the
-# same images (full scene, 1024x768 rgba32f), best of REPEAT each.
+# same images (full scene, 1024x768 rgba32f; COVERAGE=0.25 for one shared
+# rectangle of a quarter of the image active), best of REPEAT each.
 # Usage: bench/mpi.sh [BUILD_DIR]   (default build-bench, a release build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,5 +23,6 @@ echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores, $(free -
 echo "mpi: $(mpirun --version | head -1); commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
 for n in ${NS:-4 6 7 8}; do
 	echo
-	mpirun --oversubscribe -np "$n" "$exe" bench -p 1024x768 --repeat "$repeat"
+	mpirun --oversubscribe -np "$n" "$exe" bench -p 1024x768 --repeat "$repeat" \
+		--coverage "${COVERAGE:-1}"
 done

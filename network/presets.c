@@ -158,32 +158,36 @@ static const struct preset {
 	{"here", "this machine: every rank on one node of 2 cores, shared memory",
 	 /* Measured here: `mpirun -np 2 compsched-mpi calibrate` three times on
 	  * this 2-core EPYC VM (Open MPI 4.1.4, vader with single-copy off, as
-	  * the test suite runs it), the median of each figure: ping-pong
-	  * latency 4.27e-7 s (runs gave 4.21e-7, 4.27e-7, 2.48e-6), bandwidth
-	  * 8.02e9 B/s (7.77e9, 9.71e9, 8.02e9), blend 2.2e10 B/s of input
-	  * (2.82e10, 2.19e10, 2.2e10).  Every rank on one node: messages cross
-	  * the node's loopback, which the ranks share as they share memory
-	  * bandwidth; blends share the two cores.  The network fields are not
-	  * used by a one-node machine and repeat the loopback's.  vader's eager
-	  * limit is 4 KiB (btl_vader_eager_limit, `ompi_info --all`). */
+	  * the test suite runs it), the median of each figure, on 2026-12-16:
+	  * ping-pong latency 4.08e-7 s (runs gave 4.08e-7, 4.07e-7, 4.26e-7),
+	  * bandwidth 1.96e10 B/s (2.06e10, 1.73e10, 1.96e10), blend 3.17e10 B/s
+	  * of input (3.03e10, 3.21e10, 3.17e10).  The machine is not what it
+	  * was when first measured (4.27e-7 s, 8.02e9 B/s, 2.2e10 B/s): the
+	  * earlier executor's binary, re-run the same day, gave 2.02e10 to
+	  * 2.05e10 B/s too (BENCHMARKS.md, the here platform).  Every rank on
+	  * one node: messages cross the node's loopback, which the ranks share
+	  * as they share memory bandwidth; blends share the two cores.  The
+	  * network fields are not used by a one-node machine and repeat the
+	  * loopback's.  vader's eager limit is 4 KiB (btl_vader_eager_limit,
+	  * `ompi_info --all`). */
 	 "name = here\n"
 	 "topology = crossbar\n"
 	 "ranks_per_node = 1048576\n"
 	 "cores_per_node = 2\n"
-	 "link_bandwidth = 8.02e9\n"
-	 "injection_bandwidth = 8.02e9\n"
-	 "ejection_bandwidth = 8.02e9\n"
-	 "latency = 4.27e-7\n"
+	 "link_bandwidth = 1.96e10\n"
+	 "injection_bandwidth = 1.96e10\n"
+	 "ejection_bandwidth = 1.96e10\n"
+	 "latency = 4.08e-7\n"
 	 "link_latency = 0\n"
-	 "loopback_bandwidth = 8.02e9\n"
-	 "loopback_latency = 4.27e-7\n"
+	 "loopback_bandwidth = 1.96e10\n"
+	 "loopback_latency = 4.08e-7\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"
 	 "eager_limit = 4096\n"
 	 "tx_inflight = 0\n"
 	 "rx_inflight = 0\n"
 	 "send_order = plain\n"
-	 "blend_rate = 2.2e10\n"
+	 "blend_rate = 3.17e10\n"
 	 "mapping = linear\n"},
 };
 
