@@ -35,16 +35,11 @@ static double slowest(double t)
 	return m;
 }
 
+/* the same operator as compsched-mpi bench's: in is in front */
 static void over_op(void *in, void *inout, int *len, MPI_Datatype *dt)
 {
 	(void)dt;
-	const float *f = in;
-	float *b = inout;
-	for (size_t i = 0; i < (size_t)*len; i++, f += 4, b += 4) {
-		const float t = 1.0f - f[3];
-		for (int k = 0; k < 4; k++)
-			b[k] = f[k] + t * b[k];
-	}
+	cs_over((float *)inout, (const float *)in, (const float *)inout, (size_t)*len);
 }
 
 struct icet_strategy {

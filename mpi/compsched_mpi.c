@@ -707,15 +707,8 @@ static int run_mode(const struct args *a, struct cs_mpi_options *o)
 static void over_op(void *in, void *inout, int *len, MPI_Datatype *dt)
 {
 	(void)dt;
-	/* non-commutative: in comes from the lower ranks, which are in front;
-	 * premultiplied over, out = front + (1 - front alpha) back */
-	const float *f = in;
-	float *b = inout;
-	for (size_t i = 0; i < (size_t)*len; i++, f += 4, b += 4) {
-		const float t = 1.0f - f[3];
-		for (int k = 0; k < 4; k++)
-			b[k] = f[k] + t * b[k];
-	}
+	/* non-commutative: in comes from the lower ranks, which are in front */
+	cs_over((float *)inout, (const float *)in, (const float *)inout, (size_t)*len);
 }
 
 /* The start of part i of p pixels cut in n equal parts. */

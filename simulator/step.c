@@ -275,6 +275,11 @@ CS_KERNEL void cs__over(float *out, const float *front, const float *back, size_
 	}
 }
 
+void cs_over(float *out, const float *front, const float *back, size_t n)
+{
+	cs__over(out, front, back, n);
+}
+
 CS_KERNEL void cs__over_cut(float *out, const float *front, const float *back, size_t n,
                             float opaque)
 {

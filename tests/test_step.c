@@ -116,6 +116,13 @@ START_TEST(over_is_the_premultiplied_operator)
 	/* the cut keeps an opaque-enough front */
 	cs__over_cut(o, b, f, 1, 0.75f);
 	ck_assert_mem_eq(o, b, 16);
+	/* the public cs_over is this kernel, in place over its back too (as an
+	 * MPI_Op uses it) */
+	float p[8], q[8];
+	cs__over(p, f, b, 2);
+	memcpy(q, b, sizeof q);
+	cs_over(q, f, q, 2);
+	ck_assert_mem_eq(q, p, sizeof p);
 }
 END_TEST
 

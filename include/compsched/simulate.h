@@ -109,6 +109,12 @@ CS_API int32_t cs_layers_ranks(const cs_layers *l);
 CS_API int64_t cs_layers_width(const cs_layers *l);
 CS_API int64_t cs_layers_height(const cs_layers *l);
 
+/* front over back for n premultiplied float32 RGBA pixels into out
+ * (out = front + (1 - front alpha) back, channel by channel); out may be
+ * front or back itself.  The simulator's own kernel, for programs that
+ * composite beside it (an MPI_Op for MPI_Reduce_scatter, a reference). */
+CS_API void cs_over(float *out, const float *front, const float *back, size_t n);
+
 /* Rank r's pixels [begin, end) as float32 RGBA (4 (end - begin) floats),
  * blank pixels written as zeros. */
 CS_API enum cs_status cs_layers_read(cs_layers *l, int32_t rank, int64_t begin, int64_t end,

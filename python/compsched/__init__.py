@@ -26,6 +26,7 @@ __all__ = ["Error", "Schedule", "Cost", "Model", "plan", "sweep", "simulate", "a
 __version__ = _lib._config.VERSION
 
 _FORMATS = {"rgba32f": 0, "rgba16f": 1, "rgba8": 2}
+_EUNSUPPORTED = 2  # enum cs_status CS_EUNSUPPORTED: the algorithm cannot plan this N
 
 
 class Error(Exception):
@@ -352,10 +353,10 @@ def sweep(algorithms, ranks, pixels, model=None, frame=None):
     for a in algorithms:
         for n in ranks:
             err = _lib.Err()
-            if lib.cs_algorithm_supports(str(a).encode(), int(n), ctypes.byref(err)) != 0:
-                if err.status == 1 and b"unknown" in err.msg:
-                    _check(err.status, err)
-                continue
+            code = lib.cs_algorithm_supports(str(a).encode(), int(n), ctypes.byref(err))
+            if code == _EUNSUPPORTED:
+                continue  # this N, not the name: skipped, as the CLI does in a range
+            _check(code, err)
             s = plan(a, int(n), pixels)
             c = s.cost(m)
             t, pr, P = c.totals, c.prediction, float(s.pixels)

@@ -98,8 +98,9 @@ def test_cost_is_the_cli_cost(alg, n):
     for row, st in zip(rows, c.stages):
         assert (int(row[0]), int(row[1]), int(row[2]), int(row[3]), int(row[4])) == \
             (st["stage"], st["messages"], st["max_nsend"], st["max_nrecv"], st["max_partners"])
-    assert c.stages["time"].sum() == pytest.approx(p["t_comp_rank"], rel=1e-12) or \
-        c.stages["time"].sum() >= p["t_comp_rank"]
+    # equation 8 per stage, each the slowest rank's: their sum bounds the
+    # slowest rank's own sum from above
+    assert c.stages["time"].sum() >= p["t_comp_rank"] * (1 - 1e-12)
 
 
 def test_sweep_is_the_cli_sweep():
@@ -110,6 +111,8 @@ def test_sweep_is_the_cli_sweep():
                    frame=False)
     assert list(got.dtype.names) == head
     assert len(got) == len(text) - 1
+    with pytest.raises(cs.Error, match="fastest"):
+        cs.sweep(["fastest"], range(1, 4), 64)
     for line, row in zip(text[1:], got):
         cells = line.split("\t")
         assert cells[0] == row["algorithm"] and int(cells[1]) == row["ranks"]
