@@ -43,7 +43,7 @@ static enum cs_status say(struct cs_err *err, enum cs_status st, const char *fmt
 
 static const char *help =
 	"usage: mpirun -np N compsched-mpi SCHEDULE.json|-a ALGO -p WxH [options]\n"
-	"       mpirun -np N compsched-mpi calibrate [--format F]\n"
+	"       mpirun -np N compsched-mpi calibrate [--format F] [-p WxH]\n"
 	"       mpirun -np N compsched-mpi bench -p WxH [-a LIST] [--repeat R] [options]\n"
 	"Execute a schedule on the N ranks of the job (N must be the schedule's rank\n"
 	"count), gather the image on rank 0, and report per stage the exchange and\n"
@@ -72,7 +72,11 @@ static const char *help =
 	"  --calibrate         measure l_sendrecv, B_sendrecv, B_blend first and predict\n"
 	"                      with them (else the MODEL options or their defaults)\n"
 	"  --latency S, --bandwidth B, --blend-rate B   the model's machine\n"
-	"calibrate: ping-pong between ranks 0 and 1 and a blend micro-benchmark.\n"
+	"calibrate: ping-pong between ranks 0 and 1 (the others wait), a blend\n"
+	"micro-benchmark, and with 2 ranks or more every pair of ranks 2i, 2i+1\n"
+	"exchanging 4 MiB (with -p, half the image) at once: the aggregate rate a\n"
+	"platform file's\n"
+	"loopback_by_ranks takes (docs/network.md).\n"
 	"bench: each algorithm of LIST (default 2-3-swap,binary-swap,radix-k,direct-send)\n"
 	"and MPI_Reduce_scatter with a non-commutative over operator, same images, with\n"
 	"the calibrated model's prediction beside each.\n";
@@ -434,6 +438,55 @@ static void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net
 	struct cs_err err;
 	if (cs_mpi_calibrate(MPI_COMM_WORLD, fmt, net, measured_net, &err) != CS_OK)
 		die(&err);
+}
+
+/* The node's aggregate shared-memory rate when all the job's ranks move
+ * data at once (the `here` platform's loopback_by_ranks, docs/network.md):
+ * ranks 2i and 2i+1 exchange `bytes` each way, every pair at the same time
+ * (an odd last rank waits, as a rank without a partner in a stage does),
+ * 20 rounds after 2 to warm up; bytes received by all ranks per second of
+ * the slowest rank.  With -p, `bytes` is half the image, so that a rank's
+ * buffers are an image's size as in the composite (the rate falls by up to
+ * half once the ranks' data no longer fits in the caches: BENCHMARKS.md).
+ * 0 with one rank; -1 when out of memory or on an MPI error (every rank
+ * knows). */
+static double exchange_rate(int bytes)
+{
+	const int warm = 2, rounds = 20;
+	if (nranks < 2)
+		return 0;
+	char *s = malloc((size_t)bytes), *r = malloc((size_t)bytes);
+	int ok = s && r, all = 0;
+	if (s && r) {
+		memset(s, 1, (size_t)bytes);
+		memset(r, 0, (size_t)bytes);
+	}
+	MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+	double t = 0;
+	const int other = me ^ 1;
+	for (int i = 0; all && i < warm + rounds; i++) {
+		if (i == warm) {
+			MPI_Barrier(MPI_COMM_WORLD);
+			t = MPI_Wtime();
+		}
+		if (other < nranks) {
+			MPI_Request q[2];
+			if (MPI_Irecv(r, bytes, MPI_BYTE, other, 11, MPI_COMM_WORLD, &q[0]) != MPI_SUCCESS ||
+			    MPI_Isend(s, bytes, MPI_BYTE, other, 11, MPI_COMM_WORLD, &q[1]) != MPI_SUCCESS ||
+			    MPI_Waitall(2, q, MPI_STATUSES_IGNORE) != MPI_SUCCESS)
+				all = 0;
+		}
+	}
+	t = all ? MPI_Wtime() - t : -1;
+	free(s);
+	free(r);
+	double worst;
+	MPI_Allreduce(&t, &worst, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+	double failed = t < 0, any;
+	MPI_Allreduce(&failed, &any, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+	if (any != 0 || !(worst > 0))
+		return -1;
+	return (double)(nranks / 2 * 2) * bytes * rounds / worst;
 }
 
 /* ---- one run ------------------------------------------------------------- */
@@ -871,6 +924,21 @@ int main(int argc, char **argv)
 		snprintf(msg, sizeof msg, "%s", err.msg);
 		rc = 2;
 	}
+	/* calibrate's exchange: half the image of -p, else 4 MiB */
+	int xbytes = 4 << 20;
+	if (!rc && a.mode && strcmp(a.mode, "calibrate") == 0 && a.pixels) {
+		int64_t w, h;
+		if (parse_wxh(a.pixels, &w, &h, msg, sizeof msg))
+			rc = 2;
+		else if (w * h * (int64_t)cs_format_bytes(o.format) / 2 > INT_MAX ||
+		         w * h * (int64_t)cs_format_bytes(o.format) / 2 < 1) {
+			snprintf(msg, sizeof msg, "-p %s: half the image must be 1 to %d bytes", a.pixels,
+			         INT_MAX);
+			rc = 2;
+		} else {
+			xbytes = (int)(w * h * (int64_t)cs_format_bytes(o.format) / 2);
+		}
+	}
 	if ((rc = agree(rc, msg)) == 0) {
 		if (a.help) {
 			if (me == 0)
@@ -887,6 +955,16 @@ int main(int argc, char **argv)
 				printf("B_blend %.3g B/s (%s)\n", net.blend_rate, cs_format_name(o.format));
 				printf("as options: --latency %.3g --bandwidth %.3g --blend-rate %.3g\n",
 				       net.latency, net.bandwidth, net.blend_rate);
+			}
+			const double x = exchange_rate(xbytes);
+			if (x < 0) {
+				rc = 1;
+				if (me == 0)
+					fprintf(stderr, "compsched-mpi calibrate: the exchange failed\n");
+			} else if (me == 0 && x > 0) {
+				printf("B_exchange %.3g B/s (%d ranks in pairs, %d bytes each way at once, "
+				       "aggregate: a platform's loopback_by_ranks entry %d:%.3g)\n",
+				       x, nranks, xbytes, nranks, x);
 			}
 		} else if (a.mode) {
 			rc = bench_mode(&a, &o);

@@ -13,6 +13,8 @@
 enum cs_topo { CS_TOPO_CROSSBAR, CS_TOPO_TORUS, CS_TOPO_FAT_TREE, CS_TOPO_DRAGONFLY };
 enum cs_mapping { CS_MAP_LINEAR, CS_MAP_ROUND_ROBIN, CS_MAP_RANDOM, CS_MAP_FILE };
 
+#define CS_NET_MAX_LBR 64
+
 struct cs_platform {
 	char name[64];
 	enum cs_topo topo;
@@ -25,6 +27,11 @@ struct cs_platform {
 	double link_bandwidth, link_latency; /* per direction; seconds per hop */
 	double injection_bandwidth, ejection_bandwidth;
 	double loopback_bandwidth, loopback_latency; /* messages inside a node */
+	/* loopback_by_ranks: the loopback's rate when the node holds R ranks
+	 * (R increasing; cs__net_loopback) */
+	int32_t lbr_ranks[CS_NET_MAX_LBR];
+	double lbr_bandwidth[CS_NET_MAX_LBR];
+	int32_t nlbr;
 	double latency;                   /* per message, NIC and MPI software */
 	double send_overhead, recv_overhead; /* CPU seconds per message */
 	double eager_limit;               /* bytes; larger messages use rendezvous */
@@ -43,6 +50,11 @@ struct cs_platform {
  * length. */
 enum cs_status cs__net_map(const cs_platform *p, int32_t nranks, int32_t *node, int64_t *nnodes,
                            struct cs_err *err);
+
+/* The loopback bandwidth of a node that holds `ranks` ranks: a
+ * loopback_by_ranks entry, linear in R between two, the last one beyond
+ * the table, loopback_bandwidth below its first entry or without one. */
+double cs__net_loopback(const cs_platform *p, int64_t ranks);
 
 /* Resources: per node nic-out, nic-in, loopback and cpu, then the
  * topology's links. */

@@ -214,6 +214,65 @@ static enum cs_status set_mapping(cs_platform *p, const char *v, const char *at,
 	                "%smapping: '%s': expected linear, round-robin, random:SEED or file:PATH", at, v);
 }
 
+/* "R:B R:B ..." (spaces or commas between entries), R increasing, each
+ * R >= 2 (one rank sends nothing through its loopback); empty clears. */
+static enum cs_status set_loopback_by_ranks(cs_platform *p, const char *v, const char *at,
+                                            struct cs_err *err)
+{
+	int32_t rk[CS_NET_MAX_LBR];
+	double bw[CS_NET_MAX_LBR];
+	int32_t n = 0;
+	for (const char *s = v;;) {
+		while (*s == ' ' || *s == '\t' || *s == ',')
+			s++;
+		if (!*s)
+			break;
+		if (n == CS_NET_MAX_LBR)
+			return cs__fail(err, CS_EINVAL, "%sloopback_by_ranks: more than %d entries", at,
+			                CS_NET_MAX_LBR);
+		char *end;
+		errno = 0;
+		long r = strtol(s, &end, 10);
+		if (errno || end == s || *end != ':' || r < 2 || r > (1 << 20))
+			return cs__fail(err, CS_EINVAL,
+			                "%sloopback_by_ranks: entry %d: expected RANKS:BYTES_PER_S with "
+			                "RANKS an integer in 2..%d", at, (int)n + 1, 1 << 20);
+		if (n > 0 && r <= rk[n - 1])
+			return cs__fail(err, CS_EINVAL,
+			                "%sloopback_by_ranks: entry %d: %ld ranks after %d (increasing, "
+			                "one entry per rank count)", at, (int)n + 1, r, (int)rk[n - 1]);
+		const char *b = end + 1;
+		errno = 0;
+		double x = strtod(b, &end);
+		if (errno || end == b || (*end && *end != ' ' && *end != '\t' && *end != ',') ||
+		    !isfinite(x) || !(x > 0) || x > 1e18)
+			return cs__fail(err, CS_EINVAL,
+			                "%sloopback_by_ranks: entry %d: the bandwidth is not a number > 0 "
+			                "and <= 1e+18", at, (int)n + 1);
+		rk[n] = (int32_t)r;
+		bw[n++] = x;
+		s = end;
+	}
+	memcpy(p->lbr_ranks, rk, (size_t)n * sizeof *rk);
+	memcpy(p->lbr_bandwidth, bw, (size_t)n * sizeof *bw);
+	p->nlbr = n;
+	return CS_OK;
+}
+
+double cs__net_loopback(const cs_platform *p, int64_t ranks)
+{
+	const int32_t n = p->nlbr;
+	if (n == 0 || ranks < p->lbr_ranks[0])
+		return p->loopback_bandwidth;
+	for (int32_t i = 0; i + 1 < n; i++)
+		if (ranks < p->lbr_ranks[i + 1]) {
+			const double f = (double)(ranks - p->lbr_ranks[i]) /
+			                 (double)(p->lbr_ranks[i + 1] - p->lbr_ranks[i]);
+			return p->lbr_bandwidth[i] + f * (p->lbr_bandwidth[i + 1] - p->lbr_bandwidth[i]);
+		}
+	return p->lbr_bandwidth[n - 1];
+}
+
 static enum cs_status set_field(cs_platform *p, const char *key, const char *v, const char *at,
                                 struct cs_err *err)
 {
@@ -228,6 +287,8 @@ static enum cs_status set_field(cs_platform *p, const char *key, const char *v, 
 		return set_topology(p, v, at, err);
 	if (strcmp(key, "mapping") == 0)
 		return set_mapping(p, v, at, err);
+	if (strcmp(key, "loopback_by_ranks") == 0)
+		return set_loopback_by_ranks(p, v, at, err);
 	if (strcmp(key, "send_order") == 0) {
 		if (strcmp(v, "plain") == 0)
 			p->order = CS_ORDER_PLAIN;
@@ -390,6 +451,16 @@ void cs_platform_free(cs_platform *p)
 
 const char *cs_platform_name(const cs_platform *p) { return p->name; }
 
+/* The shortest form that reads back to the same double. */
+static void shortest(char *num, size_t cap, double x)
+{
+	for (int prec = 1; prec <= 17; prec++) {
+		snprintf(num, cap, "%.*g", prec, x);
+		if (strtod(num, NULL) == x)
+			break;
+	}
+}
+
 enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *err)
 {
 	fprintf(f, "name = %s\n", p->name);
@@ -418,16 +489,19 @@ enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *e
 		if (fd->type == F_INT)
 			fprintf(f, "%s = %d\n", fd->key, (int)*(const int32_t *)(const void *)((const char *)p + fd->off));
 		else {
-			/* the shortest form that reads back to the same double */
-			const double x = *dfield((cs_platform *)p, fd);
 			char num[40];
-			for (int prec = 1; prec <= 17; prec++) {
-				snprintf(num, sizeof num, "%.*g", prec, x);
-				if (strtod(num, NULL) == x)
-					break;
-			}
+			shortest(num, sizeof num, *dfield((cs_platform *)p, fd));
 			fprintf(f, "%s = %s\n", fd->key, num);
 		}
+	}
+	if (p->nlbr > 0) {
+		fprintf(f, "loopback_by_ranks =");
+		for (int32_t i = 0; i < p->nlbr; i++) {
+			char num[40];
+			shortest(num, sizeof num, p->lbr_bandwidth[i]);
+			fprintf(f, " %d:%s", (int)p->lbr_ranks[i], num);
+		}
+		fprintf(f, "\n");
 	}
 	fprintf(f, "send_order = %s\n", p->order == CS_ORDER_STAGGERED ? "staggered" : "plain");
 	switch (p->mapping) {

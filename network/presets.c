@@ -156,20 +156,31 @@ static const struct preset {
 	 "blend_rate = 1.2e9\n"
 	 "mapping = linear\n"},
 	{"here", "this machine: every rank on one node of 2 cores, shared memory",
-	 /* Measured here: `mpirun -np 2 compsched-mpi calibrate` three times on
-	  * this 2-core EPYC VM (Open MPI 4.1.4, vader with single-copy off, as
-	  * the test suite runs it), the median of each figure, on 2026-12-16:
-	  * ping-pong latency 4.08e-7 s (runs gave 4.08e-7, 4.07e-7, 4.26e-7),
-	  * bandwidth 1.96e10 B/s (2.06e10, 1.73e10, 1.96e10), blend 3.17e10 B/s
-	  * of input (3.03e10, 3.21e10, 3.17e10).  The machine is not what it
-	  * was when first measured (4.27e-7 s, 8.02e9 B/s, 2.2e10 B/s): the
-	  * earlier executor's binary, re-run the same day, gave 2.02e10 to
-	  * 2.05e10 B/s too (BENCHMARKS.md, the here platform).  Every rank on
-	  * one node: messages cross the node's loopback, which the ranks share
-	  * as they share memory bandwidth; blends share the two cores.  The
-	  * network fields are not used by a one-node machine and repeat the
-	  * loopback's.  vader's eager limit is 4 KiB (btl_vader_eager_limit,
-	  * `ompi_info --all`). */
+	 /* Measured here: `bench/here_calibrate.sh` (ROUNDS=5) on 2026-12-16,
+	  * this 2-core EPYC VM, Open MPI 4.1.4, vader with single-copy off as
+	  * the test suite runs it; `mpirun -np R compsched-mpi calibrate -p
+	  * 1024x768` five times for each R = 2..8, the medians (the runs are in
+	  * BENCHMARKS.md, the here platform).  At R = 2: ping-pong latency
+	  * 4.18e-7 s (runs 4.12e-7 to 4.22e-7), bandwidth 1.96e10 B/s (1.96e10
+	  * to 1.97e10), blend 2.94e10 B/s of input (2.79e10 to 3.05e10).  (The
+	  * machine is not what it was when first measured: 4.27e-7 s, 8.02e9
+	  * B/s, 2.2e10 B/s; the earlier executor's binary gave 2.0e10 B/s too.)
+	  * Every rank on one node: messages cross the node's loopback, which
+	  * the ranks share as they share memory bandwidth and the cores that
+	  * copy; blends share the two cores.
+	  *
+	  * loopback_by_ranks: the aggregate rate of all R ranks exchanging half
+	  * a 1024x768 rgba32f image (6291456 B) each way in pairs at once
+	  * (calibrate's B_exchange), which falls as the ranks outnumber the
+	  * cores: a message through vader's shared segment moves only while its
+	  * sender and its receiver copy, each on a core, and a waiting rank
+	  * still takes its turn (a ping-pong of two ranks falls from 1.96e10
+	  * B/s to 2.3e9 when six others wait, calibrate at R = 8).  The model
+	  * does not derive this from the scheduler: it takes the measured rate
+	  * (medians; the runs spread by up to 1.7 times at R = 5).  Beyond R =
+	  * 8 the last entry holds (not measured).  The network fields are not
+	  * used by a one-node machine and repeat the loopback's.  vader's eager
+	  * limit is 4 KiB (btl_vader_eager_limit, `ompi_info --all`). */
 	 "name = here\n"
 	 "topology = crossbar\n"
 	 "ranks_per_node = 1048576\n"
@@ -177,17 +188,18 @@ static const struct preset {
 	 "link_bandwidth = 1.96e10\n"
 	 "injection_bandwidth = 1.96e10\n"
 	 "ejection_bandwidth = 1.96e10\n"
-	 "latency = 4.08e-7\n"
+	 "latency = 4.18e-7\n"
 	 "link_latency = 0\n"
 	 "loopback_bandwidth = 1.96e10\n"
-	 "loopback_latency = 4.08e-7\n"
+	 "loopback_latency = 4.18e-7\n"
+	 "loopback_by_ranks = 2:1.9e10 3:1.61e10 4:1.26e10 5:7.14e9 6:8.24e9 7:6.31e9 8:6.99e9\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"
 	 "eager_limit = 4096\n"
 	 "tx_inflight = 0\n"
 	 "rx_inflight = 0\n"
 	 "send_order = plain\n"
-	 "blend_rate = 3.17e10\n"
+	 "blend_rate = 2.94e10\n"
 	 "mapping = linear\n"},
 };
 

@@ -1088,15 +1088,16 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	for (int64_t i = 0; i < S.nnodes; i++) {
 		capacity[res_id(&S, CS_RES_NIC_OUT, i)] = p->injection_bandwidth;
 		capacity[res_id(&S, CS_RES_NIC_IN, i)] = p->ejection_bandwidth;
-		capacity[res_id(&S, CS_RES_LOOP, i)] = p->loopback_bandwidth;
 		capacity[res_id(&S, CS_RES_CPU, i)] = p->cores_per_node;
 	}
 	for (int64_t l = 0; l < S.nres - S.link0; l++)
 		capacity[S.link0 + l] = cs__net_link_capacity(p, S.nnodes, l);
 	for (int32_t r = 0; r < S.n; r++)
 		per_node[S.node[r]]++;
-	for (int64_t i = 0; i < S.nnodes; i++)
+	for (int64_t i = 0; i < S.nnodes; i++) {
 		S.shared_cpu[i] = per_node[i] > p->cores_per_node;
+		capacity[res_id(&S, CS_RES_LOOP, i)] = cs__net_loopback(p, per_node[i]);
+	}
 	free(per_node);
 	S.fn = cs__fn_new(S.nres, capacity);
 	t->nranks = S.n;

@@ -244,6 +244,24 @@ START_TEST(calibrate_and_bench_run)
 	struct run r = mpirun(2, ARGS("calibrate"));
 	ck_assert_msg(r.status == 0, "%s", r.err);
 	free(r.err);
+	/* the exchange of all ranks in pairs, half the -p image each way: 64 x
+	 * 48 x 16 B / 2; its rate, the loopback_by_ranks entry for 3 ranks */
+	char out[] = "/tmp/cs-mpi-cal-XXXXXX";
+	ck_assert(close(mkstemp(out)) == 0);
+	r = mpirun_of("COMPSCHED_MPI", 3, ARGS("calibrate", "-p", "64x48"), out);
+	ck_assert_msg(r.status == 0, "%s", r.err);
+	free(r.err);
+	char *text = read_text(out);
+	const char *x = strstr(text, "B_exchange ");
+	ck_assert_msg(x && strstr(x, "(3 ranks in pairs, 24576 bytes each way at once"), "%s", text);
+	ck_assert_msg(strtod(x + 11, NULL) > 0, "%s", text);
+	ck_assert_msg(strstr(x, "loopback_by_ranks entry 3:"), "%s", text);
+	free(text);
+	unlink(out);
+	r = mpirun(2, ARGS("calibrate", "-p", "0x48"));
+	ck_assert_int_eq(r.status, 2);
+	ck_assert_msg(strstr(r.err, "-p: '0x48'"), "%s", r.err);
+	free(r.err);
 	r = mpirun(4, ARGS("bench", "-p", "64x48", "--repeat", "2"));
 	ck_assert_msg(r.status == 0, "%s", r.err);
 	free(r.err);

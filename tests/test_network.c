@@ -483,6 +483,42 @@ START_TEST(rendezvous)
 }
 END_TEST
 
+START_TEST(loopback_by_ranks)
+{
+	/* Direct send with every rank on one node and blends free: stage 1 is
+	 * N (N - 1) messages of P / N pixels sharing the node's loopback,
+	 * whose rate is the table's at the node's rank count (docs/network.md):
+	 * an entry, linear between two, the last beyond, loopback_bandwidth
+	 * below the first. */
+	static const struct {
+		int32_t n;
+		const char *table;
+		double rate;
+	} cases[] = {
+		{2, "2:1e9 4:4e8", 1e9},  {4, "2:1e9 4:4e8", 4e8}, {3, "2:1e9 4:4e8", 7e8},
+		{6, "2:1e9 4:4e8", 4e8},  {2, "4:4e8", 2e9},        {3, "", 2e9},
+		{3, "2:1e9,3:5e8", 5e8},
+	};
+	const int64_t P = 3 * 4 * 1024;
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		cs_platform *p = preset("crossbar");
+		set(p, "ranks_per_node", "8");
+		set(p, "cores_per_node", "8");
+		set(p, "loopback_bandwidth", "2e9");
+		set(p, "loopback_latency", "0");
+		set(p, "blend_rate", "1e18");
+		set(p, "loopback_by_ranks", cases[i].table);
+		cs_schedule *s = plan_ok("direct-send", cases[i].n, P, 1);
+		cs_timing *t = timed(s, p, false);
+		const double bytes = (double)cases[i].n * (cases[i].n - 1) * (double)(P / cases[i].n) * 16;
+		REQUIRE_CLOSE(cs_timing_stage(t, 1)->exchange, bytes / cases[i].rate, 1e-9);
+		cs_timing_free(t);
+		cs_schedule_free(s);
+		cs_platform_free(p);
+	}
+}
+END_TEST
+
 START_TEST(platforms)
 {
 	struct cs_err err;
@@ -518,6 +554,12 @@ START_TEST(platforms)
 		{"mapping", "random:x", "mapping: 'random:x'"},
 		{"send_order", "random", "send_order: 'random'"},
 		{"colour", "blue", "'colour': unknown field"},
+		{"loopback_by_ranks", "1:1e9", "loopback_by_ranks: entry 1: expected RANKS:BYTES_PER_S"},
+		{"loopback_by_ranks", "2:1e9 x", "loopback_by_ranks: entry 2: expected RANKS"},
+		{"loopback_by_ranks", "4:1e9 2:1e9", "loopback_by_ranks: entry 2: 2 ranks after 4"},
+		{"loopback_by_ranks", "2:-1", "loopback_by_ranks: entry 1: the bandwidth"},
+		{"loopback_by_ranks", "2:1e9x", "loopback_by_ranks: entry 1: the bandwidth"},
+		{"loopback_by_ranks", "2:", "loopback_by_ranks: entry 1: the bandwidth"},
 	};
 	p = preset("xt4");
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
@@ -763,6 +805,7 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, plain_order_converges);
 	tcase_add_test(tc, rendezvous);
 	tcase_add_test(tc, platforms);
+	tcase_add_test(tc, loopback_by_ranks);
 	suite_add_tcase(s, tc);
 	SRunner *sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);
