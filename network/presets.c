@@ -177,7 +177,7 @@ static const struct preset {
 	  * still takes its turn (a ping-pong of two ranks falls from 1.96e10
 	  * B/s to 2.3e9 when six others wait, calibrate at R = 8).  The model
 	  * does not derive this from the scheduler: it takes the measured rate
-	  * (medians; the runs spread by up to 1.7 times at R = 5).  Beyond R =
+	  * (medians; the runs spread by up to 2.2 times, at R = 3).  Beyond R =
 	  * 8 the last entry holds (not measured).  The network fields are not
 	  * used by a one-node machine and repeat the loopback's.  vader's eager
 	  * limit is 4 KiB (btl_vader_eager_limit, `ompi_info --all`). */
