@@ -84,10 +84,12 @@ static const struct preset {
 	 "ejection_bandwidth = 25e9\n"
 	 "latency = 1e-6\n"
 	 "link_latency = 1e-7    # a Quantum switch traversal is 130 ns (data sheet)\n"
-	 /* intra-node: measured here, compsched-mpi calibrate's ping-pong on the
-	  * EPYC machine of BENCHMARKS.md (see `here`) */
-	 "loopback_bandwidth = 8.02e9\n"
-	 "loopback_latency = 4.27e-7\n"
+	 /* intra-node: measured here, compsched-mpi calibrate's ping-pong of two
+	  * ranks on the EPYC machine of BENCHMARKS.md (`here`, 2026-12-16): a
+	  * stand-in for one socket's shared memory; 8 ranks on 128 cores are
+	  * not oversubscribed, so no loopback_by_ranks */
+	 "loopback_bandwidth = 1.96e10\n"
+	 "loopback_latency = 4.18e-7\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"
 	 /* UCX switches to rendezvous (zero-copy get) above about 8 KiB on
@@ -97,9 +99,8 @@ static const struct preset {
 	 "tx_inflight = 0\n"
 	 "rx_inflight = 0\n"
 	 "send_order = plain\n"
-	 /* measured here: the over kernel at 871 Mpixel/s from memory, two
-	  * input pixels of 16 B each (BENCHMARKS.md, blend kernel) */
-	 "blend_rate = 2.79e10\n"
+	 /* measured here: calibrate's blend of two dense sources (`here`) */
+	 "blend_rate = 2.94e10\n"
 	 "mapping = linear\n"},
 	{"dragonfly", "a Slingshot-class dragonfly: 17 groups of 16 routers, 8 nodes a router",
 	 /* HPE Cray EX / Slingshot: Rosetta switches of 64 ports at 200 Gb/s
@@ -120,15 +121,15 @@ static const struct preset {
 	 "ejection_bandwidth = 25e9\n"
 	 "latency = 1.5e-6\n"
 	 "link_latency = 1.5e-7   # Rosetta traversal about 350 ns worst case (De Sensi et al.)\n"
-	 "loopback_bandwidth = 8.02e9  # measured here, as fat-tree\n"
-	 "loopback_latency = 4.27e-7\n"
+	 "loopback_bandwidth = 1.96e10  # measured here, as fat-tree\n"
+	 "loopback_latency = 4.18e-7\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"
 	 "eager_limit = 16384   # Cray MPICH's MPICH_GNI/OFI default eager threshold (Cray MPICH man page)\n"
 	 "tx_inflight = 0\n"
 	 "rx_inflight = 0\n"
 	 "send_order = plain\n"
-	 "blend_rate = 2.79e10  # measured here, as fat-tree\n"
+	 "blend_rate = 2.94e10  # measured here, as fat-tree\n"
 	 "mapping = linear\n"},
 	{"crossbar", "equation 8's machine: each rank its own full-duplex link into a non-blocking switch",
 	 /* The contention-free case and the check against equation 8: one rank
