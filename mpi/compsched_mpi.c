@@ -74,9 +74,8 @@ static const char *help =
 	"  --latency S, --bandwidth B, --blend-rate B   the model's machine\n"
 	"calibrate: ping-pong between ranks 0 and 1 (the others wait), a blend\n"
 	"micro-benchmark, and with 2 ranks or more every pair of ranks 2i, 2i+1\n"
-	"exchanging 4 MiB (with -p, half the image) at once: the aggregate rate a\n"
-	"platform file's\n"
-	"loopback_by_ranks takes (docs/network.md).\n"
+	"exchanging 4 MiB (with -p, half the image) at once: B_exchange, the\n"
+	"aggregate rate a platform's loopback_by_ranks takes (docs/network.md).\n"
 	"bench: each algorithm of LIST (default 2-3-swap,binary-swap,radix-k,direct-send)\n"
 	"and MPI_Reduce_scatter with a non-commutative over operator, same images, with\n"
 	"the calibrated model's prediction beside each.\n";
@@ -446,8 +445,8 @@ static void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net
  * (an odd last rank waits, as a rank without a partner in a stage does),
  * 20 rounds after 2 to warm up; bytes received by all ranks per second of
  * the slowest rank.  With -p, `bytes` is half the image, so that a rank's
- * buffers are an image's size as in the composite (the rate falls by up to
- * half once the ranks' data no longer fits in the caches: BENCHMARKS.md).
+ * two buffers are an image's size, as its data is in the composite (the
+ * rate depends on how much memory the copies touch, through the caches).
  * 0 with one rank; -1 when out of memory or on an MPI error (every rank
  * knows). */
 static double exchange_rate(int bytes)
