@@ -22,7 +22,7 @@ import numpy as np
 from . import _lib
 from ._lib import lib
 
-__all__ = ["Error", "Schedule", "Cost", "Model", "plan", "sweep", "simulate", "algorithms"]
+__all__ = ["Error", "Schedule", "Cost", "Model", "plan", "choose", "sweep", "simulate", "algorithms"]
 __version__ = _lib._config.VERSION
 
 _FORMATS = {"rgba32f": 0, "rgba16f": 1, "rgba8": 2}
@@ -294,24 +294,39 @@ class Cost:
                 f"{self.prediction['t_comp']:.6g} s>")
 
 
-def plan(algorithm, n, pixels, order=None, k=None, k_target=None, k_rule=None):
-    """Plan `algorithm` (see algorithms(), or "auto" by equation 10) for n
-    ranks over pixels = (width, height) or a pixel count; order the
-    visibility order front to back (default 0..n-1); k radix-k's factors,
-    or k_target and k_rule ("minigraphics", "icet") to choose them."""
+def _params(algorithm, n, pixels, order, keep):
     if isinstance(pixels, (tuple, list)):
         w, h = (int(x) for x in pixels)
     else:
         w, h = int(pixels), 1
-    err = _lib.Err()
     p = _lib.PlanParams(algorithm=str(algorithm).encode(), ranks=int(n), width=w, height=h)
-    keep = []
     if order is not None:
         o = np.ascontiguousarray(order, dtype=np.int32)
         if o.shape != (int(n),):
             raise Error(1, f"order: {o.size} ranks, need {int(n)}")
         keep.append(o)
         p.order = o.ctypes.data_as(ctypes.POINTER(ctypes.c_int32))
+    return p
+
+
+def plan(algorithm, n, pixels, order=None, k=None, k_target=None, k_rule=None, model=None,
+         platform=None, engine="flow", **fields):
+    """Plan `algorithm` (see algorithms(), or "auto": choose()'s pick) for n
+    ranks over pixels = (width, height) or a pixel count; order the
+    visibility order front to back (default 0..n-1); k radix-k's factors,
+    or k_target and k_rule ("minigraphics", "icet") to choose them.  model,
+    platform, engine and the platform's field overrides go with "auto"
+    only (see choose())."""
+    if str(algorithm) == "auto":
+        if k is not None or k_target is not None or k_rule is not None:
+            raise Error(1, "plan: k, k_target and k_rule go with radix-k, not with 'auto'")
+        return choose(n, pixels, order=order, model=model, platform=platform, engine=engine,
+                      **fields)[0]
+    if model is not None or platform is not None or fields:
+        raise Error(1, "plan: model, platform and platform fields apply to 'auto' only")
+    err = _lib.Err()
+    keep = []
+    p = _params(algorithm, n, pixels, order, keep)
     if k is not None:
         kk = np.ascontiguousarray(k, dtype=np.int32)
         keep.append(kk)
@@ -324,10 +339,60 @@ def plan(algorithm, n, pixels, order=None, k=None, k_target=None, k_rule=None):
         _check(lib.cs_k_rule_from_name(str(k_rule).encode(), ctypes.byref(r), ctypes.byref(err)), err)
         p.k_rule = r.value
     out = ctypes.c_void_p()
-    if str(algorithm) == "auto":
-        raise Error(1, "plan: 'auto' chooses by a model: use the command line's -a auto")
     _check(lib.cs_plan(ctypes.byref(p), ctypes.byref(out), ctypes.byref(err)), err)
     return Schedule(out.value)
+
+
+CANDIDATE_DTYPE = np.dtype([("algorithm", "U32"), ("k", "O"), ("skipped", "?"),
+                            ("messages", "i8"), ("stages", "i4"), ("nsendrecv", "i8"),
+                            ("psendrecv", "i8"), ("pblend", "i8"), ("pixels_moved", "i8"),
+                            ("t_comp", "f8"), ("t_comp_rank", "f8"), ("simulated", "f8")])
+
+
+def choose(n, pixels, order=None, model=None, platform=None, engine="flow", **fields):
+    """The CLI's -a auto: every algorithm that takes n (radix-k once per
+    factor list its rules give) ranked by equation 10 under model, or, with
+    platform (a preset name or a platform file; fields override its
+    fields, as `--set` does), by the simulated makespan on it.  Returns
+    (the fastest's Schedule, the candidates fastest first as a structured
+    array: k radix-k's factors (a tuple, empty otherwise), skipped those
+    with too many messages to plan, equation 10's t_comp and equation 8's
+    t_comp_rank in seconds, simulated the makespan (0 without platform))."""
+    err = _lib.Err()
+    keep = []
+    p = _params("auto", n, pixels, order, keep)
+    net = _model(model)._net()
+    why = _lib.Choice()
+    out = ctypes.c_void_p()
+    if platform is None:
+        if fields or engine != "flow":
+            raise Error(1, "choose: engine and platform fields need a platform")
+        _check(lib.cs_plan_auto(ctypes.byref(p), ctypes.byref(net), ctypes.byref(why),
+                                ctypes.byref(out), ctypes.byref(err)), err)
+    else:
+        engines = {"flow": 0, "simgrid": 1}
+        if engine not in engines:
+            raise Error(1, f"engine: '{engine}': expected flow or simgrid")
+        pf = ctypes.c_void_p()
+        _check(lib.cs_platform_open(str(platform).encode(), ctypes.byref(pf), ctypes.byref(err)),
+               err)
+        try:
+            for key, v in fields.items():
+                _check(lib.cs_platform_set(pf, key.encode(), str(v).encode(), ctypes.byref(err)),
+                       err)
+            o = _lib.TimeOptions(net.bytes_per_pixel, False, False, 0, engines[engine])
+            _check(lib.cs_plan_auto_on(ctypes.byref(p), ctypes.byref(net), pf, ctypes.byref(o),
+                                       ctypes.byref(why), ctypes.byref(out), ctypes.byref(err)),
+                   err)
+        finally:
+            lib.cs_platform_free(pf)
+    rows = []
+    for i in range(why.count):
+        c = why.c[i]
+        rows.append((c.algorithm.decode(), tuple(c.k[:c.nk]), c.skipped, c.messages, c.stages,
+                     c.nsendrecv, c.psendrecv, c.pblend, c.pixels_moved, c.predicted.t_comp,
+                     c.predicted.t_comp_rank, c.simulated))
+    return Schedule(out.value), np.array(rows, CANDIDATE_DTYPE)
 
 
 SWEEP_DTYPE = np.dtype([("algorithm", "U32"), ("ranks", "i4"), ("stages", "i4"),

@@ -97,6 +97,24 @@ class StageTime(ctypes.Structure):
                 ("slowest", ctypes.c_double), ("link", ResourceLoad), ("nic", ResourceLoad)]
 
 
+RADIX_K_MAX_FACTORS = 32  # CS_RADIX_K_MAX_FACTORS, compsched/schedule.h
+CHOOSE_MAX = 96  # CS_CHOOSE_MAX, compsched/choose.h
+
+
+class Candidate(ctypes.Structure):
+    _fields_ = [("algorithm", ctypes.c_char_p), ("k", ctypes.c_int32 * RADIX_K_MAX_FACTORS),
+                ("nk", ctypes.c_size_t), ("skipped", ctypes.c_bool),
+                ("messages", ctypes.c_int64), ("stages", ctypes.c_int32),
+                ("nsendrecv", ctypes.c_int64), ("psendrecv", ctypes.c_int64),
+                ("pblend", ctypes.c_int64), ("pixels_moved", ctypes.c_int64),
+                ("predicted", Prediction), ("simulated", ctypes.c_double)]
+
+
+class Choice(ctypes.Structure):
+    _fields_ = [("by_simulation", ctypes.c_bool), ("count", ctypes.c_size_t),
+                ("c", Candidate * CHOOSE_MAX)]
+
+
 def _open():
     tried = []
     for path in (os.environ.get("COMPSCHED_LIBRARY"), _config.LIBRARY,
@@ -130,6 +148,9 @@ def _decl(name, restype, *argtypes):
 for _name, _res, _args in [
     ("cs_status_str", ctypes.c_char_p, [ctypes.c_int]),
     ("cs_plan", ctypes.c_int, [P(PlanParams), P(vp), ERR]),
+    ("cs_plan_auto", ctypes.c_int, [P(PlanParams), P(Net), P(Choice), P(vp), ERR]),
+    ("cs_plan_auto_on", ctypes.c_int,
+     [P(PlanParams), P(Net), vp, P(TimeOptions), P(Choice), P(vp), ERR]),
     ("cs_algorithm_count", sz, []),
     ("cs_algorithm_name", ctypes.c_char_p, [sz]),
     ("cs_algorithm_supports", ctypes.c_int, [ctypes.c_char_p, i32, ERR]),

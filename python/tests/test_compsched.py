@@ -47,6 +47,45 @@ def test_plan_save_load_round_trip_is_the_cli_file(tmp_path):
     assert (s.algorithm, s.ranks, s.width, s.height, s.pixels) == ("tree", 5, 640, 480, 640 * 480)
 
 
+def test_auto_is_the_cli_choice(tmp_path):
+    """plan("auto") and choose() pick what `compsched plan -a auto` picks,
+    by equation 10 or, with a platform, by the simulated time, and list
+    the candidates in the CLI's order."""
+    cases = [((7, (1024, 768)), {}, []),
+             ((12, (640, 480)), {"model": {"bandwidth": 1e8}}, ["--bandwidth", "1e8"]),
+             ((8, (256, 256)), {"platform": "here"}, ["--platform", "here"]),
+             ((8, (256, 256)), {"platform": "xt4", "ranks_per_node": 1},
+              ["--platform", "xt4", "--ranks-per-node", "1"])]
+    for (n, px), kw, flags in cases:
+        cli = tmp_path / "cli.json"
+        p = run("plan", "-a", "auto", "-n", str(n), "-p", f"{px[0]}x{px[1]}", *flags, "--explain",
+                "-o", str(cli))
+        s, cand = cs.choose(n, px, **kw)
+        ours = tmp_path / "py.json"
+        cs.plan("auto", n, px, **kw).save(ours)
+        assert ours.read_bytes() == cli.read_bytes()
+        s.save(ours)
+        assert ours.read_bytes() == cli.read_bytes()
+        # the --explain table's rows: rank, name, k, ..., in the same order
+        rows = [ln.split() for ln in p.stderr.splitlines() + p.stdout.splitlines()
+                if re.match(r"^\s+\d+\s+[a-z0-9-]+\s", ln)]
+        assert [r[1] for r in rows] == list(cand["algorithm"])
+        assert [r[2] for r in rows] == [",".join(map(str, k)) or "-" for k in cand["k"]]
+        planned = cand[~cand["skipped"]]
+        key = planned["simulated"] if "platform" in kw else planned["t_comp"]
+        assert (np.diff(key) >= 0).all()
+        assert ((planned["simulated"] > 0) == ("platform" in kw)).all()
+        assert cand["algorithm"][0] == s.algorithm
+    with pytest.raises(cs.Error, match="apply to 'auto' only"):
+        cs.plan("binary-swap", 4, 64, platform="xt4")
+    with pytest.raises(cs.Error, match="need a platform"):
+        cs.choose(4, 64, ranks_per_node=2)
+    with pytest.raises(cs.Error, match="not a preset"):
+        cs.plan("auto", 4, 64, platform="xt5")
+    with pytest.raises(cs.Error, match="ranks_per_node"):
+        cs.choose(4, 64, platform="xt4", ranks_per_node=0)
+
+
 def test_records_are_the_golden_schedule():
     path = os.path.join(SOURCE, "schedules", "2-3-swap-n7-1024x1024.json")
     gold = json.load(open(path))
