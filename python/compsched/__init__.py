@@ -2,8 +2,8 @@
 
 A thin layer over the installed libcompsched (no second implementation of
 anything): plan a schedule, read its records as numpy structured arrays,
-evaluate the paper's cost model, sweep N, simulate on your own images and
-time the schedule on a modeled network.
+evaluate the paper's cost model, sweep N, choose the algorithm (-a auto),
+simulate on your own images and time the schedule on a modeled network.
 
     >>> import compsched
     >>> s = compsched.plan("2-3-swap", 7, (1024, 1024))
