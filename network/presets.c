@@ -162,7 +162,7 @@ static const struct preset {
 	  * the test suite runs it; `mpirun -np R compsched-mpi calibrate -p
 	  * 1024x768` five times for each R = 2..8, the medians (the runs are in
 	  * BENCHMARKS.md, the here platform).  At R = 2: ping-pong latency
-	  * 4.18e-7 s (runs 4.12e-7 to 4.22e-7), bandwidth 1.96e10 B/s (1.96e10
+	  * 4.18e-7 s (runs 4.12e-7 to 4.22e-7), bandwidth 1.96e10 B/s (1.90e10
 	  * to 1.97e10), blend 2.94e10 B/s of input (2.79e10 to 3.05e10).  (The
 	  * machine is not what it was when first measured: 4.27e-7 s, 8.02e9
 	  * B/s, 2.2e10 B/s; the earlier executor's binary gave 2.0e10 B/s too.)
