@@ -476,16 +476,15 @@ static double exchange_rate(int bytes)
 				all = 0;
 		}
 	}
-	t = all ? MPI_Wtime() - t : -1;
+	/* the slowest rank's time, and whether any rank failed */
+	const double mine[2] = {all ? MPI_Wtime() - t : 0, !all};
 	free(s);
 	free(r);
-	double worst;
-	MPI_Allreduce(&t, &worst, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-	double failed = t < 0, any;
-	MPI_Allreduce(&failed, &any, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-	if (any != 0 || !(worst > 0))
+	double worst[2];
+	MPI_Allreduce(mine, worst, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+	if (worst[1] != 0 || !(worst[0] > 0))
 		return -1;
-	return (double)(nranks / 2 * 2) * bytes * rounds / worst;
+	return (double)(nranks / 2 * 2) * bytes * rounds / worst[0];
 }
 
 /* ---- one run ------------------------------------------------------------- */
@@ -927,15 +926,17 @@ int main(int argc, char **argv)
 	int xbytes = 4 << 20;
 	if (!rc && a.mode && strcmp(a.mode, "calibrate") == 0 && a.pixels) {
 		int64_t w, h;
-		if (parse_wxh(a.pixels, &w, &h, msg, sizeof msg))
-			rc = 2;
-		else if (w * h * (int64_t)cs_format_bytes(o.format) / 2 > INT_MAX ||
-		         w * h * (int64_t)cs_format_bytes(o.format) / 2 < 1) {
-			snprintf(msg, sizeof msg, "-p %s: half the image must be 1 to %d bytes", a.pixels,
-			         INT_MAX);
+		if (parse_wxh(a.pixels, &w, &h, msg, sizeof msg)) {
 			rc = 2;
 		} else {
-			xbytes = (int)(w * h * (int64_t)cs_format_bytes(o.format) / 2);
+			const int64_t half = w * h * (int64_t)cs_format_bytes(o.format) / 2;
+			if (half < 1 || half > INT_MAX) {
+				snprintf(msg, sizeof msg, "-p %s: half the image must be 1 to %d bytes",
+				         a.pixels, INT_MAX);
+				rc = 2;
+			} else {
+				xbytes = (int)half;
+			}
 		}
 	}
 	if ((rc = agree(rc, msg)) == 0) {
