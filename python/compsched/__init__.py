@@ -80,6 +80,30 @@ def _model(model):
     raise TypeError("model: a compsched.Model, a dict of its fields, or None")
 
 
+_ENGINES = {"flow": 0, "simgrid": 1}  # enum cs_engine
+
+
+def _engine(engine):
+    if engine not in _ENGINES:
+        raise Error(1, f"engine: '{engine}': expected flow or simgrid")
+    return _ENGINES[engine]
+
+
+def _platform(platform, fields):
+    """A platform handle (a preset name or a platform file) with the field
+    overrides applied, as `--set` does; the caller frees it with
+    lib.cs_platform_free."""
+    pf, err = ctypes.c_void_p(), _lib.Err()
+    _check(lib.cs_platform_open(str(platform).encode(), ctypes.byref(pf), ctypes.byref(err)), err)
+    try:
+        for k, v in fields.items():
+            _check(lib.cs_platform_set(pf, k.encode(), str(v).encode(), ctypes.byref(err)), err)
+    except Error:
+        lib.cs_platform_free(pf)
+        raise
+    return pf
+
+
 MESSAGE_DTYPE = np.dtype([("stage", "i4"), ("src", "i4"), ("dst", "i4"), ("begin", "i8"),
                           ("end", "i8")])
 BLEND_DTYPE = np.dtype([("stage", "i4"), ("rank", "i4"), ("begin", "i8"), ("end", "i8"),
@@ -237,17 +261,12 @@ class Schedule:
         preset name (xt4, fat-tree, dragonfly, crossbar, here) or a platform
         file, fields overrides of its fields (ranks_per_node=4, ...).
         Returns (makespan in seconds, per-stage structured array)."""
-        pf, err = ctypes.c_void_p(), _lib.Err()
-        _check(lib.cs_platform_open(str(platform).encode(), ctypes.byref(pf), ctypes.byref(err)), err)
+        err = _lib.Err()
+        code = _engine(engine)
+        pf = _platform(platform, fields)
         t = ctypes.c_void_p()
         try:
-            for k, v in fields.items():
-                _check(lib.cs_platform_set(pf, k.encode(), str(v).encode(), ctypes.byref(err)), err)
-            engines = {"flow": 0, "simgrid": 1}
-            if engine not in engines:
-                raise Error(1, f"engine: '{engine}': expected flow or simgrid")
-            o = _lib.TimeOptions(float(bytes_per_pixel), bool(lockstep), bool(gather), 0,
-                                 engines[engine])
+            o = _lib.TimeOptions(float(bytes_per_pixel), bool(lockstep), bool(gather), 0, code)
             _check(lib.cs_time_schedule(self._h, pf, ctypes.byref(o), ctypes.byref(t),
                                         ctypes.byref(err)), err)
             n = lib.cs_timing_stages(t)
@@ -370,17 +389,10 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", **fi
         _check(lib.cs_plan_auto(ctypes.byref(p), ctypes.byref(net), ctypes.byref(why),
                                 ctypes.byref(out), ctypes.byref(err)), err)
     else:
-        engines = {"flow": 0, "simgrid": 1}
-        if engine not in engines:
-            raise Error(1, f"engine: '{engine}': expected flow or simgrid")
-        pf = ctypes.c_void_p()
-        _check(lib.cs_platform_open(str(platform).encode(), ctypes.byref(pf), ctypes.byref(err)),
-               err)
+        code = _engine(engine)
+        pf = _platform(platform, fields)
         try:
-            for key, v in fields.items():
-                _check(lib.cs_platform_set(pf, key.encode(), str(v).encode(), ctypes.byref(err)),
-                       err)
-            o = _lib.TimeOptions(net.bytes_per_pixel, False, False, 0, engines[engine])
+            o = _lib.TimeOptions(net.bytes_per_pixel, False, False, 0, code)
             _check(lib.cs_plan_auto_on(ctypes.byref(p), ctypes.byref(net), pf, ctypes.byref(o),
                                        ctypes.byref(why), ctypes.byref(out), ctypes.byref(err)),
                    err)
