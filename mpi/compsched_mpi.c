@@ -75,7 +75,9 @@ static const char *help =
 	"calibrate: ping-pong between ranks 0 and 1 (the others wait), a blend\n"
 	"micro-benchmark, and with 2 ranks or more every pair of ranks 2i, 2i+1\n"
 	"exchanging 4 MiB (with -p, half the image) at once: B_exchange, the\n"
-	"aggregate rate a platform's loopback_by_ranks takes (docs/network.md).\n"
+	"aggregate rate a platform's loopback_by_ranks takes (docs/network.md); then\n"
+	"every rank sending the same bytes split among all others at once, as direct\n"
+	"send does: B_alltoall (not taken by a platform; the model uses the pairs').\n"
 	"bench: each algorithm of LIST (default 2-3-swap,binary-swap,radix-k,direct-send)\n"
 	"and MPI_Reduce_scatter with a non-commutative over operator, same images, with\n"
 	"the calibrated model's prediction beside each.\n";
@@ -440,51 +442,66 @@ static void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net
 }
 
 /* The node's aggregate shared-memory rate when all the job's ranks move
- * data at once (the `here` platform's loopback_by_ranks, docs/network.md):
- * ranks 2i and 2i+1 exchange `bytes` each way, every pair at the same time
- * (an odd last rank waits, as a rank without a partner in a stage does),
- * 20 rounds after 2 to warm up; bytes received by all ranks per second of
- * the slowest rank.  With -p, `bytes` is half the image, so that a rank's
- * two buffers are an image's size, as its data is in the composite (the
- * rate depends on how much memory the copies touch, through the caches).
- * 0 with one rank; -1 when out of memory or on an MPI error (every rank
- * knows). */
-static double exchange_rate(int bytes)
+ * data at once (the `here` platform's loopback_by_ranks, docs/network.md),
+ * in one of two patterns: in pairs, ranks 2i and 2i+1 exchange `bytes`
+ * each way, every pair at the same time (an odd last rank waits, as a rank
+ * without a partner in a stage does); all to all, every rank sends
+ * bytes / (N - 1) to each other rank at once, destinations staggered
+ * (rank + k), as a one-round direct send does.  20 rounds after 2 to warm
+ * up; bytes received by all ranks per second of the slowest rank.  With
+ * -p, `bytes` is half the image, so that a rank's two buffers are an
+ * image's size, as its data is in the composite (the rate depends on how
+ * much memory the copies touch, through the caches).  0 with one rank; -1
+ * when out of memory or on an MPI error (every rank knows). */
+static double exchange_rate(int bytes, bool all_to_all)
 {
 	const int warm = 2, rounds = 20;
 	if (nranks < 2)
 		return 0;
-	char *s = malloc((size_t)bytes), *r = malloc((size_t)bytes);
-	int ok = s && r, all = 0;
+	/* the partners of a round and the bytes each way with each */
+	const int peers = all_to_all ? nranks - 1 : (me ^ 1) < nranks;
+	const int each = !all_to_all ? bytes : bytes / peers > 0 ? bytes / peers : 1;
+	const size_t size = all_to_all ? (size_t)peers * (size_t)each : (size_t)bytes;
+	char *s = malloc(size), *r = malloc(size);
+	MPI_Request *q = malloc((size_t)(2 * peers + 1) * sizeof *q);
+	int ok = s && r && q, all = 0;
 	if (s && r) {
-		memset(s, 1, (size_t)bytes);
-		memset(r, 0, (size_t)bytes);
+		memset(s, 1, size);
+		memset(r, 0, size);
 	}
 	MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
 	double t = 0;
-	const int other = me ^ 1;
 	for (int i = 0; all && i < warm + rounds; i++) {
 		if (i == warm) {
 			MPI_Barrier(MPI_COMM_WORLD);
 			t = MPI_Wtime();
 		}
-		if (other < nranks) {
-			MPI_Request q[2];
-			if (MPI_Irecv(r, bytes, MPI_BYTE, other, 11, MPI_COMM_WORLD, &q[0]) != MPI_SUCCESS ||
-			    MPI_Isend(s, bytes, MPI_BYTE, other, 11, MPI_COMM_WORLD, &q[1]) != MPI_SUCCESS ||
-			    MPI_Waitall(2, q, MPI_STATUSES_IGNORE) != MPI_SUCCESS)
+		for (int k = 1; k <= peers && all; k++) {
+			const int from = all_to_all ? (me - k + nranks) % nranks : me ^ 1;
+			if (MPI_Irecv(r + (size_t)(k - 1) * (size_t)each, each, MPI_BYTE, from, 11, MPI_COMM_WORLD,
+			              &q[k - 1]) != MPI_SUCCESS)
 				all = 0;
 		}
+		for (int k = 1; k <= peers && all; k++) {
+			const int to = all_to_all ? (me + k) % nranks : me ^ 1;
+			if (MPI_Isend(s + (size_t)(k - 1) * (size_t)each, each, MPI_BYTE, to, 11, MPI_COMM_WORLD,
+			              &q[peers + k - 1]) != MPI_SUCCESS)
+				all = 0;
+		}
+		if (all && MPI_Waitall(2 * peers, q, MPI_STATUSES_IGNORE) != MPI_SUCCESS)
+			all = 0;
 	}
 	/* the slowest rank's time, and whether any rank failed */
 	const double mine[2] = {all ? MPI_Wtime() - t : 0, !all};
 	free(s);
 	free(r);
+	free(q);
 	double worst[2];
 	MPI_Allreduce(mine, worst, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
 	if (worst[1] != 0 || !(worst[0] > 0))
 		return -1;
-	return (double)(nranks / 2 * 2) * bytes * rounds / worst[0];
+	const double moved = all_to_all ? (double)nranks * (nranks - 1) * each : (double)(nranks / 2 * 2) * bytes;
+	return moved * rounds / worst[0];
 }
 
 /* ---- one run ------------------------------------------------------------- */
@@ -956,8 +973,8 @@ int main(int argc, char **argv)
 				printf("as options: --latency %.3g --bandwidth %.3g --blend-rate %.3g\n",
 				       net.latency, net.bandwidth, net.blend_rate);
 			}
-			const double x = exchange_rate(xbytes);
-			if (x < 0) {
+			const double x = exchange_rate(xbytes, false), y = x < 0 ? x : exchange_rate(xbytes, true);
+			if (x < 0 || y < 0) {
 				rc = 1;
 				if (me == 0)
 					fprintf(stderr, "compsched-mpi calibrate: the exchange failed\n");
@@ -965,6 +982,9 @@ int main(int argc, char **argv)
 				printf("B_exchange %.3g B/s (%d ranks in pairs, %d bytes each way at once, "
 				       "aggregate: a platform's loopback_by_ranks entry %d:%.3g)\n",
 				       x, nranks, xbytes, nranks, x);
+				printf("B_alltoall %.3g B/s (%d ranks, %d bytes to each of the %d others at once, "
+				       "aggregate)\n",
+				       y, nranks, xbytes / (nranks - 1) > 0 ? xbytes / (nranks - 1) : 1, nranks - 1);
 			}
 		} else if (a.mode) {
 			rc = bench_mode(&a, &o);

@@ -256,6 +256,10 @@ START_TEST(calibrate_and_bench_run)
 	ck_assert_msg(x && strstr(x, "(3 ranks in pairs, 24576 bytes each way at once"), "%s", text);
 	ck_assert_msg(strtod(x + 11, NULL) > 0, "%s", text);
 	ck_assert_msg(strstr(x, "loopback_by_ranks entry 3:"), "%s", text);
+	/* and all to all: the same bytes per rank, split among the 2 others */
+	const char *y = strstr(text, "B_alltoall ");
+	ck_assert_msg(y && strstr(y, "(3 ranks, 12288 bytes to each of the 2 others at once"), "%s", text);
+	ck_assert_msg(strtod(y + 11, NULL) > 0, "%s", text);
 	free(text);
 	unlink(out);
 	r = mpirun(2, ARGS("calibrate", "-p", "0x48"));
