@@ -3,55 +3,74 @@
 # 6, 7, 8 and each algorithm of compsched-mpi's bench, the measured
 # compositing time (the slowest rank's exchange and blend, no gather, best
 # of REPEAT, 1024x768 rgba32f, the ranks oversubscribed on this machine's
-# cores) beside `compsched time --platform here`'s free-running makespan
-# (the same quantity), and their ratio.  ROUNDS runs of the whole table,
-# then per row the range and median of the measured times, the simulated
-# one and simulated / median (BENCHMARKS.md's table).
+# cores) beside `compsched time`'s free-running makespan (the same
+# quantity) twice:
+#  - on `--platform here` as shipped (network/presets.c, calibrated once);
+#  - on `here` with the fields that preset took from calibrate measured
+#    again in the same round, just before the row's measurement: latency,
+#    loopback_latency and blend_rate from calibrate on 2 ranks (once per
+#    round), loopback_by_ranks' entry N from calibrate on N ranks (once
+#    per round and N).  This machine is a shared VM whose speed drifts by
+#    a third over minutes; the second column compares the model with the
+#    machine as it is when measured.
+# ROUNDS runs of the whole table, then per row the range and median of the
+# measured times, the simulated ones and simulated / median (BENCHMARKS.md's
+# table), and the count of rows within 30%.
 #   bench/here.sh [BUILD_DIR]          (default build-bench, a release build)
-#   bench/here.sh --summary FILE       the summary of a saved run's output
+#   bench/here.sh --summary FILE...    the summary of saved runs' output, their
+#                                      rounds pooled
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. bench/here_lib.sh
 summary() {
-	awk -F'\t' 'NF == 6 && $1 ~ /^[0-9]+$/ {
+	awk -F'\t' "$HERE_MEDIAN_AWK"'
+	NF == 8 && $1 ~ /^[0-9]+$/ {
 		k = $2 "\t" $3; if (!(k in n)) keys[++nk] = k
-		v[k, ++n[k]] = $4; sim[k] = $5 }
+		m = ++n[k]; v[k, m] = $4; sim[k] = $5; cal[k, m] = $7; cr[k, m] = $7 / $4 }
 	END {
-		print "| N | algorithm | measured | median | here, simulated | simulated / median | simulated / runs |"
-		print "|---|---|---|---|---|---|---|"
-		within = 0
+		print "| N | algorithm | measured | median | `here` | / median | same-round calibration | / measured, per round: median | range |"
+		print "|---|---|---|---|---|---|---|---|---|"
 		for (i = 1; i <= nk; i++) {
 			k = keys[i]; m = n[k]
-			for (a = 1; a <= m; a++) x[a] = v[k, a]
-			for (a = 1; a <= m; a++) for (b = a + 1; b <= m; b++) if (x[b] < x[a]) { t = x[a]; x[a] = x[b]; x[b] = t }
-			med = m % 2 ? x[(m + 1) / 2] : (x[m / 2] + x[m / 2 + 1]) / 2
+			for (a = 1; a <= m; a++) { x[a] = v[k, a]; c[a] = cal[k, a]; q[a] = cr[k, a] }
+			med = median(x, m); rc = median(q, m); median(c, m)
 			split(k, f, "\t"); r = sim[k] / med
-			within += r >= 0.7 && r <= 1.3
-			printf "| %d | `%s` | %.2f-%.2f ms | %.2f ms | %.2f ms | %.2f | %.2f-%.2f |\n", f[1], f[2],
-				x[1] * 1e3, x[m] * 1e3, med * 1e3, sim[k] * 1e3, r, sim[k] / x[m], sim[k] / x[1]
+			within += r >= 0.7 && r <= 1.3; cwithin += rc >= 0.7 && rc <= 1.3
+			printf "| %d | `%s` | %.2f-%.2f ms | %.2f ms | %.2f ms | %.2f | %.2f-%.2f ms | %.2f | %.2f-%.2f |\n",
+				f[1], f[2], x[1] * 1e3, x[m] * 1e3, med * 1e3, sim[k] * 1e3, r, c[1] * 1e3, c[m] * 1e3,
+				rc, q[1], q[m]
 		}
-		printf "%d of %d rows within 30%% of the median\n", within, nk }' "$1"
+		printf "within 30%% of the median: %d of %d rows on `here`, %d of %d with the same-round calibration\n",
+			within, nk, cwithin, nk }' "$@"
 }
 if [ "${1:-}" = --summary ]; then
-	summary "$2"
+	shift
+	summary "$@"
 	exit
 fi
 dir=${1:-build-bench}
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-export OMPI_MCA_btl_vader_single_copy_mechanism=none
+px=1024x768
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
-echo "commit $(git rev-parse --short HEAD); $(nproc) cores; $(lscpu | sed -n 's/^Model name: *//p')"
-printf 'round\tN\talgorithm\tmeasured_s\there_s\tratio\n'
+here_header
+printf 'round\tN\talgorithm\tmeasured_s\there_s\tratio\tcalibrated_s\tratio\n'
+simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
+	"$dir/cli/compsched" time -a "$1" -n "$2" -p $px --platform here "${@:3}" |
+		sed -n 's/^makespan: free running \([0-9.e+-]*\) s.*/\1/p'
+}
 for round in $(seq 1 "${ROUNDS:-3}"); do
+	read -r lat _ blend _ _ < <(here_calibrate "$dir" 2 $px)
 	for n in ${NS:-4 6 7 8}; do
-		mpirun --oversubscribe -np "$n" "$dir/mpi/compsched-mpi" bench -p 1024x768 \
+		read -r _ _ _ xchg _ < <(here_calibrate "$dir" "$n" $px)
+		mpirun --oversubscribe -np "$n" "$dir/mpi/compsched-mpi" bench -p $px \
 			--repeat "${REPEAT:-5}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
 			$2 ~ /^[0-9.]+$/ {print $1, $2}' |
 		while read -r alg measured; do
-			sim=$("$dir/cli/compsched" time -a "$alg" -n "$n" -p 1024x768 --platform here |
-				sed -n 's/^makespan: free running \([0-9.e+-]*\) s.*/\1/p')
-			awk -v r="$round" -v n="$n" -v a="$alg" -v m="$measured" -v s="$sim" \
-				'BEGIN {printf "%d\t%d\t%s\t%.6f\t%.6f\t%.2f\n", r, n, a, m, s, s / m}'
+			sim=$(simulate "$alg" "$n")
+			cal=$(simulate "$alg" "$n" --set "latency=$lat" --set "loopback_latency=$lat" \
+				--set "blend_rate=$blend" --set "loopback_by_ranks=$n:$xchg")
+			awk -v r="$round" -v n="$n" -v a="$alg" -v m="$measured" -v s="$sim" -v c="$cal" \
+				'BEGIN {printf "%d\t%d\t%s\t%.6f\t%.6f\t%.2f\t%.6f\t%.2f\n", r, n, a, m, s, s / m, c, c / m}'
 		done
 	done
 done | tee "$out"
