@@ -10,9 +10,9 @@
 #    again in the same round, just before the row's measurement: latency,
 #    loopback_latency and blend_rate from calibrate on 2 ranks (once per
 #    round), loopback_by_ranks' entry N from calibrate on N ranks (once
-#    per round and N).  This machine is a shared VM whose speed drifts by
-#    a third over minutes; the second column compares the model with the
-#    machine as it is when measured.
+#    per round and N).  This machine is a shared VM whose rates drift
+#    between sessions and runs (BENCHMARKS.md); the second column compares
+#    the model with the machine as it is when measured.
 # ROUNDS runs of the whole table, then per row the range and median of the
 # measured times, the simulated ones and simulated / median (BENCHMARKS.md's
 # table), and the count of rows within 30%.
@@ -33,7 +33,7 @@ summary() {
 		for (i = 1; i <= nk; i++) {
 			k = keys[i]; m = n[k]
 			for (a = 1; a <= m; a++) { x[a] = v[k, a]; c[a] = cal[k, a]; q[a] = cr[k, a] }
-			med = median(x, m); rc = median(q, m); median(c, m)
+			med = median(x, m); rc = median(q, m); median(c, m) # sorted: c[1] and c[m] the range
 			split(k, f, "\t"); r = sim[k] / med
 			within += r >= 0.7 && r <= 1.3; cwithin += rc >= 0.7 && rc <= 1.3
 			printf "| %d | `%s` | %.2f-%.2f ms | %.2f ms | %.2f ms | %.2f | %.2f-%.2f ms | %.2f | %.2f-%.2f |\n",
