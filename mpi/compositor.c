@@ -595,6 +595,47 @@ static inline struct cs_run clip(const struct cs_run *r, uint32_t b, uint32_t e)
 	return (struct cs_run){r->b > b ? r->b : b, r->e < e ? r->e : e};
 }
 
+/* The held runs a link's ranges clip to, in order: the one walk that
+ * count_runs(), pack() and send_in_place() share. */
+struct walk {
+	size_t i, j; /* the range, and the run within it; j SIZE_MAX: seek it */
+	uint32_t b, e;
+};
+
+static struct walk walk_start(const struct link *L)
+{
+	return (struct walk){L->first, SIZE_MAX, 0, 0};
+}
+
+static bool walk_next(const cs_mpi *c, const struct stage *t, const struct link *L, struct walk *w,
+                      struct cs_run *r)
+{
+	while (w->i < L->first + L->count) {
+		if (w->j == SIZE_MAX) {
+			w->b = (uint32_t)t->out[w->i].begin;
+			w->e = (uint32_t)t->out[w->i].end;
+			w->j = cs__runs_seek(c->runs.v, c->runs.n, w->b);
+		}
+		if (w->j < c->runs.n && c->runs.v[w->j].b < w->e) {
+			*r = clip(&c->runs.v[w->j++], w->b, w->e);
+			return true;
+		}
+		w->i++;
+		w->j = SIZE_MAX;
+	}
+	return false;
+}
+
+/* The held runs a link's ranges clip to, counted up to `most` + 1. */
+static size_t count_runs(const cs_mpi *c, const struct stage *t, const struct link *L, size_t most)
+{
+	size_t nr = 0;
+	struct cs_run r;
+	for (struct walk w = walk_start(L); nr <= most && walk_next(c, t, L, &w, &r);)
+		nr++;
+	return nr;
+}
+
 /* Pack one link's ranges from the held data: [uint64 nruns][runs][pixels],
  * sized by a first pass so the pixels are copied once, straight into the
  * buffer MPI sends (on shared memory every copy is core time the ranks
@@ -602,44 +643,21 @@ static inline struct cs_run clip(const struct cs_run *r, uint32_t b, uint32_t e)
 static size_t pack(cs_mpi *c, const struct stage *t, const struct link *L, uint8_t *buf, int64_t *active)
 {
 	size_t nr = 0;
+	struct cs_run r;
 	*active = 0;
-	for (size_t i = L->first; i < L->first + L->count; i++) {
-		const uint32_t b = (uint32_t)t->out[i].begin, en = (uint32_t)t->out[i].end;
-		for (size_t j = cs__runs_seek(c->runs.v, c->runs.n, b); j < c->runs.n && c->runs.v[j].b < en;
-		     j++, nr++) {
-			const struct cs_run r = clip(&c->runs.v[j], b, en);
-			*active += r.e - r.b;
-		}
-	}
+	for (struct walk w = walk_start(L); walk_next(c, t, L, &w, &r); nr++)
+		*active += r.e - r.b;
 	const uint64_t nr64 = nr;
 	memcpy(buf, &nr64, 8);
 	uint8_t *run_out = buf + 8, *px_out = run_out + nr * sizeof(struct cs_run);
-	for (size_t i = L->first; i < L->first + L->count; i++) {
-		const uint32_t b = (uint32_t)t->out[i].begin, en = (uint32_t)t->out[i].end;
-		for (size_t j = cs__runs_seek(c->runs.v, c->runs.n, b); j < c->runs.n && c->runs.v[j].b < en;
-		     j++) {
-			const struct cs_run r = clip(&c->runs.v[j], b, en);
-			const size_t len = (size_t)(r.e - r.b) * c->bpp;
-			memcpy(run_out, &r, sizeof r);
-			run_out += sizeof r;
-			memcpy(px_out, c->cur + (size_t)r.b * c->bpp, len);
-			px_out += len;
-		}
+	for (struct walk w = walk_start(L); walk_next(c, t, L, &w, &r);) {
+		const size_t len = (size_t)(r.e - r.b) * c->bpp;
+		memcpy(run_out, &r, sizeof r);
+		run_out += sizeof r;
+		memcpy(px_out, c->cur + (size_t)r.b * c->bpp, len);
+		px_out += len;
 	}
 	return 8 + nr * sizeof(struct cs_run) + (size_t)*active * c->bpp;
-}
-
-/* The held runs a link's ranges clip to. */
-static size_t count_runs(const cs_mpi *c, const struct stage *t, const struct link *L)
-{
-	size_t nr = 0;
-	for (size_t i = L->first; i < L->first + L->count; i++) {
-		const uint32_t b = (uint32_t)t->out[i].begin, en = (uint32_t)t->out[i].end;
-		for (size_t j = cs__runs_seek(c->runs.v, c->runs.n, b); j < c->runs.n && c->runs.v[j].b < en;
-		     j++)
-			nr++;
-	}
-	return nr;
 }
 
 /* The message pack() would build, sent without copying its pixels: the
@@ -654,17 +672,14 @@ static int send_in_place(cs_mpi *c, const struct stage *t, const struct link *L,
 	size_t nr = 0;
 	*active = 0;
 	uint8_t *run_out = hdr + 8;
-	for (size_t i = L->first; i < L->first + L->count; i++) {
-		const uint32_t b = (uint32_t)t->out[i].begin, en = (uint32_t)t->out[i].end;
-		for (size_t j = cs__runs_seek(c->runs.v, c->runs.n, b); j < c->runs.n && c->runs.v[j].b < en;
-		     j++, nr++) {
-			const struct cs_run r = clip(&c->runs.v[j], b, en);
-			memcpy(run_out, &r, sizeof r);
-			run_out += sizeof r;
-			MPI_Get_address(c->cur + (size_t)r.b * c->bpp, &disp[nr + 1]);
-			len[nr + 1] = (int)((size_t)(r.e - r.b) * c->bpp);
-			*active += r.e - r.b;
-		}
+	struct cs_run r;
+	/* the caller counted at most IN_PLACE_RUNS */
+	for (struct walk w = walk_start(L); walk_next(c, t, L, &w, &r); nr++) {
+		memcpy(run_out, &r, sizeof r);
+		run_out += sizeof r;
+		MPI_Get_address(c->cur + (size_t)r.b * c->bpp, &disp[nr + 1]);
+		len[nr + 1] = (int)((size_t)(r.e - r.b) * c->bpp);
+		*active += r.e - r.b;
 	}
 	const uint64_t nr64 = nr;
 	memcpy(hdr, &nr64, 8);
@@ -760,7 +775,7 @@ static enum cs_status run_stage(cs_mpi *c, int32_t stage, struct cs_err *err)
 	for (size_t i = 0; i < t->nsl; i++) {
 		int64_t active;
 		int rc;
-		const size_t nr = t->sl[i].in_place ? count_runs(c, t, &t->sl[i]) : SIZE_MAX;
+		const size_t nr = t->sl[i].in_place ? count_runs(c, t, &t->sl[i], IN_PLACE_RUNS) : SIZE_MAX;
 		if (nr <= IN_PLACE_RUNS) {
 			size_t bytes;
 			rc = send_in_place(c, t, &t->sl[i], c->sbuf[i].buf, stage, &c->req[t->nrl + i], &bytes,
