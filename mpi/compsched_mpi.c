@@ -441,6 +441,13 @@ static void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net
 		die(&err);
 }
 
+/* The bytes a rank sends each other rank in calibrate's all-to-all: its
+ * `bytes` split among the others, at least one. */
+static int alltoall_share(int bytes)
+{
+	return bytes / (nranks - 1) > 0 ? bytes / (nranks - 1) : 1;
+}
+
 /* The node's aggregate shared-memory rate when all the job's ranks move
  * data at once (the `here` platform's loopback_by_ranks, docs/network.md),
  * in one of two patterns: in pairs, ranks 2i and 2i+1 exchange `bytes`
@@ -460,7 +467,7 @@ static double exchange_rate(int bytes, bool all_to_all)
 		return 0;
 	/* the partners of a round and the bytes each way with each */
 	const int peers = all_to_all ? nranks - 1 : (me ^ 1) < nranks;
-	const int each = !all_to_all ? bytes : bytes / peers > 0 ? bytes / peers : 1;
+	const int each = all_to_all ? alltoall_share(bytes) : bytes;
 	const size_t size = all_to_all ? (size_t)peers * (size_t)each : (size_t)bytes;
 	char *s = malloc(size), *r = malloc(size);
 	MPI_Request *q = malloc((size_t)(2 * peers + 1) * sizeof *q);
@@ -984,7 +991,7 @@ int main(int argc, char **argv)
 				       x, nranks, xbytes, nranks, x);
 				printf("B_alltoall %.3g B/s (%d ranks, %d bytes to each of the %d others at once, "
 				       "aggregate)\n",
-				       y, nranks, xbytes / (nranks - 1) > 0 ? xbytes / (nranks - 1) : 1, nranks - 1);
+				       y, nranks, alltoall_share(xbytes), nranks - 1);
 			}
 		} else if (a.mode) {
 			rc = bench_mode(&a, &o);
