@@ -29,7 +29,10 @@
  *
  * Flows keep their remaining amount as of the last rate change (t0), so a
  * recompute touches only the flows it takes in, and a heap of predicted
- * ends gives the next completion. */
+ * ends gives the next completion.  Neither heap's order depends on when a
+ * key was set (ties go to the lower id), which is what lets the share heap
+ * keep stale keys below the true ones and the ends be set once at the end
+ * of an update, with the rates and the event order unchanged to the bit. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -136,6 +139,7 @@ struct cs_flownet {
 	int64_t nfl, capfl, stride;
 	int64_t *fres, *fidx;
 	int64_t *freelist, nfree;
+	int64_t nlive; /* flows on resources */
 	struct heap ends;   /* flows by predicted end */
 	/* the update's scratch, by resource and flow */
 	struct heap share;  /* component resources by fair share */
@@ -144,6 +148,7 @@ struct cs_flownet {
 	uint32_t *xstamp; /* expanded in this update: all its flows are in it */
 	int64_t *expand, nexpand;
 	uint32_t *rstamp, *fstamp, stamp;
+	uint32_t *endstamp; /* by flow: its predicted end to set at the update's end */
 	int64_t *dirty, ndirty; /* resources a flow left since the last update */
 	int64_t *fresh, nfresh; /* flows added since the last update */
 	uint32_t *dstamp, dmark;
@@ -232,6 +237,7 @@ void cs__fn_free(cs_flownet *f)
 	free(f->cnt0);
 	free(f->rstamp);
 	free(f->fstamp);
+	free(f->endstamp);
 	free(f->dstamp);
 	free(f->dirty);
 	free(f->qres);
@@ -267,6 +273,7 @@ static bool grow_flows(cs_flownet *f)
 	RE(f->ends.pos, n);
 	RE(f->ends.key, n);
 	RE(f->fstamp, n);
+	RE(f->endstamp, n);
 	RE(f->qfl, n);
 	RE(f->frozen, n);
 	RE(f->ub, n);
@@ -275,6 +282,7 @@ static bool grow_flows(cs_flownet *f)
 	for (int64_t i = f->capfl; i < c; i++) {
 		f->ends.pos[i] = -1;
 		f->fstamp[i] = 0;
+		f->endstamp[i] = 0;
 	}
 	f->capfl = c;
 	return true;
@@ -319,8 +327,10 @@ int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, doub
 		fi[i] = l->n;
 		l->f[l->n++] = id;
 	}
-	if (nres > 0)
+	if (nres > 0) {
 		f->fresh[f->nfresh++] = id;
+		f->nlive++;
+	}
 	if (nres == 0) {
 		/* no shared resource: the cap alone sets the rate */
 		w->rate = cap;
@@ -335,6 +345,8 @@ static void detach(cs_flownet *f, int64_t id)
 	struct flow *w = &f->fl[id];
 	if (w->bott >= 0)
 		f->nbott[w->bott]--;
+	if (w->nres > 0)
+		f->nlive--;
 	int64_t *fr = f->fres + id * f->stride, *fi = f->fidx + id * f->stride;
 	for (int i = 0; i < w->nres; i++) {
 		struct reslist *l = &f->on[fr[i]];
@@ -419,9 +431,9 @@ static void freeze(cs_flownet *f, int64_t id, double rate, double now, int64_t s
 			w->rem = 0;
 		w->t0 = now;
 		w->rate = rate;
-		heap_set(&f->ends, id, now + w->rem / rate);
+		f->endstamp[id] = f->stamp;
 	} else if (f->ends.pos[id] < 0) {
-		heap_set(&f->ends, id, w->t0 + w->rem / rate);
+		f->endstamp[id] = f->stamp;
 	}
 	const int64_t *fr = f->fres + id * f->stride;
 	for (int i = 0; i < w->nres; i++) {
@@ -433,11 +445,37 @@ static void freeze(cs_flownet *f, int64_t id, double rate, double now, int64_t s
 			f->maxin[r] = rate;
 		if (r == sat || f->idle[r])
 			continue;
-		if (f->cnt[r] == 0)
+		if (f->cnt[r] == 0) {
 			heap_remove(&f->share, r);
-		else
-			heap_set(&f->share, r, (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r]);
+		} else {
+			/* a flow freezes at the smallest share, so the shares of
+			 * the others it crosses can only rise: the heap keeps the
+			 * old key, a bound below, and the top is refreshed when it
+			 * comes up (fill_top); rounding may lower one, which goes
+			 * in at once */
+			const double k = (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r];
+			if (k < f->share.key[r] || f->share.pos[r] < 0)
+				heap_set(&f->share, r, k);
+		}
 	}
+}
+
+/* The resource of the least share (and, of equal ones, the lowest id),
+ * its stale key raised first: every key in the heap is at most its
+ * resource's share, so once the top's key is its share, no resource has
+ * a smaller one, and the order is the one an exact heap gives. */
+static int64_t fill_top(cs_flownet *f)
+{
+	struct heap *h = &f->share;
+	while (h->n) {
+		const int64_t r = h->v[0];
+		const double k = (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r];
+		if (!(k > h->key[r]))
+			return r;
+		h->key[r] = k;
+		heap_down(h, 0);
+	}
+	return -1;
 }
 
 /* Add a resource to the update; `expand` resources bring in all their
@@ -489,6 +527,30 @@ static void grow_component(cs_flownet *f, int64_t *nr, int64_t *nf)
 			for (int k = 0; k < f->fl[id].nres; k++)
 				take_res(f, fr[k], false, nr);
 		}
+	}
+}
+
+/* Grow the update; once it holds most of the flows, take in the whole of
+ * their connected component.  A filling with no flow outside has nothing
+ * to check, so it ends in one pass; a component that keeps failing its
+ * checks restarts its filling each time it grows (radix-k at N = 262144
+ * on a 256-group dragonfly under Valiant's routes: 9 to 30 fillings of a
+ * million flows for one event, 20 s and more each). */
+static void grow(cs_flownet *f, int64_t *nr, int64_t *nf)
+{
+	grow_component(f, nr, nf);
+	if (2 * *nf <= f->nlive)
+		return;
+	const uint32_t st = f->stamp;
+	for (int64_t done = 0; done < *nr;) {
+		const int64_t end = *nr;
+		for (int64_t i = done; i < end; i++)
+			if (f->xstamp[f->qres[i]] != st) {
+				f->xstamp[f->qres[i]] = st;
+				f->expand[f->nexpand++] = f->qres[i];
+			}
+		done = end;
+		grow_component(f, nr, nf);
 	}
 }
 
@@ -685,6 +747,7 @@ bool cs__fn_update(cs_flownet *f, double now)
 		memset(f->rstamp, 0, (size_t)f->nres * sizeof *f->rstamp);
 		memset(f->xstamp, 0, (size_t)f->nres * sizeof *f->xstamp);
 		memset(f->fstamp, 0, (size_t)f->capfl * sizeof *f->fstamp);
+		memset(f->endstamp, 0, (size_t)f->capfl * sizeof *f->endstamp);
 		f->stamp = 1;
 	}
 	int64_t nr = 0, nf = 0;
@@ -709,7 +772,7 @@ bool cs__fn_update(cs_flownet *f, double now)
 			take_res(f, fr[k], false, &nr);
 	}
 	f->nfresh = 0;
-	grow_component(f, &nr, &nf);
+	grow(f, &nr, &nf);
 	struct heap *h = &f->share;
 	/* Each time a check fails, the wronged resources expand (their flows
 	 * come in), not the saturated resources around them: where every
@@ -795,7 +858,8 @@ restart:
 	for (;;) {
 		while (ci < f->ncapped && f->frozen[f->capped[ci].id])
 			ci++;
-		double s = h->n ? h->key[h->v[0]] : INFINITY;
+		const int64_t top = fill_top(f);
+		double s = top >= 0 ? h->key[top] : INFINITY;
 		if (ci < f->ncapped && f->capped[ci].cap <= s) {
 			level = f->capped[ci].cap;
 			freeze(f, f->capped[ci].id, f->capped[ci].cap, now, -1);
@@ -826,7 +890,7 @@ restart:
 			}
 			f->xstamp[r] = f->stamp;
 			f->expand[f->nexpand++] = r;
-			grow_component(f, &nr, &nf);
+			grow(f, &nr, &nf);
 			goto restart;
 		}
 		heap_remove(h, r);
@@ -856,11 +920,16 @@ restart:
 		for (int64_t i = 0; i < h->n; i++)
 			h->pos[h->v[i]] = -1;
 		h->n = 0;
-		grow_component(f, &nr, &nf);
+		grow(f, &nr, &nf);
 		goto restart;
 	}
+	/* the predicted ends, once per flow whose rate changed (not at each
+	 * filling: the heap's order by end and id does not depend on when) */
 	for (int64_t i = 0; i < nf; i++) {
-		const struct flow *w = &f->fl[f->qfl[i]];
+		const int64_t id = f->qfl[i];
+		const struct flow *w = &f->fl[id];
+		if (f->endstamp[id] == f->stamp)
+			heap_set(&f->ends, id, w->t0 + w->rem / w->rate);
 		if (w->bott >= 0) {
 			f->nbott[w->bott]++;
 			f->bshare[w->bott] = w->rate;
