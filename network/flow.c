@@ -166,6 +166,8 @@ struct cs_flownet {
 	double *bshare;
 	double *maxin; /* by resource: the highest rate of the update's flows on it */
 	int64_t recomputes;
+	double whole;              /* see cs__fn_set_whole */
+	int64_t wholes, refills;
 };
 
 cs_flownet *cs__fn_new(int64_t nres, const double *capacity, int maxpath)
@@ -203,6 +205,7 @@ cs_flownet *cs__fn_new(int64_t nres, const double *capacity, int maxpath)
 		cs__fn_free(f);
 		return NULL;
 	}
+	f->whole = 0.5;
 	memcpy(f->capacity, capacity, (size_t)nres * sizeof *capacity);
 	for (int64_t i = 0; i < nres; i++)
 		f->share.pos[i] = -1;
@@ -402,6 +405,14 @@ int64_t cs__fn_recomputes(const cs_flownet *f) { return f->recomputes; }
 
 double cs__fn_rate(const cs_flownet *f, int64_t id) { return f->fl[id].rate; }
 
+void cs__fn_set_whole(cs_flownet *f, double fraction) { f->whole = fraction; }
+
+void cs__fn_counts(const cs_flownet *f, int64_t *wholes, int64_t *refills)
+{
+	*wholes = f->wholes;
+	*refills = f->refills;
+}
+
 int64_t cs__fn_flows_on(const cs_flownet *f, int64_t res) { return f->on[res].n; }
 
 struct capped {
@@ -539,8 +550,9 @@ static void grow_component(cs_flownet *f, int64_t *nr, int64_t *nf)
 static void grow(cs_flownet *f, int64_t *nr, int64_t *nf)
 {
 	grow_component(f, nr, nf);
-	if (2 * *nf <= f->nlive)
+	if ((double)*nf <= f->whole * (double)f->nlive)
 		return;
+	f->wholes++;
 	const uint32_t st = f->stamp;
 	for (int64_t done = 0; done < *nr;) {
 		const int64_t end = *nr;
@@ -782,6 +794,7 @@ bool cs__fn_update(cs_flownet *f, double now)
 	 * (radix-k at N = 32768 on frontier with UGAL: 106 s with it, 47 s
 	 * without). */
 restart:
+	f->refills++;
 	/* capacity left to the update's flows on each of its resources */
 	for (int64_t i = 0; i < nr; i++) {
 		f->cnt[f->qres[i]] = 0;

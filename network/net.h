@@ -137,6 +137,13 @@ int64_t cs__fn_recomputes(const cs_flownet *f);
 /* A running flow's current rate (for the tests' check against a filling
  * from scratch). */
 double cs__fn_rate(const cs_flownet *f, int64_t id);
+/* A recomputation holding more than `fraction` of the flows in flight takes
+ * in their whole connected component (0.5 unless set; above 1, never): the
+ * tests check both ways against a filling from scratch.  The counts are of
+ * the recomputations that did so and of all fillings (a recomputation
+ * whose component grows fills more than once). */
+void cs__fn_set_whole(cs_flownet *f, double fraction);
+void cs__fn_counts(const cs_flownet *f, int64_t *wholes, int64_t *refills);
 int64_t cs__fn_flows_on(const cs_flownet *f, int64_t res);
 const int64_t *cs__fn_resources(const cs_flownet *f, int64_t id, int *n);
 void cs__fn_release(cs_flownet *f, int64_t id);

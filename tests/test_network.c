@@ -161,82 +161,103 @@ static void max_min_scratch(int nres, const double *cap, int nfl, const int64_t 
  * saturated resources, caps, shares that tie). */
 START_TEST(local_updates_are_max_min)
 {
-	uint64_t seed = 12345;
+	uint64_t seed;
 #define RND() (seed = seed * 6364136223846793005ULL + 1442695040888963407ULL, (seed >> 33))
 	enum { MAXRES = 40, NFL = 400 };
-	for (int trial = 0; trial < 90; trial++) {
-		/* 6 resources: every flow meets every other; 40: chains */
-		const int NRES = trial % 3 == 0 ? 6 : trial % 3 == 1 ? 12 : 40;
-		double cap[MAXRES];
-		for (int r = 0; r < NRES; r++)
-			cap[r] = 1.0 + (double)(RND() % 4); /* equal capacities make ties */
-		cs_flownet *f = cs__fn_new(NRES, cap, 4);
-		ck_assert_ptr_nonnull(f);
-		int64_t path[NFL][4], id[NFL];
-		int len[NFL];
-		double fcap[NFL], rate[NFL], want[NFL];
-		bool live[NFL] = {false};
-		int nlive = 0, next = 0;
-		double now = 0;
-		while (next < NFL || nlive > 0) {
-			/* start a few flows now, or none */
-			int starts = next < NFL ? (int)(RND() % 4) : 0;
-			for (int k = 0; k < starts && next < NFL; k++, next++) {
-				len[next] = 1 + (int)(RND() % 4);
-				for (int j = 0; j < len[next]; j++) {
-					int64_t r;
-					bool dup;
-					do { /* a path crosses a resource once */
-						r = (int64_t)(RND() % (uint64_t)NRES);
-						dup = false;
-						for (int q = 0; q < j; q++)
-							dup = dup || path[next][q] == r;
-					} while (dup);
-					path[next][j] = r;
+	/* the same machines twice: with the whole component taken in once an
+	 * update holds most flows (the engine's default), and never, so that
+	 * the local repair's checks and refillings are all exercised too */
+	for (int mode = 0; mode < 2; mode++) {
+		seed = 12345;
+		int64_t wholes = 0, fillings = 0, recomputes = 0;
+		for (int trial = 0; trial < 90; trial++) {
+			/* 6 resources: every flow meets every other; 40: chains */
+			const int NRES = trial % 3 == 0 ? 6 : trial % 3 == 1 ? 12 : 40;
+			double cap[MAXRES];
+			for (int r = 0; r < NRES; r++)
+				cap[r] = 1.0 + (double)(RND() % 4); /* equal capacities make ties */
+			cs_flownet *f = cs__fn_new(NRES, cap, 4);
+			ck_assert_ptr_nonnull(f);
+			if (mode == 1)
+				cs__fn_set_whole(f, 2);
+			int64_t path[NFL][4], id[NFL];
+			int len[NFL];
+			double fcap[NFL], rate[NFL], want[NFL];
+			bool live[NFL] = {false};
+			int nlive = 0, next = 0;
+			double now = 0;
+			while (next < NFL || nlive > 0) {
+				/* start a few flows now, or none */
+				int starts = next < NFL ? (int)(RND() % 4) : 0;
+				for (int k = 0; k < starts && next < NFL; k++, next++) {
+					len[next] = 1 + (int)(RND() % 4);
+					for (int j = 0; j < len[next]; j++) {
+						int64_t r;
+						bool dup;
+						do { /* a path crosses a resource once */
+							r = (int64_t)(RND() % (uint64_t)NRES);
+							dup = false;
+							for (int q = 0; q < j; q++)
+								dup = dup || path[next][q] == r;
+						} while (dup);
+						path[next][j] = r;
+					}
+					fcap[next] = RND() % 5 == 0 ? 0.25 * (double)(1 + RND() % 4) : INFINITY;
+					id[next] = cs__fn_add(f, now, path[next], len[next], 0.5 + (double)(RND() % 8),
+					                      fcap[next], next);
+					ck_assert_int_ge(id[next], 0);
+					live[next] = true;
+					nlive++;
 				}
-				fcap[next] = RND() % 5 == 0 ? 0.25 * (double)(1 + RND() % 4) : INFINITY;
-				id[next] = cs__fn_add(f, now, path[next], len[next], 0.5 + (double)(RND() % 8),
-				                      fcap[next], next);
-				ck_assert_int_ge(id[next], 0);
-				live[next] = true;
-				nlive++;
-			}
-			ck_assert(cs__fn_update(f, now));
-			/* the running flows, against the filling from scratch */
-			int64_t map[NFL], m = 0;
-			int64_t mp[NFL][4];
-			int ml[NFL];
-			double mc[NFL];
-			for (int i = 0; i < next; i++)
-				if (live[i]) {
-					map[m] = i;
-					memcpy(mp[m], path[i], sizeof mp[m]);
-					ml[m] = len[i];
-					mc[m] = fcap[i];
-					m++;
+				ck_assert(cs__fn_update(f, now));
+				/* the running flows, against the filling from scratch */
+				int64_t map[NFL], m = 0;
+				int64_t mp[NFL][4];
+				int ml[NFL];
+				double mc[NFL];
+				for (int i = 0; i < next; i++)
+					if (live[i]) {
+						map[m] = i;
+						memcpy(mp[m], path[i], sizeof mp[m]);
+						ml[m] = len[i];
+						mc[m] = fcap[i];
+						m++;
+					}
+				max_min_scratch(NRES, cap, (int)m, (const int64_t(*)[4])mp, ml, mc, want);
+				for (int64_t i = 0; i < m; i++) {
+					rate[i] = cs__fn_rate(f, id[map[i]]);
+					REQUIRE(close_rel(rate[i], want[i], 1e-9),
+					        "trial %d t=%g flow %lld: rate %.17g, from scratch %.17g", trial, now,
+					        (long long)map[i], rate[i], want[i]);
 				}
-			max_min_scratch(NRES, cap, (int)m, (const int64_t(*)[4])mp, ml, mc, want);
-			for (int64_t i = 0; i < m; i++) {
-				rate[i] = cs__fn_rate(f, id[map[i]]);
-				REQUIRE(close_rel(rate[i], want[i], 1e-9),
-				        "trial %d t=%g flow %lld: rate %.17g, from scratch %.17g", trial, now,
-				        (long long)map[i], rate[i], want[i]);
+				/* then to the next end, or a little way when flows start next */
+				double tn = cs__fn_next(f);
+				if (next < NFL && RND() % 2)
+					tn = fmin(tn, now + 0.05 * (double)(1 + RND() % 10));
+				if (!isfinite(tn))
+					continue;
+				now = tn;
+				int64_t tag, fid;
+				while (cs__fn_pop(f, now * (1 + 1e-12), &tag, &fid)) {
+					live[tag] = false;
+					nlive--;
+					cs__fn_release(f, fid);
+				}
 			}
-			/* then to the next end, or a little way when flows start next */
-			double tn = cs__fn_next(f);
-			if (next < NFL && RND() % 2)
-				tn = fmin(tn, now + 0.05 * (double)(1 + RND() % 10));
-			if (!isfinite(tn))
-				continue;
-			now = tn;
-			int64_t tag, fid;
-			while (cs__fn_pop(f, now * (1 + 1e-12), &tag, &fid)) {
-				live[tag] = false;
-				nlive--;
-				cs__fn_release(f, fid);
-			}
+			int64_t w, fl;
+			cs__fn_counts(f, &w, &fl);
+			wholes += w;
+			fillings += fl;
+			recomputes += cs__fn_recomputes(f);
+			cs__fn_free(f);
 		}
-		cs__fn_free(f);
+		if (mode == 0) {
+			REQUIRE(wholes > 0, "no update took its whole component in");
+		} else {
+			ck_assert_int_eq(wholes, 0);
+			REQUIRE(fillings > recomputes, "no filling was restarted (%lld fillings, %lld updates)",
+			        (long long)fillings, (long long)recomputes);
+		}
 	}
 #undef RND
 }
