@@ -36,10 +36,11 @@ simgrid_dep = dependency('simgrid', version : '>= 3.32', required : get_option('
 inc = include_directories('include')
 subdir('include/compsched')
 subdir('planner')
+subdir('kernel')
 subdir('simulator')
 subdir('diagram')
 subdir('network')
-lib_sources = [planner_sources, simulator_sources, diagram_sources, network_sources]
+lib_sources = [planner_sources, kernel_sources, simulator_sources, diagram_sources, network_sources]
 lib_deps = [cjson_dep, png_dep, cgraph_dep, gvc_dep, m_dep]
 lib_args = ['-DCS_BUILDING_LIBRARY']
 if simgrid_dep.found()
@@ -54,7 +55,7 @@ if simgrid_dep.found()
 endif
 
 libcompsched = library('compsched', lib_sources,
-  include_directories : [inc, include_directories('planner', 'network')],
+  include_directories : [inc, include_directories('planner', 'kernel', 'network')],
   dependencies : lib_deps,
   gnu_symbol_visibility : 'hidden',
   c_args : lib_args,
@@ -65,7 +66,7 @@ compsched_dep = declare_dependency(link_with : libcompsched, include_directories
 # Tests of library-internal modules link the static library, where hidden
 # symbols are still visible.
 internal_dep = declare_dependency(link_with : libcompsched.get_static_lib(),
-  include_directories : [inc, include_directories('planner', 'simulator', 'network')],
+  include_directories : [inc, include_directories('planner', 'kernel', 'simulator', 'network')],
   dependencies : lib_deps)
 
 pkg = import('pkgconfig')

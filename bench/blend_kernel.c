@@ -9,7 +9,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "step.h"
+#include "kernel.h"
 
 static double now(void)
 {

@@ -10,7 +10,7 @@
 #include <compsched/mpi.h>
 
 #include "internal.h"
-#include "step.h"
+#include "kernel.h"
 
 /* n round trips of `bytes` between this rank (0 or 1) and `other` */
 static int ping_pong(MPI_Comm comm, int me, char *buf, int bytes, int other, int n)

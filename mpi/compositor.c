@@ -2,7 +2,7 @@
  * (compsched/mpi.h).  The data a rank holds is the simulator's: a dense
  * buffer of the storage format over [0, P) and the sorted runs of its
  * active pixels.  Taking in the image, packing, blending and decoding the
- * final pieces call the simulator's step functions (simulator/step.h) as
+ * final pieces call the compositing kernel (kernel/kernel.h) as
  * simulator/simulate.c does with a single window [0, P), which is why the
  * images agree bit for bit (the simulator's windows do not change bits).
  *
@@ -29,7 +29,7 @@
 #include <compsched/mpi.h>
 
 #include "internal.h"
-#include "step.h"
+#include "kernel.h"
 
 /* Tags, on the compositor's own communicator: stage i uses tag i; the
  * gather uses the one after the last stage. */

@@ -1,5 +1,5 @@
 # libcompsched-mpi (compsched/mpi.h): the compositor a renderer links.  It
-# takes the simulator's per-rank step (simulator/step.h) from libcompsched's
+# takes the compositing kernel (kernel/kernel.h) from libcompsched's
 # static archive and keeps it to itself: --exclude-libs hides every symbol
 # that comes from the archive, so the shared library exports the cs_mpi_
 # functions only, and programs reach libcompsched's API through

@@ -9,7 +9,7 @@
 
 #include <compsched/simulate.h>
 
-#include "step.h"
+#include "kernel.h"
 
 /* A window's reference and the errors measured against it so far. */
 struct cs__meter {

@@ -5,7 +5,7 @@
 
 #include <compsched/simulate.h>
 
-#include "step.h"
+#include "kernel.h"
 
 enum scene_id { SC_FULL, SC_BRICKS, SC_THIN, SC_OPAQUE, SC_DENORMAL, SC_MIXED, SC_NPY, SC_MEMORY };
 

@@ -33,7 +33,7 @@
 #include "internal.h"
 #include "bound.h"
 #include "layers.h"
-#include "step.h"
+#include "kernel.h"
 
 struct cs_sim_result {
 	int64_t w, h;

@@ -55,8 +55,8 @@ endforeach
 exe = executable('test_status', 'test_status.c', dependencies : [internal_dep, check_dep])
 test('status', exe, env : test_env, timeout : 60, is_parallel : true)
 
-exe = executable('test_step', 'test_step.c', dependencies : [internal_dep, check_dep])
-test('step', exe, env : test_env, timeout : 600, is_parallel : true)
+exe = executable('test_kernel', 'test_kernel.c', dependencies : [internal_dep, check_dep])
+test('kernel', exe, env : test_env, timeout : 600, is_parallel : true)
 
 exe = executable('test_network', 'test_network.c', dependencies : [internal_dep, check_dep])
 test('network', exe, env : test_env, timeout : 900, is_parallel : true)

@@ -1,11 +1,13 @@
-/* The per-rank step of compositing, shared by every transport: pixel
- * formats, sparse (run-length) spans, packing a message from a rank's held
+/* The compositing kernel, the per-rank step shared by every transport and
+ * defined here only: pixel formats and their conversions, the over
+ * operator, sparse (run-length) spans, packing a message from a rank's held
  * data, and executing one blend record.  The simulator supplies sources from
  * its in-memory copies of messages; an MPI executor supplies them from its
  * receive buffers.  Nothing here knows about windows, ranks or stages.
- * Not installed. */
-#ifndef COMPSCHED_SIM_STEP_H
-#define COMPSCHED_SIM_STEP_H
+ * Not installed: libcompsched's private tier (cs__), which the simulator,
+ * the MPI library and the network model call. */
+#ifndef COMPSCHED_KERNEL_H
+#define COMPSCHED_KERNEL_H
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -113,4 +115,4 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
                          uint32_t e, uint8_t *out, struct cs_runs *out_runs, float opaque,
                          struct cs_blend_scratch *scratch, struct cs_blend_count *count);
 
-#endif
+#endif /* COMPSCHED_KERNEL_H */

@@ -1,9 +1,9 @@
-/* The per-rank step (simulator/step.c): format conversions, the over
+/* The compositing kernel (kernel/kernel.c): format conversions, the over
  * operator, packing, and blend records against a per-pixel fold. */
 #include <math.h>
 
 #include "common.h"
-#include "step.h"
+#include "kernel.h"
 
 START_TEST(half_round_trips_every_finite_half)
 {

@@ -16,7 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "step.h"
+#include "kernel.h"
 
 #define CHUNK 256 /* pixels decoded at a time: 4 KiB of float32, in L1 */
 
