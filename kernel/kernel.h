@@ -15,6 +15,24 @@
 
 #include <compsched/simulate.h>
 
+/* The active-pixel rule, the one place a pixel is judged blank: it takes
+ * part (is sent and blended) when its alpha is above zero, or, given a
+ * threshold eps > 0 (--blank-alpha), at least eps.  Colour is premultiplied
+ * and at most alpha (the readers refuse or clamp anything else), so alpha
+ * alone decides. */
+static inline bool cs__pixel_active(float alpha, float eps)
+{
+	return eps > 0 ? alpha >= eps : alpha > 0;
+}
+
+/* The over step's cut (--opaque-alpha): a front alpha at or above the value
+ * returned keeps the front pixel as it is; 2, above every alpha, when no
+ * cut is asked for. */
+static inline float cs__opaque_cut(double opaque_alpha)
+{
+	return opaque_alpha > 0 ? (float)(1.0 - opaque_alpha) : 2.0f;
+}
+
 /* An active run [b, e) of pixel offsets inside a buffer (a window, or a
  * rank's whole image for a transport that does not window).  Run lists are
  * sorted, disjoint and never adjacent (adjacent runs are merged), as in
@@ -22,10 +40,27 @@
 struct cs_run {
 	uint32_t b, e;
 };
+_Static_assert(sizeof(struct cs_run) == 8, "a run is two 32-bit offsets on the wire");
 
 /* Bytes of run-length header a sparse message carries per run: two 32-bit
- * counts (blank, active), IceT's layout. */
+ * offsets (IceT's run-length pairs, a blank and an active count, are the
+ * same size). */
 #define CS_RUN_HEADER_BYTES 8
+
+/* A message on the wire, as compsched-mpi sends it, one a link (all that a
+ * stage sends from one rank to another): a 64-bit run count, the runs, then
+ * their active pixels in the storage format.  The one definition of a
+ * message's size; cs__run_bytes is what a piece of one adds (its runs and
+ * pixels, without the count). */
+#define CS_WIRE_COUNT_BYTES 8
+static inline int64_t cs__run_bytes(int64_t runs, int64_t pixels, size_t bpp)
+{
+	return runs * CS_RUN_HEADER_BYTES + pixels * (int64_t)bpp;
+}
+static inline int64_t cs__wire_bytes(int64_t runs, int64_t pixels, size_t bpp)
+{
+	return CS_WIRE_COUNT_BYTES + cs__run_bytes(runs, pixels, bpp);
+}
 
 struct cs_runs {
 	struct cs_run *v;

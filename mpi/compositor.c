@@ -186,7 +186,7 @@ static enum cs_status check_schedule(const cs_schedule *s, int me, int n,
 		return cs__fail(err, CS_ELIMIT, "%lld pixels: the MPI compositor takes at most 2^30",
 		                (long long)p);
 	/* a message's worst case (every pixel its own run) must fit an int count */
-	const int64_t worst = 8 + p * (int64_t)(CS_RUN_HEADER_BYTES + cs_format_bytes(o->format));
+	const int64_t worst = cs__wire_bytes(p, p, cs_format_bytes(o->format));
 	if (worst > INT_MAX)
 		return cs__fail(err, CS_ELIMIT,
 		                "%lld pixels of %s need messages of up to %lld bytes, beyond MPI's int "
@@ -263,7 +263,7 @@ static bool copy_stage(const cs_schedule *s, int32_t i, int me, struct stage *t)
 
 static size_t worst_message(const cs_mpi *c, int64_t pixels)
 {
-	return 8 + (size_t)pixels * (CS_RUN_HEADER_BYTES + c->bpp);
+	return (size_t)cs__wire_bytes(pixels, pixels, c->bpp);
 }
 
 /* The final pieces of every rank: a slice lists its own only, so each rank
@@ -393,7 +393,7 @@ enum cs_status cs_mpi_create(MPI_Comm comm, const cs_schedule *s, const struct c
 	c->n = n;
 	c->opt = o;
 	c->bpp = cs_format_bytes(o.format);
-	c->opaque = o.opaque_alpha > 0 ? (float)(1.0 - o.opaque_alpha) : 2.0f;
+	c->opaque = cs__opaque_cut(o.opaque_alpha);
 	c->W = cs_schedule_width(s);
 	c->H = cs_schedule_height(s);
 	c->P = cs_schedule_pixels(s);
@@ -573,7 +573,7 @@ static enum cs_status load(cs_mpi *c, const struct cs_mpi_image *im, struct cs_e
 			if (!(a >= 0 && a <= 1))
 				return cs__fail(err, CS_EINVAL, "rank %d: pixel (%lld, %lld): alpha %g outside [0, 1]",
 				                c->me, (long long)(x0 + (int64_t)x), (long long)y, (double)a);
-			const bool on = eps > 0 ? a >= eps : a > 0;
+			const bool on = cs__pixel_active(a, eps);
 			if (on && start == SIZE_MAX)
 				start = x;
 			else if (!on && start != SIZE_MAX) {
@@ -648,8 +648,8 @@ static size_t pack(cs_mpi *c, const struct stage *t, const struct link *L, uint8
 	for (struct walk w = walk_start(L); walk_next(c, t, L, &w, &r); nr++)
 		*active += r.e - r.b;
 	const uint64_t nr64 = nr;
-	memcpy(buf, &nr64, 8);
-	uint8_t *run_out = buf + 8, *px_out = run_out + nr * sizeof(struct cs_run);
+	memcpy(buf, &nr64, CS_WIRE_COUNT_BYTES);
+	uint8_t *run_out = buf + CS_WIRE_COUNT_BYTES, *px_out = run_out + nr * sizeof(struct cs_run);
 	for (struct walk w = walk_start(L); walk_next(c, t, L, &w, &r);) {
 		const size_t len = (size_t)(r.e - r.b) * c->bpp;
 		memcpy(run_out, &r, sizeof r);
@@ -657,7 +657,7 @@ static size_t pack(cs_mpi *c, const struct stage *t, const struct link *L, uint8
 		memcpy(px_out, c->cur + (size_t)r.b * c->bpp, len);
 		px_out += len;
 	}
-	return 8 + nr * sizeof(struct cs_run) + (size_t)*active * c->bpp;
+	return (size_t)cs__wire_bytes((int64_t)nr, *active, c->bpp);
 }
 
 /* The message pack() would build, sent without copying its pixels: the
@@ -671,7 +671,7 @@ static int send_in_place(cs_mpi *c, const struct stage *t, const struct link *L,
 	int len[IN_PLACE_RUNS + 1];
 	size_t nr = 0;
 	*active = 0;
-	uint8_t *run_out = hdr + 8;
+	uint8_t *run_out = hdr + CS_WIRE_COUNT_BYTES;
 	struct cs_run r;
 	/* the caller counted at most IN_PLACE_RUNS */
 	for (struct walk w = walk_start(L); walk_next(c, t, L, &w, &r); nr++) {
@@ -682,10 +682,10 @@ static int send_in_place(cs_mpi *c, const struct stage *t, const struct link *L,
 		*active += r.e - r.b;
 	}
 	const uint64_t nr64 = nr;
-	memcpy(hdr, &nr64, 8);
+	memcpy(hdr, &nr64, CS_WIRE_COUNT_BYTES);
 	MPI_Get_address(hdr, &disp[0]);
-	len[0] = (int)(8 + nr * sizeof(struct cs_run));
-	*bytes = (size_t)len[0] + (size_t)*active * c->bpp;
+	len[0] = (int)(CS_WIRE_COUNT_BYTES + nr * sizeof(struct cs_run));
+	*bytes = (size_t)cs__wire_bytes((int64_t)nr, *active, c->bpp);
 	MPI_Datatype type;
 	int rc = MPI_Type_create_hindexed((int)nr + 1, len, disp, MPI_BYTE, &type);
 	if (rc == MPI_SUCCESS)
@@ -729,11 +729,11 @@ static enum cs_status blend_ready(cs_mpi *c, const struct stage *t, int32_t stag
 			}
 			const uint8_t *buf = c->rbuf[c->link_of[srcs[j]]].buf;
 			uint64_t nr;
-			memcpy(&nr, buf, 8);
+			memcpy(&nr, buf, CS_WIRE_COUNT_BYTES);
 			/* the buffer is malloc'd, so the runs after the 8-byte count are
 			 * aligned for struct cs_run */
-			c->src[j] = (struct cs_source){(const struct cs_run *)(const void *)(buf + 8), nr,
-			                               buf + 8 + nr * sizeof(struct cs_run), true};
+			c->src[j] = (struct cs_source){(const struct cs_run *)(const void *)(buf + CS_WIRE_COUNT_BYTES), nr,
+			                               buf + CS_WIRE_COUNT_BYTES + nr * sizeof(struct cs_run), true};
 		}
 		const double t0 = MPI_Wtime();
 		struct cs_blend_count cnt = {0, 0};

@@ -317,7 +317,7 @@ bool cs__bricks_cast(const cs_layers *l, const struct brick *b, int64_t x, int64
 		bl += w * (0.9f - 0.7f * s);
 		a += w;
 	}
-	if (a <= 0)
+	if (!cs__pixel_active(a, 0))
 		return false;
 	/* colour <= alpha by construction (each ramp value is <= 1); keep it so
 	 * after rounding */

@@ -414,7 +414,7 @@ static enum cs_status check_user_pixels(const cs_layers *l, const char *name, in
 			for (int c = 0; c < 3; c++)
 				p[c] = isnan(p[c]) || p[c] < 0 ? 0 : p[c] > a ? a : p[c];
 		}
-		if (p[3] > 0 || p[0] > 0 || p[1] > 0 || p[2] > 0)
+		if (cs__pixel_active(p[3], 0))
 			cs__runs_append(runs, (uint32_t)x, (uint32_t)x + 1);
 	}
 	return CS_OK;
@@ -521,7 +521,7 @@ enum cs_status cs__layers_read_sparse(cs_layers *l, int32_t rank, int64_t begin,
 		for (int64_t p = a; p < b; p++) {
 			float *px = rgba + 4 * (p - begin);
 			hash_pixel(l->kind, hash3(l->seed, (uint64_t)rank, (uint64_t)p), px);
-			if (px[3] > 0)
+			if (cs__pixel_active(px[3], 0))
 				cs__runs_append(runs, (uint32_t)(p - begin), (uint32_t)(p - begin + 1));
 		}
 	}

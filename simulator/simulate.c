@@ -269,7 +269,7 @@ static bool threshold_runs(struct cs_runs *in, struct cs_runs *out, const float 
 		if (!cs__runs_reserve(out, out->n + (in->v[i].e - in->v[i].b + 1) / 2 + 1))
 			return false;
 		for (uint32_t x = in->v[i].b; x < in->v[i].e; x++)
-			if (rgba[4 * (size_t)x + 3] >= eps)
+			if (cs__pixel_active(rgba[4 * (size_t)x + 3], eps))
 				cs__runs_append(out, x, x + 1);
 	}
 	return true;
@@ -463,7 +463,9 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 				return cs__fail(err, CS_ENOMEM, "out of memory packing messages");
 			sl->nruns = m->wire_runs.n - sl->run_off;
 			const int64_t nr = (int64_t)sl->nruns;
-			const int64_t bytes = active * (int64_t)m->bpp + nr * CS_RUN_HEADER_BYTES;
+			/* the piece's runs and pixels; the run count compsched-mpi
+			 * puts before a link's message is not counted here */
+			const int64_t bytes = cs__run_bytes(nr, active, m->bpp);
 			rk[msg->src].sent_pixels += active;
 			rk[msg->src].sent_bytes += bytes;
 			rk[msg->dst].recv_pixels += active;
@@ -705,7 +707,7 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 		return cs__fail(err, CS_EINVAL, "skip thresholds must lie in [0, 1]");
 	if (m.opt.window < 0 || m.opt.memory_budget < 0)
 		return cs__fail(err, CS_EINVAL, "window and memory budget must not be negative");
-	m.opaque = m.opt.opaque_alpha > 0 ? (float)(1.0 - m.opt.opaque_alpha) : 2.0f;
+	m.opaque = cs__opaque_cut(m.opt.opaque_alpha);
 
 	cs_sim_result *r = calloc(1, sizeof *r);
 	if (!r)
