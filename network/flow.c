@@ -465,7 +465,7 @@ static void freeze(cs_flownet *f, int64_t id, double rate, double now, int64_t s
 			 * comes up (fill_top); rounding may lower one, which goes
 			 * in at once */
 			const double k = (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r];
-			if (k < f->share.key[r] || f->share.pos[r] < 0)
+			if (f->share.pos[r] < 0 || k < f->share.key[r])
 				heap_set(&f->share, r, k);
 		}
 	}
