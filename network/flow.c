@@ -428,6 +428,15 @@ static int cmp_cap(const void *a, const void *b)
 	return (x->id > y->id) - (x->id < y->id);
 }
 
+/* A resource's fair share in a filling: the capacity left to its unfrozen
+ * flows (none below zero) over their count.  The heap's keys are always
+ * this expression, so that a share recomputed anywhere equals its key to
+ * the bit. */
+static inline double fair_share(const cs_flownet *f, int64_t r)
+{
+	return (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r];
+}
+
 /* Freeze a flow at `rate` and take it out of its resources' shares; the
  * resource being saturated (`sat`, or -1) has left the heap already. */
 static void freeze(cs_flownet *f, int64_t id, double rate, double now, int64_t sat)
@@ -464,7 +473,7 @@ static void freeze(cs_flownet *f, int64_t id, double rate, double now, int64_t s
 			 * old key, a bound below, and the top is refreshed when it
 			 * comes up (fill_top); rounding may lower one, which goes
 			 * in at once */
-			const double k = (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r];
+			const double k = fair_share(f, r);
 			if (f->share.pos[r] < 0 || k < f->share.key[r])
 				heap_set(&f->share, r, k);
 		}
@@ -480,7 +489,7 @@ static int64_t fill_top(cs_flownet *f)
 	struct heap *h = &f->share;
 	while (h->n) {
 		const int64_t r = h->v[0];
-		const double k = (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r];
+		const double k = fair_share(f, r);
 		if (!(k > h->key[r]))
 			return r;
 		h->key[r] = k;
@@ -619,7 +628,7 @@ static bool absorb(cs_flownet *f, int64_t r, double s, int64_t *nr, int64_t *nf)
 	for (int64_t i = 0; f->idle_any && i < *nr; i++) {
 		const int64_t q = f->qres[i];
 		if (f->idle[q] && f->cnt[q] > 0)
-			heap_set(&f->share, q, (f->rem[q] > 0 ? f->rem[q] : 0) / (double)f->cnt[q]);
+			heap_set(&f->share, q, fair_share(f, q));
 		f->idle[q] = false;
 	}
 	f->idle_any = false;
@@ -649,7 +658,7 @@ static bool absorb(cs_flownet *f, int64_t r, double s, int64_t *nr, int64_t *nf)
 			f->cnt[q]++;
 			f->cnt0[q]++;
 			f->idle[q] = false;
-			heap_set(&f->share, q, (f->rem[q] > 0 ? f->rem[q] : 0) / (double)f->cnt[q]);
+			heap_set(&f->share, q, fair_share(f, q));
 		}
 	}
 	return true;
@@ -743,10 +752,10 @@ static bool absorb_up(cs_flownet *f, int64_t r, double s, double level, int64_t 
 			f->cnt[q]++;
 			f->cnt0[q]++;
 			if (q != r)
-				heap_set(&f->share, q, (f->rem[q] > 0 ? f->rem[q] : 0) / (double)f->cnt[q]);
+				heap_set(&f->share, q, fair_share(f, q));
 		}
 	}
-	heap_set(&f->share, r, (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r]);
+	heap_set(&f->share, r, fair_share(f, r));
 	return true;
 }
 
@@ -859,7 +868,7 @@ restart:
 		f->idle[r] = f->cnt[r] > 0 && f->ubsum[r] < f->rem[r] * (1 - 1e-9);
 		f->idle_any = f->idle_any || f->idle[r];
 		if (f->cnt[r] > 0 && !f->idle[r]) {
-			h->key[r] = (f->rem[r] > 0 ? f->rem[r] : 0) / (double)f->cnt[r];
+			h->key[r] = fair_share(f, r);
 			h->v[h->n] = r;
 			h->pos[r] = h->n++;
 		}
