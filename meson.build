@@ -41,7 +41,7 @@ subdir('simulator')
 subdir('diagram')
 subdir('network')
 lib_sources = [planner_sources, kernel_sources, simulator_sources, diagram_sources, network_sources]
-lib_deps = [cjson_dep, png_dep, cgraph_dep, gvc_dep, m_dep]
+lib_deps = [png_dep, cgraph_dep, gvc_dep, m_dep]
 lib_args = ['-DCS_BUILDING_LIBRARY']
 if simgrid_dep.found()
   # A module the library loads when asked for SimGrid, never a link

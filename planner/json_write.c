@@ -1,14 +1,13 @@
 /* Schedule JSON, the writer (json_read.c reads).  It streams with stdio: a
  * 65536-rank schedule has millions of records, and building a cJSON tree
- * for it first would cost gigabytes; cJSON still escapes the one free-form
- * string (the algorithm name).  The layout is fixed, one record per line, so
- * output is deterministic and diffs read well. */
+ * for it first would cost gigabytes.  The layout is fixed, one record per
+ * line, so output is deterministic and diffs read well.  Strings are escaped
+ * here (RFC 8259, section 7): the library links no JSON library for the few
+ * names it writes. */
 #include <errno.h>
 #include <inttypes.h>
 #include <stdlib.h>
 #include <string.h>
-
-#include <cjson/cJSON.h>
 
 #include <compsched/json.h>
 
@@ -99,24 +98,34 @@ static void put_factors(FILE *out, const char *key, const int32_t *k, size_t nk)
 	fputc(']', out);
 }
 
-/* A string as JSON (cJSON escapes it); false when out of memory. */
-static bool put_string(FILE *out, const char *prefix, const char *v)
+/* A string as JSON: the quote, the backslash and the control characters
+ * escaped, the short forms where JSON has one and \u00xx (lower-case hex, as
+ * cJSON writes them) otherwise; other bytes, UTF-8 included, as they are.
+ * A failing stream is caught where the document ends (ferror). */
+static void put_string(FILE *out, const char *prefix, const char *v)
 {
-	cJSON *x = cJSON_CreateString(v);
-	char *q = x ? cJSON_PrintUnformatted(x) : NULL;
-	cJSON_Delete(x);
-	if (!q)
-		return false;
-	fprintf(out, "%s%s", prefix, q);
-	free(q);
-	return true;
+	/* by c - 0x08: \b \t \n, none for 0x0b, \f \r */
+	static const char shortform[] = "btn\0fr";
+	fputs(prefix, out);
+	fputc('"', out);
+	for (const unsigned char *c = (const unsigned char *)v; *c; c++) {
+		if (*c == '"' || *c == '\\')
+			fprintf(out, "\\%c", *c);
+		else if (*c >= 0x08 && *c <= 0x0d && *c != 0x0b)
+			fprintf(out, "\\%c", shortform[*c - 0x08]);
+		else if (*c < 0x20)
+			fprintf(out, "\\u%04x", *c);
+		else
+			fputc(*c, out);
+	}
+	fputc('"', out);
 }
 
 /* The "parameters" line, when there is anything to say. */
-static bool write_parameters(const struct cs_parameters *p, FILE *out)
+static void write_parameters(const struct cs_parameters *p, FILE *out)
 {
 	if (p->nk == 0 && !p->chosen)
-		return true;
+		return;
 	fputs("  \"parameters\": {", out);
 	const char *sep = "";
 	if (p->nk) {
@@ -127,19 +136,19 @@ static bool write_parameters(const struct cs_parameters *p, FILE *out)
 		sep = ", ";
 	}
 	if (p->chosen) {
-		if (!put_string(out, sep, "auto") || !put_string(out, ": {\"by\": ", p->by))
-			return false;
-		if (p->platform[0] && (!put_string(out, ", \"platform\": ", p->platform) ||
-		                       !put_string(out, ", \"engine\": ", p->engine)))
-			return false;
+		put_string(out, sep, "auto");
+		put_string(out, ": {\"by\": ", p->by);
+		if (p->platform[0]) {
+			put_string(out, ", \"platform\": ", p->platform);
+			put_string(out, ", \"engine\": ", p->engine);
+		}
 		put_double(out, "latency", p->latency);
 		put_double(out, "bandwidth", p->bandwidth);
 		put_double(out, "blend_rate", p->blend_rate);
 		put_double(out, "bytes_per_pixel", p->bytes_per_pixel);
 		put_double(out, "time", p->time);
 		if (p->runner_up[0]) {
-			if (!put_string(out, ", \"runner_up\": ", p->runner_up))
-				return false;
+			put_string(out, ", \"runner_up\": ", p->runner_up);
 			if (p->runner_up_nk) {
 				fputs(", ", out);
 				put_factors(out, "runner_up_k", p->runner_up_k, p->runner_up_nk);
@@ -149,20 +158,17 @@ static bool write_parameters(const struct cs_parameters *p, FILE *out)
 		fputc('}', out);
 	}
 	fputs("},\n", out);
-	return true;
 }
 
 enum cs_status cs_schedule_write_json(const cs_schedule *s, FILE *out, struct cs_err *err)
 {
 	fputs("{\n  \"format\": \"compsched-schedule\",\n  \"version\": 1,\n", out);
-	if (!put_string(out, "  \"algorithm\": ", s->algorithm))
-		return cs__fail(err, CS_ENOMEM, "out of memory writing JSON");
+	put_string(out, "  \"algorithm\": ", s->algorithm);
 	fprintf(out,
 	        ",\n  \"ranks\": %d,\n  \"width\": %" PRId64 ",\n  \"height\": %" PRId64
 	        ",\n  \"pixels\": %" PRId64 ",\n",
 	        (int)s->nranks, s->width, s->height, s->pixels);
-	if (!write_parameters(&s->params, out))
-		return cs__fail(err, CS_ENOMEM, "out of memory writing JSON");
+	write_parameters(&s->params, out);
 	if (s->slice >= 0) {
 		/* a slice: its rank and depth stand for the order; no tree */
 		fprintf(out, "  \"slice\": %d,\n  \"depth\": %d,\n  \"stages\": [", (int)s->slice,

@@ -595,6 +595,21 @@ START_TEST(parameters_recorded)
 	ck_assert(q->time == w.c[0].simulated);
 	cs_schedule_free(round_trip_of(s));
 	cs_schedule_free(s);
+	/* a platform's name is the user's: escaped as JSON says, read back the
+	 * same (the quote, the backslash, the short forms, \u00xx, UTF-8 as is) */
+	cs_platform *odd;
+	ck_assert_int_eq(cs_platform_preset("crossbar", &odd, &err), CS_OK);
+	ck_assert_int_eq(cs_platform_set(odd, "name", "a \"b\"\\c\td\n\x01\x1f\x7f\xc3\xa9", &err),
+	                 CS_OK);
+	ck_assert_int_eq(cs_plan_auto_on(&p, &net, odd, NULL, &w, &s, &err), CS_OK);
+	text = json_of(s);
+	REQUIRE(strstr(text, "\"platform\": \"a \\\"b\\\"\\\\c\\td\\n\\u0001\\u001f\x7f\xc3\xa9\", "
+	                     "\"engine\""),
+	        "%.120s", strstr(text, "\"platform\""));
+	free(text);
+	cs_schedule_free(round_trip_of(s));
+	cs_schedule_free(s);
+	cs_platform_free(odd);
 	cs_platform_free(pf);
 }
 END_TEST
