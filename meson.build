@@ -14,6 +14,8 @@ add_project_arguments(cc.get_supported_arguments([
     '-Wshadow', '-Wconversion', '-Wsign-conversion', '-Wstrict-prototypes',
     '-Wmissing-prototypes', '-Wformat=2', '-Wundef', '-D_POSIX_C_SOURCE=200809L',
   ]), language : 'c')
+# The version the private tier's check names (core/core.h).
+add_project_arguments('-DCS_VERSION="@0@"'.format(meson.project_version()), language : 'c')
 
 # libFuzzer: everything built with coverage hooks, the harnesses linked
 # with the fuzzer's main (tests/fuzz).
@@ -25,7 +27,8 @@ if get_option('fuzz').enabled()
 endif
 
 m_dep = cc.find_library('m', required : false)
-cjson_dep = dependency('libcjson')
+# cJSON for the tests only: the library writes and reads JSON itself.
+cjson_dep = dependency('libcjson', required : get_option('tests'))
 png_dep = dependency('libpng')
 cgraph_dep = dependency('libcgraph')
 gvc_dep = dependency('libgvc')
@@ -35,13 +38,13 @@ simgrid_dep = dependency('simgrid', version : '>= 3.32', required : get_option('
 
 inc = include_directories('include')
 subdir('include/compsched')
+subdir('core')
 subdir('planner')
 subdir('kernel')
 subdir('simulator')
-subdir('diagram')
 subdir('network')
-lib_sources = [planner_sources, kernel_sources, simulator_sources, diagram_sources, network_sources]
-lib_deps = [png_dep, cgraph_dep, gvc_dep, m_dep]
+lib_sources = [core_sources, planner_sources, kernel_sources, simulator_sources, network_sources]
+lib_deps = [m_dep]
 lib_args = ['-DCS_BUILDING_LIBRARY']
 if simgrid_dep.found()
   # A module the library loads when asked for SimGrid, never a link
@@ -54,11 +57,16 @@ if simgrid_dep.found()
     '-DCS_SIMGRID_MODULE_BUILD="@0@"'.format(meson.project_build_root() / 'simgrid' / 'compsched-simgrid.so')]
 endif
 
+# libc and libm only: Graphviz and libpng are libcompsched-diagram's.  The
+# version script sorts the exports into the API and the private tier.
+version_script = meson.current_source_dir() / 'libcompsched.map'
 libcompsched = library('compsched', lib_sources,
-  include_directories : [inc, include_directories('planner', 'kernel', 'network')],
+  include_directories : [inc, include_directories('core', 'planner', 'kernel', 'network')],
   dependencies : lib_deps,
   gnu_symbol_visibility : 'hidden',
   c_args : lib_args,
+  link_args : ['-Wl,--version-script=' + version_script],
+  link_depends : version_script,
   version : meson.project_version(),
   install : true)
 
@@ -66,7 +74,7 @@ compsched_dep = declare_dependency(link_with : libcompsched, include_directories
 # Tests of library-internal modules link the static library, where hidden
 # symbols are still visible.
 internal_dep = declare_dependency(link_with : libcompsched.get_static_lib(),
-  include_directories : [inc, include_directories('planner', 'kernel', 'simulator', 'network')],
+  include_directories : [inc, include_directories('core', 'planner', 'kernel', 'simulator', 'network')],
   dependencies : lib_deps)
 
 pkg = import('pkgconfig')
@@ -76,6 +84,7 @@ pkg.generate(libcompsched,
   subdirs : [],
   libraries_private : [m_dep])
 
+subdir('diagram')
 subdir('cli')
 subdir('python')
 if mpi_dep.found()

@@ -6,6 +6,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <compsched/diagram.h>
+
 #include "cli.h"
 #include "output.h"
 

@@ -6,5 +6,5 @@ cli_helpers_dep = declare_dependency(link_with : cli_helpers,
   include_directories : include_directories('.'))
 
 compsched_exe = executable('compsched', 'compsched.c', 'simulate.c', 'diagram.c', 'reproduce.c', 'reproduce_net.c', 'compare.c', 'time.c',
-  dependencies : [cli_helpers_dep, compsched_dep, m_dep, dependency('threads')],
+  dependencies : [cli_helpers_dep, compsched_diagram_dep, compsched_dep, m_dep, dependency('threads')],
   install : true)

@@ -10,6 +10,8 @@
 #include <string.h>
 #include <sys/resource.h>
 
+#include <compsched/diagram.h>
+
 #include "cli.h"
 #include "output.h"
 

@@ -15,7 +15,7 @@
 
 #include <compsched/diagram.h>
 
-#include "internal.h"
+#include "core.h"
 
 enum cs_status cs_diagram_format_parse(const char *name, enum cs_diagram_format *out,
                                        struct cs_err *err)

@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include <compsched/compsched.h>
+#include <compsched/diagram.h>
 #include <compsched/mpi.h>
 
 static int me, nranks;

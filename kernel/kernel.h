@@ -4,8 +4,9 @@
  * data, and executing one blend record.  The simulator supplies sources from
  * its in-memory copies of messages; an MPI executor supplies them from its
  * receive buffers.  Nothing here knows about windows, ranks or stages.
- * Not installed: libcompsched's private tier (cs__), which the simulator,
- * the MPI library and the network model call. */
+ * Not installed.  The simulator and the network model call it inside
+ * libcompsched; libcompsched-mpi calls the functions marked CS_PRIVATE
+ * (the private tier, core.h) in libcompsched.so. */
 #ifndef COMPSCHED_KERNEL_H
 #define COMPSCHED_KERNEL_H
 
@@ -14,6 +15,8 @@
 #include <stdint.h>
 
 #include <compsched/simulate.h>
+
+#include "core.h"
 
 /* The active-pixel rule, the one place a pixel is judged blank: it takes
  * part (is sent and blended) when its alpha is above zero, or, given a
@@ -72,8 +75,8 @@ struct cs_bytes {
 	size_t n, cap;
 };
 
-bool cs__runs_reserve(struct cs_runs *r, size_t cap);
-void cs__runs_free(struct cs_runs *r);
+CS_PRIVATE bool cs__runs_reserve(struct cs_runs *r, size_t cap);
+CS_PRIVATE void cs__runs_free(struct cs_runs *r);
 bool cs__bytes_reserve(struct cs_bytes *b, size_t cap);
 void cs__bytes_free(struct cs_bytes *b);
 
@@ -98,10 +101,10 @@ struct cs_source {
 };
 
 /* Format conversions of n pixels (4 channels each). */
-void cs__decode(enum cs_format f, float *out, const uint8_t *in, size_t n);
-void cs__encode(enum cs_format f, uint8_t *out, const float *in, size_t n);
+CS_PRIVATE void cs__decode(enum cs_format f, float *out, const uint8_t *in, size_t n);
+CS_PRIVATE void cs__encode(enum cs_format f, uint8_t *out, const float *in, size_t n);
 uint16_t cs__float_to_half(float x);
-float cs__half_to_float(uint16_t h);
+CS_PRIVATE float cs__half_to_float(uint16_t h);
 
 /* front over back for n float32 pixels into out; out may be front or back
  * itself (element-wise).  With opaque < 1 (the threshold 1 - epsilon), a
@@ -117,7 +120,7 @@ int64_t cs__pack(size_t bpp, const struct cs_run *runs, size_t nruns, const uint
                  uint32_t b, uint32_t e, struct cs_runs *out_runs, struct cs_bytes *out_data);
 
 /* Index of the first run of a sorted list that ends after x. */
-size_t cs__runs_seek(const struct cs_run *runs, size_t nruns, uint32_t x);
+CS_PRIVATE size_t cs__runs_seek(const struct cs_run *runs, size_t nruns, uint32_t x);
 
 /* What a blend did: pixels entering it (each source's active pixels), and
  * over operations performed. */
@@ -135,10 +138,10 @@ struct cs_blend_scratch {
 	size_t sat_cap;
 	struct cs_runs ra, rb;
 };
-void cs__blend_scratch_free(struct cs_blend_scratch *s);
+CS_PRIVATE void cs__blend_scratch_free(struct cs_blend_scratch *s);
 /* Room for records of up to pixels pixels, touched once; false when out of
  * memory. */
-bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t pixels);
+CS_PRIVATE bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t pixels);
 
 /* Execute one blend record over [b, e): fold sources[0..k) front to back
  * ((s0 over s1) over s2 ...), skipping blank pixels of any source, in
@@ -146,7 +149,7 @@ bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t pixels);
  * indexed by offset, which may be the data of a dense source: every source
  * is read before the first write to out).  The result's runs replace
  * nothing: they are appended to *out_runs.  Returns CS_ENOMEM or CS_OK. */
-enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size_t k, uint32_t b,
+CS_PRIVATE enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size_t k, uint32_t b,
                          uint32_t e, uint8_t *out, struct cs_runs *out_runs, float opaque,
                          struct cs_blend_scratch *scratch, struct cs_blend_count *count);
 

@@ -9,8 +9,9 @@
 
 #include <compsched/mpi.h>
 
-#include "internal.h"
+#include "core.h"
 #include "kernel.h"
+#include "private.h"
 
 /* n round trips of `bytes` between this rank (0 or 1) and `other` */
 static int ping_pong(MPI_Comm comm, int me, char *buf, int bytes, int other, int n)
@@ -77,6 +78,10 @@ enum cs_status cs_mpi_calibrate(MPI_Comm comm, enum cs_format format, struct cs_
 	int me = 0, n = 0;
 	MPI_Comm_rank(comm, &me);
 	MPI_Comm_size(comm, &n);
+	/* every rank runs the same libraries, so every rank returns here alike */
+	const enum cs_status abi = cs__mpi_check_abi(me, err);
+	if (abi != CS_OK)
+		return abi;
 	if (format != CS_RGBA32F && format != CS_RGBA16F && format != CS_RGBA8)
 		return cs__fail(err, CS_EINVAL, "unknown format %d", (int)format);
 	/* [0..2] the figures, [3] a failure: 1 out of memory, 2 an MPI error */

@@ -6,8 +6,10 @@
  * simulator/simulate.c does with a single window [0, P), which is why the
  * images agree bit for bit (the simulator's windows do not change bits).
  *
- * This library links the static archive of libcompsched for those step
- * functions and keeps them to itself (--exclude-libs): a program sees only
+ * This library calls those step functions in libcompsched.so, through its
+ * private tier (core/core.h): create and calibrate first check that the
+ * libcompsched.so loaded is the revision this library was compiled with,
+ * since the kernel's structs cross between the two.  A program sees only
  * the cs_mpi_ functions here and libcompsched's public API.
  *
  * Choices made here: create copies the rank's program (ranges, partners,
@@ -28,8 +30,9 @@
 
 #include <compsched/mpi.h>
 
-#include "internal.h"
+#include "core.h"
 #include "kernel.h"
+#include "private.h"
 
 /* Tags, on the compositor's own communicator: stage i uses tag i; the
  * gather uses the one after the last stage. */
@@ -118,6 +121,17 @@ struct cs_mpi {
 struct cs_mpi_options cs_mpi_options_default(void)
 {
 	return (struct cs_mpi_options){CS_RGBA32F, 0, 0, false};
+}
+
+enum cs_status cs__mpi_check_abi(int rank, struct cs_err *err)
+{
+	const char *running = cs__private_abi();
+	if (strcmp(running, CS__PRIVATE_ABI_STRING) == 0)
+		return CS_OK;
+	return cs__fail(err, CS_EDEPENDENCY,
+	                "rank %d: libcompsched-mpi was built for %s, but the libcompsched.so "
+	                "loaded is %s: install the two from one build",
+	                rank, CS__PRIVATE_ABI_STRING, running);
 }
 
 static enum cs_status mpi_fail(const cs_mpi *c, int rc, const char *what, struct cs_err *err)
@@ -380,7 +394,9 @@ enum cs_status cs_mpi_create(MPI_Comm comm, const cs_schedule *s, const struct c
 	MPI_Comm_rank(comm, &me);
 	MPI_Comm_size(comm, &n);
 	const struct cs_mpi_options o = options ? *options : cs_mpi_options_default();
-	enum cs_status st = check_schedule(s, me, n, &o, &mine);
+	enum cs_status st = cs__mpi_check_abi(me, &mine);
+	if (st == CS_OK)
+		st = check_schedule(s, me, n, &o, &mine);
 	cs_mpi *c = NULL;
 	if (st == CS_OK && !(c = calloc(1, sizeof *c)))
 		st = cs__fail(&mine, CS_ENOMEM, "rank %d: out of memory", me);

@@ -1,14 +1,13 @@
-# libcompsched-mpi (compsched/mpi.h): the compositor a renderer links.  It
-# takes the compositing kernel (kernel/kernel.h) from libcompsched's
-# static archive and keeps it to itself: --exclude-libs hides every symbol
-# that comes from the archive, so the shared library exports the cs_mpi_
-# functions only, and programs reach libcompsched's API through
-# libcompsched itself.
+# libcompsched-mpi (compsched/mpi.h): the compositor a renderer links.  On
+# libcompsched.so: its API, and the compositing kernel (kernel/kernel.h)
+# through the private tier (core/core.h), whose revision cs_mpi_create
+# checks; no copy of libcompsched inside.  It exports the cs_mpi_
+# functions only.
 libcompsched_mpi = library('compsched-mpi', 'compositor.c', 'calibrate.c',
-  dependencies : [internal_dep, mpi_dep, m_dep],
+  include_directories : include_directories('../core', '../kernel'),
+  dependencies : [compsched_dep, mpi_dep, m_dep],
   gnu_symbol_visibility : 'hidden',
   c_args : ['-DCS_BUILDING_MPI_LIBRARY'],
-  link_args : cc.get_supported_link_arguments('-Wl,--exclude-libs,ALL'),
   version : meson.project_version(),
   install : true)
 install_headers('../include/compsched/mpi.h', subdir : 'compsched')

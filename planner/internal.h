@@ -1,6 +1,7 @@
 /* Library-internal declarations shared by the planner files: the schedule
  * representation, the builder the algorithms and the JSON loader fill in,
- * and the algorithm interface table.  Not installed. */
+ * and the algorithm interface table.  Not installed.  The errors and
+ * containers every layer uses are the core's (core.h). */
 #ifndef COMPSCHED_INTERNAL_H
 #define COMPSCHED_INTERNAL_H
 
@@ -12,11 +13,8 @@
 #include <compsched/planner.h>
 #include <compsched/schedule.h>
 
-#if defined(__GNUC__)
-#define CS_PRINTF(f, a) __attribute__((format(printf, f, a)))
-#else
-#define CS_PRINTF(f, a)
-#endif
+#include "core.h"
+
 
 /* cs_plan_auto() with another yardstick: score() sets c->simulated from
  * the candidate's schedule (network/choose.c times it on a platform), and
@@ -48,36 +46,6 @@ uint64_t cs__schedule_hash(const cs_schedule *s);
  * (NaN fails every comparison, so it is refused too); cost.c. */
 struct cs_net;
 enum cs_status cs__check_net(const struct cs_net *net, struct cs_err *err);
-
-/* Fill err (if any) and return status, so callers can `return cs__fail(...)`. */
-enum cs_status cs__fail(struct cs_err *err, enum cs_status status, const char *fmt, ...)
-	CS_PRINTF(3, 4);
-
-/* Read f to its end into a new NUL-terminated buffer (*buf, the caller
- * frees it; *len bytes before the NUL).  More than `max` bytes (0: no
- * limit) is CS_ELIMIT; messages name `path`. */
-enum cs_status cs__read_stream(FILE *f, const char *path, size_t max, char **buf, size_t *len,
-                               struct cs_err *err);
-
-/* A growable array of fixed-size elements. */
-struct cs__vec {
-	void *data;
-	size_t len, cap, elem;
-};
-void cs__vec_init(struct cs__vec *v, size_t elem);
-void cs__vec_free(struct cs__vec *v);
-/* Append one element; NULL when out of memory. */
-void *cs__vec_push(struct cs__vec *v);
-bool cs__vec_reserve(struct cs__vec *v, size_t cap);
-
-/* Bump allocator for variable-length parts (blend sources, group entries,
- * tree children) whose addresses must not move while the schedule grows. */
-struct cs__arena_block;
-struct cs__arena {
-	struct cs__arena_block *head;
-};
-void *cs__arena_alloc(struct cs__arena *a, size_t bytes);
-void cs__arena_free(struct cs__arena *a);
 
 /* A stage's rank programs (program.c; cs_schedule_rank reads them): off
  * holds 3 (N + 1) offsets into at (sends, receives, blends), at the record

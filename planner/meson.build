@@ -1,6 +1,4 @@
 planner_sources = files(
-  'status.c',
-  'util.c',
   'schedule.c',
   'program.c',
   'slice.c',

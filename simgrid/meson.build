@@ -2,7 +2,7 @@
 # module loaded at run time (see engine.c for why it is not linked in).
 simgrid_module = shared_module('compsched-simgrid', 'engine.c',
   name_prefix : '',
-  include_directories : [inc, include_directories('../planner', '../network')],
+  include_directories : [inc, include_directories('../core', '../planner', '../network')],
   dependencies : simgrid_dep,
   gnu_symbol_visibility : 'hidden',
   install : true,

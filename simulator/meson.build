@@ -4,5 +4,4 @@ simulator_sources = files(
   'simulate.c',
   'bound.c',
   'npy.c',
-  'png.c',
 )

@@ -77,10 +77,27 @@ foreach alg : algorithms
   endforeach
 endforeach
 
-exe = executable('test_layers', 'test_layers.c', dependencies : test_deps)
+# What each installed library exports and needs (nm, readelf).
+libraries_env = test_env
+libraries_env.set('LIBCOMPSCHED', libcompsched.get_shared_lib().full_path())
+libraries_env.set('LIBCOMPSCHED_DIAGRAM', libcompsched_diagram.get_shared_lib().full_path())
+libraries = ['compsched', 'diagram']
+if simgrid_dep.found()
+  libraries += 'simgrid'
+endif
+if mpi_dep.found()
+  libraries_env.set('LIBCOMPSCHED_MPI', libcompsched_mpi.get_shared_lib().full_path())
+  libraries += 'mpi'
+endif
+exe = executable('test_libraries', 'test_libraries.c', dependencies : test_deps)
+foreach l : libraries
+  test('libraries-' + l, exe, args : [l], env : libraries_env, timeout : 60, is_parallel : true)
+endforeach
+
+exe = executable('test_layers', 'test_layers.c', dependencies : test_deps + [compsched_diagram_dep])
 test('layers', exe, env : test_env, timeout : 600, is_parallel : true)
 
-exe = executable('test_diagram', 'test_diagram.c', dependencies : test_deps + [cgraph_dep])
+exe = executable('test_diagram', 'test_diagram.c', dependencies : test_deps + [compsched_diagram_dep, cgraph_dep])
 test('diagram', exe, env : test_env, timeout : 600, is_parallel : true)
 
 # compsched-mpi under mpirun (Open MPI; root needs its two opt-in variables,
@@ -92,7 +109,11 @@ if mpi_dep.found() and mpirun.found()
   mpi_env.set('MPIRUN', mpirun.full_path())
   mpi_env.set('COMPSCHED_MPI', compsched_mpi_exe.full_path())
   mpi_env.set('EXAMPLE_VOLUME', example_volume.full_path())
-  mpi_env.set('LIBCOMPSCHED_MPI', libcompsched_mpi.get_shared_lib().full_path())
+  # another revision's cs__private_abi, preloaded to drive the mismatch
+  abi_skew = shared_module('abi-skew', 'abi_skew.c',
+    link_args : ['-Wl,--version-script=' + meson.current_source_dir() / 'abi_skew.map'],
+    link_depends : 'abi_skew.map')
+  mpi_env.set('ABI_SKEW', abi_skew.full_path())
   mpi_env.set('OMPI_ALLOW_RUN_AS_ROOT', '1')
   mpi_env.set('OMPI_ALLOW_RUN_AS_ROOT_CONFIRM', '1')
   mpi_env.set('OMPI_MCA_btl_vader_single_copy_mechanism', 'none')
@@ -111,7 +132,8 @@ if mpi_dep.found() and mpirun.found()
       args : ['--timeout', '1000', '-np', n.to_string(), exe],
       env : mpi_env, timeout : 1200, is_parallel : false, suite : ['mpi', 'mpi-api'])
   endforeach
-  exe = executable('test_mpi', 'test_mpi.c', dependencies : test_deps)
+  exe = executable('test_mpi', 'test_mpi.c', dependencies : test_deps,
+    include_directories : include_directories('../core'))
   foreach alg : algorithms + ['variants']
     test('mpi-' + alg, exe, args : [alg], env : mpi_env, timeout : 1200, is_parallel : false,
       suite : 'mpi')

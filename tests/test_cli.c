@@ -1107,7 +1107,7 @@ START_TEST(layout_names_every_file)
 	char *end = strstr(start + 1, "\n## ");
 	if (end)
 		*end = '\0';
-	static const char *const dirs[] = {"planner", "kernel", "simulator", "cli", "network",
+	static const char *const dirs[] = {"core", "planner", "kernel", "simulator", "cli", "network",
 	                                   "diagram", "mpi", "simgrid"};
 	for (size_t d = 0; d < sizeof dirs / sizeof dirs[0]; d++) {
 		snprintf(path, sizeof path, "%s/%s", source_dir(), dirs[d]);

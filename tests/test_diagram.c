@@ -2,6 +2,8 @@
  * back with cgraph, node and edge counts and labels; SVG and PNG render. */
 #include <graphviz/cgraph.h>
 
+#include <compsched/diagram.h>
+
 #include "common.h"
 
 static char *draw(const cs_schedule *s, bool matrix, enum cs_diagram_format fmt, size_t *len)

@@ -379,6 +379,7 @@ START_TEST(syntax_is_strict)
 	cJSON *d = doc_of("2-3-swap", 3, 4, 1);
 	char *text = cJSON_PrintUnformatted(d);
 	char *deep = malloc(strlen(text) + 5000);
+	ck_assert_ptr_nonnull(deep);
 	for (int levels = 999; levels <= 1001; levels += 2) {
 		int k = sprintf(deep, "{\"later\": ");
 		for (int l = 0; l < levels; l++) {
@@ -412,6 +413,7 @@ START_TEST(schema_details)
 	ck_assert_ptr_nonnull(p);
 	/* "src": 0, "dst" -> "src": 0, "src": 0, ... : the field twice */
 	char *twice = malloc(strlen(text) + 32);
+	ck_assert_ptr_nonnull(twice);
 	const char *src = strstr(text, "{\"src\":");
 	size_t pre = (size_t)(src - text) + 1;
 	memcpy(twice, text, pre);

@@ -5,6 +5,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <compsched/diagram.h>
+
 #include "common.h"
 
 static cs_layers *make(const char *name, int32_t n, int64_t w, int64_t h, uint64_t seed,

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "common.h"
+#include "core.h" /* CS__PRIVATE_ABI_STRING: the revision this build has */
 
 static const char *arg;
 
@@ -18,7 +19,10 @@ struct run {
 	char *err;
 };
 
-/* mpirun -np n --oversubscribe compsched-mpi args...; stdout discarded */
+/* NAME=VALUE pairs (NULL-ended) mpirun sets for the ranks alone (-x), or
+ * NULL */
+static const char *const *rank_env;
+
 /* `mpirun -np n PROGRAM args`, PROGRAM the environment variable prog
  * names; stdout to out (NULL: /dev/null). */
 static struct run mpirun_of(const char *prog, int n, const char *const *args, const char *out)
@@ -27,10 +31,15 @@ static struct run mpirun_of(const char *prog, int n, const char *const *args, co
 	ck_assert_msg(mpi && exe, "MPIRUN and %s must be set", prog);
 	char np[16];
 	snprintf(np, sizeof np, "%d", n);
-	const char *argv[48] = {mpi, "--oversubscribe", "-np", np, exe};
-	int k = 5;
-	for (; args[k - 5]; k++)
-		argv[k] = args[k - 5];
+	const char *argv[48] = {mpi, "--oversubscribe", "-np", np};
+	int k = 4;
+	for (size_t i = 0; rank_env && rank_env[i]; i++) {
+		argv[k++] = "-x";
+		argv[k++] = rank_env[i];
+	}
+	argv[k++] = exe;
+	for (size_t i = 0; args[i]; i++)
+		argv[k++] = args[i];
 	argv[k] = NULL;
 	char terr[] = "/tmp/cs-mpi-err-XXXXXX";
 	int err = mkstemp(terr);
@@ -382,6 +391,34 @@ START_TEST(example_renders_as_the_simulator)
 }
 END_TEST
 
+/* A libcompsched.so of another private-tier revision (a preloaded stand-in
+ * for its cs__private_abi, tests/abi_skew.c) is refused by cs_mpi_create on
+ * every rank, with both revisions named, before any kernel call. */
+START_TEST(abi_mismatch_is_refused)
+{
+	const char *asan = getenv("ASAN_OPTIONS");
+	char opts[512], preload[4096];
+	/* the preloaded module comes before the sanitizer's runtime */
+	snprintf(opts, sizeof opts, "ASAN_OPTIONS=%s%sverify_asan_link_order=0", asan ? asan : "",
+	         asan ? ":" : "");
+	snprintf(preload, sizeof preload, "LD_PRELOAD=%s", getenv("ABI_SKEW"));
+	rank_env = ARGS(opts, preload);
+	struct run r = mpirun(3, ARGS("-a", "2-3-swap", "-p", "64x48"));
+	rank_env = NULL;
+	ck_assert_msg(r.status == 2, "status %d: %s", r.status, r.err);
+	ck_assert_msg(strstr(r.err, "compsched-mpi: rank ") &&
+	                  strstr(r.err, ": libcompsched-mpi was built for " CS__PRIVATE_ABI_STRING
+	                                ", but the libcompsched.so loaded is compsched 0.0.0-skew, "
+	                                "private ABI 0: install the two from one build\n"),
+	              "%s", r.err);
+	free(r.err);
+	/* without it, the same run works */
+	r = mpirun(3, ARGS("-a", "2-3-swap", "-p", "64x48"));
+	ck_assert_msg(r.status == 0, "status %d: %s", r.status, r.err);
+	free(r.err);
+}
+END_TEST
+
 /* What `nm` lists of a file, one symbol a line. */
 static char *nm_of(const char *opts, const char *path)
 {
@@ -398,24 +435,13 @@ static char *nm_of(const char *opts, const char *path)
 }
 
 /* The program reaches no hidden symbol: what it needs is public API or
- * libcompsched-mpi's; the library exports its cs_mpi_ functions only. */
+ * libcompsched-mpi's (what the library exports: test_libraries). */
 START_TEST(no_hidden_symbols)
 {
 	char *text = nm_of("", getenv("COMPSCHED_MPI"));
 	ck_assert_msg(!strstr(text, " cs__"), "compsched-mpi refers to a hidden symbol: %s",
 	              strstr(text, " cs__"));
 	ck_assert_msg(strstr(text, "U cs_mpi_composite"), "compsched-mpi does not use the library");
-	free(text);
-	text = nm_of("-D --defined-only", getenv("LIBCOMPSCHED_MPI"));
-	for (char *save = NULL, *line = strtok_r(text, "\n", &save); line;
-	     line = strtok_r(NULL, "\n", &save)) {
-		const char *name = strrchr(line, ' ');
-		name = name ? name + 1 : line;
-		/* the loader's own entries aside, every export is the API's */
-		if (strncmp(name, "_", 1) == 0)
-			continue;
-		ck_assert_msg(strncmp(name, "cs_mpi_", 7) == 0, "libcompsched-mpi exports %s", name);
-	}
 	free(text);
 }
 END_TEST
@@ -435,6 +461,7 @@ int main(int argc, char **argv)
 		tcase_add_test(tc, auto_k_rule_and_memory_limit);
 		tcase_add_test(tc, example_renders_as_the_simulator);
 		tcase_add_test(tc, no_hidden_symbols);
+		tcase_add_test(tc, abi_mismatch_is_refused);
 	} else {
 		tcase_add_test(tc, every_n_is_bit_identical);
 	}

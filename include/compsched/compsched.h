@@ -1,5 +1,8 @@
-/* compsched: compositing schedules as data.  The umbrella header; a program
- * built with `pkg-config --cflags --libs compsched` includes this. */
+/* compsched: compositing schedules as data.  The umbrella header of
+ * libcompsched; a program built with `pkg-config --cflags --libs compsched`
+ * includes this.  The project's other libraries have their own headers and
+ * .pc files: compsched/diagram.h (compsched-diagram: Graphviz diagrams and
+ * PNG) and compsched/mpi.h (compsched-mpi). */
 #ifndef COMPSCHED_H
 #define COMPSCHED_H
 
@@ -11,7 +14,6 @@
 #include <compsched/choose.h>
 #include <compsched/simulate.h>
 #include <compsched/image.h>
-#include <compsched/diagram.h>
 #include <compsched/network.h>
 
 #define COMPSCHED_VERSION "0.1.0"

@@ -1,5 +1,9 @@
-/* compsched: diagrams of a schedule, drawn with Graphviz (cgraph builds the
- * graph, gvc lays it out and renders it; nothing shells out to `dot`).
+/* compsched: pictures, libcompsched-diagram's API (`pkg-config --cflags
+ * --libs compsched-diagram`), kept out of libcompsched so that a renderer
+ * or a Python user compositing images loads neither Graphviz nor libpng.
+ *
+ * Diagrams of a schedule, drawn with Graphviz (cgraph builds the graph, gvc
+ * lays it out and renders it; nothing shells out to `dot`):
  *
  *  - the compositing tree: leaves are the ranks in visibility order, each
  *    internal node is a group, labelled with its stage and its ranks in
@@ -8,8 +12,12 @@
  *    column dst) is shaded by the pixels src sends dst in that stage
  *    (Figures 1-3, right).
  *
- * Ownership: the caller owns the FILE; these functions neither close it
- * nor keep any pointer to the schedule.  Rendering SVG or PNG makes one
+ * and images as PNG (libpng): 8-bit RGBA with straight (un-premultiplied)
+ * alpha.
+ *
+ * Ownership: the caller owns the FILE and the pixel buffers; these
+ * functions neither close the FILE nor keep any pointer to the schedule or
+ * the pixels.  Rendering SVG or PNG makes one
  * Graphviz context for the process on first use and keeps it (Graphviz's
  * plugins hold process-wide state); like Graphviz, not thread-safe. */
 #ifndef COMPSCHED_DIAGRAM_H
@@ -45,6 +53,10 @@ CS_API enum cs_status cs_draw_tree(const cs_schedule *s, enum cs_diagram_format 
 CS_API enum cs_status cs_draw_matrix(const cs_schedule *s, int32_t stage,
                                      enum cs_diagram_format format, FILE *out,
                                      struct cs_err *err);
+
+/* Premultiplied float RGBA to an 8-bit straight-alpha PNG. */
+CS_API enum cs_status cs_png_write(FILE *f, const float *rgba, int64_t width, int64_t height,
+                                   struct cs_err *err);
 
 #ifdef __cplusplus
 }

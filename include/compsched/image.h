@@ -3,8 +3,8 @@
  * .npy (NumPy's format, versions 1.0 to 3.0) holds RGBA images of shape
  * (H, W, 4), little endian: written as float32 in C order (the simulator's
  * result), read also as float64 and in Fortran order, as numpy writes them
- * by default (the simulator's partial images).  PNG (through libpng) is for
- * looking at results: 8-bit RGBA with straight (un-premultiplied) alpha.
+ * by default (the simulator's partial images).  PNG output, for looking at
+ * results, is libcompsched-diagram's (diagram.h).
  *
  * Ownership: the caller owns the FILE and the pixel buffers; these functions
  * neither close the FILE nor keep any pointer. */
@@ -54,10 +54,6 @@ CS_API enum cs_status cs_npy_read(FILE *f, const char *name, float **rgba, int64
 /* cs_npy_read() of the file at path. */
 CS_API enum cs_status cs_npy_load(const char *path, float **rgba, int64_t *width,
                                   int64_t *height, struct cs_err *err);
-
-/* Premultiplied float RGBA to an 8-bit straight-alpha PNG. */
-CS_API enum cs_status cs_png_write(FILE *f, const float *rgba, int64_t width, int64_t height,
-                                   struct cs_err *err);
 
 #ifdef __cplusplus
 }

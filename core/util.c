@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal.h"
+#include "core.h"
 
 void cs__vec_init(struct cs__vec *v, size_t elem)
 {

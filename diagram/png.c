@@ -5,9 +5,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <compsched/image.h>
+#include <compsched/diagram.h>
 
-#include "internal.h"
+#include "core.h"
 
 static uint8_t unorm8(float v)
 {

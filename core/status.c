@@ -3,7 +3,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 
-#include "internal.h"
+#include "core.h"
 
 const char *cs_status_str(enum cs_status status)
 {
@@ -41,4 +41,9 @@ enum cs_status cs__fail(struct cs_err *err, enum cs_status status, const char *f
 		err->status = status;
 	}
 	return status;
+}
+
+const char *cs__private_abi(void)
+{
+	return CS__PRIVATE_ABI_STRING;
 }
