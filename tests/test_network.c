@@ -1230,10 +1230,6 @@ static void agree_with(const char *alg, int32_t n, const char *platform, const c
 
 START_TEST(simgrid_agrees)
 {
-	if (!cs_engine_available(CS_ENGINE_SIMGRID)) {
-		printf("network-simgrid: skipped, this build has no SimGrid (-Dsimgrid)\n");
-		return;
-	}
 	static const int32_t ns[] = {1, 2, 3, 5, 7, 8, 12, 16, 24, 31, 32, 48, 61, 64};
 	/* sampled runs (the sanitizers: SimGrid on threads) take N = 1, 12, 48 */
 	const size_t step = (size_t)sweep_stride() > 1 ? 5 : 1;
@@ -1325,8 +1321,6 @@ static void routes_agree(const char *topology, const int32_t *dims)
 
 START_TEST(simgrid_routes)
 {
-	if (!cs_engine_available(CS_ENGINE_SIMGRID))
-		return;
 	static const int32_t xt4[3] = {8, 8, 8}, odd[3] = {5, 3, 2}, even[3] = {4, 6, 2};
 	routes_agree("torus 8x8x8", xt4);
 	routes_agree("torus 5x3x2", odd);
@@ -1337,11 +1331,9 @@ START_TEST(simgrid_routes)
 }
 END_TEST
 
-/* A build without SimGrid names what it lacks. */
+/* A build without SimGrid names what it lacks (run only there). */
 START_TEST(simgrid_unavailable)
 {
-	if (cs_engine_available(CS_ENGINE_SIMGRID))
-		return;
 	cs_platform *p = NULL;
 	struct cs_err err;
 	ck_assert_int_eq(cs_platform_preset("xt4", &p, &err), CS_OK);
@@ -1361,6 +1353,11 @@ int main(int argc, char **argv)
 	/* `test_network simgrid`: the SimGrid agreement alone (its own meson
 	 * test, out of the valgrind setup) */
 	const bool sg = argc > 1 && strcmp(argv[1], "simgrid") == 0;
+	/* meson's skip status: the run counts as neither pass nor fail */
+	if (sg && !cs_engine_available(CS_ENGINE_SIMGRID)) {
+		printf("network-simgrid: skipped, this build has no SimGrid (-Dsimgrid)\n");
+		return 77;
+	}
 	Suite *s = suite_create("network");
 	TCase *tc = tcase_create("network");
 	tcase_set_timeout(tc, 600);
@@ -1370,7 +1367,8 @@ int main(int argc, char **argv)
 		suite_add_tcase(s, tc);
 		return run_suite(s);
 	}
-	tcase_add_test(tc, simgrid_unavailable);
+	if (!cs_engine_available(CS_ENGINE_SIMGRID))
+		tcase_add_test(tc, simgrid_unavailable);
 	tcase_add_test(tc, two_flows_share_a_link);
 	tcase_add_test(tc, max_min_by_hand);
 	tcase_add_test(tc, local_updates_are_max_min);

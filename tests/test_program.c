@@ -376,16 +376,22 @@ END_TEST
  * binary swap's stand-in rank twice), a 2-3 swap stage a merge of 2 or 3
  * groups where a rank's piece meets at most three others', a 234 swap
  * stage a merge of up to 4.  Direct send and radix-k are not log-depth: a
- * direct-send slice holds 2 (N - 1) messages, a radix-k slice 2 (k - 1) a
- * round.  Under valgrind (CS_SWEEP_STRIDE set) N is 4095. */
+ * direct-send slice holds exactly 2 (N - 1) messages (at N = 1024), a
+ * radix-k slice exactly 2 (k - 1) in a round of k (at N = 65536), one blend
+ * record a stage, and their JSON grows with those.  Under valgrind
+ * (CS_SWEEP_STRIDE set) N is 4095 (4096; direct send 256). */
 START_TEST(slices_are_small)
 {
 	const char *alg = cs_algorithm_name((size_t)_i);
-	if (strcmp(alg, "direct-send") == 0 || strcmp(alg, "radix-k") == 0)
-		return;
 	const bool quick = getenv("CS_SWEEP_STRIDE") != NULL;
-	const int32_t n = strcmp(alg, "binary-swap") == 0 ? (quick ? 4096 : 65536) : (quick ? 4095 : 65535);
+	const bool direct = strcmp(alg, "direct-send") == 0, radix = strcmp(alg, "radix-k") == 0;
+	const bool pow2 = radix || strcmp(alg, "binary-swap") == 0;
+	const int32_t n = direct ? (quick ? 256 : 1024)
+	                  : pow2 ? (quick ? 4096 : 65536)
+	                         : (quick ? 4095 : 65535);
 	cs_schedule *s = plan_ok(alg, n, 1024, 1024);
+	const struct cs_parameters *par = cs_schedule_parameters(s);
+	ck_assert(!radix || par->nk == (size_t)cs_schedule_stages(s));
 	const int32_t ns = cs_schedule_stages(s);
 	size_t worst_json = 0;
 	for (int32_t r = 0; r < n; r++) {
@@ -400,9 +406,17 @@ START_TEST(slices_are_small)
 			size_t entries = 0;
 			for (size_t i = 0; i < ng; i++)
 				entries += g[i].size;
-			REQUIRE(nm <= 6 && nb <= 2 && entries <= 2,
-			        "%s N=%d rank %d stage %d: %zu messages, %zu blends, %zu group entries", alg,
-			        (int)n, (int)r, (int)st, nm, nb, entries);
+			if (direct || radix) {
+				const size_t want = direct ? 2 * (size_t)(n - 1) : 2 * (size_t)(par->k[st - 1] - 1);
+				REQUIRE(nm == want && nb == 1 && entries == 1,
+				        "%s N=%d rank %d stage %d: %zu messages (%zu wanted), %zu blends, %zu "
+				        "group entries",
+				        alg, (int)n, (int)r, (int)st, nm, want, nb, entries);
+			} else {
+				REQUIRE(nm <= 6 && nb <= 2 && entries <= 2,
+				        "%s N=%d rank %d stage %d: %zu messages, %zu blends, %zu group entries",
+				        alg, (int)n, (int)r, (int)st, nm, nb, entries);
+			}
 		}
 		if (r % 257 == 0 || r == n - 1) {
 			size_t len;
@@ -412,7 +426,14 @@ START_TEST(slices_are_small)
 		}
 		cs_schedule_free(t);
 	}
-	REQUIRE(worst_json <= 16384, "%s N=%d: a slice of %zu bytes of JSON", alg, (int)n, worst_json);
+	/* O(log N) records a slice; direct send's and radix-k's grow with their
+	 * rounds (about 64 bytes a message) */
+	size_t most = 0;
+	for (size_t i = 0; radix && i < par->nk; i++)
+		most += 2 * (size_t)(par->k[i] - 1);
+	const size_t limit = 16384 + 64 * (direct ? 2 * (size_t)(n - 1) : most);
+	REQUIRE(worst_json <= limit, "%s N=%d: a slice of %zu bytes of JSON (%zu allowed)", alg, (int)n,
+	        worst_json, limit);
 	cs_schedule_free(s);
 }
 END_TEST
