@@ -3,4 +3,5 @@
 core_sources = files(
   'status.c',
   'util.c',
+  'layout.c',
 )

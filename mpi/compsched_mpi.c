@@ -1,4 +1,5 @@
-/* compsched-mpi: run a schedule on real MPI ranks (exec.c does the work).
+/* compsched-mpi: run a schedule on real MPI ranks (libcompsched-mpi,
+ * mpi/compositor.c, does the work).
  *
  *   mpirun -np N compsched-mpi SCHEDULE.json|-a ALGO -p WxH [options]
  *   mpirun -np N compsched-mpi calibrate

@@ -1,4 +1,4 @@
-/* Status codes (planner/status.c): every code has its own name, and each
+/* Status codes (core/status.c): every code has its own name, and each
  * failure says what kind it is: a builder's misuse (a planner bug) is an
  * internal error, never "out of memory". */
 #include "common.h"
@@ -44,12 +44,42 @@ START_TEST(a_planner_bug_is_internal)
 }
 END_TEST
 
+/* cs_layout (core/layout.c): the sizes, offsets and constants a binding
+ * mirrors, as this compiler lays them out; unknown names are -1. */
+START_TEST(layout_by_name)
+{
+	ck_assert_int_eq(cs_layout("struct cs_err"), (int64_t)sizeof(struct cs_err));
+	ck_assert_int_eq(cs_layout("cs_err.msg"), (int64_t)offsetof(struct cs_err, msg));
+	ck_assert_int_eq(cs_layout("struct cs_choice"), (int64_t)sizeof(struct cs_choice));
+	ck_assert_int_eq(cs_layout("cs_choice.c"), (int64_t)offsetof(struct cs_choice, c));
+	ck_assert_int_eq(cs_layout("cs_candidate.untimed"),
+	                 (int64_t)offsetof(struct cs_candidate, untimed));
+	ck_assert_int_eq(cs_layout("cs_stage_time.nic"), (int64_t)offsetof(struct cs_stage_time, nic));
+	ck_assert_int_eq(cs_layout("CS_CHOOSE_MAX"), CS_CHOOSE_MAX);
+	ck_assert_int_eq(cs_layout("CS_EDEPENDENCY"), CS_EDEPENDENCY);
+	ck_assert_int_eq(cs_layout("CS_RGBA8"), CS_RGBA8);
+	ck_assert_int_eq(cs_layout("CS_ENGINE_SIMGRID"), CS_ENGINE_SIMGRID);
+	ck_assert_int_eq(cs_layout("cs_candidate.nope"), -1);
+	ck_assert_int_eq(cs_layout("struct cs_candidat"), -1);
+	ck_assert_int_eq(cs_layout(""), -1);
+	ck_assert_int_eq(cs_layout(NULL), -1);
+	/* cs_free takes what the library allocated for the caller, and NULL */
+	cs_schedule *s = plan_ok("2-3-swap", 3, 4, 4);
+	char *text = NULL;
+	ck_assert_int_eq(cs_schedule_to_json(s, &text, NULL, NULL), CS_OK);
+	cs_free(text);
+	cs_free(NULL);
+	cs_schedule_free(s);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("status");
 	TCase *tc = tcase_create("status");
 	tcase_add_test(tc, names_are_distinct);
 	tcase_add_test(tc, a_planner_bug_is_internal);
+	tcase_add_test(tc, layout_by_name);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }

@@ -15,6 +15,7 @@
 #include <compsched/simulate.h>
 #include <compsched/image.h>
 #include <compsched/network.h>
+#include <compsched/layout.h>
 
 #define COMPSCHED_VERSION "0.1.0"
 

@@ -12,8 +12,10 @@ simulate on your own images and time the schedule on a modeled network.
     >>> s.cost().totals["nsendrecv"]
     6
 
-Every failure raises compsched.Error, whose message is the one line the
-command-line tool prints after "compsched COMMAND: ".
+Every failure of the library raises compsched.Error, whose message is the
+one line the command-line tool prints after "compsched COMMAND: "; a bad
+Python argument (a value out of place, a wrong type) raises ValueError or
+TypeError before the library is called.
 """
 import ctypes
 
@@ -25,8 +27,9 @@ from ._lib import lib
 __all__ = ["Error", "Schedule", "Cost", "Model", "plan", "choose", "sweep", "simulate", "algorithms"]
 __version__ = _lib._config.VERSION
 
-_FORMATS = {"rgba32f": 0, "rgba16f": 1, "rgba8": 2}
-_EUNSUPPORTED = 2  # enum cs_status CS_EUNSUPPORTED: the algorithm cannot plan this N
+_C = _lib.CONSTANTS  # the C values, checked against the library at import
+_FORMATS = {"rgba32f": _C["CS_RGBA32F"], "rgba16f": _C["CS_RGBA16F"], "rgba8": _C["CS_RGBA8"]}
+_EUNSUPPORTED = _C["CS_EUNSUPPORTED"]  # the algorithm cannot plan this N
 
 
 class Error(Exception):
@@ -80,12 +83,12 @@ def _model(model):
     raise TypeError("model: a compsched.Model, a dict of its fields, or None")
 
 
-_ENGINES = {"flow": 0, "simgrid": 1}  # enum cs_engine
+_ENGINES = {"flow": _C["CS_ENGINE_FLOW"], "simgrid": _C["CS_ENGINE_SIMGRID"]}
 
 
 def _engine(engine):
     if engine not in _ENGINES:
-        raise Error(1, f"engine: '{engine}': expected flow or simgrid")
+        raise ValueError(f"engine: '{engine}': expected flow or simgrid")
     return _ENGINES[engine]
 
 
@@ -158,7 +161,7 @@ class Schedule:
         try:
             return ctypes.string_at(text.value, n.value).decode()
         finally:
-            _lib.libc.free(text)
+            lib.cs_free(text)
 
     def save(self, path):
         """Write the JSON to path, whole or not at all (a temporary file
@@ -266,7 +269,8 @@ class Schedule:
         pf = _platform(platform, fields)
         t = ctypes.c_void_p()
         try:
-            o = _lib.TimeOptions(float(bytes_per_pixel), bool(lockstep), bool(gather), 0, code)
+            o = _lib.TimeOptions(float(bytes_per_pixel), bool(lockstep), bool(gather),
+                                 _C["CS_ORDER_PLATFORM"], code)
             _check(lib.cs_time_schedule(self._h, pf, ctypes.byref(o), ctypes.byref(t),
                                         ctypes.byref(err)), err)
             n = lib.cs_timing_stages(t)
@@ -322,7 +326,7 @@ def _params(algorithm, n, pixels, order, keep):
     if order is not None:
         o = np.ascontiguousarray(order, dtype=np.int32)
         if o.shape != (int(n),):
-            raise Error(1, f"order: {o.size} ranks, need {int(n)}")
+            raise ValueError(f"order: {o.size} ranks, need {int(n)}")
         keep.append(o)
         p.order = o.ctypes.data_as(ctypes.POINTER(ctypes.c_int32))
     return p
@@ -338,11 +342,11 @@ def plan(algorithm, n, pixels, order=None, k=None, k_target=None, k_rule=None, m
     only (see choose())."""
     if str(algorithm) == "auto":
         if k is not None or k_target is not None or k_rule is not None:
-            raise Error(1, "plan: k, k_target and k_rule go with radix-k, not with 'auto'")
+            raise ValueError("plan: k, k_target and k_rule go with radix-k, not with 'auto'")
         return choose(n, pixels, order=order, model=model, platform=platform, engine=engine,
                       **fields)[0]
     if model is not None or platform is not None or fields:
-        raise Error(1, "plan: model, platform and platform fields apply to 'auto' only")
+        raise ValueError("plan: model, platform and platform fields apply to 'auto' only")
     err = _lib.Err()
     keep = []
     p = _params(algorithm, n, pixels, order, keep)
@@ -389,14 +393,14 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", **fi
     out = ctypes.c_void_p()
     if platform is None:
         if fields or engine != "flow":
-            raise Error(1, "choose: engine and platform fields need a platform")
+            raise ValueError("choose: engine and platform fields need a platform")
         _check(lib.cs_plan_auto(ctypes.byref(p), ctypes.byref(net), ctypes.byref(why),
                                 ctypes.byref(out), ctypes.byref(err)), err)
     else:
         code = _engine(engine)
         pf = _platform(platform, fields)
         try:
-            o = _lib.TimeOptions(net.bytes_per_pixel, False, False, 0, code)
+            o = _lib.TimeOptions(net.bytes_per_pixel, False, False, _C["CS_ORDER_PLATFORM"], code)
             _check(lib.cs_plan_auto_on(ctypes.byref(p), ctypes.byref(net), pf, ctypes.byref(o),
                                        ctypes.byref(why), ctypes.byref(out), ctypes.byref(err)),
                    err)
@@ -469,15 +473,15 @@ def simulate(schedule, images, format="rgba32f", blank_alpha=0.0, opaque_alpha=0
     error / bound ratio (within when <= 1), the over depth D and rounding
     levels R of the bound, and the images converted."""
     if format not in _FORMATS:
-        raise Error(1, f"unknown format '{format}' (rgba32f, rgba16f, rgba8)")
+        raise ValueError(f"unknown format '{format}' (rgba32f, rgba16f, rgba8)")
     n, w, h = schedule.ranks, schedule.width, schedule.height
     if len(images) != n:
-        raise Error(1, f"{len(images)} images for a schedule of {n} ranks")
+        raise ValueError(f"{len(images)} images for a schedule of {n} ranks")
     arrays, converted = [], 0
     for r, im in enumerate(images):
         a = np.asarray(im)
         if a.shape != (h, w, 4):
-            raise Error(1, f"image {r}: shape {a.shape}, the schedule's is ({h}, {w}, 4)")
+            raise ValueError(f"image {r}: shape {a.shape}, the schedule's is ({h}, {w}, 4)")
         c = np.ascontiguousarray(a, dtype=np.float32)
         converted += c is not a and not (a.dtype == np.float32 and a.flags.c_contiguous)
         arrays.append(c)

@@ -1,10 +1,12 @@
 """ctypes declarations of libcompsched's public C API (include/compsched/).
 
 Only what the package uses is declared; each Structure mirrors its C
-struct field for field (ctypes applies the same alignment rules as the C
-compiler on the platforms Debian builds for).  The library is found, in
-order, at $COMPSCHED_LIBRARY, where `meson install` put it (_config.py),
-then by the loader's own search.
+struct field for field, and each constant its C value.  At import, every
+mirror is checked against the library loaded (cs_layout(), layout.h:
+sizes, offsets, constants), so a header that changed fails the import
+instead of corrupting memory.  The library is found, in order, at
+$COMPSCHED_LIBRARY, where `meson install` put it (_config.py), then by the
+loader's own search.
 """
 import ctypes
 import ctypes.util
@@ -14,10 +16,12 @@ from . import _config
 
 
 class Err(ctypes.Structure):
-    _fields_ = [("status", ctypes.c_int), ("msg", ctypes.c_char * 512)]
+    _c_name_ = "cs_err"
+    _fields_ = [("status", ctypes.c_int), ("msg", ctypes.c_char * 512)]  # CS_ERR_MSG_SIZE
 
 
 class PlanParams(ctypes.Structure):
+    _c_name_ = "cs_plan_params"
     _fields_ = [("algorithm", ctypes.c_char_p), ("ranks", ctypes.c_int32),
                 ("width", ctypes.c_int64), ("height", ctypes.c_int64),
                 ("order", ctypes.POINTER(ctypes.c_int32)),
@@ -26,21 +30,25 @@ class PlanParams(ctypes.Structure):
 
 
 class Message(ctypes.Structure):
+    _c_name_ = "cs_message"
     _fields_ = [("src", ctypes.c_int32), ("dst", ctypes.c_int32),
                 ("begin", ctypes.c_int64), ("end", ctypes.c_int64)]
 
 
 class Blend(ctypes.Structure):
+    _c_name_ = "cs_blend"
     _fields_ = [("rank", ctypes.c_int32), ("nsources", ctypes.c_uint32),
                 ("begin", ctypes.c_int64), ("end", ctypes.c_int64),
                 ("sources", ctypes.POINTER(ctypes.c_int32))]
 
 
 class Piece(ctypes.Structure):
+    _c_name_ = "cs_piece"
     _fields_ = [("rank", ctypes.c_int32), ("begin", ctypes.c_int64), ("end", ctypes.c_int64)]
 
 
 class StageCost(ctypes.Structure):
+    _c_name_ = "cs_stage_cost"
     _fields_ = [("stage", ctypes.c_int32), ("messages", ctypes.c_size_t),
                 ("max_nsend", ctypes.c_int32), ("max_nrecv", ctypes.c_int32),
                 ("max_partners", ctypes.c_int32),
@@ -50,6 +58,7 @@ class StageCost(ctypes.Structure):
 
 
 class CostTotals(ctypes.Structure):
+    _c_name_ = "cs_cost_totals"
     _fields_ = [("stages", ctypes.c_int32),
                 ("nsendrecv", ctypes.c_int64), ("psendrecv", ctypes.c_int64),
                 ("pblend", ctypes.c_int64),
@@ -59,17 +68,20 @@ class CostTotals(ctypes.Structure):
 
 
 class Net(ctypes.Structure):
+    _c_name_ = "cs_net"
     _fields_ = [("latency", ctypes.c_double), ("bandwidth", ctypes.c_double),
                 ("blend_rate", ctypes.c_double), ("bytes_per_pixel", ctypes.c_double)]
 
 
 class Prediction(ctypes.Structure):
+    _c_name_ = "cs_prediction"
     _fields_ = [("t_latency", ctypes.c_double), ("t_transfer", ctypes.c_double),
                 ("t_blend", ctypes.c_double), ("t_comp", ctypes.c_double),
                 ("t_comp_rank", ctypes.c_double)]
 
 
 class SimOptions(ctypes.Structure):
+    _c_name_ = "cs_sim_options"
     _fields_ = [("format", ctypes.c_int), ("blank_alpha", ctypes.c_double),
                 ("opaque_alpha", ctypes.c_double), ("dense", ctypes.c_bool),
                 ("sequential", ctypes.c_bool), ("window", ctypes.c_int64),
@@ -77,31 +89,47 @@ class SimOptions(ctypes.Structure):
 
 
 class SimError(ctypes.Structure):
+    _c_name_ = "cs_sim_error"
     _fields_ = [("max_abs", ctypes.c_double), ("rmse", ctypes.c_double),
                 ("psnr", ctypes.c_double), ("max_pixel", ctypes.c_int64)]
 
 
 class TimeOptions(ctypes.Structure):
+    _c_name_ = "cs_time_options"
     _fields_ = [("bytes_per_pixel", ctypes.c_double), ("lockstep", ctypes.c_bool),
                 ("gather", ctypes.c_bool), ("order", ctypes.c_int), ("engine", ctypes.c_int)]
 
 
 class ResourceLoad(ctypes.Structure):
+    _c_name_ = "cs_resource_load"
     _fields_ = [("id", ctypes.c_int64), ("bytes", ctypes.c_double),
                 ("utilisation", ctypes.c_double)]
 
 
 class StageTime(ctypes.Structure):
+    _c_name_ = "cs_stage_time"
     _fields_ = [("stage", ctypes.c_int32), ("start", ctypes.c_double), ("end", ctypes.c_double),
                 ("exchange", ctypes.c_double), ("blend", ctypes.c_double),
                 ("slowest", ctypes.c_double), ("link", ResourceLoad), ("nic", ResourceLoad)]
 
 
-RADIX_K_MAX_FACTORS = 32  # CS_RADIX_K_MAX_FACTORS, compsched/schedule.h
-CHOOSE_MAX = 96  # CS_CHOOSE_MAX, compsched/choose.h
+# The C constants the package uses, by their C names (checked at import).
+CONSTANTS = {
+    "CS_ERR_MSG_SIZE": 512,
+    "CS_RADIX_K_MAX_FACTORS": 32,
+    "CS_CHOOSE_MAX": 96,
+    "CS_EINVAL": 1,
+    "CS_EUNSUPPORTED": 2,
+    "CS_RGBA32F": 0, "CS_RGBA16F": 1, "CS_RGBA8": 2,
+    "CS_ORDER_PLATFORM": 0,
+    "CS_ENGINE_FLOW": 0, "CS_ENGINE_SIMGRID": 1,
+}
+RADIX_K_MAX_FACTORS = CONSTANTS["CS_RADIX_K_MAX_FACTORS"]
+CHOOSE_MAX = CONSTANTS["CS_CHOOSE_MAX"]
 
 
 class Candidate(ctypes.Structure):
+    _c_name_ = "cs_candidate"
     _fields_ = [("algorithm", ctypes.c_char_p), ("k", ctypes.c_int32 * RADIX_K_MAX_FACTORS),
                 ("nk", ctypes.c_size_t), ("skipped", ctypes.c_bool),
                 ("messages", ctypes.c_int64), ("stages", ctypes.c_int32),
@@ -113,6 +141,7 @@ class Candidate(ctypes.Structure):
 
 
 class Choice(ctypes.Structure):
+    _c_name_ = "cs_choice"
     _fields_ = [("by_simulation", ctypes.c_bool), ("count", ctypes.c_size_t),
                 ("c", Candidate * CHOOSE_MAX)]
 
@@ -131,9 +160,6 @@ def _open():
 
 
 lib = _open()
-libc = ctypes.CDLL(None)
-libc.free.argtypes = [ctypes.c_void_p]
-libc.free.restype = None
 
 P = ctypes.POINTER
 vp = ctypes.c_void_p
@@ -148,6 +174,8 @@ def _decl(name, restype, *argtypes):
 
 
 for _name, _res, _args in [
+    ("cs_layout", i64, [ctypes.c_char_p]),
+    ("cs_free", None, [vp]),
     ("cs_status_str", ctypes.c_char_p, [ctypes.c_int]),
     ("cs_plan", ctypes.c_int, [P(PlanParams), P(vp), ERR]),
     ("cs_plan_auto", ctypes.c_int, [P(PlanParams), P(Net), P(Choice), P(vp), ERR]),
@@ -202,3 +230,28 @@ for _name, _res, _args in [
     ("cs_timing_stage", P(StageTime), [vp, i32]),
 ]:
     _decl(_name, _res, *_args)
+
+
+def _check_layout():
+    """Every mirror against the library's own layout; ImportError names
+    the first that differs."""
+    def c(name):
+        return lib.cs_layout(name.encode())
+    wrong = []
+    for cls in [v for v in globals().values()
+                if isinstance(v, type) and issubclass(v, ctypes.Structure) and hasattr(v, "_c_name_")]:
+        n = cls._c_name_
+        if c("struct " + n) != ctypes.sizeof(cls):
+            wrong.append(f"struct {n}: {ctypes.sizeof(cls)} bytes here, {c('struct ' + n)} in the library")
+        for f in cls._fields_:
+            if c(f"{n}.{f[0]}") != getattr(cls, f[0]).offset:
+                wrong.append(f"{n}.{f[0]}: offset {getattr(cls, f[0]).offset} here, "
+                             f"{c(n + '.' + f[0])} in the library")
+    for k, v in CONSTANTS.items():
+        if c(k) != v:
+            wrong.append(f"{k}: {v} here, {c(k)} in the library")
+    if wrong:
+        raise ImportError(f"compsched's Python mirror does not match {lib._name}: " + "; ".join(wrong))
+
+
+_check_layout()

@@ -85,9 +85,9 @@ def test_auto_is_the_cli_choice(tmp_path):
         assert ((timed["bound"] > 0) == ("platform" in kw)).all()
         assert (timed["bound"] <= timed["simulated"] * (1 + 1e-9)).all() or "platform" not in kw
         assert cand["algorithm"][0] == s.algorithm
-    with pytest.raises(cs.Error, match="apply to 'auto' only"):
+    with pytest.raises(ValueError, match="apply to 'auto' only"):
         cs.plan("binary-swap", 4, 64, platform="xt4")
-    with pytest.raises(cs.Error, match="need a platform"):
+    with pytest.raises(ValueError, match="need a platform"):
         cs.choose(4, 64, ranks_per_node=2)
     with pytest.raises(cs.Error, match="not a preset"):
         cs.plan("auto", 4, 64, platform="xt5")
@@ -265,7 +265,7 @@ def test_bad_arguments_raise_with_the_cli_message():
     images[2][4, 1, 0] = 2.0
     with pytest.raises(cs.Error, match=r"image 2: pixel \(x 1, y 4\) R = 2 exceeds alpha"):
         cs.simulate(cs.plan("direct-send", 3, (6, 5)), images)
-    with pytest.raises(cs.Error, match=r"shape"):
+    with pytest.raises(ValueError, match=r"shape"):
         cs.simulate(cs.plan("direct-send", 3, (6, 5)), [np.zeros((5, 6, 3))] * 3)
 
 
@@ -315,3 +315,44 @@ def test_no_leak_across_1000_plan_free_cycles():
     # be 40 MB; the bounds leave room for the allocator's own bookkeeping
     assert c1 - c0 < 256 * 1024, (c0, c1)
     assert p1 - p0 < 256 * 1024, (p0, p1)
+
+
+def test_bad_python_arguments_are_python_errors():
+    """ValueError or TypeError before the library is called; compsched.Error
+    is the library's, with its status."""
+    s = cs.plan("2-3-swap", 3, (6, 5))
+    for call, match in [
+        (lambda: s.time("xt4", engine="warp"), "engine: 'warp'"),
+        (lambda: cs.simulate(s, _images(3, 5, 6), format="rgba64"), "unknown format 'rgba64'"),
+        (lambda: cs.simulate(s, _images(2, 5, 6)), "2 images for a schedule of 3 ranks"),
+        (lambda: cs.plan("2-3-swap", 3, (6, 5), order=[0, 1]), "order: 2 ranks, need 3"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            call()
+    with pytest.raises(TypeError):
+        cs.choose(3, (6, 5), model=3.5)
+    with pytest.raises(cs.Error) as e:
+        cs.plan("binary-swap", 3, (6, 5))
+    assert e.value.status == "unsupported rank count" and not isinstance(e.value, ValueError)
+
+
+def test_the_mirror_is_checked_against_the_library(monkeypatch):
+    """_lib's structs and constants are the library's (cs_layout); a copy
+    that drifted fails the import, naming what differs."""
+    from compsched import _lib
+    _lib._check_layout()
+    assert _lib.lib.cs_layout(b"struct cs_choice") == ctypes.sizeof(_lib.Choice)
+    assert _lib.lib.cs_layout(b"no such name") == -1
+    monkeypatch.setitem(_lib.CONSTANTS, "CS_CHOOSE_MAX", 95)
+    with pytest.raises(ImportError, match="CS_CHOOSE_MAX: 95 here, 96 in the library"):
+        _lib._check_layout()
+    monkeypatch.setitem(_lib.CONSTANTS, "CS_CHOOSE_MAX", 96)
+
+    class Shifted(ctypes.Structure):
+        _c_name_ = "cs_message"
+        _fields_ = [("src", ctypes.c_int32), ("dst", ctypes.c_int64),
+                    ("begin", ctypes.c_int64), ("end", ctypes.c_int64)]
+    monkeypatch.setattr(_lib, "Shifted", Shifted, raising=False)
+    with pytest.raises(ImportError, match=r"struct cs_message: 32 bytes here, 24 in the library.*"
+                                          r"cs_message.dst: offset 8 here, 4 in the library"):
+        _lib._check_layout()
