@@ -4,7 +4,7 @@
 
 #include <compsched/simulate.h>
 
-#include "internal.h"
+#include "core.h"
 
 const char *cs_format_name(enum cs_format f)
 {

@@ -42,7 +42,7 @@ enum cs_status cs__plan_auto_on(const struct cs_plan_params *params, const struc
 	enum cs_status st =
 		cs__plan_auto_scored(params, net, score, prune ? bound : NULL, &k, why, out, err);
 	if (st == CS_OK) {
-		struct cs_parameters *p = &(*out)->params;
+		struct cs_parameters *p = cs__schedule_parameters_edit(*out);
 		snprintf(p->platform, sizeof p->platform, "%s", cs_platform_name(platform));
 		snprintf(p->engine, sizeof p->engine, "%s",
 		         k.o.engine == CS_ENGINE_SIMGRID ? "simgrid" : "flow");

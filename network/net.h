@@ -8,7 +8,8 @@
 
 #include <compsched/network.h>
 
-#include "internal.h"
+#include "core.h"
+#include "planner_tier.h"
 
 enum cs_topo { CS_TOPO_CROSSBAR, CS_TOPO_TORUS, CS_TOPO_FAT_TREE, CS_TOPO_DRAGONFLY };
 enum cs_mapping { CS_MAP_LINEAR, CS_MAP_ROUND_ROBIN, CS_MAP_RANDOM, CS_MAP_FILE };

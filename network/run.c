@@ -680,10 +680,13 @@ static enum cs_status build(struct sim *S, struct cs_err *err)
 				pr[np++] = (struct pair){x->src, x->dst, x->end - x->begin};
 			}
 		} else {
-			/* the schedule's final pieces by rank (program.c); rank 0 keeps its own */
-			const size_t *foff = S->s->foff, *fat = S->s->fat;
-			for (size_t i = foff[1]; i < foff[n]; i++)
-				pr[np++] = (struct pair){fin[fat[i]].rank, 0, fin[fat[i]].end - fin[fat[i]].begin};
+			/* the schedule's final pieces by rank; rank 0 keeps its own */
+			for (int32_t r = 1; r < n; r++) {
+				size_t nr;
+				const size_t *at = cs__schedule_final_of(S->s, r, &nr);
+				for (size_t i = 0; i < nr; i++)
+					pr[np++] = (struct pair){r, 0, fin[at[i]].end - fin[at[i]].begin};
+			}
 		}
 		for (size_t i = 0; i < np;) {
 			size_t j = i;

@@ -1,6 +1,8 @@
 /* Library-internal declarations shared by the planner files: the schedule
  * representation, the builder the algorithms and the JSON loader fill in,
- * and the algorithm interface table.  Not installed.  The errors and
+ * and the algorithm interface table.  Not installed, and included by the
+ * planner's files only (tests/test_cli.c checks): the layers above reach the
+ * planner through its public headers and planner_tier.h.  The errors and
  * containers every layer uses are the core's (core.h). */
 #ifndef COMPSCHED_INTERNAL_H
 #define COMPSCHED_INTERNAL_H
@@ -14,38 +16,8 @@
 #include <compsched/schedule.h>
 
 #include "core.h"
+#include "planner_tier.h"
 
-
-/* cs_plan_auto() with another yardstick: score() sets c->simulated from
- * the candidate's schedule (network/choose.c times it on a platform), and
- * the candidates rank by it; equation 10 is still filled in. */
-struct cs_candidate;
-struct cs_choice;
-struct cs_net;
-typedef enum cs_status (*cs__score_fn)(void *ctx, const cs_schedule *s,
-                                       struct cs_candidate *c, struct cs_err *err);
-/* A lower bound on score's .simulated for the candidate p would plan,
- * without its schedule, into *bound. */
-typedef enum cs_status (*cs__bound_fn)(void *ctx, const struct cs_plan_params *p, double *bound,
-                                       struct cs_err *err);
-/* With bound (not NULL): candidates bounded first, then timed from the
- * lowest bound up; those above the best time found are pruned, those above
- * CS_CHOOSE_TIME_LIMIT messages left untimed, and a candidate whose
- * schedule is one already timed (a power of two makes binary swap of five
- * algorithms) takes that one's time. */
-enum cs_status cs__plan_auto_scored(const struct cs_plan_params *params, const struct cs_net *net,
-                                    cs__score_fn score, cs__bound_fn bound, void *ctx,
-                                    struct cs_choice *why, cs_schedule **out,
-                                    struct cs_err *err);
-/* The records of a whole schedule (stages, messages, blends, final
- * pieces) hashed (FNV-1a): equal hashes are, short of a 64-bit collision,
- * equal schedules. */
-uint64_t cs__schedule_hash(const cs_schedule *s);
-
-/* Equation 10's parameters: a latency >= 0, the rates and sizes positive
- * (NaN fails every comparison, so it is refused too); cost.c. */
-struct cs_net;
-enum cs_status cs__check_net(const struct cs_net *net, struct cs_err *err);
 
 /* A stage's rank programs (program.c; cs_schedule_rank reads them): off
  * holds 3 (N + 1) offsets into at (sends, receives, blends), at the record
@@ -98,29 +70,6 @@ struct cs_schedule {
 	const struct cs__plan_sink *sink;
 };
 
-/* Where a streamed plan's messages and blends go, one at a time, instead
- * of into the schedule: for what needs only to see each record once (the
- * network model's lower bound, network/bound.c), at sizes whose schedule
- * would not fit (direct send's N^2 messages at N = 65536 are 100 GB). */
-struct cs__plan_sink {
-	void *ctx;
-	void (*message)(void *ctx, int32_t stage, int32_t src, int32_t dst, int64_t begin, int64_t end);
-	void (*blend)(void *ctx, int32_t stage, int32_t rank, int64_t begin, int64_t end,
-	              uint32_t nsources);
-	/* A whole direct-send round (cs__direct_send_round's arguments) at
-	 * once, which a sink can take in O(k) where its k^2 messages would
-	 * cost k^2; NULL: the round comes as its messages and blends. */
-	void (*round)(void *ctx, int32_t stage, uint32_t k, const int32_t *owner,
-	              const struct cs_range *parts, const int32_t *layers);
-};
-/* cs_plan() with the records streamed: the schedule returned (the caller
- * frees it) holds the header, its stage count, the groups, the tree and
- * the final pieces, and no messages, blends or rank programs.  Records come
- * in the algorithm's own order, uncanonicalized: a message's range may come
- * in several records, as the validator allows. */
-enum cs_status cs__plan_stream(const struct cs_plan_params *p, const struct cs__plan_sink *sink,
-                               cs_schedule **out, struct cs_err *err);
-
 /* Builder.  Calls never fail individually: an allocation failure sets
  * s->oom, a call for a stage that does not exist (a planner bug) s->bug,
  * and cs__finish() reports them, which keeps algorithm code linear. */
@@ -169,23 +118,6 @@ static inline struct cs_range cs__piece(int64_t k, int64_t m, int64_t p)
 {
 	struct cs_range r = {cs__cut(k, m, p), cs__cut(k + 1, m, p)};
 	return r;
-}
-
-/* floor(log2 n) for n >= 1. */
-static inline int32_t cs__log2_floor(int64_t n)
-{
-	int32_t k = 0;
-	while (n > 1) {
-		n >>= 1;
-		k++;
-	}
-	return k;
-}
-
-/* ceil(log2 n) for n >= 1: the depth of a binary tree over n leaves. */
-static inline int32_t cs__log2_ceil(int64_t n)
-{
-	return cs__log2_floor(n) + ((n & (n - 1)) != 0);
 }
 
 /* The interface every algorithm file implements: IceT's one-signature

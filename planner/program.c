@@ -210,6 +210,15 @@ bool cs__final_index(cs_schedule *s)
 	return true;
 }
 
+const size_t *cs__schedule_final_of(const cs_schedule *s, int32_t rank, size_t *count)
+{
+	*count = 0;
+	if (!s->foff || !valid_rank(rank, s->nranks))
+		return NULL;
+	*count = s->foff[rank + 1] - s->foff[rank];
+	return s->fat + s->foff[rank];
+}
+
 bool cs__program_build(cs_schedule *s, int32_t stage)
 {
 	struct cs_stage_data *st = &s->stages[stage - 1];

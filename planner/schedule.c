@@ -355,6 +355,7 @@ enum cs_status cs__finish(cs_schedule *s, struct cs_err *err)
 const char *cs_schedule_algorithm(const cs_schedule *s) { return s->algorithm; }
 int32_t cs_schedule_ranks(const cs_schedule *s) { return s->nranks; }
 const struct cs_parameters *cs_schedule_parameters(const cs_schedule *s) { return &s->params; }
+struct cs_parameters *cs__schedule_parameters_edit(cs_schedule *s) { return &s->params; }
 int64_t cs_schedule_width(const cs_schedule *s) { return s->width; }
 int64_t cs_schedule_height(const cs_schedule *s) { return s->height; }
 int64_t cs_schedule_pixels(const cs_schedule *s) { return s->pixels; }

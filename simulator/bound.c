@@ -9,7 +9,7 @@
 
 #include <compsched/simulate.h>
 
-#include "internal.h"
+#include "core.h"
 #include "bound.h"
 
 int64_t cs_schedule_over_depth(const cs_schedule *s)

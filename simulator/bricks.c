@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal.h"
+#include "core.h"
 #include "layers.h"
 
 /* N = nx ny nz, as even as the factors allow: each prime factor, largest

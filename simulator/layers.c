@@ -27,7 +27,7 @@
 
 #include <compsched/image.h>
 
-#include "internal.h"
+#include "core.h"
 #include "layers.h"
 
 

@@ -10,7 +10,9 @@
 
 #include <compsched/image.h>
 
-#include "internal.h"
+#include <compsched/schedule.h>
+
+#include "core.h"
 
 enum cs_status cs_npy_write(FILE *f, const float *rgba, int64_t width, int64_t height,
                             struct cs_err *err)

@@ -30,7 +30,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "internal.h"
+#include "core.h"
+#include "planner_tier.h"
 #include "bound.h"
 #include "layers.h"
 #include "kernel.h"
@@ -590,13 +591,14 @@ static void gather(struct sim *m, int64_t w0, int64_t w1)
 {
 	size_t nf;
 	const struct cs_piece *f = cs_schedule_final(m->s, &nf);
-	const size_t *foff = m->s->foff, *fat = m->s->fat;
 	for (int32_t a = 0; a < m->nactive; a++) {
 		const int32_t r = m->active[a];
 		const struct hold *h = &m->hold[r];
 		const struct cs_run *rv = m->cur->runs.v + h->run_off;
-		for (size_t i = foff[r]; i < foff[r + 1]; i++) {
-			const struct cs_piece *pc = &f[fat[i]];
+		size_t nr;
+		const size_t *at = cs__schedule_final_of(m->s, r, &nr);
+		for (size_t i = 0; i < nr; i++) {
+			const struct cs_piece *pc = &f[at[i]];
 			int64_t b = pc->begin > w0 ? pc->begin : w0, e = pc->end < w1 ? pc->end : w1;
 			if (b >= e)
 				continue;

@@ -1126,6 +1126,68 @@ START_TEST(layout_names_every_file)
 }
 END_TEST
 
+/* Each private header is included by its own layer and the layers that
+ * README's Layout says may use it, and by nobody else: the planner's
+ * struct (internal.h) by the planner, its offer to the layers above
+ * (planner_tier.h) by those, the kernel by its callers, and so on; the
+ * programs (cli/, mpi/compsched_mpi.c) by nothing private at all. */
+START_TEST(private_headers_stay_in_their_layers)
+{
+	static const struct {
+		const char *header, *dirs;
+	} rules[] = {
+		{"core.h", " core planner kernel simulator network simgrid diagram mpi-lib "},
+		{"internal.h", " planner "},
+		{"jsonpull.h", " planner "},
+		{"planner_tier.h", " planner simulator network "},
+		{"kernel.h", " kernel simulator network mpi-lib "},
+		{"layers.h", " simulator "},
+		{"bound.h", " simulator "},
+		{"net.h", " network simgrid "},
+		{"private.h", " mpi-lib "},
+		{"cli.h", " cli mpi-program "},
+		{"output.h", " cli mpi-program "},
+	};
+	static const char *const dirs[] = {"core", "planner", "kernel", "simulator", "network",
+	                                   "simgrid", "diagram", "mpi", "cli"};
+	char path[1024];
+	for (size_t d = 0; d < sizeof dirs / sizeof dirs[0]; d++) {
+		snprintf(path, sizeof path, "%s/%s", source_dir(), dirs[d]);
+		DIR *dir = opendir(path);
+		ck_assert_msg(dir != NULL, "%s", path);
+		for (struct dirent *e; (e = readdir(dir));) {
+			const size_t len = strlen(e->d_name);
+			if (len < 3 || (strcmp(e->d_name + len - 2, ".c") != 0 &&
+			                strcmp(e->d_name + len - 2, ".h") != 0))
+				continue;
+			/* the MPI folder holds a library and a program */
+			char layer[64];
+			snprintf(layer, sizeof layer, " %s%s ", dirs[d],
+			         strcmp(dirs[d], "mpi") != 0             ? ""
+			         : strcmp(e->d_name, "compsched_mpi.c") == 0 ? "-program"
+			                                                 : "-lib");
+			snprintf(path, sizeof path, "%s/%s/%s", source_dir(), dirs[d], e->d_name);
+			char *text = read_text(path);
+			for (const char *p = text; (p = strstr(p, "#include \"")); p++) {
+				const char *h = p + strlen("#include \""), *q = strchr(h, '"');
+				ck_assert_ptr_nonnull(q);
+				size_t r = 0;
+				while (r < sizeof rules / sizeof rules[0] &&
+				       !(strlen(rules[r].header) == (size_t)(q - h) &&
+				         strncmp(rules[r].header, h, (size_t)(q - h)) == 0))
+					r++;
+				REQUIRE(r < sizeof rules / sizeof rules[0], "%s/%s includes \"%.*s\", which no rule names",
+				        dirs[d], e->d_name, (int)(q - h), h);
+				REQUIRE(strstr(rules[r].dirs, layer) != NULL, "%s/%s includes %s, private to%s",
+				        dirs[d], e->d_name, rules[r].header, rules[r].dirs);
+			}
+			free(text);
+		}
+		closedir(dir);
+	}
+}
+END_TEST
+
 int main(void)
 {
 	Suite *suite = suite_create("cli");
@@ -1153,6 +1215,7 @@ int main(void)
 	tcase_add_test(tc, every_command_has_help);
 	tcase_add_test(tc, no_nan_at_one_rank_and_pixel);
 	tcase_add_test(tc, layout_names_every_file);
+	tcase_add_test(tc, private_headers_stay_in_their_layers);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);
 }
