@@ -13,7 +13,7 @@
  * are empty, and an empty slot's work is done by the rank in slot_rank. */
 #include <stdlib.h>
 
-#include "internal.h"
+#include "algorithm.h"
 
 static void core(cs_schedule *s, int32_t first_stage, int32_t levels, int32_t done, int64_t nreal,
                  const int32_t *slot_rank, const uint32_t *slot_node, struct cs_range *ranges,

@@ -8,7 +8,7 @@
  * the assignment free and rank order is what direct-send codes use. */
 #include <stdlib.h>
 
-#include "internal.h"
+#include "algorithm.h"
 
 void cs__direct_send_round(cs_schedule *s, int32_t stage, uint32_t k, const int32_t *owner,
                            const struct cs_range *parts, const int32_t *layers)

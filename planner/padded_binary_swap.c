@@ -14,7 +14,7 @@
  * composites half of the final image. */
 #include <stdlib.h>
 
-#include "internal.h"
+#include "algorithm.h"
 
 static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, struct cs_err *err)
 {

@@ -3,7 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal.h"
+#include "algorithm.h"
 
 static const struct cs_algorithm *const algorithms[] = {
 	&cs_algo_two_three_swap,

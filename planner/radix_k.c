@@ -31,7 +31,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal.h"
+#include "algorithm.h"
 
 /* generateK: the target if it divides; else the largest divisor below it;
  * else the smallest above it (a prime factor). */

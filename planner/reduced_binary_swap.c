@@ -12,7 +12,7 @@
  * empty range: it holds nothing that later stages use. */
 #include <stdlib.h>
 
-#include "internal.h"
+#include "algorithm.h"
 
 static enum cs_status plan(cs_schedule *s, const struct cs_plan_params *params, struct cs_err *err)
 {

@@ -18,7 +18,7 @@
  * stage's group with empty ranges, retiring. */
 #include <stdlib.h>
 
-#include "internal.h"
+#include "algorithm.h"
 
 struct block {
 	struct cs_piece *pieces; /* 2^j pieces, in piece order */

@@ -26,7 +26,7 @@
  * byte, and the tests hold it to that. */
 #include <stdlib.h>
 
-#include "internal.h"
+#include "algorithm.h"
 
 /* One group's first step at stage 1 (and 2 for a 4-group); returns its tree
  * node, whose subtree holds the group's ranks. */

@@ -22,7 +22,7 @@
  *    produce no message and no blend. */
 #include <stdlib.h>
 
-#include "internal.h"
+#include "algorithm.h"
 
 struct node {
 	int32_t d, n;        /* Algorithm 1's arguments at this node */

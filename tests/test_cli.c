@@ -1138,6 +1138,7 @@ START_TEST(private_headers_stay_in_their_layers)
 	} rules[] = {
 		{"core.h", " core planner kernel simulator network simgrid diagram mpi-lib "},
 		{"internal.h", " planner "},
+		{"algorithm.h", " planner "},
 		{"jsonpull.h", " planner "},
 		{"planner_tier.h", " planner simulator network "},
 		{"kernel.h", " kernel simulator network mpi-lib "},
