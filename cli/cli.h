@@ -20,7 +20,32 @@ int write_failed(const char *path);
 
 bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out);
 bool parse_double(const char *s, double *out);
+
+/* The options both programs take, one parser each: they put what they
+ * reject in e (CS_EINVAL and one line, without the program's prefix) and
+ * print nothing, so that the caller decides who speaks (compsched prints
+ * it with fail_err(); compsched-mpi's rank 0 prints it once for all
+ * ranks).  0, or 2 on bad input. */
 /* -p: "WxH" or a pixel count (width = P, height = 1). */
+int opt_pixels(const char *s, int64_t *w, int64_t *h, struct cs_err *e);
+/* --seed: an integer >= 0. */
+int opt_seed(const char *v, uint64_t *seed, struct cs_err *e);
+/* --coverage: a fraction in (0, 1]. */
+int opt_coverage(const char *v, double *out, struct cs_err *e);
+/* --blank-alpha, --opaque-alpha (name without the dashes): in [0, 1]. */
+int opt_alpha(const char *name, const char *v, double *out, struct cs_err *e);
+/* --k: a comma list of radix-k factors, each 2..CS_MAX_RANKS, at most
+ * CS_RADIX_K_MAX_FACTORS of them, into k. */
+int opt_factors(const char *v, int32_t *k, size_t *nk, struct cs_err *e);
+/* Which of radix-k's options were given, for algorithm: they go with
+ * radix-k only, and the factors exclude a rule or a target. */
+int opt_k_given(const char *algorithm, bool k, bool k_target, bool k_rule, struct cs_err *e);
+/* --k-rule: minigraphics or icet. */
+int opt_k_rule(const char *v, enum cs_k_rule *rule, struct cs_err *e);
+/* One MODEL option's value (the c of MODEL_OPTIONS) into net. */
+int opt_model(int c, const char *v, struct cs_net *net, struct cs_err *e);
+
+/* opt_pixels() for compsched, printing what it rejects. */
 int parse_pixels(const char *s, int64_t *w, int64_t *h);
 /* -a ALGO,...: up to 64 known algorithm names into names (pointing into
  * *list, the caller's to free); with only_n > 0, each must also take that N.
@@ -61,6 +86,7 @@ void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all);
 	"  --bandwidth B    B_sendrecv, bytes per second (1.6e9)\n"                         \
 	"  --blend-rate B   B_blend, bytes of input pixels blended per second (1.2e9)\n"    \
 	"  --bpp N          bytes per pixel (16: RGBA float32)\n"
+/* opt_model() for compsched, printing what it rejects. */
 int parse_model_opt(int c, const char *v, struct cs_net *net);
 
 /* --platform and its overrides, shared by time, sweep, compare and plan

@@ -170,28 +170,109 @@ int parse_algorithms(const char *algs, int32_t only_n, const char **names, size_
 	return rc;
 }
 
+/* Fill e with a bad-input message; 2. */
+static int bad(struct cs_err *e, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int bad(struct cs_err *e, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+	va_end(ap);
+	e->status = CS_EINVAL;
+	return 2;
+}
+
 /* "WxH" or a pixel count (then width = P, height = 1) */
-int parse_pixels(const char *s, int64_t *w, int64_t *h)
+int opt_pixels(const char *s, int64_t *w, int64_t *h, struct cs_err *e)
 {
 	if (!s)
-		return fail("-p: missing; give WxH or a pixel count");
+		return bad(e, "-p: missing; give WxH or a pixel count");
 	const char *x = strchr(s, 'x');
 	if (!x) {
 		if (!parse_i64(s, 1, CS_MAX_PIXELS, w))
-			return fail("-p: '%s' is not WxH or a pixel count in 1..2^53", s);
+			return bad(e, "-p: '%s' is not WxH or a pixel count in 1..2^53", s);
 		*h = 1;
 		return 0;
 	}
 	char a[32];
 	size_t len = (size_t)(x - s);
 	if (len == 0 || len >= sizeof a)
-		return fail("-p: '%s' is not WxH", s);
+		return bad(e, "-p: '%s' is not WxH", s);
 	memcpy(a, s, len);
 	a[len] = '\0';
 	if (!parse_i64(a, 1, CS_MAX_PIXELS, w) || !parse_i64(x + 1, 1, CS_MAX_PIXELS, h))
-		return fail("-p: '%s' is not WxH with positive integers", s);
+		return bad(e, "-p: '%s' is not WxH with positive integers", s);
 	if (*h > CS_MAX_PIXELS / *w)
-		return fail("-p: %s is more than 2^53 pixels", s);
+		return bad(e, "-p: %s is more than 2^53 pixels", s);
+	return 0;
+}
+
+int parse_pixels(const char *s, int64_t *w, int64_t *h)
+{
+	struct cs_err e;
+	return opt_pixels(s, w, h, &e) ? fail_err(&e) : 0;
+}
+
+int opt_seed(const char *v, uint64_t *seed, struct cs_err *e)
+{
+	int64_t x;
+	if (!parse_i64(v, 0, INT64_MAX, &x))
+		return bad(e, "--seed: '%s' is not a non-negative integer", v);
+	*seed = (uint64_t)x;
+	return 0;
+}
+
+int opt_coverage(const char *v, double *out, struct cs_err *e)
+{
+	if (!parse_double(v, out) || !(*out > 0 && *out <= 1))
+		return bad(e, "--coverage: '%s' is not a fraction in (0, 1]", v);
+	return 0;
+}
+
+int opt_alpha(const char *name, const char *v, double *out, struct cs_err *e)
+{
+	if (!parse_double(v, out) || !(*out >= 0 && *out <= 1))
+		return bad(e, "--%s: '%s' is not a number in [0, 1]", name, v);
+	return 0;
+}
+
+int opt_factors(const char *v, int32_t *k, size_t *nk, struct cs_err *e)
+{
+	*nk = 0;
+	for (const char *q = v;;) {
+		char tok[32];
+		const char *c = strchr(q, ',');
+		size_t len = c ? (size_t)(c - q) : strlen(q);
+		int64_t x;
+		if (len == 0 || len >= sizeof tok)
+			return bad(e, "--k: '%s' is not a comma list of factors", v);
+		if (*nk == CS_RADIX_K_MAX_FACTORS)
+			return bad(e, "--k: '%s' has more than %d factors", v, (int)CS_RADIX_K_MAX_FACTORS);
+		memcpy(tok, q, len);
+		tok[len] = '\0';
+		if (!parse_i64(tok, 2, CS_MAX_RANKS, &x))
+			return bad(e, "--k: '%s' is not a factor in 2..%d", tok, (int)CS_MAX_RANKS);
+		k[(*nk)++] = (int32_t)x;
+		if (!c)
+			return 0;
+		q = c + 1;
+	}
+}
+
+int opt_k_given(const char *algorithm, bool k, bool k_target, bool k_rule, struct cs_err *e)
+{
+	if ((k || k_target || k_rule) && (!algorithm || strcmp(algorithm, "radix-k") != 0))
+		return bad(e, "--k, --k-target and --k-rule apply to radix-k only");
+	if (k && (k_target || k_rule))
+		return bad(e, "--k gives the factors; --k-target and --k-rule choose them: give one");
+	return 0;
+}
+
+int opt_k_rule(const char *v, enum cs_k_rule *rule, struct cs_err *e)
+{
+	struct cs_err why;
+	if (cs_k_rule_from_name(v, rule, &why) != CS_OK)
+		return bad(e, "--k-rule: %s", why.msg);
 	return 0;
 }
 
@@ -252,7 +333,7 @@ int write_failed(const char *path)
 }
 
 
-int parse_model_opt(int c, const char *v, struct cs_net *net)
+int opt_model(int c, const char *v, struct cs_net *net, struct cs_err *e)
 {
 	static const struct {
 		int c;
@@ -266,7 +347,13 @@ int parse_model_opt(int c, const char *v, struct cs_net *net)
 	for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
 		if (names[i].c == c)
 			name = names[i].name;
-	return fail("--%s: '%s' is not a %s number", name, v, c == 'L' ? "non-negative" : "positive");
+	return bad(e, "--%s: '%s' is not a %s number", name, v, c == 'L' ? "non-negative" : "positive");
+}
+
+int parse_model_opt(int c, const char *v, struct cs_net *net)
+{
+	struct cs_err e;
+	return opt_model(c, v, net, &e) ? fail_err(&e) : 0;
 }
 
 int parse_plan(const char *ranks, const char *pixels, const char *order, int32_t *n, int64_t *w,

@@ -116,15 +116,11 @@ static int get_plan_opts(int argc, char **argv, struct plan_args *a, const char 
 static int parse_k(const struct plan_args *a, struct cs_plan_params *p, int32_t **k)
 {
 	*k = NULL;
-	if ((a->k || a->k_target || a->k_rule) && strcmp(a->algorithm, "radix-k") != 0)
-		return fail("--k, --k-target and --k-rule apply to radix-k only");
-	if (a->k && (a->k_target || a->k_rule))
-		return fail("--k gives the factors; --k-target and --k-rule choose them: give one");
-	if (a->k_rule) {
-		struct cs_err err;
-		if (cs_k_rule_from_name(a->k_rule, &p->k_rule, &err) != CS_OK)
-			return fail("--k-rule: %s", err.msg);
-	}
+	struct cs_err e;
+	if (opt_k_given(a->algorithm, a->k, a->k_target, a->k_rule, &e))
+		return fail_err(&e);
+	if (a->k_rule && opt_k_rule(a->k_rule, &p->k_rule, &e))
+		return fail_err(&e);
 	if (a->k_target) {
 		int64_t v;
 		if (!parse_i64(a->k_target, 2, CS_MAX_RANKS, &v))
@@ -134,32 +130,13 @@ static int parse_k(const struct plan_args *a, struct cs_plan_params *p, int32_t 
 	}
 	if (!a->k)
 		return 0;
-	size_t cap = 1;
-	for (const char *c = a->k; *c; c++)
-		cap += *c == ',';
-	if (!(*k = malloc(cap * sizeof **k)))
+	if (!(*k = malloc(CS_RADIX_K_MAX_FACTORS * sizeof **k)))
 		return fail("out of memory");
-	const char *q = a->k;
-	size_t nk = 0;
-	for (;;) {
-		char tok[32];
-		const char *c = strchr(q, ',');
-		size_t len = c ? (size_t)(c - q) : strlen(q);
-		int64_t v;
-		if (len == 0 || len >= sizeof tok) {
-			free(*k);
-			return fail("--k: '%s' is not a comma list of factors", a->k);
-		}
-		memcpy(tok, q, len);
-		tok[len] = '\0';
-		if (!parse_i64(tok, 2, CS_MAX_RANKS, &v)) {
-			free(*k);
-			return fail("--k: '%s' is not a factor in 2..%d", tok, (int)CS_MAX_RANKS);
-		}
-		(*k)[nk++] = (int32_t)v;
-		if (!c)
-			break;
-		q = c + 1;
+	size_t nk;
+	if (opt_factors(a->k, *k, &nk, &e)) {
+		free(*k);
+		*k = NULL;
+		return fail_err(&e);
 	}
 	p->k = *k;
 	p->nk = nk;

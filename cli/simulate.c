@@ -75,7 +75,7 @@ static int get_opts(int argc, char **argv, struct sim_args *a)
 		{"report", required_argument, NULL, O_REPORT}, {"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0}};
 	int c;
-	int64_t v;
+	struct cs_err e;
 	opterr = 0;
 	optind = 1;
 	while ((c = getopt_long(argc, argv, ":a:n:p:o:h", opts, NULL)) != -1) {
@@ -86,24 +86,23 @@ static int get_opts(int argc, char **argv, struct sim_args *a)
 		case O_ORDER: a->order = optarg; break;
 		case O_SCENE: a->scene = optarg; break;
 		case O_SEED:
-			if (!parse_i64(optarg, 0, INT64_MAX, &v))
-				return fail("--seed: '%s' is not a non-negative integer", optarg);
-			a->seed = (uint64_t)v;
+			if (opt_seed(optarg, &a->seed, &e))
+				return fail_err(&e);
 			break;
 		case O_COVERAGE:
-			if (!parse_double(optarg, &a->coverage) || !(a->coverage > 0 && a->coverage <= 1))
-				return fail("--coverage: '%s' is not a fraction in (0, 1]", optarg);
+			if (opt_coverage(optarg, &a->coverage, &e))
+				return fail_err(&e);
 			break;
 		case O_IMAGES: a->images = optarg; break;
 		case O_CLAMP: a->clamp = true; break;
 		case O_FORMAT: a->format = optarg; break;
 		case O_BLANK:
-			if (!parse_double(optarg, &a->blank) || !(a->blank >= 0 && a->blank <= 1))
-				return fail("--blank-alpha: '%s' is not a number in [0, 1]", optarg);
+			if (opt_alpha("blank-alpha", optarg, &a->blank, &e))
+				return fail_err(&e);
 			break;
 		case O_OPAQUE:
-			if (!parse_double(optarg, &a->opaque) || !(a->opaque >= 0 && a->opaque <= 1))
-				return fail("--opaque-alpha: '%s' is not a number in [0, 1]", optarg);
+			if (opt_alpha("opaque-alpha", optarg, &a->opaque, &e))
+				return fail_err(&e);
 			break;
 		case O_DENSE: a->dense = true; break;
 		case O_SEQ: a->sequential = true; break;

@@ -92,6 +92,11 @@ struct args {
 	bool clamp, dense, calibrate, help;
 	int repeat;
 	struct cs_net net;
+	/* parsed: -p (when given), --k, --k-rule */
+	int64_t w, h;
+	int32_t k_given[CS_RADIX_K_MAX_FACTORS];
+	size_t nk;
+	enum cs_k_rule rule;
 };
 
 /* All ranks agree on a status; rank 0 prints the first failing rank's
@@ -136,17 +141,12 @@ static _Noreturn void die(const struct cs_err *err)
 	exit(2);
 }
 
-static bool num(const char *s, double *v)
+/* The arguments, with the helpers compsched uses (cli.h's opt_*, which
+ * print nothing): 0, or 2 with the message in e. */
+static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 {
-	char *end;
-	if (!s || !*s)
-		return false;
-	*v = strtod(s, &end);
-	return *end == '\0' && isfinite(*v);
-}
-
-static int parse(int argc, char **argv, struct args *a, char *msg, size_t cap)
-{
+	char *msg = e->msg;
+	const size_t cap = sizeof e->msg;
 	static const struct option opts[] = {
 		{"algorithm", required_argument, NULL, 'a'}, {"pixels", required_argument, NULL, 'p'},
 		{"k", required_argument, NULL, 'K'},         {"scene", required_argument, NULL, 'S'},
@@ -160,7 +160,8 @@ static int parse(int argc, char **argv, struct args *a, char *msg, size_t cap)
 		{"latency", required_argument, NULL, 'L'},   {"bandwidth", required_argument, NULL, 'B'},
 		{"blend-rate", required_argument, NULL, 'b'}, {"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0}};
-	*a = (struct args){.seed = 1, .coverage = 1, .repeat = 1, .net = cs_net_default()};
+	*a = (struct args){.seed = 1, .coverage = 1, .repeat = 1, .net = cs_net_default(),
+	                   .rule = CS_K_RULE_MINIGRAPHICS};
 	int first = 1;
 	if (argc > 1 && (strcmp(argv[1], "calibrate") == 0 || strcmp(argv[1], "bench") == 0)) {
 		a->mode = argv[1];
@@ -169,7 +170,7 @@ static int parse(int argc, char **argv, struct args *a, char *msg, size_t cap)
 	opterr = 0;
 	optind = first;
 	int c;
-	double v;
+	int64_t v;
 	while ((c = getopt_long(argc, argv, ":a:p:o:h", opts, NULL)) != -1) {
 		switch (c) {
 		case 'a':
@@ -179,7 +180,11 @@ static int parse(int argc, char **argv, struct args *a, char *msg, size_t cap)
 				a->algorithm = optarg;
 			break;
 		case 'p': a->pixels = optarg; break;
-		case 'K': a->k = optarg; break;
+		case 'K':
+			a->k = optarg;
+			if (opt_factors(optarg, a->k_given, &a->nk, e))
+				return 2;
+			break;
 		case 'S': a->scene = optarg; break;
 		case 'I': a->images = optarg; break;
 		case 'C': a->clamp = true; break;
@@ -188,40 +193,41 @@ static int parse(int argc, char **argv, struct args *a, char *msg, size_t cap)
 		case 'o': a->output = optarg; break;
 		case 'r': a->report = optarg; break;
 		case 's': a->stages = optarg; break;
-		case 'Q': a->k_rule = optarg; break;
+		case 'Q':
+			a->k_rule = optarg;
+			if (opt_k_rule(optarg, &a->rule, e))
+				return 2;
+			break;
 		case 'Z': a->calibrate = true; break;
 		case 'h': a->help = true; return 0;
 		case 'e':
-			if (!num(optarg, &v) || v < 0 || v != floor(v) || v > 1e18)
-				return snprintf(msg, cap, "--seed: '%s' is not a non-negative integer", optarg), 2;
-			a->seed = (uint64_t)v;
+			if (opt_seed(optarg, &a->seed, e))
+				return 2;
 			break;
 		case 'c':
-			if (!num(optarg, &a->coverage) || !(a->coverage > 0 && a->coverage <= 1))
-				return snprintf(msg, cap, "--coverage: '%s' is not in (0, 1]", optarg), 2;
+			if (opt_coverage(optarg, &a->coverage, e))
+				return 2;
 			break;
 		case 'x':
+			if (opt_alpha("blank-alpha", optarg, &a->blank, e))
+				return 2;
+			break;
 		case 'y':
-			if (!num(optarg, c == 'x' ? &a->blank : &a->opaque) ||
-			    !((c == 'x' ? a->blank : a->opaque) >= 0 && (c == 'x' ? a->blank : a->opaque) <= 1))
-				return snprintf(msg, cap, "--%s-alpha: '%s' is not in [0, 1]",
-				                c == 'x' ? "blank" : "opaque", optarg), 2;
+			if (opt_alpha("opaque-alpha", optarg, &a->opaque, e))
+				return 2;
 			break;
 		case 'R':
-			if (!num(optarg, &v) || v < 1 || v > 1e6 || v != floor(v))
+			if (!parse_i64(optarg, 1, 1000000, &v))
 				return snprintf(msg, cap, "--repeat: '%s' is not an integer in 1..1000000", optarg), 2;
 			a->repeat = (int)v;
 			break;
 		case 'L':
 		case 'B':
-		case 'b': {
-			double *d = c == 'L' ? &a->net.latency : c == 'B' ? &a->net.bandwidth : &a->net.blend_rate;
-			if (!num(optarg, d) || *d < 0 || (*d == 0 && c != 'L'))
-				return snprintf(msg, cap, "--%s: '%s' is not a %s number",
-				                c == 'L' ? "latency" : c == 'B' ? "bandwidth" : "blend-rate", optarg,
-				                c == 'L' ? "non-negative" : "positive"), 2;
+		case 'b':
+			/* MODEL's options, --blend-rate being 'R' there */
+			if (opt_model(c == 'b' ? 'R' : c, optarg, &a->net, e))
+				return 2;
 			break;
-		}
 		case ':': return snprintf(msg, cap, "option %s needs a value; see --help", argv[optind - 1]), 2;
 		default: return snprintf(msg, cap, "unknown option %s; see --help", argv[optind - 1]), 2;
 		}
@@ -238,25 +244,10 @@ static int parse(int argc, char **argv, struct args *a, char *msg, size_t cap)
 		return snprintf(msg, cap, "-p, --k and --k-rule go with -a, not with a schedule file"), 2;
 	if (a->images && (a->scene || a->coverage != 1 || a->seed != 1))
 		return snprintf(msg, cap, "--images replaces --scene, --seed and --coverage"), 2;
-	return 0;
-}
-
-static int parse_wxh(const char *s, int64_t *w, int64_t *h, char *msg, size_t cap)
-{
-	char *x;
-	long long a = strtoll(s, &x, 10), b = 1;
-	if (x == s || (*x && *x != 'x'))
-		return snprintf(msg, cap, "-p: '%s' is not WxH or a pixel count", s), 2;
-	if (*x == 'x') {
-		char *end;
-		b = strtoll(x + 1, &end, 10);
-		if (end == x + 1 || *end)
-			return snprintf(msg, cap, "-p: '%s' is not WxH", s), 2;
-	}
-	if (a < 1 || b < 1 || a > CS_MAX_PIXELS / b)
-		return snprintf(msg, cap, "-p: '%s' is outside 1..2^53 pixels", s), 2;
-	*w = a;
-	*h = b;
+	if (a->pixels && opt_pixels(a->pixels, &a->w, &a->h, e))
+		return 2;
+	if (!a->mode && a->algorithm && opt_k_given(a->algorithm, a->k, false, a->k_rule, e))
+		return 2;
 	return 0;
 }
 
@@ -270,16 +261,11 @@ static int make_schedule(const struct args *a, const char *alg, const struct cs_
 {
 	if (a->file)
 		return load_checked(a->file, s) ? 2 : 0;
-	int64_t w, h;
-	if (parse_wxh(a->pixels, &w, &h, err->msg, sizeof err->msg))
-		return 2;
+	const int64_t w = a->w, h = a->h;
 	int32_t *order = malloc((size_t)nranks * sizeof *order);
-	int32_t k[CS_RADIX_K_MAX_FACTORS];
-	size_t nk = 0;
 	if (!order)
 		return say(err, CS_ENOMEM, "out of memory"), 2;
 	enum cs_status st = CS_OK;
-	enum cs_k_rule rule = CS_K_RULE_MINIGRAPHICS;
 	if (a->images) {
 		for (int i = 0; i < nranks; i++)
 			order[i] = i;
@@ -288,22 +274,10 @@ static int make_schedule(const struct args *a, const char *alg, const struct cs_
 		                             a->coverage, NULL};
 		st = cs_scene_order(&sp, order, err);
 	}
-	for (const char *q = a->k; st == CS_OK && q && *q;) {
-		char *end;
-		long v = strtol(q, &end, 10);
-		if (end == q || v < 2 || v > CS_MAX_RANKS || nk == CS_RADIX_K_MAX_FACTORS ||
-		    (*end && *end != ','))
-			st = say(err, CS_EINVAL, "--k: '%s' is not a comma list of factors", a->k);
-		else
-			k[nk++] = (int32_t)v;
-		q = *end ? end + 1 : end;
-	}
-	if (st == CS_OK && a->k_rule)
-		st = cs_k_rule_from_name(a->k_rule, &rule, err);
 	int rc = st != CS_OK ? 2 : 0;
 	if (!rc) {
 		struct cs_plan_params p = {.algorithm = alg, .ranks = nranks, .width = w, .height = h,
-			.order = order, .k = nk ? k : NULL, .nk = nk, .k_rule = rule};
+			.order = order, .k = a->nk ? a->k_given : NULL, .nk = a->nk, .k_rule = a->rule};
 		rc = plan_with(&p, net, NULL, stderr, false, s);
 		err->msg[0] = '\0';
 	}
@@ -939,29 +913,25 @@ int main(int argc, char **argv)
 	 * with a stack of Open MPI's own */
 	MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
 	struct args a;
-	char msg[CS_ERR_MSG_SIZE] = "";
-	int rc = parse(argc, argv, &a, msg, sizeof msg);
+	struct cs_err perr = {CS_OK, ""};
+	char *msg = perr.msg;
+	int rc = parse(argc, argv, &a, &perr);
 	struct cs_mpi_options o = {CS_RGBA32F, a.blank, a.opaque, a.dense};
 	struct cs_err err;
 	if (!rc && a.format && cs_format_parse(a.format, &o.format, &err) != CS_OK) {
-		snprintf(msg, sizeof msg, "%s", err.msg);
+		snprintf(msg, sizeof perr.msg, "%s", err.msg);
 		rc = 2;
 	}
 	/* calibrate's exchange: half the image of -p, else 4 MiB */
 	int xbytes = 4 << 20;
 	if (!rc && a.mode && strcmp(a.mode, "calibrate") == 0 && a.pixels) {
-		int64_t w, h;
-		if (parse_wxh(a.pixels, &w, &h, msg, sizeof msg)) {
+		const int64_t half = a.w * a.h * (int64_t)cs_format_bytes(o.format) / 2;
+		if (half < 1 || half > INT_MAX) {
+			snprintf(msg, sizeof perr.msg, "-p %s: half the image must be 1 to %d bytes", a.pixels,
+			         INT_MAX);
 			rc = 2;
 		} else {
-			const int64_t half = w * h * (int64_t)cs_format_bytes(o.format) / 2;
-			if (half < 1 || half > INT_MAX) {
-				snprintf(msg, sizeof msg, "-p %s: half the image must be 1 to %d bytes",
-				         a.pixels, INT_MAX);
-				rc = 2;
-			} else {
-				xbytes = (int)half;
-			}
+			xbytes = (int)half;
 		}
 	}
 	if ((rc = agree(rc, msg)) == 0) {

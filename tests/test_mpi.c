@@ -225,6 +225,17 @@ START_TEST(bad_input_ends_every_rank)
 	bad(2, ARGS("-a", "2-3-swap", "-p", "64", "--images", dir), want);
 	rmdir(dir);
 	bad(2, ARGS("--frobnicate"), "unknown option --frobnicate");
+	/* the option parsers are compsched's (cli.h), so are their words */
+	bad(2, ARGS("-a", "2-3-swap", "-p", "64", "--coverage", "2"),
+	    "--coverage: '2' is not a fraction in (0, 1]");
+	bad(2, ARGS("-a", "2-3-swap", "-p", "0"), "-p: '0' is not WxH or a pixel count in 1..2^53");
+	bad(2, ARGS("-a", "radix-k", "-p", "64", "--k", "2,x"), "--k: 'x' is not a factor in 2..");
+	bad(2, ARGS("-a", "radix-k", "-p", "64", "--k", "2", "--k-rule", "icet"),
+	    "--k gives the factors; --k-target and --k-rule choose them: give one");
+	bad(2, ARGS("-a", "tree", "-p", "64", "--k-rule", "icet"),
+	    "--k, --k-target and --k-rule apply to radix-k only");
+	bad(2, ARGS("-a", "2-3-swap", "-p", "64", "--blend-rate", "0"),
+	    "--blend-rate: '0' is not a positive number");
 	bad(2, ARGS("-a", "2-3-swap"), "-p WxH is required");
 	unlink(json);
 }
