@@ -161,6 +161,11 @@ int load_or_plan(const char *file, const char *algorithm, const char *ranks, con
 void print_sweep_stats(const char *algorithm, const struct cs_sweep_stats *u, int32_t lo,
                        int32_t hi, int64_t pixels);
 
+/* The commands (one file each; compsched.c's table dispatches to them). */
+int cmd_plan(int argc, char **argv);
+int cmd_validate(int argc, char **argv);
+int cmd_cost(int argc, char **argv);
+int cmd_sweep(int argc, char **argv);
 int cmd_simulate(int argc, char **argv);
 int cmd_dot(int argc, char **argv);
 int cmd_matrix(int argc, char **argv);

@@ -57,90 +57,39 @@ struct row {
 	char binding[sizeof ((struct cs_time_bound *)0)->binding]; /* the bound's term, in words */
 };
 
-/* A row of a schedule too large to plan, or to time: its size from the
- * planner's estimate, its bound (on a platform) from the records
- * streamed. */
-static int measure_bound(const struct cs_plan_params *pp, int64_t messages, bool planned,
-                         const cs_platform *pf, const struct cs_time_options *to, struct row *r)
-{
-	r->untimed = pf != NULL;
-	r->unplanned = !planned;
-	if (!planned) {
-		r->messages = (size_t)messages;
-		r->t_comp = -1;
-	}
-	if (pf) {
-		struct cs_err err;
-		struct cs_time_bound b;
-		if (cs_time_bound_plan(pp, pf, to, &b, &err) != CS_OK)
-			return fail_err(&err);
-		r->bound = b.makespan;
-		snprintf(r->binding, sizeof r->binding, "%s", b.binding);
-	}
-	return 0;
-}
-
-/* One row: planned, equation 10 and, on a platform, the bound; timed on
- * the platform too unless `bound_only` (then time_row() times it, or
- * not). */
+/* One row (cs_sweep_row: planned, equation 10 and, on a platform, the
+ * bound), timed on the platform too unless `bound_only` (then time_row()
+ * times it, or not).  Too many messages to plan (CS_CHOOSE_MESSAGE_LIMIT:
+ * no equation 10) or, on a platform, to time (CS_CHOOSE_TIME_LIMIT): the
+ * bound stands in. */
 static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const struct cs_net *net,
                    const cs_platform *pf, const struct cs_time_options *to, bool bound_only,
                    struct row *r)
 {
 	struct cs_plan_params pp = {.algorithm = alg, .ranks = n, .width = w, .height = h};
 	struct cs_err err;
-	cs_schedule *s;
 	struct cs_plan_size z;
 	if (cs_plan_size(&pp, &z, &err) != CS_OK)
 		return fail_err(&err);
-	if (z.messages > CS_CHOOSE_MESSAGE_LIMIT) {
-		*r = (struct row){.algorithm = alg, .n = n, .simulated = -1};
-		return measure_bound(&pp, z.messages, false, pf, to, r);
-	}
-	int rc = check_plan(&pp);
-	if (rc)
+	int rc;
+	if (z.messages <= CS_CHOOSE_MESSAGE_LIMIT && (rc = check_plan(&pp)))
 		return rc;
-	if (cs_plan(&pp, &s, &err) != CS_OK)
+	struct cs_sweep_row x;
+	if (cs_sweep_row(&pp, net, pf, to, !bound_only, &x, NULL, &err) != CS_OK)
 		return fail_err(&err);
-	cs_cost *cost;
-	struct cs_prediction pr;
-	if (cs_cost_create(s, &cost, &err) != CS_OK || cs_cost_predict(cost, net, &pr, &err) != CS_OK) {
-		cs_schedule_free(s);
-		return fail_err(&err);
-	}
-	const struct cs_cost_totals *t = cs_cost_totals(cost);
+	const struct cs_cost_totals *t = &x.totals;
 	*r = (struct row){.algorithm = alg, .n = n, .stages = t->stages, .nsendrecv = t->nsendrecv,
 	                  .psendrecv = t->psendrecv, .pblend = t->pblend,
-	                  .pixels_moved = t->pixels_moved, .messages = t->messages,
-	                  .t_comp = pr.t_comp, .simulated = -1};
-	for (int32_t st = 1; st <= t->stages; st++) {
-		const int32_t mp = cs_cost_stage(cost, st)->max_partners;
-		r->max_partners = mp > r->max_partners ? mp : r->max_partners;
-	}
-	cs_cost_free(cost);
-	if (pf && (int64_t)r->messages > CS_CHOOSE_TIME_LIMIT) {
-		cs_schedule_free(s);
-		return measure_bound(&pp, (int64_t)r->messages, true, pf, to, r);
-	}
-	if (pf && !bound_only) {
-		cs_timing *tm;
-		if (cs_time_schedule(s, pf, to, &tm, &err) != CS_OK) {
-			cs_schedule_free(s);
-			return fail_err(&err);
-		}
-		r->simulated = cs_timing_makespan(tm);
-		cs_timing_free(tm);
-	}
+	                  .pixels_moved = t->pixels_moved, .messages = (size_t)x.messages,
+	                  .t_comp = x.planned ? x.predicted.t_comp : -1,
+	                  .simulated = x.timed ? x.t_sim : -1, .unplanned = !x.planned,
+	                  .untimed = pf && (!x.planned || x.messages > CS_CHOOSE_TIME_LIMIT)};
+	for (int32_t st = 0; st < t->stages; st++)
+		r->max_partners = x.max_partners[st] > r->max_partners ? x.max_partners[st] : r->max_partners;
 	if (pf) {
-		struct cs_time_bound b;
-		if (cs_time_bound(s, pf, to, &b, &err) != CS_OK) {
-			cs_schedule_free(s);
-			return fail_err(&err);
-		}
-		r->bound = b.makespan;
-		snprintf(r->binding, sizeof r->binding, "%s", b.binding);
+		r->bound = x.bound.makespan;
+		snprintf(r->binding, sizeof r->binding, "%s", x.bound.binding);
 	}
-	cs_schedule_free(s);
 	return 0;
 }
 

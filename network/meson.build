@@ -6,4 +6,5 @@ network_sources = files(
   'bound.c',
   'run.c',
   'choose.c',
+  'sweep.c',
 )

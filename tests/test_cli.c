@@ -1147,6 +1147,7 @@ START_TEST(private_headers_stay_in_their_layers)
 		{"net.h", " network simgrid "},
 		{"private.h", " mpi-lib "},
 		{"cli.h", " cli mpi-program "},
+		{"plan.h", " cli "},
 		{"output.h", " cli mpi-program "},
 	};
 	static const char *const dirs[] = {"core", "planner", "kernel", "simulator", "network",

@@ -191,6 +191,32 @@ CS_API enum cs_status cs_time_bound_plan(const struct cs_plan_params *params, co
                                          const struct cs_time_options *o,
                                          struct cs_time_bound *out, struct cs_err *err);
 
+/* One row of a sweep, measured once for every tool that prints one
+ * (`compsched sweep`, `compsched compare`, Python's sweep()): params
+ * planned, costed (section 4.1's totals, each stage's largest partner
+ * count) and predicted by equation 10 under net.  A plan the planner
+ * estimates at more than CS_CHOOSE_MESSAGE_LIMIT messages is not made
+ * (planned false; messages is the estimate).  With a platform (p not
+ * NULL): the lower bound (from the schedule, or its records streamed when
+ * it was not planned) and, when `time` is set and the schedule has at most
+ * CS_CHOOSE_TIME_LIMIT messages, the engine's makespan under o (timed).
+ * With cost not NULL a planned row's cost is handed back (the caller frees
+ * it; NULL otherwise), for cs_sweep_stats_add(). */
+#define CS_SWEEP_MAX_STAGES 64
+struct cs_sweep_row {
+	bool planned, timed;
+	int64_t messages;                /* the schedule's, or the planner's estimate */
+	struct cs_cost_totals totals;    /* planned rows */
+	int32_t max_partners[CS_SWEEP_MAX_STAGES]; /* stage i + 1's largest partner count */
+	struct cs_prediction predicted;  /* equation 10; planned rows */
+	double t_sim;                    /* the engine's makespan, or -1 */
+	struct cs_time_bound bound;      /* on a platform; zero without */
+};
+CS_API enum cs_status cs_sweep_row(const struct cs_plan_params *params, const struct cs_net *net,
+                                   const cs_platform *p, const struct cs_time_options *o,
+                                   bool time, struct cs_sweep_row *row, cs_cost **cost,
+                                   struct cs_err *err);
+
 /* -a auto on a modeled machine: cs_plan_auto()'s candidates (equation 10
  * filled in under net), each timed with cs_time_schedule() on the platform
  * under o, and ranked by the simulated makespan (.simulated); why->

@@ -423,17 +423,20 @@ SWEEP_DTYPE = np.dtype([("algorithm", "U32"), ("ranks", "i4"), ("stages", "i4"),
 
 
 def sweep(algorithms, ranks, pixels, model=None, frame=None):
-    """One row per algorithm and N, as `compsched sweep` prints them
-    (psendrecv, pblend and pixels_moved in units of P; times by equation
-    10 and 8 under model; max_partners_per_stage the comma list of each
-    stage's largest partner count); an N an algorithm cannot plan is
-    skipped.
+    """One row per algorithm and N, as `compsched sweep` prints them, from
+    the same measurement (cs_sweep_row): psendrecv, pblend and pixels_moved
+    in units of P; times by equation 10 and 8 under model;
+    max_partners_per_stage the comma list of each stage's largest partner
+    count.  An N an algorithm cannot plan is skipped; a schedule past
+    CS_CHOOSE_MESSAGE_LIMIT messages is not planned (the CLI's "-"): its row
+    has the planner's message estimate, -1 for the counts, NaN for the
+    rest.
     ranks is an iterable of N (range(1, 1025)); algorithms a name or a
     list.  Returns a structured array, or a pandas DataFrame when pandas is
     importable and frame is not False."""
     if isinstance(algorithms, str):
         algorithms = [algorithms]
-    m = _model(model)
+    m = _model(model)._net()
     rows = []
     for a in algorithms:
         for n in ranks:
@@ -442,15 +445,22 @@ def sweep(algorithms, ranks, pixels, model=None, frame=None):
             if code == _EUNSUPPORTED:
                 continue  # this N, not the name: skipped, as the CLI does in a range
             _check(code, err)
-            s = plan(a, int(n), pixels)
-            c = s.cost(m)
-            t, pr, P = c.totals, c.prediction, float(s.pixels)
+            keep = []
+            p = _params(a, n, pixels, None, keep)
+            r = _lib.SweepRow()
+            _check(lib.cs_sweep_row(ctypes.byref(p), ctypes.byref(m), None, None, False,
+                                    ctypes.byref(r), None, ctypes.byref(err)), err)
+            if not r.planned:
+                nan = float("nan")
+                rows.append((a, int(n), -1, "", -1, nan, nan, -1, nan, nan, r.messages, nan,
+                             nan, nan))
+                continue
+            t, pr, P = r.totals, r.predicted, float(p.width * p.height)
             # the CLI's column: each stage's largest partner count, in order
-            most = ",".join(str(int(x)) for x in c.stages["max_partners"])
-            rows.append((a, int(n), t["stages"], most, t["nsendrecv"], t["psendrecv"] / P,
-                         t["pblend"] / P, t["rank_nsendrecv"], t["rank_psendrecv"] / P,
-                         t["rank_pblend"] / P, t["messages"], t["pixels_moved"] / P,
-                         pr["t_comp"], pr["t_comp_rank"]))
+            most = ",".join(str(int(r.max_partners[i])) for i in range(t.stages))
+            rows.append((a, int(n), t.stages, most, t.nsendrecv, t.psendrecv / P, t.pblend / P,
+                         t.rank_nsendrecv, t.rank_psendrecv / P, t.rank_pblend / P, t.messages,
+                         t.pixels_moved / P, pr.t_comp, pr.t_comp_rank))
     out = np.array(rows, SWEEP_DTYPE)
     if frame is not False:
         try:

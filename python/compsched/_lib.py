@@ -123,9 +123,25 @@ CONSTANTS = {
     "CS_RGBA32F": 0, "CS_RGBA16F": 1, "CS_RGBA8": 2,
     "CS_ORDER_PLATFORM": 0,
     "CS_ENGINE_FLOW": 0, "CS_ENGINE_SIMGRID": 1,
+    "CS_SWEEP_MAX_STAGES": 64,
 }
 RADIX_K_MAX_FACTORS = CONSTANTS["CS_RADIX_K_MAX_FACTORS"]
 CHOOSE_MAX = CONSTANTS["CS_CHOOSE_MAX"]
+
+
+class TimeBound(ctypes.Structure):
+    _c_name_ = "cs_time_bound"
+    _fields_ = [("makespan", ctypes.c_double), ("ranks", ctypes.c_double),
+                ("resource", ctypes.c_double), ("binding", ctypes.c_char * 160),
+                ("messages", ctypes.c_int64), ("streamed", ctypes.c_bool)]
+
+
+class SweepRow(ctypes.Structure):
+    _c_name_ = "cs_sweep_row"
+    _fields_ = [("planned", ctypes.c_bool), ("timed", ctypes.c_bool),
+                ("messages", ctypes.c_int64), ("totals", CostTotals),
+                ("max_partners", ctypes.c_int32 * CONSTANTS["CS_SWEEP_MAX_STAGES"]),
+                ("predicted", Prediction), ("t_sim", ctypes.c_double), ("bound", TimeBound)]
 
 
 class Candidate(ctypes.Structure):
@@ -179,6 +195,8 @@ for _name, _res, _args in [
     ("cs_status_str", ctypes.c_char_p, [ctypes.c_int]),
     ("cs_plan", ctypes.c_int, [P(PlanParams), P(vp), ERR]),
     ("cs_plan_auto", ctypes.c_int, [P(PlanParams), P(Net), P(Choice), P(vp), ERR]),
+    ("cs_sweep_row", ctypes.c_int,
+     [P(PlanParams), P(Net), vp, P(TimeOptions), ctypes.c_bool, P(SweepRow), P(vp), ERR]),
     ("cs_plan_auto_on", ctypes.c_int,
      [P(PlanParams), P(Net), vp, P(TimeOptions), P(Choice), P(vp), ERR]),
     ("cs_algorithm_count", sz, []),
