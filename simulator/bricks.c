@@ -5,8 +5,17 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "core.h"
-#include "layers.h"
+#include "bricks.h"
+#include "hash.h"
+#include "kernel.h"
+
+void cs__bricks_free(struct cs__bricks *l)
+{
+	free(l->brick);
+	free(l->grid);
+	l->brick = NULL;
+	l->grid = NULL;
+}
 
 /* N = nx ny nz, as even as the factors allow: each prime factor, largest
  * first, multiplies the smallest side. */
@@ -27,7 +36,7 @@ void cs__bricks_factor3(int32_t n, int32_t d[3])
 	}
 }
 
-void cs__bricks_camera(cs_layers *l)
+void cs__bricks_camera(struct cs__bricks *l)
 {
 	/* An oblique view (35 degrees around y, 25 around x) so that bricks
 	 * overlap on screen in a non-trivial visibility order. */
@@ -53,7 +62,7 @@ void cs__bricks_camera(cs_layers *l)
 	l->dt = sqrt(3.0) / 128.0;
 }
 
-static void ray_of(const cs_layers *l, int64_t x, int64_t y, double o[3])
+static void ray_of(const struct cs__bricks *l, int64_t x, int64_t y, double o[3])
 {
 	double sx = ((double)x + 0.5 - (double)l->w / 2) * l->scale;
 	double sy = ((double)l->h / 2 - ((double)y + 0.5)) * l->scale;
@@ -61,7 +70,7 @@ static void ray_of(const cs_layers *l, int64_t x, int64_t y, double o[3])
 		o[i] = l->origin[i] + sx * l->u[i] + sy * l->v[i];
 }
 
-static double depth_of(const cs_layers *l, const struct brick *b)
+static double depth_of(const struct cs__bricks *l, const struct cs__brick *b)
 {
 	double c = 0;
 	for (int i = 0; i < 3; i++)
@@ -69,11 +78,11 @@ static double depth_of(const cs_layers *l, const struct brick *b)
 	return c;
 }
 
-struct brick cs__bricks_grid_brick(const int32_t d[3], int32_t r)
+struct cs__brick cs__bricks_grid_brick(const int32_t d[3], int32_t r)
 {
 	int32_t ix = r % d[0], iy = (r / d[0]) % d[1], iz = r / (d[0] * d[1]);
 	int32_t id[3] = {ix, iy, iz};
-	struct brick b;
+	struct cs__brick b;
 	for (int i = 0; i < 3; i++) {
 		b.lo[i] = (double)id[i] / d[i];
 		b.hi[i] = (double)(id[i] + 1) / d[i];
@@ -83,7 +92,7 @@ struct brick cs__bricks_grid_brick(const int32_t d[3], int32_t r)
 
 /* Grid bricks sorted front to back (smaller depth along the view first);
  * ties, which only a degenerate view makes, by index. */
-int32_t *cs__bricks_view_sorted(const cs_layers *l, const int32_t d[3])
+int32_t *cs__bricks_view_sorted(const struct cs__bricks *l, const int32_t d[3])
 {
 	int32_t n = l->n;
 	int32_t *idx = malloc((size_t)n * sizeof *idx);
@@ -94,7 +103,7 @@ int32_t *cs__bricks_view_sorted(const cs_layers *l, const int32_t d[3])
 		return NULL;
 	}
 	for (int32_t r = 0; r < n; r++) {
-		struct brick b = cs__bricks_grid_brick(d, r);
+		struct cs__brick b = cs__bricks_grid_brick(d, r);
 		key[r] = depth_of(l, &b);
 		idx[r] = r;
 	}
@@ -119,45 +128,45 @@ static float density_at(const float *g, const double p[3])
 	double f[3];
 	int32_t i0[3];
 	for (int k = 0; k < 3; k++) {
-		double x = p[k] * (GRID - 1);
+		double x = p[k] * (CS__BRICKS_GRID - 1);
 		if (x < 0)
 			x = 0;
-		if (x > GRID - 1)
-			x = GRID - 1;
+		if (x > CS__BRICKS_GRID - 1)
+			x = CS__BRICKS_GRID - 1;
 		int32_t i = (int32_t)x;
-		if (i > GRID - 2)
-			i = GRID - 2;
+		if (i > CS__BRICKS_GRID - 2)
+			i = CS__BRICKS_GRID - 2;
 		i0[k] = i;
 		f[k] = x - i;
 	}
-	const float *c = g + ((size_t)i0[2] * GRID + (size_t)i0[1]) * GRID + (size_t)i0[0];
+	const float *c = g + ((size_t)i0[2] * CS__BRICKS_GRID + (size_t)i0[1]) * CS__BRICKS_GRID + (size_t)i0[0];
 	double v00 = c[0] + f[0] * (c[1] - c[0]);
-	double v10 = c[GRID] + f[0] * (c[GRID + 1] - c[GRID]);
-	double v01 = c[GRID * GRID] + f[0] * (c[GRID * GRID + 1] - c[GRID * GRID]);
-	double v11 = c[GRID * GRID + GRID] + f[0] * (c[GRID * GRID + GRID + 1] - c[GRID * GRID + GRID]);
+	double v10 = c[CS__BRICKS_GRID] + f[0] * (c[CS__BRICKS_GRID + 1] - c[CS__BRICKS_GRID]);
+	double v01 = c[CS__BRICKS_GRID * CS__BRICKS_GRID] + f[0] * (c[CS__BRICKS_GRID * CS__BRICKS_GRID + 1] - c[CS__BRICKS_GRID * CS__BRICKS_GRID]);
+	double v11 = c[CS__BRICKS_GRID * CS__BRICKS_GRID + CS__BRICKS_GRID] + f[0] * (c[CS__BRICKS_GRID * CS__BRICKS_GRID + CS__BRICKS_GRID + 1] - c[CS__BRICKS_GRID * CS__BRICKS_GRID + CS__BRICKS_GRID]);
 	double v0 = v00 + f[1] * (v10 - v00), v1 = v01 + f[1] * (v11 - v01);
 	return (float)(v0 + f[2] * (v1 - v0));
 }
 
-bool cs__bricks_volume(cs_layers *l)
+bool cs__bricks_volume(struct cs__bricks *l)
 {
-	l->grid = malloc((size_t)GRID * GRID * GRID * sizeof *l->grid);
+	l->grid = malloc((size_t)CS__BRICKS_GRID * CS__BRICKS_GRID * CS__BRICKS_GRID * sizeof *l->grid);
 	if (!l->grid)
 		return false;
 	enum { BLOBS = 16 };
 	double c[BLOBS][3], s2[BLOBS], wgt[BLOBS];
 	for (int k = 0; k < BLOBS; k++) {
-		uint64_t h = hash3(l->seed, 0xb10b, (uint64_t)k);
+		uint64_t h = cs__hash3(l->seed, 0xb10b, (uint64_t)k);
 		for (int i = 0; i < 3; i++)
-			c[k][i] = 0.12 + 0.76 * u16f(h, i);
-		double s = 0.05 + 0.09 * u16f(h, 3);
+			c[k][i] = 0.12 + 0.76 * cs__u16f(h, i);
+		double s = 0.05 + 0.09 * cs__u16f(h, 3);
 		s2[k] = 2 * s * s;
-		wgt[k] = 0.5 + 0.5 * u16f(hash3(l->seed, 0xb10c, (uint64_t)k), 0);
+		wgt[k] = 0.5 + 0.5 * cs__u16f(cs__hash3(l->seed, 0xb10c, (uint64_t)k), 0);
 	}
-	for (int z = 0; z < GRID; z++)
-		for (int y = 0; y < GRID; y++)
-			for (int x = 0; x < GRID; x++) {
-				double p[3] = {(double)x / (GRID - 1), (double)y / (GRID - 1), (double)z / (GRID - 1)};
+	for (int z = 0; z < CS__BRICKS_GRID; z++)
+		for (int y = 0; y < CS__BRICKS_GRID; y++)
+			for (int x = 0; x < CS__BRICKS_GRID; x++) {
+				double p[3] = {(double)x / (CS__BRICKS_GRID - 1), (double)y / (CS__BRICKS_GRID - 1), (double)z / (CS__BRICKS_GRID - 1)};
 				double v = 0;
 				for (int k = 0; k < BLOBS; k++) {
 					double dd = 0;
@@ -166,7 +175,7 @@ bool cs__bricks_volume(cs_layers *l)
 					v += wgt[k] * exp(-dd / s2[k]);
 				}
 				/* a thin shell of each blob reads as a surface */
-				l->grid[((size_t)z * GRID + (size_t)y) * GRID + (size_t)x] = (float)(v > 1 ? 1 : v);
+				l->grid[((size_t)z * CS__BRICKS_GRID + (size_t)y) * CS__BRICKS_GRID + (size_t)x] = (float)(v > 1 ? 1 : v);
 			}
 	return true;
 }
@@ -174,23 +183,23 @@ bool cs__bricks_volume(cs_layers *l)
 /* The transfer function's floor: a sample below it adds nothing. */
 #define FLOOR 0.15f
 
-bool cs__bricks_empty(const cs_layers *l, const struct brick *b)
+bool cs__bricks_empty(const struct cs__bricks *l, const struct cs__brick *b)
 {
 	/* a sample inside the brick interpolates the grid points of the cells
 	 * it falls in (density_at): the brick's, one more each side against
 	 * rounding; an interpolation is no more than its largest corner */
 	int32_t lo[3], hi[3];
 	for (int k = 0; k < 3; k++) {
-		lo[k] = (int32_t)floor(b->lo[k] * (GRID - 1)) - 1;
-		hi[k] = (int32_t)floor(b->hi[k] * (GRID - 1)) + 2;
+		lo[k] = (int32_t)floor(b->lo[k] * (CS__BRICKS_GRID - 1)) - 1;
+		hi[k] = (int32_t)floor(b->hi[k] * (CS__BRICKS_GRID - 1)) + 2;
 		lo[k] = lo[k] < 0 ? 0 : lo[k];
-		hi[k] = hi[k] > GRID - 1 ? GRID - 1 : hi[k];
+		hi[k] = hi[k] > CS__BRICKS_GRID - 1 ? CS__BRICKS_GRID - 1 : hi[k];
 	}
 	float most = 0;
 	for (int32_t z = lo[2]; z <= hi[2]; z++)
 		for (int32_t y = lo[1]; y <= hi[1]; y++)
 			for (int32_t x = lo[0]; x <= hi[0]; x++) {
-				const float v = l->grid[((size_t)z * GRID + (size_t)y) * GRID + (size_t)x];
+				const float v = l->grid[((size_t)z * CS__BRICKS_GRID + (size_t)y) * CS__BRICKS_GRID + (size_t)x];
 				most = v > most ? v : most;
 			}
 	return most < FLOOR * (1 - 1e-6f);
@@ -198,7 +207,7 @@ bool cs__bricks_empty(const cs_layers *l, const struct brick *b)
 
 /* The box's eight corners on the screen, in pixel coordinates (the
  * inverse of ray_of). */
-static void corners(const cs_layers *l, const struct brick *b, double px[8], double py[8])
+static void corners(const struct cs__bricks *l, const struct cs__brick *b, double px[8], double py[8])
 {
 	for (int k = 0; k < 8; k++) {
 		double p[3] = {k & 1 ? b->hi[0] : b->lo[0], k & 2 ? b->hi[1] : b->lo[1],
@@ -213,7 +222,7 @@ static void corners(const cs_layers *l, const struct brick *b, double px[8], dou
 	}
 }
 
-struct rect cs__bricks_footprint(const cs_layers *l, const struct brick *b)
+struct cs__rect cs__bricks_footprint(const struct cs__bricks *l, const struct cs__brick *b)
 {
 	double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
 	double px[8], py[8];
@@ -224,7 +233,7 @@ struct rect cs__bricks_footprint(const cs_layers *l, const struct brick *b)
 		ymin = fmin(ymin, py[k]);
 		ymax = fmax(ymax, py[k]);
 	}
-	struct rect r = {(int64_t)floor(xmin) - 1, (int64_t)floor(ymin) - 1, (int64_t)ceil(xmax) + 2,
+	struct cs__rect r = {(int64_t)floor(xmin) - 1, (int64_t)floor(ymin) - 1, (int64_t)ceil(xmax) + 2,
 	                 (int64_t)ceil(ymax) + 2};
 	r.x0 = r.x0 < 0 ? 0 : r.x0;
 	r.y0 = r.y0 < 0 ? 0 : r.y0;
@@ -237,7 +246,7 @@ struct rect cs__bricks_footprint(const cs_layers *l, const struct brick *b)
 	return r;
 }
 
-void cs__bricks_row_span(const cs_layers *l, const struct brick *b, int64_t y, int64_t *xa,
+void cs__bricks_row_span(const struct cs__bricks *l, const struct cs__brick *b, int64_t y, int64_t *xa,
                          int64_t *xb)
 {
 	double px[8], py[8];
@@ -275,7 +284,7 @@ void cs__bricks_row_span(const cs_layers *l, const struct brick *b, int64_t y, i
 
 /* One ray through one brick, front to back; false when it leaves the
  * pixel blank. */
-bool cs__bricks_cast(const cs_layers *l, const struct brick *b, int64_t x, int64_t y, float out[4])
+bool cs__bricks_cast(const struct cs__bricks *l, const struct cs__brick *b, int64_t x, int64_t y, float out[4])
 {
 	double o[3];
 	ray_of(l, x, y, o);

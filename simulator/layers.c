@@ -28,6 +28,7 @@
 #include <compsched/image.h>
 
 #include "core.h"
+#include "hash.h"
 #include "layers.h"
 
 
@@ -54,8 +55,7 @@ void cs_layers_free(cs_layers *l)
 	if (!l)
 		return;
 	free(l->rect);
-	free(l->brick);
-	free(l->grid);
+	cs__bricks_free(&l->bricks);
 	free(l->dir_path);
 	free(l->offset);
 	free(l->converted);
@@ -113,11 +113,11 @@ enum cs_status cs_scene_order(const struct cs_scene_params *p, int32_t *order, s
 			order[r] = r;
 		return CS_OK;
 	}
-	cs_layers l = {.n = p->ranks, .w = p->width, .h = p->height};
-	cs__bricks_camera(&l);
+	struct cs__bricks b = {.n = p->ranks, .w = p->width, .h = p->height};
+	cs__bricks_camera(&b);
 	int32_t d[3];
 	cs__bricks_factor3(p->ranks, d);
-	int32_t *idx = cs__bricks_view_sorted(&l, d);
+	int32_t *idx = cs__bricks_view_sorted(&b, d);
 	if (!idx)
 		return cs__fail(err, CS_ENOMEM, "out of memory ordering %d bricks", (int)p->ranks);
 	memcpy(order, idx, (size_t)p->ranks * sizeof *order);
@@ -142,6 +142,7 @@ enum cs_status cs_layers_scene(const struct cs_scene_params *p, cs_layers **out,
 	l->w = p->width;
 	l->h = p->height;
 	l->seed = p->seed;
+	l->bricks = (struct cs__bricks){.n = l->n, .w = l->w, .h = l->h, .seed = l->seed};
 	size_t n = (size_t)p->ranks;
 	l->rect = malloc(n * sizeof *l->rect);
 	if (!l->rect)
@@ -163,22 +164,23 @@ enum cs_status cs_layers_scene(const struct cs_scene_params *p, cs_layers **out,
 			}
 			free(seen);
 		}
-		cs__bricks_camera(l);
+		struct cs__bricks *b = &l->bricks;
+		cs__bricks_camera(b);
 		int32_t d[3];
 		cs__bricks_factor3(p->ranks, d);
-		int32_t *idx = cs__bricks_view_sorted(l, d);
-		l->brick = malloc(n * sizeof *l->brick);
-		if (!idx || !l->brick || !cs__bricks_volume(l)) {
+		int32_t *idx = cs__bricks_view_sorted(b, d);
+		b->brick = malloc(n * sizeof *b->brick);
+		if (!idx || !b->brick || !cs__bricks_volume(b)) {
 			free(idx);
 			goto oom;
 		}
 		/* the brick at view depth i is rendered by order[i] */
 		for (size_t i = 0; i < n; i++) {
 			int32_t r = p->order ? p->order[i] : (int32_t)i;
-			l->brick[r] = cs__bricks_grid_brick(d, idx[i]);
-			l->rect[r] = cs__bricks_footprint(l, &l->brick[r]);
+			b->brick[r] = cs__bricks_grid_brick(d, idx[i]);
+			l->rect[r] = cs__bricks_footprint(b, &b->brick[r]);
 			/* an empty brick renders nothing: no footprint to cast rays in */
-			if (cs__bricks_empty(l, &l->brick[r]))
+			if (cs__bricks_empty(b, &b->brick[r]))
 				l->rect[r].x1 = l->rect[r].x0, l->rect[r].y1 = l->rect[r].y0;
 		}
 		free(idx);
@@ -189,11 +191,11 @@ enum cs_status cs_layers_scene(const struct cs_scene_params *p, cs_layers **out,
 		rh = rh < 1 ? 1 : rh;
 		/* one rectangle for every rank: a dataset that fills `coverage` of
 		 * the screen, so the composite is as sparse as each layer */
-		uint64_t hsh = hash3(l->seed, 0x5ec7, 0);
+		uint64_t hsh = cs__hash3(l->seed, 0x5ec7, 0);
 		int64_t x0 = (int64_t)((hsh & 0xffffffffu) % (uint64_t)(l->w - rw + 1));
 		int64_t y0 = (int64_t)((hsh >> 32) % (uint64_t)(l->h - rh + 1));
 		for (size_t r = 0; r < n; r++)
-			l->rect[r] = (struct rect){x0, y0, x0 + rw, y0 + rh};
+			l->rect[r] = (struct cs__rect){x0, y0, x0 + rw, y0 + rh};
 	}
 	*out = l;
 	return CS_OK;
@@ -349,21 +351,21 @@ static void hash_pixel(enum scene_id kind, uint64_t h, float px[4])
 			px[0] = px[1] = px[2] = px[3] = 0;
 			return;
 		}
-		h = mix64(h);
+		h = cs__mix64(h);
 	}
 	float a;
 	switch (kind) {
 	case SC_THIN: a = 1e-3f; break;
 	case SC_OPAQUE: a = 1.0f - 1e-7f; break;
-	default: a = 0.05f + 0.9f * u16f(h, 3); break;
+	default: a = 0.05f + 0.9f * cs__u16f(h, 3); break;
 	}
 	if (kind == SC_DENORMAL) {
 		/* colours of at most 2^-127: subnormal in float32 */
 		for (int c = 0; c < 3; c++)
-			px[c] = u16f(h, c) * 0x1p-127f;
+			px[c] = cs__u16f(h, c) * 0x1p-127f;
 	} else {
 		for (int c = 0; c < 3; c++)
-			px[c] = a * u16f(h, c);
+			px[c] = a * cs__u16f(h, c);
 	}
 	px[3] = a;
 }
@@ -472,7 +474,7 @@ bool cs__layers_footprint(const cs_layers *l, int32_t rank, int64_t *x0, int64_t
 {
 	if (l->kind == SC_NPY || l->kind == SC_MEMORY || !l->rect)
 		return false;
-	const struct rect *rc = &l->rect[rank];
+	const struct cs__rect *rc = &l->rect[rank];
 	*x0 = rc->x0;
 	*y0 = rc->y0;
 	*x1 = rc->x1;
@@ -492,7 +494,7 @@ enum cs_status cs__layers_read_sparse(cs_layers *l, int32_t rank, int64_t begin,
 		return read_npy(l, rank, begin, end, rgba, runs, err);
 	if (l->kind == SC_MEMORY)
 		return read_memory(l, rank, begin, end, rgba, runs, err);
-	const struct rect *rc = &l->rect[rank];
+	const struct cs__rect *rc = &l->rect[rank];
 	int64_t y0 = begin / l->w, y1 = (end - 1) / l->w;
 	if (y0 < rc->y0)
 		y0 = rc->y0;
@@ -510,17 +512,18 @@ enum cs_status cs__layers_read_sparse(cs_layers *l, int32_t rank, int64_t begin,
 			/* only where the projected brick crosses the row: its
 			 * footprint rectangle is twice the area or more */
 			int64_t xa, xb;
-			cs__bricks_row_span(l, &l->brick[rank], y, &xa, &xb);
+			cs__bricks_row_span(&l->bricks, &l->bricks.brick[rank], y, &xa, &xb);
 			const int64_t pa = y * l->w + (xa > rc->x0 ? xa : rc->x0);
 			const int64_t pb = y * l->w + (xb < rc->x1 ? xb : rc->x1);
 			for (int64_t p = pa > a ? pa : a; p < (pb < b ? pb : b); p++)
-				if (cs__bricks_cast(l, &l->brick[rank], p % l->w, y, rgba + 4 * (p - begin)))
+				if (cs__bricks_cast(&l->bricks, &l->bricks.brick[rank], p % l->w, y,
+				                    rgba + 4 * (p - begin)))
 					cs__runs_append(runs, (uint32_t)(p - begin), (uint32_t)(p - begin + 1));
 			continue;
 		}
 		for (int64_t p = a; p < b; p++) {
 			float *px = rgba + 4 * (p - begin);
-			hash_pixel(l->kind, hash3(l->seed, (uint64_t)rank, (uint64_t)p), px);
+			hash_pixel(l->kind, cs__hash3(l->seed, (uint64_t)rank, (uint64_t)p), px);
 			if (cs__pixel_active(px[3], 0))
 				cs__runs_append(runs, (uint32_t)(p - begin), (uint32_t)(p - begin + 1));
 		}

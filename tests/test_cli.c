@@ -1143,6 +1143,8 @@ START_TEST(private_headers_stay_in_their_layers)
 		{"planner_tier.h", " planner simulator network "},
 		{"kernel.h", " kernel simulator network mpi-lib "},
 		{"layers.h", " simulator "},
+		{"bricks.h", " simulator "},
+		{"hash.h", " simulator "},
 		{"bound.h", " simulator "},
 		{"net.h", " network simgrid "},
 		{"private.h", " mpi-lib "},
