@@ -50,7 +50,7 @@ if simgrid_dep.found()
   # A module the library loads when asked for SimGrid, never a link
   # dependency: libsimgrid defines SMPI's MPI_* symbols (simgrid/engine.c).
   subdir('simgrid')
-  lib_sources += files('network/sg.c')
+  lib_sources += files('network/sg.c', 'network/sg_run.c')
   lib_deps += cc.find_library('dl', required : false)
   lib_args += ['-DCS_HAVE_SIMGRID',
     '-DCS_SIMGRID_MODULE_INSTALLED="@0@"'.format(get_option('prefix') / get_option('libdir') / 'compsched' / 'compsched-simgrid.so'),

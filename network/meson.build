@@ -5,6 +5,7 @@ network_sources = files(
   'flow.c',
   'bound.c',
   'run.c',
+  'programs.c',
   'choose.c',
   'sweep.c',
 )

@@ -31,103 +31,8 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef CS_HAVE_SIMGRID
-#include <unistd.h>
-#endif
 
-#include "net.h"
-
-enum { E_ENTER, E_POSTED, E_RTS, E_CTS, E_LAT, E_CPU };
-enum { J_POST, J_RECV, J_BLEND };
-
-struct event {
-	double t;
-	int64_t seq;
-	int kind;
-	int64_t a;
-};
-
-struct msg {
-	int32_t src, dst, stage;
-	bool rendezvous, arrived, intra;
-	bool adaptive;   /* routing = ugal between groups: its route picked at the NIC */
-	int32_t via;     /* the intermediate group it was routed through, -1: the topology's route */
-	double bytes, latency; /* latency: of its route (the minimal one for an adaptive message's
-	                        * rendezvous requests) */
-	int64_t qnext;   /* NIC queue (tx or rx wait) link, -1 */
-	int64_t rtsnext; /* receiver's pending requests, -1 */
-};
-
-struct job {
-	int kind;
-	int64_t id;
-	int64_t next;
-};
-
-struct rankstate {
-	int32_t stage;    /* current stage, 1-based; stages+1 when finished */
-	bool entered;
-	int64_t sends, recvs, blends; /* outstanding in the current stage */
-	bool cpu_busy;
-	int64_t jhead, jtail; /* CPU job queue */
-	int64_t rts;          /* pending rendezvous requests for later stages */
-};
-
-struct cs_timing {
-	int32_t nranks, nstages;
-	double makespan;
-	struct cs_stage_time *stages;
-	struct cs_rank_time *ranks; /* nstages x nranks */
-	int64_t flows, recomputes;
-	/* for resource names */
-	cs_platform *platform;
-	struct cs__net_layout lay;
-};
-
-struct sim {
-	const cs_schedule *s;
-	const cs_platform *p;
-	struct cs_time_options o;
-	double bpp;
-	int32_t n, ns; /* ranks; stages timed (with the gather) */
-	int32_t *node; /* by rank: its node */
-	int32_t *nic;  /* by rank: its NIC, an endpoint of the topology */
-	int64_t nnodes, nendpoints, nres, link0;
-	struct cs__net_layout lay;
-	bool *shared_cpu; /* by node */
-	int32_t *routed;  /* by link: adaptive messages routed over it whose flows have not started */
-	cs_flownet *fn;
-	struct cs__engine eng; /* what times the flows: fn's, or SimGrid's */
-	double *capacity;      /* nres */
-	/* messages, by stage then source then send order */
-	struct msg *m;
-	int64_t nm;
-	int64_t *out_off;  /* (ns * n + 1): a rank's sends of a stage, in send order */
-	int64_t *out_idx;
-	int64_t *in_off;   /* (ns * n + 1): a rank's receives, by source */
-	int64_t *in_idx;
-	/* blend records: global id = rec_off[stage-1] + k, per rank by begin */
-	const struct cs_blend **rec;
-	int64_t *rec_rank_off; /* (ns * n + 1) */
-	int32_t *missing;
-	int64_t *wait_off, *wait_rec; /* records waiting on each message */
-	/* NICs */
-	int32_t *tx_busy, *rx_busy;
-	int64_t *txq_head, *txq_tail, *rxq_head, *rxq_tail;
-	/* ranks */
-	struct rankstate *rs;
-	struct cs__vec jobvec; /* the job pool, struct job, with a free list */
-	int64_t jfree;
-	int32_t *done_count; /* by stage: ranks that left it */
-	/* events */
-	struct cs__vec events; /* a binary heap of struct event */
-	struct cs__vec ended;  /* struct ended: the flows ending now */
-	int64_t seq;
-	double now;
-	double *res_bytes; /* ns x nres */
-	cs_timing *t;
-	bool oom;
-};
+#include "run.h"
 
 /* ---- events ---------------------------------------------------------- */
 
@@ -540,7 +445,7 @@ static void flow_done(struct sim *S, int64_t mi, int64_t fid)
 /* The resources of a message from NIC a to NIC b of two nodes: nic-out,
  * the topology's route, nic-in.  The SimGrid platform's routes are these
  * lists too. */
-static int nic_resources(const struct sim *S, int64_t a, int64_t b, int64_t *res)
+int cs__run_nic_resources(const struct sim *S, int64_t a, int64_t b, int64_t *res)
 {
 	int nr = 0;
 	res[nr++] = cs__res_nic_out(&S->lay, a);
@@ -561,7 +466,7 @@ static int message_resources(const struct sim *S, const struct msg *m, int64_t *
 		return 1;
 	}
 	if (m->via < 0)
-		return nic_resources(S, S->nic[m->src], S->nic[m->dst], res);
+		return cs__run_nic_resources(S, S->nic[m->src], S->nic[m->dst], res);
 	int nr = 0;
 	res[nr++] = cs__res_nic_out(&S->lay, S->nic[m->src]);
 	int64_t links[CS_NET_MAX_HOPS];
@@ -624,226 +529,6 @@ static void enter(struct sim *S, int32_t r)
 	check_done(S, r);
 }
 
-/* ---- building the rank programs ---------------------------------------- */
-
-struct pair {
-	int32_t src, dst;
-	int64_t pixels;
-};
-
-static enum cs_status build(struct sim *S, struct cs_err *err)
-{
-	const int32_t n = S->n, ns = S->ns, stages = cs_schedule_stages(S->s);
-	const size_t slots = (size_t)ns * (size_t)n + 1;
-	/* packed messages of every stage */
-	struct pair *pr = NULL;
-	size_t cap = 0;
-	int64_t total = 0;
-	for (int32_t st = 1; st <= stages; st++) {
-		size_t nm;
-		cs_schedule_messages(S->s, st, &nm);
-		total += (int64_t)nm;
-	}
-	size_t nf;
-	const struct cs_piece *fin = cs_schedule_final(S->s, &nf);
-	if (S->o.gather)
-		total += (int64_t)nf;
-	S->m = malloc((size_t)(total ? total : 1) * sizeof *S->m);
-	S->out_off = calloc(slots, sizeof *S->out_off);
-	S->in_off = calloc(slots, sizeof *S->in_off);
-	S->rec_rank_off = calloc(slots, sizeof *S->rec_rank_off);
-	if (!S->m || !S->out_off || !S->in_off || !S->rec_rank_off)
-		return cs__fail(err, CS_ENOMEM, "out of memory timing %lld messages", (long long)total);
-	S->nm = 0;
-	for (int32_t st = 1; st <= ns; st++) {
-		/* the stage's ranges by (src, dst): the senders' programs in rank
-		 * order; the gather (the stage after the last) sends each final
-		 * piece to rank 0, bucketed by rank the same way */
-		size_t nm = nf;
-		const struct cs_message *mm = NULL;
-		if (st <= stages)
-			mm = cs_schedule_messages(S->s, st, &nm);
-		if (nm > cap) {
-			struct pair *q = realloc(pr, nm * sizeof *q);
-			if (!q) {
-				free(pr);
-				return cs__fail(err, CS_ENOMEM, "out of memory timing stage %d", (int)st);
-			}
-			pr = q;
-			cap = nm;
-		}
-		size_t np = 0;
-		if (st <= stages) {
-			const struct cs_rank_stage r0 = cs_schedule_rank(S->s, st, 0);
-			for (size_t i = 0; i < nm; i++) {
-				const struct cs_message *x = &mm[r0.sends[i]];
-				pr[np++] = (struct pair){x->src, x->dst, x->end - x->begin};
-			}
-		} else {
-			/* the schedule's final pieces by rank; rank 0 keeps its own */
-			for (int32_t r = 1; r < n; r++) {
-				size_t nr;
-				const size_t *at = cs__schedule_final_of(S->s, r, &nr);
-				for (size_t i = 0; i < nr; i++)
-					pr[np++] = (struct pair){r, 0, fin[at[i]].end - fin[at[i]].begin};
-			}
-		}
-		for (size_t i = 0; i < np;) {
-			size_t j = i;
-			int64_t px = 0;
-			for (; j < np && pr[j].src == pr[i].src && pr[j].dst == pr[i].dst; j++)
-				px += pr[j].pixels;
-			struct msg *m = &S->m[S->nm++];
-			const bool intra = S->node[pr[i].src] == S->node[pr[i].dst];
-			*m = (struct msg){.src = pr[i].src, .dst = pr[i].dst, .stage = st, .intra = intra,
-			                  .via = -1, .bytes = (double)px * S->bpp, .qnext = -1,
-			                  .rtsnext = -1};
-			m->rendezvous = m->bytes > S->p->eager_limit;
-			if (intra) {
-				m->latency = S->p->loopback_latency;
-			} else {
-				int64_t links[CS_NET_MAX_HOPS];
-				int h = cs__net_route(S->p, S->nendpoints, S->nic[m->src], S->nic[m->dst], links);
-				m->latency = S->p->latency + h * S->p->link_latency;
-				m->adaptive = S->p->routing == CS_ROUTE_UGAL && S->p->df_groups > 2 &&
-				              cs__net_group(S->p, S->nic[m->src]) !=
-				                  cs__net_group(S->p, S->nic[m->dst]);
-			}
-			S->out_off[(size_t)(st - 1) * (size_t)n + (size_t)m->src + 1]++;
-			S->in_off[(size_t)(st - 1) * (size_t)n + (size_t)m->dst + 1]++;
-			i = j;
-		}
-	}
-	free(pr);
-	for (size_t k = 1; k < slots; k++) {
-		S->out_off[k] += S->out_off[k - 1];
-		S->in_off[k] += S->in_off[k - 1];
-	}
-	S->out_idx = malloc((size_t)(S->nm ? S->nm : 1) * sizeof *S->out_idx);
-	S->in_idx = malloc((size_t)(S->nm ? S->nm : 1) * sizeof *S->in_idx);
-	int64_t *fill = malloc(slots * sizeof *fill);
-	if (!S->out_idx || !S->in_idx || !fill) {
-		free(fill);
-		return cs__fail(err, CS_ENOMEM, "out of memory timing");
-	}
-	/* messages are by (stage, src, dst): sends fall into place, receives
-	 * by source too */
-	memcpy(fill, S->out_off, slots * sizeof *fill);
-	for (int64_t i = 0; i < S->nm; i++)
-		S->out_idx[fill[(size_t)(S->m[i].stage - 1) * (size_t)n + (size_t)S->m[i].src]++] = i;
-	memcpy(fill, S->in_off, slots * sizeof *fill);
-	for (int64_t i = 0; i < S->nm; i++)
-		S->in_idx[fill[(size_t)(S->m[i].stage - 1) * (size_t)n + (size_t)S->m[i].dst]++] = i;
-	free(fill);
-	/* the staggered order: destinations rank+1, rank+2, ... mod N, i.e.
-	 * the plain list rotated to start after the rank */
-	enum cs_send_order order = S->o.order != CS_ORDER_PLATFORM ? S->o.order : S->p->order;
-	if (order == CS_ORDER_STAGGERED) {
-		int64_t *tmp = NULL;
-		size_t tcap = 0;
-		for (size_t k = 0; k + 1 < slots; k++) {
-			int64_t a = S->out_off[k], b = S->out_off[k + 1];
-			if (b - a < 2)
-				continue;
-			int32_t r = (int32_t)(k % (size_t)n);
-			int64_t split = a;
-			while (split < b && S->m[S->out_idx[split]].dst < r)
-				split++;
-			if ((size_t)(b - a) > tcap) {
-				int64_t *q = realloc(tmp, (size_t)(b - a) * sizeof *q);
-				if (!q) {
-					free(tmp);
-					return cs__fail(err, CS_ENOMEM, "out of memory timing");
-				}
-				tmp = q;
-				tcap = (size_t)(b - a);
-			}
-			size_t w = 0;
-			for (int64_t i = split; i < b; i++)
-				tmp[w++] = S->out_idx[i];
-			for (int64_t i = a; i < split; i++)
-				tmp[w++] = S->out_idx[i];
-			memcpy(S->out_idx + a, tmp, w * sizeof *tmp);
-		}
-		free(tmp);
-	}
-	/* blend records by rank and begin */
-	int64_t nrec = 0;
-	for (int32_t st = 1; st <= stages; st++) {
-		size_t nb;
-		cs_schedule_blends(S->s, st, &nb);
-		nrec += (int64_t)nb;
-	}
-	S->rec = malloc((size_t)(nrec ? nrec : 1) * sizeof *S->rec);
-	S->missing = calloc((size_t)(nrec ? nrec : 1), sizeof *S->missing);
-	S->wait_off = calloc((size_t)S->nm + 1, sizeof *S->wait_off);
-	if (!S->rec || !S->missing || !S->wait_off)
-		return cs__fail(err, CS_ENOMEM, "out of memory timing");
-	int64_t g = 0;
-	for (int32_t st = 1; st <= stages; st++) {
-		/* by rank and begin: the blend programs */
-		size_t nb;
-		const struct cs_blend *b = cs_schedule_blends(S->s, st, &nb);
-		const struct cs_rank_stage r0 = cs_schedule_rank(S->s, st, 0);
-		for (size_t i = 0; i < nb; i++) {
-			S->rec[g + (int64_t)i] = &b[r0.blends[i]];
-			S->rec_rank_off[(size_t)(st - 1) * (size_t)n + (size_t)b[r0.blends[i]].rank + 1]++;
-		}
-		g += (int64_t)nb;
-	}
-	for (size_t k = 1; k < slots; k++)
-		S->rec_rank_off[k] += S->rec_rank_off[k - 1];
-	/* each record waits for the messages of its remote sources: two passes,
-	 * count then fill */
-	for (int pass = 0; pass < 2; pass++) {
-		int64_t *pos = NULL;
-		if (pass == 1) {
-			for (int64_t i = 0; i < S->nm; i++)
-				S->wait_off[i + 1] += S->wait_off[i];
-			S->wait_rec = malloc((size_t)(S->wait_off[S->nm] ? S->wait_off[S->nm] : 1) *
-			                     sizeof *S->wait_rec);
-			pos = malloc((size_t)(S->nm ? S->nm : 1) * sizeof *pos);
-			if (!S->wait_rec || !pos) {
-				free(pos);
-				return cs__fail(err, CS_ENOMEM, "out of memory timing");
-			}
-			memcpy(pos, S->wait_off, (size_t)S->nm * sizeof *pos);
-		}
-		for (int32_t st = 1; st <= stages; st++)
-			for (int32_t r = 0; r < n; r++) {
-				const size_t k = (size_t)(st - 1) * (size_t)n + (size_t)r;
-				for (int64_t gi = S->rec_rank_off[k]; gi < S->rec_rank_off[k + 1]; gi++) {
-					const struct cs_blend *b = S->rec[gi];
-					for (uint32_t j = 0; j < b->nsources; j++) {
-						int32_t q = b->sources[j];
-						if (q == r)
-							continue;
-						/* the receive from q: receives are by source */
-						int64_t lo = S->in_off[k], hi = S->in_off[k + 1];
-						while (lo < hi) {
-							int64_t mid = lo + (hi - lo) / 2;
-							if (S->m[S->in_idx[mid]].src < q)
-								lo = mid + 1;
-							else
-								hi = mid;
-						}
-						if (lo == S->in_off[k + 1] || S->m[S->in_idx[lo]].src != q)
-							continue; /* held, not received: nothing to wait for */
-						int64_t mi = S->in_idx[lo];
-						if (pass == 0) {
-							S->wait_off[mi + 1]++;
-							S->missing[gi]++;
-						} else {
-							S->wait_rec[pos[mi]++] = gi;
-						}
-					}
-				}
-			}
-		free(pos);
-	}
-	return CS_OK;
-}
-
 /* ---- the run ----------------------------------------------------------- */
 
 struct ended {
@@ -861,7 +546,7 @@ static int by_tag(const void *a, const void *b)
 
 /* Every event at one instant is handled before the engine moves on: with
  * the flow engine, one max-min update per distinct time. */
-static void run_loop(struct sim *S, const struct cs__engine *e)
+void cs__run_loop(struct sim *S, const struct cs__engine *e)
 {
 	S->eng = *e;
 	while (!S->oom) {
@@ -927,125 +612,6 @@ static void run_loop(struct sim *S, const struct cs__engine *e)
 	}
 }
 
-#ifdef CS_HAVE_SIMGRID
-static int sg_route(void *ctx, int64_t a, int64_t b, int64_t *res)
-{
-	const struct sim *S = ctx;
-	if (a >= S->nendpoints) {
-		res[0] = cs__res_loop(&S->lay, a - S->nendpoints);
-		return 1;
-	}
-	return nic_resources(S, a, b, res);
-}
-
-static void sg_body(void *ctx, const struct cs__engine *e) { run_loop(ctx, e); }
-
-static int by_node_pair(const void *x, const void *y)
-{
-	const int64_t *a = x, *b = y;
-	if (a[0] != b[0])
-		return a[0] < b[0] ? -1 : 1;
-	return (a[1] > b[1]) - (a[1] < b[1]);
-}
-
-/* What the child sends back after the run. */
-struct sg_result {
-	enum cs_status status;
-	char msg[CS_ERR_MSG_SIZE];
-	int64_t flows;
-	bool oom;
-};
-
-/* The result through the pipe: written by the child (out), read by the
- * parent, in one order. */
-static bool sg_result_io(struct sim *S, struct sg_result *r, int fd, bool out)
-{
-	const size_t nrt = (size_t)S->ns * (size_t)S->n, nrb = (size_t)S->ns * (size_t)S->nres;
-	return cs__pipe_all(fd, r, sizeof *r, out) &&
-	       cs__pipe_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks, out) &&
-	       cs__pipe_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes, out) &&
-	       cs__pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, out);
-}
-
-static enum cs_status sg_child(struct sim *S, const struct cs__sg_machine *mc, int fd)
-{
-	struct sg_result r = {0};
-	struct cs_err e = {0};
-	cs__sg_run_fn run = NULL;
-	*(void **)&run = cs__sg_symbol("cs_simgrid_run", &e);
-	r.status = run ? run(mc, sg_body, S, &e) : e.status;
-	memcpy(r.msg, e.msg, sizeof r.msg);
-	r.flows = S->t->flows;
-	r.oom = S->oom;
-	return sg_result_io(S, &r, fd, true) ? CS_OK : CS_EIO;
-}
-
-/* SimGrid runs once per process (its engine cannot be initialised twice),
- * so each timing runs in a child process, which sends back its status, the
- * per-rank records, the resource loads and where each rank stopped. */
-static enum cs_status run_simgrid(struct sim *S, struct cs_err *err)
-{
-	const int64_t H = S->nendpoints + S->nnodes; /* the hosts, as cs__sg_machine has them */
-	int64_t *pr = malloc((size_t)(S->nm ? S->nm : 1) * 2 * sizeof *pr);
-	int64_t *off = calloc((size_t)H + 1, sizeof *off);
-	if (!pr || !off) {
-		free(pr);
-		free(off);
-		return cs__fail(err, CS_ENOMEM, "out of memory writing the SimGrid platform");
-	}
-	/* the host pairs that exchange messages, each once, by source: NIC to
-	 * NIC between nodes, a node to itself inside one */
-	for (int64_t i = 0; i < S->nm; i++) {
-		const struct msg *m = &S->m[i];
-		pr[2 * i] = m->intra ? S->nendpoints + S->node[m->src] : S->nic[m->src];
-		pr[2 * i + 1] = m->intra ? S->nendpoints + S->node[m->dst] : S->nic[m->dst];
-	}
-	if (S->nm > 1)
-		qsort(pr, (size_t)S->nm, 2 * sizeof *pr, by_node_pair);
-	int64_t np = 0;
-	for (int64_t i = 0; i < S->nm; i++)
-		if (np == 0 || pr[2 * i] != pr[2 * (np - 1)] || pr[2 * i + 1] != pr[2 * (np - 1) + 1]) {
-			pr[2 * np] = pr[2 * i];
-			pr[2 * np + 1] = pr[2 * i + 1];
-			np++;
-		}
-	for (int64_t i = 0; i < np; i++) {
-		off[pr[2 * i] + 1]++;
-		pr[i] = pr[2 * i + 1]; /* in place: i <= 2i + 1 */
-	}
-	for (int64_t a = 0; a < H; a++)
-		off[a + 1] += off[a];
-	struct cs__sg_machine mc = {
-		.endpoints = S->nendpoints, .nodes = S->nnodes, .nres = S->nres, .capacity = S->capacity,
-		.cores_per_node = S->p->cores_per_node, .pair_off = off, .pair_dst = pr,
-		.route = sg_route, .ctx = S,
-	};
-	int fd;
-	const int pid = cs__sg_spawn(&fd, err);
-	if (pid == 0) {
-		enum cs_status st = sg_child(S, &mc, fd);
-		close(fd);
-		_exit(st == CS_OK ? 0 : 1);
-	}
-	free(pr);
-	free(off);
-	if (pid < 0)
-		return err->status;
-	struct sg_result r;
-	const bool ok = sg_result_io(S, &r, fd, false);
-	close(fd);
-	enum cs_status st = cs__sg_reap(pid, ok, err);
-	if (st != CS_OK)
-		return st;
-	if (r.status != CS_OK) {
-		r.msg[sizeof r.msg - 1] = 0;
-		return cs__fail(err, r.status, "%s", r.msg);
-	}
-	S->t->flows = r.flows;
-	S->oom = r.oom;
-	return CS_OK;
-}
-#endif
 
 static void summarise(struct sim *S)
 {
@@ -1241,7 +807,7 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	t->lay = S.lay;
 	for (int64_t i = 0; i < S.nendpoints; i++)
 		S.txq_head[i] = S.txq_tail[i] = S.rxq_head[i] = S.rxq_tail[i] = -1;
-	st = build(&S, err);
+	st = cs__run_build(&S, err);
 	if (st != CS_OK) {
 		sim_free(&S);
 		cs_timing_free(t);
@@ -1255,10 +821,10 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	S.eng = cs__fn_engine(S.fn);
 #ifdef CS_HAVE_SIMGRID
 	if (S.o.engine == CS_ENGINE_SIMGRID)
-		st = run_simgrid(&S, err);
+		st = cs__run_simgrid(&S, err);
 	else
 #endif
-		run_loop(&S, &S.eng);
+		cs__run_loop(&S, &S.eng);
 	if (st != CS_OK) {
 		sim_free(&S);
 		cs_timing_free(t);

@@ -1147,6 +1147,7 @@ START_TEST(private_headers_stay_in_their_layers)
 		{"hash.h", " simulator "},
 		{"bound.h", " simulator "},
 		{"net.h", " network simgrid "},
+		{"run.h", " network "},
 		{"private.h", " mpi-lib "},
 		{"cli.h", " cli mpi-program "},
 		{"plan.h", " cli "},

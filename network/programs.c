@@ -1,0 +1,227 @@
+/* The rank programs of a timing (run.h): from a schedule's records, the
+ * messages (one per source, destination and stage, packed as
+ * libcompsched-mpi sends them), each rank's sends in the platform's send
+ * order and its receives, the blend records and the messages each waits
+ * on, and the gather of the final pieces to rank 0. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "run.h"
+
+struct pair {
+	int32_t src, dst;
+	int64_t pixels;
+};
+
+enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
+{
+	const int32_t n = S->n, ns = S->ns, stages = cs_schedule_stages(S->s);
+	const size_t slots = (size_t)ns * (size_t)n + 1;
+	/* packed messages of every stage */
+	struct pair *pr = NULL;
+	size_t cap = 0;
+	int64_t total = 0;
+	for (int32_t st = 1; st <= stages; st++) {
+		size_t nm;
+		cs_schedule_messages(S->s, st, &nm);
+		total += (int64_t)nm;
+	}
+	size_t nf;
+	const struct cs_piece *fin = cs_schedule_final(S->s, &nf);
+	if (S->o.gather)
+		total += (int64_t)nf;
+	S->m = malloc((size_t)(total ? total : 1) * sizeof *S->m);
+	S->out_off = calloc(slots, sizeof *S->out_off);
+	S->in_off = calloc(slots, sizeof *S->in_off);
+	S->rec_rank_off = calloc(slots, sizeof *S->rec_rank_off);
+	if (!S->m || !S->out_off || !S->in_off || !S->rec_rank_off)
+		return cs__fail(err, CS_ENOMEM, "out of memory timing %lld messages", (long long)total);
+	S->nm = 0;
+	for (int32_t st = 1; st <= ns; st++) {
+		/* the stage's ranges by (src, dst): the senders' programs in rank
+		 * order; the gather (the stage after the last) sends each final
+		 * piece to rank 0, bucketed by rank the same way */
+		size_t nm = nf;
+		const struct cs_message *mm = NULL;
+		if (st <= stages)
+			mm = cs_schedule_messages(S->s, st, &nm);
+		if (nm > cap) {
+			struct pair *q = realloc(pr, nm * sizeof *q);
+			if (!q) {
+				free(pr);
+				return cs__fail(err, CS_ENOMEM, "out of memory timing stage %d", (int)st);
+			}
+			pr = q;
+			cap = nm;
+		}
+		size_t np = 0;
+		if (st <= stages) {
+			const struct cs_rank_stage r0 = cs_schedule_rank(S->s, st, 0);
+			for (size_t i = 0; i < nm; i++) {
+				const struct cs_message *x = &mm[r0.sends[i]];
+				pr[np++] = (struct pair){x->src, x->dst, x->end - x->begin};
+			}
+		} else {
+			/* the schedule's final pieces by rank; rank 0 keeps its own */
+			for (int32_t r = 1; r < n; r++) {
+				size_t nr;
+				const size_t *at = cs__schedule_final_of(S->s, r, &nr);
+				for (size_t i = 0; i < nr; i++)
+					pr[np++] = (struct pair){r, 0, fin[at[i]].end - fin[at[i]].begin};
+			}
+		}
+		for (size_t i = 0; i < np;) {
+			size_t j = i;
+			int64_t px = 0;
+			for (; j < np && pr[j].src == pr[i].src && pr[j].dst == pr[i].dst; j++)
+				px += pr[j].pixels;
+			struct msg *m = &S->m[S->nm++];
+			const bool intra = S->node[pr[i].src] == S->node[pr[i].dst];
+			*m = (struct msg){.src = pr[i].src, .dst = pr[i].dst, .stage = st, .intra = intra,
+			                  .via = -1, .bytes = (double)px * S->bpp, .qnext = -1,
+			                  .rtsnext = -1};
+			m->rendezvous = m->bytes > S->p->eager_limit;
+			if (intra) {
+				m->latency = S->p->loopback_latency;
+			} else {
+				int64_t links[CS_NET_MAX_HOPS];
+				int h = cs__net_route(S->p, S->nendpoints, S->nic[m->src], S->nic[m->dst], links);
+				m->latency = S->p->latency + h * S->p->link_latency;
+				m->adaptive = S->p->routing == CS_ROUTE_UGAL && S->p->df_groups > 2 &&
+				              cs__net_group(S->p, S->nic[m->src]) !=
+				                  cs__net_group(S->p, S->nic[m->dst]);
+			}
+			S->out_off[(size_t)(st - 1) * (size_t)n + (size_t)m->src + 1]++;
+			S->in_off[(size_t)(st - 1) * (size_t)n + (size_t)m->dst + 1]++;
+			i = j;
+		}
+	}
+	free(pr);
+	for (size_t k = 1; k < slots; k++) {
+		S->out_off[k] += S->out_off[k - 1];
+		S->in_off[k] += S->in_off[k - 1];
+	}
+	S->out_idx = malloc((size_t)(S->nm ? S->nm : 1) * sizeof *S->out_idx);
+	S->in_idx = malloc((size_t)(S->nm ? S->nm : 1) * sizeof *S->in_idx);
+	int64_t *fill = malloc(slots * sizeof *fill);
+	if (!S->out_idx || !S->in_idx || !fill) {
+		free(fill);
+		return cs__fail(err, CS_ENOMEM, "out of memory timing");
+	}
+	/* messages are by (stage, src, dst): sends fall into place, receives
+	 * by source too */
+	memcpy(fill, S->out_off, slots * sizeof *fill);
+	for (int64_t i = 0; i < S->nm; i++)
+		S->out_idx[fill[(size_t)(S->m[i].stage - 1) * (size_t)n + (size_t)S->m[i].src]++] = i;
+	memcpy(fill, S->in_off, slots * sizeof *fill);
+	for (int64_t i = 0; i < S->nm; i++)
+		S->in_idx[fill[(size_t)(S->m[i].stage - 1) * (size_t)n + (size_t)S->m[i].dst]++] = i;
+	free(fill);
+	/* the staggered order: destinations rank+1, rank+2, ... mod N, i.e.
+	 * the plain list rotated to start after the rank */
+	enum cs_send_order order = S->o.order != CS_ORDER_PLATFORM ? S->o.order : S->p->order;
+	if (order == CS_ORDER_STAGGERED) {
+		int64_t *tmp = NULL;
+		size_t tcap = 0;
+		for (size_t k = 0; k + 1 < slots; k++) {
+			int64_t a = S->out_off[k], b = S->out_off[k + 1];
+			if (b - a < 2)
+				continue;
+			int32_t r = (int32_t)(k % (size_t)n);
+			int64_t split = a;
+			while (split < b && S->m[S->out_idx[split]].dst < r)
+				split++;
+			if ((size_t)(b - a) > tcap) {
+				int64_t *q = realloc(tmp, (size_t)(b - a) * sizeof *q);
+				if (!q) {
+					free(tmp);
+					return cs__fail(err, CS_ENOMEM, "out of memory timing");
+				}
+				tmp = q;
+				tcap = (size_t)(b - a);
+			}
+			size_t w = 0;
+			for (int64_t i = split; i < b; i++)
+				tmp[w++] = S->out_idx[i];
+			for (int64_t i = a; i < split; i++)
+				tmp[w++] = S->out_idx[i];
+			memcpy(S->out_idx + a, tmp, w * sizeof *tmp);
+		}
+		free(tmp);
+	}
+	/* blend records by rank and begin */
+	int64_t nrec = 0;
+	for (int32_t st = 1; st <= stages; st++) {
+		size_t nb;
+		cs_schedule_blends(S->s, st, &nb);
+		nrec += (int64_t)nb;
+	}
+	S->rec = malloc((size_t)(nrec ? nrec : 1) * sizeof *S->rec);
+	S->missing = calloc((size_t)(nrec ? nrec : 1), sizeof *S->missing);
+	S->wait_off = calloc((size_t)S->nm + 1, sizeof *S->wait_off);
+	if (!S->rec || !S->missing || !S->wait_off)
+		return cs__fail(err, CS_ENOMEM, "out of memory timing");
+	int64_t g = 0;
+	for (int32_t st = 1; st <= stages; st++) {
+		/* by rank and begin: the blend programs */
+		size_t nb;
+		const struct cs_blend *b = cs_schedule_blends(S->s, st, &nb);
+		const struct cs_rank_stage r0 = cs_schedule_rank(S->s, st, 0);
+		for (size_t i = 0; i < nb; i++) {
+			S->rec[g + (int64_t)i] = &b[r0.blends[i]];
+			S->rec_rank_off[(size_t)(st - 1) * (size_t)n + (size_t)b[r0.blends[i]].rank + 1]++;
+		}
+		g += (int64_t)nb;
+	}
+	for (size_t k = 1; k < slots; k++)
+		S->rec_rank_off[k] += S->rec_rank_off[k - 1];
+	/* each record waits for the messages of its remote sources: two passes,
+	 * count then fill */
+	for (int pass = 0; pass < 2; pass++) {
+		int64_t *pos = NULL;
+		if (pass == 1) {
+			for (int64_t i = 0; i < S->nm; i++)
+				S->wait_off[i + 1] += S->wait_off[i];
+			S->wait_rec = malloc((size_t)(S->wait_off[S->nm] ? S->wait_off[S->nm] : 1) *
+			                     sizeof *S->wait_rec);
+			pos = malloc((size_t)(S->nm ? S->nm : 1) * sizeof *pos);
+			if (!S->wait_rec || !pos) {
+				free(pos);
+				return cs__fail(err, CS_ENOMEM, "out of memory timing");
+			}
+			memcpy(pos, S->wait_off, (size_t)S->nm * sizeof *pos);
+		}
+		for (int32_t st = 1; st <= stages; st++)
+			for (int32_t r = 0; r < n; r++) {
+				const size_t k = (size_t)(st - 1) * (size_t)n + (size_t)r;
+				for (int64_t gi = S->rec_rank_off[k]; gi < S->rec_rank_off[k + 1]; gi++) {
+					const struct cs_blend *b = S->rec[gi];
+					for (uint32_t j = 0; j < b->nsources; j++) {
+						int32_t q = b->sources[j];
+						if (q == r)
+							continue;
+						/* the receive from q: receives are by source */
+						int64_t lo = S->in_off[k], hi = S->in_off[k + 1];
+						while (lo < hi) {
+							int64_t mid = lo + (hi - lo) / 2;
+							if (S->m[S->in_idx[mid]].src < q)
+								lo = mid + 1;
+							else
+								hi = mid;
+						}
+						if (lo == S->in_off[k + 1] || S->m[S->in_idx[lo]].src != q)
+							continue; /* held, not received: nothing to wait for */
+						int64_t mi = S->in_idx[lo];
+						if (pass == 0) {
+							S->wait_off[mi + 1]++;
+							S->missing[gi]++;
+						} else {
+							S->wait_rec[pos[mi]++] = gi;
+						}
+					}
+				}
+			}
+		free(pos);
+	}
+	return CS_OK;
+}
