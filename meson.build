@@ -89,6 +89,7 @@ subdir('cli')
 subdir('python')
 if mpi_dep.found()
   subdir('mpi')
+  subdir('programs/mpi')
   subdir('examples')
 endif
 if check_dep.found()

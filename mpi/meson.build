@@ -19,8 +19,3 @@ pkg.generate(libcompsched_mpi,
   description : 'compsched schedules composited on MPI ranks: the library a renderer links',
   requires : ['compsched', 'ompi-c'],
   libraries_private : [m_dep])
-
-# The program: public headers, libcompsched-mpi and the CLI helpers only.
-compsched_mpi_exe = executable('compsched-mpi', 'compsched_mpi.c',
-  dependencies : [compsched_mpi_dep, cli_helpers_dep, compsched_dep, mpi_dep, m_dep],
-  install : true)

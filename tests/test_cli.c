@@ -1107,8 +1107,8 @@ START_TEST(layout_names_every_file)
 	char *end = strstr(start + 1, "\n## ");
 	if (end)
 		*end = '\0';
-	static const char *const dirs[] = {"core", "planner", "kernel", "simulator", "cli", "network",
-	                                   "diagram", "mpi", "simgrid"};
+	static const char *const dirs[] = {"core",    "planner", "kernel", "simulator",    "cli",
+	                                   "network", "diagram", "mpi",    "programs/mpi", "simgrid"};
 	for (size_t d = 0; d < sizeof dirs / sizeof dirs[0]; d++) {
 		snprintf(path, sizeof path, "%s/%s", source_dir(), dirs[d]);
 		DIR *dir = opendir(path);
@@ -1130,7 +1130,7 @@ END_TEST
  * README's Layout says may use it, and by nobody else: the planner's
  * struct (internal.h) by the planner, its offer to the layers above
  * (planner_tier.h) by those, the kernel by its callers, and so on; the
- * programs (cli/, mpi/compsched_mpi.c) by nothing private at all. */
+ * programs (cli/, programs/mpi/) by nothing private at all. */
 START_TEST(private_headers_stay_in_their_layers)
 {
 	static const struct {
@@ -1149,12 +1149,13 @@ START_TEST(private_headers_stay_in_their_layers)
 		{"net.h", " network simgrid "},
 		{"run.h", " network "},
 		{"private.h", " mpi-lib "},
+		{"compsched_mpi.h", " mpi-program "},
 		{"cli.h", " cli mpi-program "},
 		{"plan.h", " cli "},
 		{"output.h", " cli mpi-program "},
 	};
-	static const char *const dirs[] = {"core", "planner", "kernel", "simulator", "network",
-	                                   "simgrid", "diagram", "mpi", "cli"};
+	static const char *const dirs[] = {"core",    "planner", "kernel", "simulator",   "network",
+	                                   "simgrid", "diagram", "mpi",    "programs/mpi", "cli"};
 	char path[1024];
 	for (size_t d = 0; d < sizeof dirs / sizeof dirs[0]; d++) {
 		snprintf(path, sizeof path, "%s/%s", source_dir(), dirs[d]);
@@ -1165,12 +1166,12 @@ START_TEST(private_headers_stay_in_their_layers)
 			if (len < 3 || (strcmp(e->d_name + len - 2, ".c") != 0 &&
 			                strcmp(e->d_name + len - 2, ".h") != 0))
 				continue;
-			/* the MPI folder holds a library and a program */
+			/* mpi/ is the MPI library, programs/mpi/ its program */
 			char layer[64];
-			snprintf(layer, sizeof layer, " %s%s ", dirs[d],
-			         strcmp(dirs[d], "mpi") != 0             ? ""
-			         : strcmp(e->d_name, "compsched_mpi.c") == 0 ? "-program"
-			                                                 : "-lib");
+			snprintf(layer, sizeof layer, " %s ",
+			         strcmp(dirs[d], "mpi") == 0            ? "mpi-lib"
+			         : strcmp(dirs[d], "programs/mpi") == 0 ? "mpi-program"
+			                                                : dirs[d]);
 			snprintf(path, sizeof path, "%s/%s/%s", source_dir(), dirs[d], e->d_name);
 			char *text = read_text(path);
 			for (const char *p = text; (p = strstr(p, "#include \"")); p++) {

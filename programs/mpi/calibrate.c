@@ -1,0 +1,93 @@
+/* compsched-mpi calibrate: the cost model's rates (cs_mpi_calibrate) and
+ * the node's aggregate exchange rates a platform file takes. */
+#include <errno.h>
+#include <inttypes.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <compsched/compsched.h>
+#include <compsched/mpi.h>
+
+#include "cli.h"
+#include "output.h"
+#include "compsched_mpi.h"
+
+void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net)
+{
+	struct cs_err err;
+	if (cs_mpi_calibrate(MPI_COMM_WORLD, fmt, net, measured_net, &err) != CS_OK)
+		die(&err);
+}
+
+/* The bytes a rank sends each other rank in calibrate's all-to-all: its
+ * `bytes` split among the others, at least one. */
+int alltoall_share(int bytes)
+{
+	return bytes / (nranks - 1) > 0 ? bytes / (nranks - 1) : 1;
+}
+
+/* The node's aggregate shared-memory rate when all the job's ranks move
+ * data at once (the `here` platform's loopback_by_ranks, docs/network.md),
+ * in one of two patterns: in pairs, ranks 2i and 2i+1 exchange `bytes`
+ * each way, every pair at the same time (an odd last rank waits, as a rank
+ * without a partner in a stage does); all to all, every rank sends
+ * bytes / (N - 1) to each other rank at once, destinations staggered
+ * (rank + k), as a one-round direct send does.  20 rounds after 2 to warm
+ * up; bytes received by all ranks per second of the slowest rank.  With
+ * -p, `bytes` is half the image, so that a rank's two buffers are an
+ * image's size, as its data is in the composite (the rate depends on how
+ * much memory the copies touch, through the caches).  0 with one rank; -1
+ * when out of memory or on an MPI error (every rank knows). */
+double exchange_rate(int bytes, bool all_to_all)
+{
+	const int warm = 2, rounds = 20;
+	if (nranks < 2)
+		return 0;
+	/* the partners of a round and the bytes each way with each */
+	const int peers = all_to_all ? nranks - 1 : (me ^ 1) < nranks;
+	const int each = all_to_all ? alltoall_share(bytes) : bytes;
+	const size_t size = all_to_all ? (size_t)peers * (size_t)each : (size_t)bytes;
+	char *s = malloc(size), *r = malloc(size);
+	MPI_Request *q = malloc((size_t)(2 * peers + 1) * sizeof *q);
+	int ok = s && r && q, all = 0;
+	if (s && r) {
+		memset(s, 1, size);
+		memset(r, 0, size);
+	}
+	MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+	double t = 0;
+	for (int i = 0; all && i < warm + rounds; i++) {
+		if (i == warm) {
+			MPI_Barrier(MPI_COMM_WORLD);
+			t = MPI_Wtime();
+		}
+		for (int k = 1; k <= peers && all; k++) {
+			const int from = all_to_all ? (me - k + nranks) % nranks : me ^ 1;
+			if (MPI_Irecv(r + (size_t)(k - 1) * (size_t)each, each, MPI_BYTE, from, 11, MPI_COMM_WORLD,
+			              &q[k - 1]) != MPI_SUCCESS)
+				all = 0;
+		}
+		for (int k = 1; k <= peers && all; k++) {
+			const int to = all_to_all ? (me + k) % nranks : me ^ 1;
+			if (MPI_Isend(s + (size_t)(k - 1) * (size_t)each, each, MPI_BYTE, to, 11, MPI_COMM_WORLD,
+			              &q[peers + k - 1]) != MPI_SUCCESS)
+				all = 0;
+		}
+		if (all && MPI_Waitall(2 * peers, q, MPI_STATUSES_IGNORE) != MPI_SUCCESS)
+			all = 0;
+	}
+	/* the slowest rank's time, and whether any rank failed */
+	const double mine[2] = {all ? MPI_Wtime() - t : 0, !all};
+	free(s);
+	free(r);
+	free(q);
+	double worst[2];
+	MPI_Allreduce(mine, worst, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+	if (worst[1] != 0 || !(worst[0] > 0))
+		return -1;
+	const double moved = all_to_all ? (double)nranks * (nranks - 1) * each : (double)(nranks / 2 * 2) * bytes;
+	return moved * rounds / worst[0];
+}

@@ -1,0 +1,308 @@
+/* compsched-mpi: run a schedule on real MPI ranks (libcompsched-mpi,
+ * mpi/compositor.c, does the work).  This file: the arguments, the
+ * agreement on failures, and main().
+ *
+ *   mpirun -np N compsched-mpi SCHEDULE.json|-a ALGO -p WxH [options]
+ *   mpirun -np N compsched-mpi calibrate
+ *   mpirun -np N compsched-mpi bench -p WxH [-a LIST] [--repeat R]
+ *
+ * Every rank parses the same arguments and builds (or loads) the same
+ * schedule and its own partial image with the simulator's scene generators.
+ * Anything that is wrong before the exchange starts is agreed on by all
+ * ranks (an allreduce of the status) and reported once, by rank 0, with the
+ * failing rank's message, then every rank exits 2: nobody is left waiting.
+ * A failure during the exchange aborts the job (MPI_Abort), since partners
+ * may be blocked in receives. */
+#include <getopt.h>
+#include <stdarg.h>
+#include <errno.h>
+#include <inttypes.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <compsched/compsched.h>
+#include <compsched/mpi.h>
+
+#include "cli.h"
+#include "output.h"
+#include "compsched_mpi.h"
+
+int me, nranks;
+
+enum cs_status say(struct cs_err *err, enum cs_status st, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+	va_end(ap);
+	return err->status = st;
+}
+
+static const char *help =
+	"usage: mpirun -np N compsched-mpi SCHEDULE.json|-a ALGO -p WxH [options]\n"
+	"       mpirun -np N compsched-mpi calibrate [--format F] [-p WxH]\n"
+	"       mpirun -np N compsched-mpi bench -p WxH [-a LIST] [--repeat R] [options]\n"
+	"Execute a schedule on the N ranks of the job (N must be the schedule's rank\n"
+	"count), gather the image on rank 0, and report per stage the exchange and\n"
+	"blend times (maximum over ranks), the bytes sent, and the cost model's\n"
+	"prediction.  The image is the simulator's bit for bit (compsched simulate with\n"
+	"the same schedule, scene, seed and format).\n"
+	"  -a ALGO             plan ALGO for N ranks (in the scene's visibility order);\n"
+	"                      auto: the fastest by equation 10 with the model's rates\n"
+	"                      (the calibrated ones with --calibrate)\n"
+	"  -p WxH              image size with -a\n"
+	"  --k LIST            radix-k factors with -a radix-k\n"
+	"  --k-rule R          radix-k's factoring rule: minigraphics (default) or icet\n"
+	"  --scene NAME        full (default), bricks, thin, opaque, denormal, mixed\n"
+	"  --seed S            scene seed (1); --coverage F active fraction (1)\n"
+	"  --images DIR        the ranks' partial images, DIR/0.npy .. DIR/N-1.npy, RGBA\n"
+	"                      (H, W, 4) float32 or float64, C or Fortran order, as numpy\n"
+	"                      writes them (replaces --scene)\n"
+	"  --clamp             clamp --images into premultiplied range\n"
+	"  --format F          rgba32f (default), rgba16f, rgba8\n"
+	"  --blank-alpha E, --opaque-alpha E, --dense   the simulator's skip options\n"
+	"  -o OUT.npy          write the image (rank 0), whole or not at all\n"
+	"  --report FILE       per rank: exchange, blend and gather time (the paper's\n"
+	"                      Figures 8 and 9) and the time to take in the image, TSV\n"
+	"  --stages FILE       the per-stage table as TSV\n"
+	"  --repeat R          execute R times and report the fastest (1)\n"
+	"  --calibrate         measure l_sendrecv, B_sendrecv, B_blend first and predict\n"
+	"                      with them (else the MODEL options or their defaults)\n"
+	"  --latency S, --bandwidth B, --blend-rate B   the model's machine\n"
+	"calibrate: ping-pong between ranks 0 and 1 (the others wait), a blend\n"
+	"micro-benchmark, and with 2 ranks or more every pair of ranks 2i, 2i+1\n"
+	"exchanging 4 MiB (with -p, half the image) at once: B_exchange, the\n"
+	"aggregate rate a platform's loopback_by_ranks takes (docs/network.md); then\n"
+	"every rank sending the same bytes split among all others at once, as direct\n"
+	"send does: B_alltoall (not taken by a platform; the model uses the pairs').\n"
+	"bench: each algorithm of LIST (default 2-3-swap,binary-swap,radix-k,direct-send)\n"
+	"and MPI_Reduce_scatter with a non-commutative over operator, same images, with\n"
+	"the calibrated model's prediction beside each.\n";
+
+
+/* All ranks agree on a status; rank 0 prints the first failing rank's
+ * message (msg NULL: the rank printed it already, as cli.h's helpers do).
+ * Returns the exit code (0 when every rank is fine). */
+int agree(int rc, const char *msg)
+{
+	int worst = 0;
+	MPI_Allreduce(&rc, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+	if (worst == 0)
+		return 0;
+	char mine[CS_ERR_MSG_SIZE] = "";
+	if (rc && msg)
+		snprintf(mine, sizeof mine, "%s", *msg ? msg : "failed");
+	char *all = me == 0 ? calloc((size_t)nranks, sizeof mine) : NULL;
+	MPI_Gather(mine, (int)sizeof mine, MPI_CHAR, all, (int)sizeof mine, MPI_CHAR, 0,
+	           MPI_COMM_WORLD);
+	if (me == 0) {
+		for (int r = 0; r < nranks; r++) {
+			const char *m = all ? all + (size_t)r * sizeof mine : mine;
+			if (*m) {
+				/* the same message from every rank needs no rank number */
+				bool same = true;
+				for (int q = 0; all && q < nranks && same; q++)
+					same = strcmp(all + (size_t)q * sizeof mine, m) == 0;
+				if (same || nranks == 1)
+					fprintf(stderr, "compsched-mpi: %s\n", m);
+				else
+					fprintf(stderr, "compsched-mpi: rank %d: %s\n", r, m);
+				break;
+			}
+		}
+		free(all);
+	}
+	return worst;
+}
+
+_Noreturn void die(const struct cs_err *err)
+{
+	fprintf(stderr, "compsched-mpi: %s\n", err->msg);
+	MPI_Abort(MPI_COMM_WORLD, 2);
+	exit(2);
+}
+
+/* The arguments, with the helpers compsched uses (cli.h's opt_*, which
+ * print nothing): 0, or 2 with the message in e. */
+static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
+{
+	char *msg = e->msg;
+	const size_t cap = sizeof e->msg;
+	static const struct option opts[] = {
+		{"algorithm", required_argument, NULL, 'a'}, {"pixels", required_argument, NULL, 'p'},
+		{"k", required_argument, NULL, 'K'},         {"scene", required_argument, NULL, 'S'},
+		{"seed", required_argument, NULL, 'e'},      {"coverage", required_argument, NULL, 'c'},
+		{"images", required_argument, NULL, 'I'},    {"clamp", no_argument, NULL, 'C'},
+		{"format", required_argument, NULL, 'f'},    {"blank-alpha", required_argument, NULL, 'x'},
+		{"opaque-alpha", required_argument, NULL, 'y'}, {"dense", no_argument, NULL, 'd'},
+		{"output", required_argument, NULL, 'o'},    {"report", required_argument, NULL, 'r'},
+		{"stages", required_argument, NULL, 's'},    {"k-rule", required_argument, NULL, 'Q'},
+		{"repeat", required_argument, NULL, 'R'},    {"calibrate", no_argument, NULL, 'Z'},
+		{"latency", required_argument, NULL, 'L'},   {"bandwidth", required_argument, NULL, 'B'},
+		{"blend-rate", required_argument, NULL, 'b'}, {"help", no_argument, NULL, 'h'},
+		{NULL, 0, NULL, 0}};
+	*a = (struct args){.seed = 1, .coverage = 1, .repeat = 1, .net = cs_net_default(),
+	                   .rule = CS_K_RULE_MINIGRAPHICS};
+	int first = 1;
+	if (argc > 1 && (strcmp(argv[1], "calibrate") == 0 || strcmp(argv[1], "bench") == 0)) {
+		a->mode = argv[1];
+		first = 2;
+	}
+	opterr = 0;
+	optind = first;
+	int c;
+	int64_t v;
+	while ((c = getopt_long(argc, argv, ":a:p:o:h", opts, NULL)) != -1) {
+		switch (c) {
+		case 'a':
+			if (a->mode && strcmp(a->mode, "bench") == 0)
+				a->algs = optarg;
+			else
+				a->algorithm = optarg;
+			break;
+		case 'p': a->pixels = optarg; break;
+		case 'K':
+			a->k = optarg;
+			if (opt_factors(optarg, a->k_given, &a->nk, e))
+				return 2;
+			break;
+		case 'S': a->scene = optarg; break;
+		case 'I': a->images = optarg; break;
+		case 'C': a->clamp = true; break;
+		case 'f': a->format = optarg; break;
+		case 'd': a->dense = true; break;
+		case 'o': a->output = optarg; break;
+		case 'r': a->report = optarg; break;
+		case 's': a->stages = optarg; break;
+		case 'Q':
+			a->k_rule = optarg;
+			if (opt_k_rule(optarg, &a->rule, e))
+				return 2;
+			break;
+		case 'Z': a->calibrate = true; break;
+		case 'h': a->help = true; return 0;
+		case 'e':
+			if (opt_seed(optarg, &a->seed, e))
+				return 2;
+			break;
+		case 'c':
+			if (opt_coverage(optarg, &a->coverage, e))
+				return 2;
+			break;
+		case 'x':
+			if (opt_alpha("blank-alpha", optarg, &a->blank, e))
+				return 2;
+			break;
+		case 'y':
+			if (opt_alpha("opaque-alpha", optarg, &a->opaque, e))
+				return 2;
+			break;
+		case 'R':
+			if (!parse_i64(optarg, 1, 1000000, &v))
+				return snprintf(msg, cap, "--repeat: '%s' is not an integer in 1..1000000", optarg), 2;
+			a->repeat = (int)v;
+			break;
+		case 'L':
+		case 'B':
+		case 'b':
+			/* MODEL's options, --blend-rate being 'R' there */
+			if (opt_model(c == 'b' ? 'R' : c, optarg, &a->net, e))
+				return 2;
+			break;
+		case ':': return snprintf(msg, cap, "option %s needs a value; see --help", argv[optind - 1]), 2;
+		default: return snprintf(msg, cap, "unknown option %s; see --help", argv[optind - 1]), 2;
+		}
+	}
+	if (!a->mode && optind < argc)
+		a->file = argv[optind++];
+	if (optind < argc)
+		return snprintf(msg, cap, "unexpected argument '%s'; see --help", argv[optind]), 2;
+	if (!a->mode && !a->file == !a->algorithm)
+		return snprintf(msg, cap, "give a SCHEDULE file or -a ALGO -p WxH (not both); see --help"), 2;
+	if ((a->algorithm || (a->mode && strcmp(a->mode, "bench") == 0)) && !a->pixels)
+		return snprintf(msg, cap, "-p WxH is required"), 2;
+	if (a->file && (a->pixels || a->k || a->k_rule))
+		return snprintf(msg, cap, "-p, --k and --k-rule go with -a, not with a schedule file"), 2;
+	if (a->images && (a->scene || a->coverage != 1 || a->seed != 1))
+		return snprintf(msg, cap, "--images replaces --scene, --seed and --coverage"), 2;
+	if (a->pixels && opt_pixels(a->pixels, &a->w, &a->h, e))
+		return 2;
+	if (!a->mode && a->algorithm && opt_k_given(a->algorithm, a->k, false, a->k_rule, e))
+		return 2;
+	return 0;
+}
+
+int main(int argc, char **argv)
+{
+	cmd = "compsched-mpi"; /* the helpers' messages */
+	MPI_Init(&argc, &argv);
+	MPI_Comm_rank(MPI_COMM_WORLD, &me);
+	MPI_Comm_size(MPI_COMM_WORLD, &nranks);
+	/* errors come back as codes, so a failing call is reported, not fatal
+	 * with a stack of Open MPI's own */
+	MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+	struct args a;
+	struct cs_err perr = {CS_OK, ""};
+	char *msg = perr.msg;
+	int rc = parse(argc, argv, &a, &perr);
+	struct cs_mpi_options o = {CS_RGBA32F, a.blank, a.opaque, a.dense};
+	struct cs_err err;
+	if (!rc && a.format && cs_format_parse(a.format, &o.format, &err) != CS_OK) {
+		snprintf(msg, sizeof perr.msg, "%s", err.msg);
+		rc = 2;
+	}
+	/* calibrate's exchange: half the image of -p, else 4 MiB */
+	int xbytes = 4 << 20;
+	if (!rc && a.mode && strcmp(a.mode, "calibrate") == 0 && a.pixels) {
+		const int64_t half = a.w * a.h * (int64_t)cs_format_bytes(o.format) / 2;
+		if (half < 1 || half > INT_MAX) {
+			snprintf(msg, sizeof perr.msg, "-p %s: half the image must be 1 to %d bytes", a.pixels,
+			         INT_MAX);
+			rc = 2;
+		} else {
+			xbytes = (int)half;
+		}
+	}
+	if ((rc = agree(rc, msg)) == 0) {
+		if (a.help) {
+			if (me == 0)
+				fputs(help, stdout);
+		} else if (a.mode && strcmp(a.mode, "calibrate") == 0) {
+			struct cs_net net = a.net;
+			bool measured;
+			calibrate(o.format, &net, &measured);
+			if (me == 0) {
+				if (measured)
+					printf("l_sendrecv %.3g s\nB_sendrecv %.3g B/s\n", net.latency, net.bandwidth);
+				else
+					printf("l_sendrecv, B_sendrecv: need at least 2 ranks\n");
+				printf("B_blend %.3g B/s (%s)\n", net.blend_rate, cs_format_name(o.format));
+				printf("as options: --latency %.3g --bandwidth %.3g --blend-rate %.3g\n",
+				       net.latency, net.bandwidth, net.blend_rate);
+			}
+			const double x = exchange_rate(xbytes, false), y = x < 0 ? x : exchange_rate(xbytes, true);
+			if (x < 0 || y < 0) {
+				rc = 1;
+				if (me == 0)
+					fprintf(stderr, "compsched-mpi calibrate: the exchange failed\n");
+			} else if (me == 0 && x > 0) {
+				printf("B_exchange %.3g B/s (%d ranks in pairs, %d bytes each way at once, "
+				       "aggregate: a platform's loopback_by_ranks entry %d:%.3g)\n",
+				       x, nranks, xbytes, nranks, x);
+				printf("B_alltoall %.3g B/s (%d ranks, %d bytes to each of the %d others at once, "
+				       "aggregate)\n",
+				       y, nranks, alltoall_share(xbytes), nranks - 1);
+			}
+		} else if (a.mode) {
+			rc = bench_mode(&a, &o);
+		} else {
+			rc = run_mode(&a, &o);
+		}
+	}
+	MPI_Finalize();
+	return rc;
+}
+
