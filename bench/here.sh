@@ -62,7 +62,7 @@ for round in $(seq 1 "${ROUNDS:-3}"); do
 	read -r lat _ blend _ _ < <(here_calibrate "$dir" 2 $px)
 	for n in ${NS:-4 6 7 8}; do
 		read -r _ _ _ xchg _ < <(here_calibrate "$dir" "$n" $px)
-		mpirun --oversubscribe -np "$n" "$dir/mpi/compsched-mpi" bench -p $px \
+		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
 			--repeat "${REPEAT:-5}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
 			$2 ~ /^[0-9.]+$/ {print $1, $2}' |
 		while read -r alg measured; do

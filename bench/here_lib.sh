@@ -15,7 +15,7 @@ here_header() {
 # "latency bandwidth blend exchange alltoall" (the last two are calibrate's
 # B_exchange, in pairs, and B_alltoall; empty below 2 ranks)
 here_calibrate() {
-	mpirun --oversubscribe -np "$2" "$1/mpi/compsched-mpi" calibrate -p "$3" | awk '
+	mpirun --oversubscribe -np "$2" "$1/programs/mpi/compsched-mpi" calibrate -p "$3" | awk '
 		/^l_sendrecv/ {l = $2} /^B_sendrecv/ {b = $2} /^B_blend/ {x = $2} /^B_exchange/ {e = $2}
 		/^B_alltoall/ {y = $2} END {print l, b, x, e, y}'
 }

@@ -14,7 +14,7 @@ if [ ! -d "$dir" ]; then
 	meson setup "$dir" --buildtype=release >/dev/null
 fi
 meson compile -C "$dir" >/dev/null
-exe="$dir/mpi/compsched-mpi"
+exe="$dir/programs/mpi/compsched-mpi"
 [ -x "$exe" ] || { echo "no $exe: install libopenmpi-dev openmpi-bin and reconfigure" >&2; exit 1; }
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
