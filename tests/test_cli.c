@@ -1095,6 +1095,35 @@ START_TEST(no_nan_at_one_rank_and_pixel)
 END_TEST
 
 
+/* The folders that hold the project's C sources, and a walk over their
+ * .c files (and .h files, with headers) calling fn with the folder and the
+ * file's name. */
+static const char *const source_dirs[] = {"core",    "planner", "kernel", "simulator",    "cli",
+                                          "network", "diagram", "mpi",    "programs/mpi", "simgrid"};
+
+static void each_source(bool headers, void (*fn)(const char *dir, const char *name, void *ctx),
+                        void *ctx)
+{
+	char path[512];
+	for (size_t d = 0; d < sizeof source_dirs / sizeof source_dirs[0]; d++) {
+		snprintf(path, sizeof path, "%s/%s", source_dir(), source_dirs[d]);
+		DIR *dir = opendir(path);
+		ck_assert_msg(dir != NULL, "%s", path);
+		for (struct dirent *e; (e = readdir(dir));) {
+			const size_t len = strlen(e->d_name);
+			if (len >= 3 && (strcmp(e->d_name + len - 2, ".c") == 0 ||
+			                 (headers && strcmp(e->d_name + len - 2, ".h") == 0)))
+				fn(source_dirs[d], e->d_name, ctx);
+		}
+		closedir(dir);
+	}
+}
+
+static void named_in_layout(const char *dir, const char *name, void *layout)
+{
+	REQUIRE(strstr(layout, name) != NULL, "README's Layout does not name %s/%s", dir, name);
+}
+
 /* The README's Layout section names every source file there is, so it
  * cannot fall behind the tree. */
 START_TEST(layout_names_every_file)
@@ -1107,24 +1136,60 @@ START_TEST(layout_names_every_file)
 	char *end = strstr(start + 1, "\n## ");
 	if (end)
 		*end = '\0';
-	static const char *const dirs[] = {"core",    "planner", "kernel", "simulator",    "cli",
-	                                   "network", "diagram", "mpi",    "programs/mpi", "simgrid"};
-	for (size_t d = 0; d < sizeof dirs / sizeof dirs[0]; d++) {
-		snprintf(path, sizeof path, "%s/%s", source_dir(), dirs[d]);
-		DIR *dir = opendir(path);
-		ck_assert_msg(dir != NULL, "%s", path);
-		for (struct dirent *e; (e = readdir(dir));) {
-			const size_t len = strlen(e->d_name);
-			if (len < 3 || strcmp(e->d_name + len - 2, ".c") != 0)
-				continue;
-			REQUIRE(strstr(start, e->d_name) != NULL,
-			        "README's Layout does not name %s/%s", dirs[d], e->d_name);
-		}
-		closedir(dir);
-	}
+	each_source(false, named_in_layout, start);
 	free(readme);
 }
 END_TEST
+
+/* Which layers may include each private header (the layer of a folder is
+ * its name; mpi/ is "mpi-lib", programs/mpi/ "mpi-program"). */
+static const struct {
+	const char *header, *layers;
+} include_rules[] = {
+	{"core.h", " core planner kernel simulator network simgrid diagram mpi-lib "},
+	{"internal.h", " planner "},
+	{"algorithm.h", " planner "},
+	{"jsonpull.h", " planner "},
+	{"planner_tier.h", " planner simulator network "},
+	{"kernel.h", " kernel simulator network mpi-lib "},
+	{"layers.h", " simulator "},
+	{"bricks.h", " simulator "},
+	{"hash.h", " simulator "},
+	{"bound.h", " simulator "},
+	{"net.h", " network simgrid "},
+	{"run.h", " network "},
+	{"private.h", " mpi-lib "},
+	{"compsched_mpi.h", " mpi-program "},
+	{"cli.h", " cli mpi-program "},
+	{"plan.h", " cli "},
+	{"output.h", " cli mpi-program "},
+};
+
+static void includes_allowed(const char *dir, const char *name, void *unused)
+{
+	(void)unused;
+	char layer[64], path[1024];
+	snprintf(layer, sizeof layer, " %s ",
+	         strcmp(dir, "mpi") == 0            ? "mpi-lib"
+	         : strcmp(dir, "programs/mpi") == 0 ? "mpi-program"
+	                                            : dir);
+	snprintf(path, sizeof path, "%s/%s/%s", source_dir(), dir, name);
+	char *text = read_text(path);
+	const size_t nrules = sizeof include_rules / sizeof include_rules[0];
+	for (const char *p = text; (p = strstr(p, "#include \"")); p++) {
+		const char *h = p + strlen("#include \""), *q = strchr(h, '"');
+		ck_assert_ptr_nonnull(q);
+		size_t r = 0;
+		while (r < nrules && !(strlen(include_rules[r].header) == (size_t)(q - h) &&
+		                       strncmp(include_rules[r].header, h, (size_t)(q - h)) == 0))
+			r++;
+		REQUIRE(r < nrules, "%s/%s includes \"%.*s\", which no rule names", dir, name,
+		        (int)(q - h), h);
+		REQUIRE(strstr(include_rules[r].layers, layer) != NULL, "%s/%s includes %s, private to%s",
+		        dir, name, include_rules[r].header, include_rules[r].layers);
+	}
+	free(text);
+}
 
 /* Each private header is included by its own layer and the layers that
  * README's Layout says may use it, and by nobody else: the planner's
@@ -1133,64 +1198,7 @@ END_TEST
  * programs (cli/, programs/mpi/) by nothing private at all. */
 START_TEST(private_headers_stay_in_their_layers)
 {
-	static const struct {
-		const char *header, *dirs;
-	} rules[] = {
-		{"core.h", " core planner kernel simulator network simgrid diagram mpi-lib "},
-		{"internal.h", " planner "},
-		{"algorithm.h", " planner "},
-		{"jsonpull.h", " planner "},
-		{"planner_tier.h", " planner simulator network "},
-		{"kernel.h", " kernel simulator network mpi-lib "},
-		{"layers.h", " simulator "},
-		{"bricks.h", " simulator "},
-		{"hash.h", " simulator "},
-		{"bound.h", " simulator "},
-		{"net.h", " network simgrid "},
-		{"run.h", " network "},
-		{"private.h", " mpi-lib "},
-		{"compsched_mpi.h", " mpi-program "},
-		{"cli.h", " cli mpi-program "},
-		{"plan.h", " cli "},
-		{"output.h", " cli mpi-program "},
-	};
-	static const char *const dirs[] = {"core",    "planner", "kernel", "simulator",   "network",
-	                                   "simgrid", "diagram", "mpi",    "programs/mpi", "cli"};
-	char path[1024];
-	for (size_t d = 0; d < sizeof dirs / sizeof dirs[0]; d++) {
-		snprintf(path, sizeof path, "%s/%s", source_dir(), dirs[d]);
-		DIR *dir = opendir(path);
-		ck_assert_msg(dir != NULL, "%s", path);
-		for (struct dirent *e; (e = readdir(dir));) {
-			const size_t len = strlen(e->d_name);
-			if (len < 3 || (strcmp(e->d_name + len - 2, ".c") != 0 &&
-			                strcmp(e->d_name + len - 2, ".h") != 0))
-				continue;
-			/* mpi/ is the MPI library, programs/mpi/ its program */
-			char layer[64];
-			snprintf(layer, sizeof layer, " %s ",
-			         strcmp(dirs[d], "mpi") == 0            ? "mpi-lib"
-			         : strcmp(dirs[d], "programs/mpi") == 0 ? "mpi-program"
-			                                                : dirs[d]);
-			snprintf(path, sizeof path, "%s/%s/%s", source_dir(), dirs[d], e->d_name);
-			char *text = read_text(path);
-			for (const char *p = text; (p = strstr(p, "#include \"")); p++) {
-				const char *h = p + strlen("#include \""), *q = strchr(h, '"');
-				ck_assert_ptr_nonnull(q);
-				size_t r = 0;
-				while (r < sizeof rules / sizeof rules[0] &&
-				       !(strlen(rules[r].header) == (size_t)(q - h) &&
-				         strncmp(rules[r].header, h, (size_t)(q - h)) == 0))
-					r++;
-				REQUIRE(r < sizeof rules / sizeof rules[0], "%s/%s includes \"%.*s\", which no rule names",
-				        dirs[d], e->d_name, (int)(q - h), h);
-				REQUIRE(strstr(rules[r].dirs, layer) != NULL, "%s/%s includes %s, private to%s",
-				        dirs[d], e->d_name, rules[r].header, rules[r].dirs);
-			}
-			free(text);
-		}
-		closedir(dir);
-	}
+	each_source(true, includes_allowed, NULL);
 }
 END_TEST
 
