@@ -173,7 +173,7 @@ struct cs__engine {
 struct cs__engine cs__fn_engine(cs_flownet *f);
 
 /* The SimGrid engine (simgrid/engine.c, built with -Dsimgrid as the module
- * compsched-simgrid.so, which run.c loads by name: cs_simgrid_run): the machine
+ * compsched-simgrid.so, which sg_run.c loads by name: cs_simgrid_run): the machine
  * as SimGrid's XML (one host per node with its cores and one per NIC, one
  * link per NIC direction, loopback and topology link, each of zero
  * latency, and an explicit route for every pair of hosts that exchanges
