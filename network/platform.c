@@ -481,6 +481,13 @@ enum cs_status cs_platform_parse(const char *text, const char *origin, cs_platfo
 	bool dragonfly_global = false;
 	enum cs_status st = CS_OK;
 	int lineno = 0;
+	/* the fields given so far and their lines: a second one is refused
+	 * (the last line silently winning let a stray line change a machine) */
+	struct given {
+		char key[64];
+		int line;
+	} given[128];
+	size_t ngiven = 0;
 	const char *s = text;
 	while (*s && st == CS_OK) {
 		lineno++;
@@ -519,7 +526,21 @@ enum cs_status cs_platform_parse(const char *text, const char *origin, cs_platfo
 			*--e = 0;
 		while (isspace((unsigned char)*v))
 			v++;
+		size_t g = 0;
+		while (g < ngiven && strcmp(given[g].key, k) != 0)
+			g++;
+		if (g < ngiven) {
+			st = cs__fail(err, CS_EINVAL, "%s%s: given twice, on lines %d and %d", at, k,
+			              given[g].line, lineno);
+			break;
+		}
 		st = set_field(p, k, v, at, err);
+		/* set_field refused any key that is not a field, so they are few */
+		if (st == CS_OK && ngiven < sizeof given / sizeof given[0] &&
+		    strlen(k) < sizeof given[0].key) {
+			snprintf(given[ngiven].key, sizeof given[0].key, "%s", k);
+			given[ngiven++].line = lineno;
+		}
 		for (size_t i = 0; i < sizeof required / sizeof required[0]; i++)
 			if (strcmp(k, required[i]) == 0)
 				seen[i] = true;

@@ -1121,6 +1121,17 @@ START_TEST(platforms)
 	ck_assert_msg(strstr(err.msg, "link_bandwidth: missing"), "%s", err.msg);
 	ck_assert_int_eq(cs_platform_parse("just words\n", "f.txt", &q, &err), CS_EINVAL);
 	ck_assert_msg(strstr(err.msg, "f.txt:1: expected 'key = value'"), "%s", err.msg);
+	/* a field given twice, whatever the spacing: both lines named */
+	ck_assert_int_eq(cs_platform_parse("topology = crossbar\nlink_bandwidth = 1\n# x\n"
+	                                   "latency=0\n  link_bandwidth=2  \nblend_rate = 1\n",
+	                                   "f.txt", &q, &err),
+	                 CS_EINVAL);
+	ck_assert_ptr_null(q);
+	ck_assert_str_eq(err.msg, "f.txt:5: link_bandwidth: given twice, on lines 2 and 5");
+	/* a preset's own text, each field once, with an override after it */
+	ck_assert_int_eq(cs_platform_preset("xt4", &q, &err), CS_OK);
+	ck_assert_int_eq(cs_platform_set(q, "link_bandwidth", "3e9", &err), CS_OK);
+	cs_platform_free(q);
 	/* a torus too small for N / R nodes */
 	cs_schedule *s = plan_ok("binary-swap", 2048, 64, 64);
 	cs_timing *t;
