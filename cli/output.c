@@ -68,6 +68,15 @@ bool output_commit(struct output *o)
 	return ok;
 }
 
+bool output_probe(const char *path)
+{
+	struct output o;
+	if (!output_open(&o, path))
+		return false;
+	output_abort(&o);
+	return true;
+}
+
 void output_abort(struct output *o)
 {
 	if (!o->path)

@@ -19,6 +19,12 @@ bool output_open(struct output *o, const char *path);
 bool output_commit(struct output *o);
 /* Drop a failed output: close and remove the temporary file. */
 void output_abort(struct output *o);
+/* Whether output_open(path) would succeed now, leaving nothing behind (the
+ * temporary is made and removed at once): for a program that must refuse
+ * an unwritable output before long work but should create its temporary
+ * only when the result is ready, so that a kill in between leaves no
+ * file.  False with errno. */
+bool output_probe(const char *path);
 
 /* Run `gnuplot SCRIPT` (its stdout to /dev/null).  A missing gnuplot sets
  * *missing and returns 0; a failing one prints a message and returns 2. */

@@ -1,12 +1,15 @@
-/* compsched-mpi (mpi/), run under mpirun as a user would: for every
+/* compsched-mpi (programs/mpi/), run under mpirun as a user would: for every
  * algorithm and N in {1, 2, 3, 4, 5, 7, 8, 9, 12, 16} the image is the
  * simulator's bit for bit, in every pixel format and with sparse scenes;
  * bad input ends every rank with exit status 2 and rank 0's message.
  * argv: ALGO (the sweep for one algorithm) or "variants". */
+#include <dirent.h>
 #include <fcntl.h>
 #include <math.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "common.h"
@@ -430,6 +433,101 @@ START_TEST(abi_mismatch_is_refused)
 }
 END_TEST
 
+/* The compsched-mpi processes whose parent is pid (mpirun's ranks) into
+ * out (at most cap); their count. */
+static size_t ranks_of(pid_t pid, pid_t *out, size_t cap)
+{
+	size_t n = 0;
+	DIR *d = opendir("/proc");
+	ck_assert_ptr_nonnull(d);
+	for (struct dirent *e; (e = readdir(d)) && n < cap;) {
+		char path[300], stat[512];
+		snprintf(path, sizeof path, "/proc/%s/stat", e->d_name);
+		FILE *f = fopen(path, "r");
+		if (!f)
+			continue;
+		size_t got = fread(stat, 1, sizeof stat - 1, f);
+		fclose(f);
+		stat[got] = '\0';
+		/* "pid (comm) state ppid ...": comm may hold spaces, so from its ')' */
+		const char *close = strrchr(stat, ')');
+		int ppid = 0;
+		char state;
+		if (strstr(stat, "(compsched-mpi)") && close &&
+		    sscanf(close + 1, " %c %d", &state, &ppid) == 2 && ppid == pid)
+			out[n++] = (pid_t)atoi(stat);
+	}
+	closedir(d);
+	return n;
+}
+
+static void nap(double s)
+{
+	struct timespec t = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
+	nanosleep(&t, NULL);
+}
+
+static double seconds(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* A rank killed in the middle of the composite ends the job within 10 s,
+ * with a non-zero status, and leaves the output's folder as it was: no
+ * file under the name and no temporary beside it (the output is created
+ * only when the image is ready). */
+START_TEST(killed_rank_leaves_no_file)
+{
+	char dir[] = "/tmp/cs-mpi-kill-XXXXXX", out[64];
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	snprintf(out, sizeof out, "%s/out.npy", dir);
+	const char *mpi = getenv("MPIRUN"), *exe = getenv("COMPSCHED_MPI");
+	const pid_t pid = fork();
+	ck_assert(pid >= 0);
+	if (pid == 0) {
+		const int dn = open("/dev/null", O_WRONLY);
+		dup2(dn, 1);
+		dup2(dn, 2);
+		/* enough repetitions to be compositing whenever the kill comes */
+		execl(mpi, mpi, "--oversubscribe", "-np", "4", exe, "-a", "2-3-swap", "-p", "512x512",
+		      "--repeat", "1000000", "-o", out, (char *)NULL);
+		_exit(127);
+	}
+	pid_t ranks[8];
+	size_t n = 0;
+	for (double t0 = seconds(); n < 4 && seconds() - t0 < 60;) {
+		nap(0.1);
+		n = ranks_of(pid, ranks, 8);
+	}
+	bool ended = false;
+	int st = 0;
+	if (n == 4) {
+		nap(1.5); /* past the scene's rendering, into the exchanges */
+		ck_assert_int_eq(kill(ranks[2], SIGKILL), 0);
+		for (double t0 = seconds(); !ended && seconds() - t0 < 10; nap(0.05))
+			ended = waitpid(pid, &st, WNOHANG) == pid;
+	}
+	if (!ended) {
+		kill(pid, SIGKILL);
+		for (size_t i = 0; i < n; i++)
+			kill(ranks[i], SIGKILL);
+		waitpid(pid, &st, 0);
+	}
+	ck_assert_msg(n == 4, "mpirun started %zu ranks", n);
+	ck_assert_msg(ended, "the job went on for 10 s after a rank was killed");
+	ck_assert_msg(!(WIFEXITED(st) && WEXITSTATUS(st) == 0), "the job ended with status 0");
+	DIR *d = opendir(dir);
+	ck_assert_ptr_nonnull(d);
+	for (struct dirent *e; (e = readdir(d));)
+		ck_assert_msg(strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0,
+		              "the killed job left %s/%s", dir, e->d_name);
+	closedir(d);
+	ck_assert_int_eq(rmdir(dir), 0);
+}
+END_TEST
+
 /* What `nm` lists of a file, one symbol a line. */
 static char *nm_of(const char *opts, const char *path)
 {
@@ -473,6 +571,7 @@ int main(int argc, char **argv)
 		tcase_add_test(tc, example_renders_as_the_simulator);
 		tcase_add_test(tc, no_hidden_symbols);
 		tcase_add_test(tc, abi_mismatch_is_refused);
+		tcase_add_test(tc, killed_rank_leaves_no_file);
 	} else {
 		tcase_add_test(tc, every_n_is_bit_identical);
 	}

@@ -40,7 +40,14 @@ int alltoall_share(int bytes)
  * -p, `bytes` is half the image, so that a rank's two buffers are an
  * image's size, as its data is in the composite (the rate depends on how
  * much memory the copies touch, through the caches).  0 with one rank; -1
- * when out of memory or on an MPI error (every rank knows). */
+ * when out of memory (every rank knows); an MPI error ends the job. */
+static _Noreturn void exchange_failed(const char *what)
+{
+	fprintf(stderr, "compsched-mpi calibrate: rank %d: %s failed in the exchange\n", me, what);
+	MPI_Abort(MPI_COMM_WORLD, 1);
+	exit(1);
+}
+
 double exchange_rate(int bytes, bool all_to_all)
 {
 	const int warm = 2, rounds = 20;
@@ -64,20 +71,23 @@ double exchange_rate(int bytes, bool all_to_all)
 			MPI_Barrier(MPI_COMM_WORLD);
 			t = MPI_Wtime();
 		}
-		for (int k = 1; k <= peers && all; k++) {
+		/* a post or a wait that fails leaves requests on the buffers and
+		 * partners waiting for this rank: no way on but to end the job,
+		 * as a failure during a composite does (die) */
+		for (int k = 1; k <= peers; k++) {
 			const int from = all_to_all ? (me - k + nranks) % nranks : me ^ 1;
 			if (MPI_Irecv(r + (size_t)(k - 1) * (size_t)each, each, MPI_BYTE, from, 11, MPI_COMM_WORLD,
 			              &q[k - 1]) != MPI_SUCCESS)
-				all = 0;
+				exchange_failed("MPI_Irecv");
 		}
-		for (int k = 1; k <= peers && all; k++) {
+		for (int k = 1; k <= peers; k++) {
 			const int to = all_to_all ? (me + k) % nranks : me ^ 1;
 			if (MPI_Isend(s + (size_t)(k - 1) * (size_t)each, each, MPI_BYTE, to, 11, MPI_COMM_WORLD,
 			              &q[peers + k - 1]) != MPI_SUCCESS)
-				all = 0;
+				exchange_failed("MPI_Isend");
 		}
-		if (all && MPI_Waitall(2 * peers, q, MPI_STATUSES_IGNORE) != MPI_SUCCESS)
-			all = 0;
+		if (MPI_Waitall(2 * peers, q, MPI_STATUSES_IGNORE) != MPI_SUCCESS)
+			exchange_failed("MPI_Waitall");
 	}
 	/* the slowest rank's time, and whether any rank failed */
 	const double mine[2] = {all ? MPI_Wtime() - t : 0, !all};

@@ -179,15 +179,14 @@ int run_mode(const struct args *a, struct cs_mpi_options *o)
 	const cs_schedule *s = j.mine; /* the header and stage count are the whole's */
 	rc = make_layers(a, s, j.order, &l, &err) != CS_OK ||
 	     (me == 0 && cs_cost_create(j.whole, &cost, &err) != CS_OK);
+	/* the outputs are checked now, before the exchange, and written when
+	 * their contents are ready: a job killed in between leaves no file */
 	struct output img = {.f = NULL}, rep = {.f = NULL}, stg = {.f = NULL};
 	const char *outs[3] = {a->output, a->report, a->stages};
-	struct output *opened[3] = {&img, &rep, &stg};
 	for (int k = 0; k < 3; k++)
-		if (!rc && me == 0 && outs[k] && !output_open(opened[k], outs[k]))
+		if (!rc && me == 0 && outs[k] && !output_probe(outs[k]))
 			rc = snprintf(err.msg, sizeof err.msg, "cannot write %s: %s", outs[k], strerror(errno)) > 0;
 	if ((rc = agree(rc ? 2 : 0, err.msg))) {
-		for (int k = 0; k < 3; k++)
-			output_abort(opened[k]);
 		cs_cost_free(cost);
 		cs_layers_free(l);
 		job_free(&j);
@@ -202,7 +201,8 @@ int run_mode(const struct args *a, struct cs_mpi_options *o)
 	if (me == 0) {
 		const int32_t ns = cs_schedule_stages(s);
 		const size_t bpp = cs_format_bytes(o->format);
-		if (a->output && (cs_npy_write(img.f, image, cs_schedule_width(s), cs_schedule_height(s),
+		if (a->output && (!output_open(&img, a->output) ||
+		                  cs_npy_write(img.f, image, cs_schedule_width(s), cs_schedule_height(s),
 		                               &err) != CS_OK ||
 		                  !output_commit(&img))) {
 			output_abort(&img);
@@ -217,6 +217,11 @@ int run_mode(const struct args *a, struct cs_mpi_options *o)
 		       net.latency, net.bandwidth, net.blend_rate,
 		       a->calibrate ? (measured ? "calibrated" : "blend calibrated; one rank: no network")
 		                    : "given or default");
+		/* opened now that the figures are known; on failure, printed only */
+		if (a->stages && !output_open(&stg, a->stages)) {
+			fprintf(stderr, "compsched-mpi: cannot write %s: %s\n", a->stages, strerror(errno));
+			rc = 2;
+		}
 		FILE *f = a->stages ? stg.f : NULL;
 		const char *hdr = "stage\texchange_s\tblend_s\tsent_bytes\tmessages\tpredicted_exchange_s"
 		                  "\tpredicted_blend_s\n";
@@ -248,8 +253,9 @@ int run_mode(const struct args *a, struct cs_mpi_options *o)
 		       "max T; taking in the image %.6f to %.6f s (not in the compositing time)\n",
 		       100 * difference_ratio(&t), lo, hi);
 		if (a->report) {
-			rank_report(rep.f, &t);
-			if (!output_commit(&rep)) {
+			if (output_open(&rep, a->report))
+				rank_report(rep.f, &t);
+			if (!rep.f || !output_commit(&rep)) {
 				output_abort(&rep);
 				fprintf(stderr, "compsched-mpi: cannot write %s\n", a->report);
 				rc = 2;
