@@ -45,7 +45,10 @@ subdir('simulator')
 subdir('network')
 lib_sources = [core_sources, planner_sources, kernel_sources, simulator_sources, network_sources]
 lib_deps = [m_dep]
-lib_args = ['-DCS_BUILDING_LIBRARY']
+# The exported functions (the API and the private tier) are not meant to be
+# interposed inside the library: calls among them bind locally and may be
+# inlined, as they could when the private tier was hidden.
+lib_args = ['-DCS_BUILDING_LIBRARY'] + cc.get_supported_arguments('-fno-semantic-interposition')
 if simgrid_dep.found()
   # A module the library loads when asked for SimGrid, never a link
   # dependency: libsimgrid defines SMPI's MPI_* symbols (simgrid/engine.c).
