@@ -127,7 +127,8 @@ if mpi_dep.found() and mpirun.found()
   # each N the issue asks for; --timeout ends ranks left waiting by a
   # failure on another.
   exe = executable('test_mpi_api', 'test_mpi_api.c', dependencies : test_deps + [compsched_mpi_dep])
-  foreach n : [1, 2, 3, 4, 5, 7, 8]
+  # (37: a failure in the middle of a larger communicator, oversubscribed)
+  foreach n : [1, 2, 3, 4, 5, 7, 8, 37]
     test('mpi-api-@0@'.format(n), mpirun,
       args : ['--timeout', '1000', '-np', n.to_string(), exe],
       env : mpi_env, timeout : 1200, is_parallel : false, suite : ['mpi', 'mpi-api'])

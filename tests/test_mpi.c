@@ -1,6 +1,6 @@
 /* compsched-mpi (programs/mpi/), run under mpirun as a user would: for every
- * algorithm and N in {1, 2, 3, 4, 5, 7, 8, 9, 12, 16} the image is the
- * simulator's bit for bit, in every pixel format and with sparse scenes;
+ * algorithm and N in {1, 2, 3, 4, 5, 7, 8, 9, 12, 16, 37, 64} (and 2-3 swap
+ * at 128) the image is the simulator's bit for bit, in every pixel format and with sparse scenes;
  * bad input ends every rank with exit status 2 and rank 0's message.
  * argv: ALGO (the sweep for one algorithm) or "variants". */
 #include <dirent.h>
@@ -134,19 +134,41 @@ static cs_layers *scene_of(const char *name, const cs_schedule *s, double covera
 	return l;
 }
 
+/* Up to 16 ranks the full scene at 40x30; at 16, 37 and 64 ranks
+ * (oversubscribed) 64x48 and a scene kind each, turning with the
+ * algorithm so that every algorithm meets several and every kind is met. */
 START_TEST(every_n_is_bit_identical)
 {
-	static const int32_t ns[] = {1, 2, 3, 4, 5, 7, 8, 9, 12, 16};
+	static const int32_t ns[] = {1, 2, 3, 4, 5, 7, 8, 9, 12, 16, 37, 64};
+	static const char *const scenes[] = {"bricks", "thin", "opaque", "denormal", "mixed", "full"};
+	size_t ai = 0;
+	while (ai < cs_algorithm_count() && strcmp(cs_algorithm_name(ai), arg) != 0)
+		ai++;
 	for (size_t i = 0; i < sizeof ns / sizeof ns[0]; i++) {
 		if (cs_algorithm_supports(arg, ns[i], NULL) != CS_OK)
 			continue;
-		cs_schedule *s = plan_ok(arg, ns[i], 40, 30);
-		cs_layers *l = scene_of("full", s, 1.0);
+		const bool many = ns[i] >= 16;
+		const char *scene = many ? scenes[(ai + i) % (sizeof scenes / sizeof *scenes)] : "full";
+		cs_schedule *s = plan_ok(arg, ns[i], many ? 64 : 40, many ? 48 : 30);
+		cs_layers *l = scene_of(scene, s, 1.0);
 		struct cs_sim_options o = cs_sim_options_default();
-		same_as_simulator(s, l, &o, NULL);
+		same_as_simulator(s, l, &o, (const char *const[]){"--scene", scene, NULL});
 		cs_layers_free(l);
 		cs_schedule_free(s);
 	}
+}
+END_TEST
+
+/* 128 ranks, each given its slice by rank 0's scatter, as every run is:
+ * still the simulator's image (the bricks scene, 64x48). */
+START_TEST(many_ranks_scattered)
+{
+	cs_schedule *s = plan_ok("2-3-swap", 128, 64, 48);
+	cs_layers *l = scene_of("bricks", s, 1.0);
+	struct cs_sim_options o = cs_sim_options_default();
+	same_as_simulator(s, l, &o, (const char *const[]){"--scene", "bricks", NULL});
+	cs_layers_free(l);
+	cs_schedule_free(s);
 }
 END_TEST
 
@@ -572,6 +594,7 @@ int main(int argc, char **argv)
 		tcase_add_test(tc, no_hidden_symbols);
 		tcase_add_test(tc, abi_mismatch_is_refused);
 		tcase_add_test(tc, killed_rank_leaves_no_file);
+		tcase_add_test(tc, many_ranks_scattered);
 	} else {
 		tcase_add_test(tc, every_n_is_bit_identical);
 	}

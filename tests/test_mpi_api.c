@@ -335,6 +335,15 @@ START_TEST(errors_are_collective)
 	st = cs_mpi_composite(c, &im, &pc, &n, &err);
 	snprintf(needle, sizeof needle, "rank %d: no image", nranks - 1);
 	fails_alike(st, &err, CS_EINVAL, needle);
+	/* a rank in the middle of the communicator has no pixels: every rank
+	 * returns its message (issue 29 runs this at N = 37) */
+	if (nranks >= 3) {
+		const int mid = nranks / 2;
+		im = (struct cs_mpi_image){.pixels = me == mid ? NULL : layer};
+		st = cs_mpi_composite(c, &im, &pc, &n, &err);
+		snprintf(needle, sizeof needle, "rank %d: no image", mid);
+		fails_alike(st, &err, CS_EINVAL, needle);
+	}
 	/* rank 0 has a NaN alpha at pixel (5, 0) */
 	im = (struct cs_mpi_image){.pixels = me == 0 ? nan_layer : layer};
 	st = cs_mpi_composite(c, &im, &pc, &n, &err);
