@@ -415,7 +415,7 @@ static enum cs_status acc_init(struct acc *A, const cs_platform *p, int32_t n, i
 	A->n = n;
 	A->ns = ns;
 	A->exact = exact;
-	A->bpp = o && o->bytes_per_pixel > 0 ? o->bytes_per_pixel : 16.0;
+	A->bpp = cs__net_pixel_bytes(o);
 	if (!isfinite(A->bpp))
 		return cs__fail(err, CS_EINVAL, "bytes per pixel: %g is not a size", A->bpp);
 	A->node = malloc((size_t)n * sizeof *A->node);

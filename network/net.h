@@ -7,6 +7,7 @@
 #include <stdint.h>
 
 #include <compsched/network.h>
+#include <compsched/simulate.h>
 
 #include "core.h"
 #include "planner_tier.h"
@@ -228,5 +229,13 @@ enum cs_status cs__plan_auto_on(const struct cs_plan_params *params, const struc
                                 const cs_platform *platform, const struct cs_time_options *o,
                                 bool prune, struct cs_choice *why, cs_schedule **out,
                                 struct cs_err *err);
+
+/* Bytes a pixel takes on the wire under o: its bytes_per_pixel, else
+ * those of the storage format compsched-mpi sends by default (rgba32f, as
+ * the kernel defines it: kernel/formats.c). */
+static inline double cs__net_pixel_bytes(const struct cs_time_options *o)
+{
+	return o && o->bytes_per_pixel > 0 ? o->bytes_per_pixel : (double)cs_format_bytes(CS_RGBA32F);
+}
 
 #endif

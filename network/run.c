@@ -725,7 +725,7 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	cs__vec_init(&S.jobvec, sizeof(struct job));
 	cs__vec_init(&S.ended, sizeof(struct ended));
 	S.o = o ? *o : (struct cs_time_options){0};
-	S.bpp = S.o.bytes_per_pixel > 0 ? S.o.bytes_per_pixel : 16.0;
+	S.bpp = cs__net_pixel_bytes(&S.o);
 	if (!isfinite(S.bpp))
 		return cs__fail(err, CS_EINVAL, "bytes per pixel: %g is not a size", S.bpp);
 	if (S.o.engine != CS_ENGINE_FLOW && S.o.engine != CS_ENGINE_SIMGRID)
