@@ -63,6 +63,10 @@ START_TEST(layout_by_name)
 	ck_assert_int_eq(cs_layout("struct cs_candidat"), -1);
 	ck_assert_int_eq(cs_layout(""), -1);
 	ck_assert_int_eq(cs_layout(NULL), -1);
+	/* the header's version is the build's (meson.build's, which the
+	 * private tier's revision names) */
+	ck_assert_str_eq(cs__private_abi(), CS__PRIVATE_ABI_STRING);
+	ck_assert_ptr_nonnull(strstr(cs__private_abi(), "compsched " COMPSCHED_VERSION ", private ABI "));
 	/* cs_free takes what the library allocated for the caller, and NULL */
 	cs_schedule *s = plan_ok("2-3-swap", 3, 4, 4);
 	char *text = NULL;
