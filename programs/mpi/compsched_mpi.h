@@ -60,6 +60,9 @@ enum cs_status say(struct cs_err *err, enum cs_status st, const char *fmt, ...)
 int agree(int rc, const char *msg);
 /* A failure during the exchange: print and abort the job (main.c). */
 _Noreturn void die(const struct cs_err *err);
+/* A failure every rank has agreed on (a collective call's): rank 0 prints
+ * it, every rank ends with status 2 without aborting (main.c). */
+_Noreturn void leave(const struct cs_err *err);
 
 /* job.c */
 enum cs_status make_layers(const struct args *a, const cs_schedule *s, const int32_t *order,

@@ -118,6 +118,14 @@ int agree(int rc, const char *msg)
 	return worst;
 }
 
+_Noreturn void leave(const struct cs_err *err)
+{
+	if (me == 0)
+		fprintf(stderr, "compsched-mpi: %s\n", err->msg);
+	MPI_Finalize();
+	exit(2);
+}
+
 _Noreturn void die(const struct cs_err *err)
 {
 	fprintf(stderr, "compsched-mpi: %s\n", err->msg);

@@ -70,8 +70,12 @@ void execute(const struct job *j, const struct cs_mpi_image *im, const struct cs
 		MPI_Abort(MPI_COMM_WORLD, 1);
 	cs_mpi *c;
 	struct cs_err err;
+	/* create is collective and every rank returns its outcome (the first
+	 * failing rank's message): the job ends as for bad input, rank 0
+	 * speaking, with no MPI_Abort (several ranks aborting at once can
+	 * crash Open MPI 4.1's mpirun in its PMIx log path) */
 	if (cs_mpi_create(MPI_COMM_WORLD, s, o, &c, &err) != CS_OK)
-		die(&err);
+		leave(&err);
 	for (int rep = 0; rep < repeat; rep++) {
 		const struct cs_mpi_piece *pieces;
 		size_t npieces;
