@@ -282,9 +282,5 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, exports_are_the_declared_api);
 	tcase_add_test(tc, needs_only_its_dependencies);
 	suite_add_tcase(s, tc);
-	SRunner *r = srunner_create(s);
-	srunner_run_all(r, CK_NORMAL);
-	int failed = srunner_ntests_failed(r);
-	srunner_free(r);
-	return failed ? 1 : 0;
+	return run_suite(s);
 }
