@@ -7,11 +7,18 @@
  * skipping blank pixels changes no bit of the result, which is what lets the
  * sparse path and the dense path agree bit for bit.
  *
- * Association order: a blend record folds its sources left to right,
- * ((s0 over s1) over s2) ..., in float32, and rounds to the storage format
- * once at the end.  Blank sources are skipped per pixel, which by the
- * identity above is the same fold.  Direct send's one record per piece is
- * therefore sequential front-to-back compositing, bit for bit. */
+ * Association order: a blend record folds its sources as a balanced tree
+ * in visibility order, in float32, and rounds to the storage format once at
+ * the end: the first p sources (p the largest power of two below k) as a
+ * tree, over the rest as a tree, so that ((s0 s1)(s2 s3)) s4 for five.  A
+ * chain ((s0 over s1) over s2) ... is as many operations, but a layer's
+ * value then passes through up to k - 1 roundings instead of ceil(log2 k),
+ * and at N = 1024 thin layers direct send's one record per piece was 12
+ * times less accurate than 2-3 swap (issue 29; docs/error-bound.md,
+ * docs/stability.md).  At N = 2^m direct send's tree is binary swap's, bit
+ * for bit (tested).  Two and three sources fold as a chain does.  Blank
+ * sources are skipped per pixel, which by the identity above is the same
+ * tree. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -63,41 +70,6 @@ void cs__bytes_free(struct cs_bytes *b)
 {
 	free(b->v);
 	*b = (struct cs_bytes){0};
-}
-
-void cs__blend_scratch_free(struct cs_blend_scratch *s)
-{
-	free(s->acc);
-	free(s->tmp);
-	free(s->sat);
-	cs__runs_free(&s->ra);
-	cs__runs_free(&s->rb);
-	*s = (struct cs_blend_scratch){0};
-}
-
-bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t pixels)
-{
-	if (!s->tmp && !(s->tmp = malloc(8 * CHUNK * sizeof(float))))
-		return false;
-	const size_t nchunks = (pixels + CHUNK - 1) / CHUNK;
-	if (s->sat_cap < nchunks) {
-		uint8_t *v = realloc(s->sat, nchunks);
-		if (!v)
-			return false;
-		s->sat = v;
-		s->sat_cap = nchunks;
-	}
-	if (s->acc_cap < pixels) {
-		float *a = realloc(s->acc, pixels * 4 * sizeof(float));
-		if (!a)
-			return false;
-		/* touched now, not in the first blend that needs it */
-		for (size_t i = 0; i < pixels * 4; i += 1024)
-			a[i] = 0;
-		s->acc = a;
-		s->acc_cap = pixels;
-	}
-	return true;
 }
 
 /* ---- formats ----------------------------------------------------------- */
@@ -338,28 +310,34 @@ int64_t cs__pack(size_t bpp, const struct cs_run *runs, size_t nruns, const uint
 
 /* A source being walked along [b, e): the current run clipped to [b, e)
  * and where its pixels are. */
-struct walk {
+struct cs_walk {
 	const struct cs_source *s;
+	const uint8_t *data; /* s->data */
 	size_t i;     /* current run */
 	size_t poff;  /* packed: pixel index of runs[i].b in data */
+	int64_t shift; /* offset x's pixel is pixel x + shift of data, so that
+	                * reaching it reads no run (a cache miss at large k) */
 	uint32_t rb, re; /* current run clipped; rb == re == UINT32_MAX at end */
 };
 
-static void walk_load(struct walk *w, uint32_t b, uint32_t e)
+static void walk_load(struct cs_walk *w, uint32_t b, uint32_t e)
 {
 	const struct cs_source *s = w->s;
 	if (w->i < s->nruns && s->runs[w->i].b < e) {
 		w->rb = s->runs[w->i].b > b ? s->runs[w->i].b : b;
 		w->re = s->runs[w->i].e < e ? s->runs[w->i].e : e;
+		w->shift = s->packed ? (int64_t)w->poff - s->runs[w->i].b : 0;
 	} else {
 		w->rb = w->re = UINT32_MAX;
 	}
 }
 
-static void walk_start(struct walk *w, const struct cs_source *s, uint32_t b, uint32_t e)
+static void walk_start(struct cs_walk *w, const struct cs_source *s, uint32_t b, uint32_t e)
 {
 	w->s = s;
+	w->data = s->data;
 	w->poff = 0;
+	w->shift = 0;
 	/* Messages carry exactly their range, so packed runs start at 0 and
 	 * their offsets need no search; dense runs do. */
 	w->i = s->packed ? 0 : cs__runs_seek(s->runs, s->nruns, b);
@@ -371,7 +349,7 @@ static void walk_start(struct walk *w, const struct cs_source *s, uint32_t b, ui
 	walk_load(w, b, e);
 }
 
-static void walk_next(struct walk *w, uint32_t b, uint32_t e)
+static void walk_next(struct cs_walk *w, uint32_t b, uint32_t e)
 {
 	const struct cs_source *s = w->s;
 	w->poff += s->runs[w->i].e - s->runs[w->i].b;
@@ -380,12 +358,9 @@ static void walk_next(struct walk *w, uint32_t b, uint32_t e)
 }
 
 /* The storage-format pixels of offset x (inside the current run). */
-static inline const uint8_t *walk_at(const struct walk *w, uint32_t x, size_t bpp)
+static inline const uint8_t *walk_at(const struct cs_walk *w, uint32_t x, size_t bpp)
 {
-	const struct cs_source *s = w->s;
-	if (s->packed)
-		return s->data + (w->poff + (x - s->runs[w->i].b)) * bpp;
-	return s->data + (size_t)x * bpp;
+	return w->data + (size_t)((int64_t)x + w->shift) * bpp;
 }
 
 /* out[x..y) = decode(front) over decode(back), through the chunk buffers
@@ -416,48 +391,6 @@ static void over_stored(enum cs_format f, uint8_t *out, const uint8_t *front, co
 	}
 }
 
-/* acc[x..y) = acc over decode(back). */
-static void over_acc(enum cs_format f, float *acc, const uint8_t *back, size_t n, float opaque,
-                     float *tmp)
-{
-	size_t bpp = cs_format_bytes(f);
-	for (size_t i = 0; i < n; i += CHUNK) {
-		size_t m = n - i < CHUNK ? n - i : CHUNK;
-		cs__decode(f, tmp, back + bpp * i, m);
-		if (opaque < 1.0f)
-			cs__over_cut(acc + 4 * i, acc + 4 * i, tmp, m, opaque);
-		else
-			cs__over(acc + 4 * i, acc + 4 * i, tmp, m);
-	}
-}
-
-/* Mark the chunks of [b, e) (CHUNK pixels from b) that lie inside one run
- * of the accumulator and whose every alpha is >= opaque; returns how many
- * became marked. */
-static size_t saturate(const struct cs_runs *runs, const float *acc, uint32_t b, uint32_t e,
-                       float opaque, uint8_t *sat)
-{
-	size_t added = 0;
-	for (size_t i = 0; i < runs->n; i++) {
-		uint32_t rb = runs->v[i].b, re = runs->v[i].e;
-		for (size_t c = (rb - b + CHUNK - 1) / CHUNK;; c++) {
-			uint32_t c0 = b + (uint32_t)c * CHUNK, c1 = c0 + CHUNK < e ? c0 + CHUNK : e;
-			if (c0 >= re || c1 > re)
-				break;
-			if (sat[c])
-				continue;
-			bool all = true;
-			for (uint32_t x = c0; x < c1 && all; x++)
-				all = acc[4 * (size_t)x + 3] >= opaque;
-			if (all) {
-				sat[c] = 1;
-				added++;
-			}
-		}
-	}
-	return added;
-}
-
 static bool same_place(const struct cs_source *s, const uint8_t *out)
 {
 	return !s->packed && s->data == out;
@@ -481,7 +414,7 @@ static enum cs_status blend2(enum cs_format f, const struct cs_source *src, uint
                              struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
 {
 	size_t bpp = cs_format_bytes(f);
-	struct walk A, B;
+	struct cs_walk A, B;
 	walk_start(&A, &src[0], b, e);
 	walk_start(&B, &src[1], b, e);
 	if (!reserve_within(out_runs, src[0].nruns + src[1].nruns + 1, b, e))
@@ -501,7 +434,7 @@ static enum cs_status blend2(enum cs_format f, const struct cs_source *src, uint
 			cnt->in_pixels += 2 * (int64_t)(y - x);
 			cnt->over_ops += y - x;
 		} else {
-			const struct walk *on = a_on ? &A : &B;
+			const struct cs_walk *on = a_on ? &A : &B;
 			uint32_t other = a_on ? B.rb : A.rb;
 			y = on->re < other ? on->re : other;
 			if (!same_place(on->s, out))
@@ -518,6 +451,447 @@ static enum cs_status blend2(enum cs_format f, const struct cs_source *src, uint
 	return CS_OK;
 }
 
+void cs__blend_scratch_free(struct cs_blend_scratch *s)
+{
+	free(s->buf);
+	free(s->runs);
+	free(s->tmp);
+	free(s->walks);
+	*s = (struct cs_blend_scratch){0};
+}
+
+/* The tiles a tree fold of k sources holds at once: one per level of the
+ * stack (at most floor(log2 k) + 1 partial results) and one more for a
+ * pair of leaves being joined. */
+static size_t tiles_for(size_t k)
+{
+	size_t d = 1;
+	while (k > 1) {
+		k >>= 1;
+		d++;
+	}
+	return d + 1;
+}
+
+#define TILE_RUNS (CS_TILE / 2 + 1)
+/* Floats from one tile buffer to the next. */
+#define TILE_STRIDE ((size_t)CS_TILE * 4)
+
+bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t sources)
+{
+	if (!s->tmp && !(s->tmp = malloc(8 * CHUNK * sizeof(float))))
+		return false;
+	if (sources < 3)
+		return true;
+	if (s->walk_cap < sources) {
+		void *w = realloc(s->walks, sources * sizeof *s->walks);
+		if (!w)
+			return false;
+		s->walks = w;
+		s->walk_cap = sources;
+	}
+	const size_t nb = tiles_for(sources);
+	if (s->nbuf < nb) {
+		/* one block of buffers and one of run lists, touched now and not
+		 * in the first blend that needs them */
+		float *f = malloc(nb * TILE_STRIDE * sizeof *f);
+		struct cs_run **r = malloc((nb + 1) * (sizeof *r + TILE_RUNS * sizeof **r));
+		if (!f || !r) {
+			free(f);
+			free(r);
+			return false;
+		}
+		memset(f, 0, nb * TILE_STRIDE * sizeof *f);
+		struct cs_run *v = (struct cs_run *)(void *)(r + nb + 1);
+		memset(v, 0, (nb + 1) * TILE_RUNS * sizeof *v);
+		for (size_t i = 0; i <= nb; i++)
+			r[i] = v + i * TILE_RUNS;
+		free(s->buf);
+		free(s->runs);
+		s->buf = f;
+		s->runs = r;
+		s->nbuf = nb;
+	}
+	return true;
+}
+
+/* ---- the tree fold of three or more sources ---------------------------
+ *
+ * A record's range is folded one tile of CS_TILE pixels at a time.  Inside
+ * a tile the sources are pushed in visibility order on a stack of partial
+ * results, and a new one joins the stack's top while both stand at the
+ * same level, as in pairwise summation: the tree is that of adjacent pairs,
+ * then pairs of pairs, whatever lies in the tile, so its shape is fixed by
+ * k alone and every split of the record gives the same bits.  A blank
+ * pixel is the identity of over on both sides (the file's opening note),
+ * so joining across the blanks of one operand is the same tree collapsed.
+ * Leaves are read where they lie (a message or the rank's own buffer);
+ * a join writes into the float32 tile of one operand (the one with more
+ * pixels, so that what is copied is the smaller side) or, for two leaves,
+ * into a free one. */
+
+struct node {
+	int32_t buf;    /* tile buffer, or -1: a leaf */
+	uint32_t level; /* joins above the leaves */
+	uint32_t n;     /* buffer nodes: runs in runs[buf]; leaves: the source, whose
+	                 * walk stands at its first run in the tile */
+	int64_t active; /* buffer nodes: pixels in those runs */
+};
+
+struct fold {
+	enum cs_format f;
+	size_t bpp;
+	uint32_t b, e, t0, t1; /* the record, the tile */
+	float opaque;
+	struct cs_blend_scratch *sc;
+	struct cs_blend_count *cnt;
+	int32_t free_buf[64];
+	int nfree;
+};
+
+/* One operand walked along the tile. */
+struct cursor {
+	const struct node *n;
+	const struct cs_run *r;
+	size_t i;
+	struct cs_walk w;
+	uint32_t rb, re; /* clipped to the tile; UINT32_MAX at the end */
+};
+
+static inline void cursor_load(struct cursor *c, const struct fold *F)
+{
+	if (c->n->buf >= 0) {
+		bool on = c->i < c->n->n;
+		c->rb = on ? c->r[c->i].b : UINT32_MAX;
+		c->re = on ? c->r[c->i].e : UINT32_MAX;
+	} else if (c->w.rb != UINT32_MAX && c->w.rb < F->t1) {
+		c->rb = c->w.rb > F->t0 ? c->w.rb : F->t0;
+		c->re = c->w.re < F->t1 ? c->w.re : F->t1;
+	} else {
+		c->rb = c->re = UINT32_MAX;
+	}
+}
+
+static inline void cursor_start(struct cursor *c, const struct node *n, const struct fold *F)
+{
+	c->n = n;
+	c->i = 0;
+	if (n->buf >= 0)
+		c->r = F->sc->runs[n->buf];
+	else
+		c->w = F->sc->walks[n->n];
+	cursor_load(c, F);
+}
+
+static inline void cursor_next(struct cursor *c, const struct fold *F)
+{
+	if (c->n->buf >= 0) {
+		c->i++;
+	} else if (c->w.re > F->t1) {
+		c->rb = c->re = UINT32_MAX; /* the run goes on in the next tile */
+		return;
+	} else {
+		walk_next(&c->w, F->b, F->e);
+	}
+	cursor_load(c, F);
+}
+
+static inline bool node_empty(const struct node *n, const struct fold *F)
+{
+	if (n->buf >= 0)
+		return false;
+	const struct cs_walk *w = &F->sc->walks[n->n];
+	return w->rb == UINT32_MAX || w->rb >= F->t1;
+}
+
+/* Pixel x of a tile buffer. */
+static inline float *tile_at(const struct fold *F, int32_t buf, uint32_t x)
+{
+	return F->sc->buf + (size_t)buf * TILE_STRIDE + (size_t)(x - F->t0) * 4;
+}
+
+/* Operand c's float32 pixels from x, m <= CHUNK of them: in place for a
+ * buffer or a float32 leaf, else decoded into tmp. */
+static const float *operand(const struct fold *F, const struct cursor *c, uint32_t x, size_t m,
+                            float *tmp)
+{
+	if (c->n->buf >= 0)
+		return tile_at(F, c->n->buf, x);
+	const uint8_t *p = walk_at(&c->w, x, F->bpp);
+	if (F->f == CS_RGBA32F)
+		return (const float *)(const void *)p;
+	cs__decode(F->f, tmp, p, m);
+	return tmp;
+}
+
+/* A join's segment where both operands hold pixels: D = A over B. */
+static void over_into(const struct fold *F, float *D, const struct cursor *A, const struct cursor *B,
+                      uint32_t x, uint32_t y)
+{
+	float *ta = F->sc->tmp, *tb = F->sc->tmp + 4 * CHUNK;
+	if (F->f == CS_RGBA32F) {
+		const float *fp = operand(F, A, x, 0, ta), *bp = operand(F, B, x, 0, tb);
+		if (F->opaque < 1.0f)
+			cs__over_cut(D, fp, bp, y - x, F->opaque);
+		else
+			cs__over(D, fp, bp, y - x);
+		return;
+	}
+	for (uint32_t c = x; c < y; c += CHUNK) {
+		const size_t m = y - c < CHUNK ? y - c : CHUNK;
+		const float *fp = operand(F, A, c, m, ta), *bp = operand(F, B, c, m, tb);
+		float *o = D + 4 * (size_t)(c - x);
+		if (F->opaque < 1.0f)
+			cs__over_cut(o, fp, bp, m, F->opaque);
+		else
+			cs__over(o, fp, bp, m);
+	}
+}
+
+/* A segment only c holds, copied into D. */
+static void copy_into(const struct fold *F, float *D, const struct cursor *c, uint32_t x, uint32_t y)
+{
+	if (c->n->buf >= 0)
+		memcpy(D, tile_at(F, c->n->buf, x), (size_t)(y - x) * 16);
+	else
+		cs__decode(F->f, D, walk_at(&c->w, x, F->bpp), y - x);
+}
+
+/* Whether n holds every pixel of the tile (one run over it). */
+static inline bool covers(const struct fold *F, const struct node *n)
+{
+	if (n->buf >= 0) {
+		const struct cs_run *r = F->sc->runs[n->buf];
+		return n->n == 1 && r[0].b == F->t0 && r[0].e == F->t1;
+	}
+	const struct cs_walk *w = &F->sc->walks[n->n];
+	return w->rb != UINT32_MAX && w->rb <= F->t0 && w->re >= F->t1;
+}
+
+/* *front = *front over *back, within the tile. */
+static void join(struct fold *F, struct node *front, const struct node *back)
+{
+	const uint32_t level = front->level + 1;
+	const bool dense = covers(F, front) && covers(F, back);
+	if (dense)
+		goto joined;
+	if (node_empty(back, F)) {
+		front->level = level;
+		return;
+	}
+	if (node_empty(front, F)) {
+		*front = *back;
+		front->level = level;
+		return;
+	}
+joined:;
+	int32_t dst;
+	if (front->buf >= 0 && back->buf >= 0)
+		dst = front->active >= back->active ? front->buf : back->buf;
+	else if (front->buf >= 0)
+		dst = front->buf;
+	else if (back->buf >= 0)
+		dst = back->buf;
+	else
+		dst = F->free_buf[--F->nfree]; /* tiles_for() keeps one free */
+	struct cs_blend_scratch *sc = F->sc;
+	if (dense) {
+		/* dense operands, the common case of full scenes: one over, no
+		 * walking of runs */
+		if (F->f == CS_RGBA32F) {
+			float *D = tile_at(F, dst, F->t0);
+			const float *fp = front->buf >= 0 ? tile_at(F, front->buf, F->t0)
+			                                  : (const float *)(const void *)walk_at(
+			                                        &sc->walks[front->n], F->t0, F->bpp);
+			const float *bp = back->buf >= 0 ? tile_at(F, back->buf, F->t0)
+			                                 : (const float *)(const void *)walk_at(
+			                                       &sc->walks[back->n], F->t0, F->bpp);
+			if (F->opaque < 1.0f)
+				cs__over_cut(D, fp, bp, F->t1 - F->t0, F->opaque);
+			else
+				cs__over(D, fp, bp, F->t1 - F->t0);
+		} else {
+			struct cursor A, B;
+			cursor_start(&A, front, F);
+			cursor_start(&B, back, F);
+			over_into(F, tile_at(F, dst, F->t0), &A, &B, F->t0, F->t1);
+		}
+		const int64_t len = F->t1 - F->t0;
+		F->cnt->over_ops += len;
+		F->cnt->in_pixels += len * ((front->buf < 0) + (back->buf < 0));
+		sc->runs[dst][0] = (struct cs_run){F->t0, F->t1};
+		if (front->buf >= 0 && front->buf != dst)
+			F->free_buf[F->nfree++] = front->buf;
+		if (back->buf >= 0 && back->buf != dst)
+			F->free_buf[F->nfree++] = back->buf;
+		*front = (struct node){.buf = dst, .level = level, .n = 1, .active = len};
+		return;
+	}
+	struct cs_run *out = sc->runs[sc->nbuf];
+	size_t nr = 0;
+	int64_t active = 0, leaf_px = 0, ops = 0;
+	struct cursor A, B;
+	cursor_start(&A, front, F);
+	cursor_start(&B, back, F);
+	uint32_t x = F->t0;
+	while (A.rb != UINT32_MAX || B.rb != UINT32_MAX) {
+		const bool a_on = A.rb <= x, b_on = B.rb <= x;
+		if (!a_on && !b_on) {
+			x = A.rb < B.rb ? A.rb : B.rb;
+			continue;
+		}
+		uint32_t y;
+		if (a_on && b_on) {
+			y = A.re < B.re ? A.re : B.re;
+			over_into(F, tile_at(F, dst, x), &A, &B, x, y);
+			ops += y - x;
+			leaf_px += (int64_t)(y - x) * ((front->buf < 0) + (back->buf < 0));
+		} else if (a_on) {
+			y = A.re < B.rb ? A.re : B.rb;
+			if (front->buf != dst)
+				copy_into(F, tile_at(F, dst, x), &A, x, y);
+			leaf_px += front->buf < 0 ? y - x : 0;
+		} else {
+			y = B.re < A.rb ? B.re : A.rb;
+			if (back->buf != dst)
+				copy_into(F, tile_at(F, dst, x), &B, x, y);
+			leaf_px += back->buf < 0 ? y - x : 0;
+		}
+		if (nr && out[nr - 1].e == x)
+			out[nr - 1].e = y;
+		else
+			out[nr++] = (struct cs_run){x, y};
+		active += y - x;
+		x = y;
+		if (A.re == x)
+			cursor_next(&A, F);
+		if (B.re == x)
+			cursor_next(&B, F);
+	}
+	F->cnt->over_ops += ops;
+	F->cnt->in_pixels += leaf_px;
+	sc->runs[sc->nbuf] = sc->runs[dst];
+	sc->runs[dst] = out;
+	if (front->buf >= 0 && front->buf != dst)
+		F->free_buf[F->nfree++] = front->buf;
+	if (back->buf >= 0 && back->buf != dst)
+		F->free_buf[F->nfree++] = back->buf;
+	*front = (struct node){.buf = dst, .level = level, .n = (uint32_t)nr, .active = active};
+}
+
+/* Marks the chunks of the tile (CHUNK pixels from its start) where n holds
+ * every pixel, each with alpha at least the opaque cut: there over_cut
+ * keeps n, bit for bit, whatever lies behind, so no source after n matters
+ * to them (nor does n's place in the tree: a join with n in front returns
+ * n there, and one with n behind reads nothing after it).  Returns how many
+ * became marked. */
+static size_t saturate(const struct fold *F, const struct node *n, uint8_t *done)
+{
+	size_t added = 0;
+	struct cursor c;
+	cursor_start(&c, n, F);
+	for (size_t ci = 0; F->t0 + ci * CHUNK < F->t1; ci++) {
+		const uint32_t c0 = F->t0 + (uint32_t)ci * CHUNK;
+		const uint32_t c1 = F->t1 - c0 < CHUNK ? F->t1 : c0 + CHUNK;
+		if (done[ci])
+			continue;
+		while (c.rb != UINT32_MAX && c.re <= c0)
+			cursor_next(&c, F);
+		if (c.rb == UINT32_MAX)
+			break;
+		if (c.rb > c0 || c.re < c1)
+			continue;
+		const float *p = operand(F, &c, c0, c1 - c0, F->sc->tmp);
+		bool all = true;
+		for (uint32_t i = 0; i < c1 - c0 && all; i++)
+			all = p[4 * (size_t)i + 3] >= F->opaque;
+		if (all) {
+			done[ci] = 1;
+			added++;
+		}
+	}
+	return added;
+}
+
+/* The tile's result into out (stored) and out_runs. */
+static enum cs_status emit(struct fold *F, const struct node *n, uint8_t *out, struct cs_runs *out_runs)
+{
+	if (node_empty(n, F))
+		return CS_OK;
+	struct cursor c;
+	cursor_start(&c, n, F);
+	if (!reserve_within(out_runs, n->buf >= 0 ? n->n : CS_TILE, F->t0, F->t1))
+		return CS_ENOMEM;
+	for (; c.rb != UINT32_MAX; cursor_next(&c, F)) {
+		uint8_t *o = out + (size_t)c.rb * F->bpp;
+		if (n->buf >= 0) {
+			cs__encode(F->f, o, tile_at(F, n->buf, c.rb), c.re - c.rb);
+		} else {
+			if (!same_place(c.w.s, out))
+				memcpy(o, walk_at(&c.w, c.rb, F->bpp), (size_t)(c.re - c.rb) * F->bpp);
+			F->cnt->in_pixels += c.re - c.rb;
+		}
+		cs__runs_append(out_runs, c.rb, c.re);
+	}
+	return CS_OK;
+}
+
+static enum cs_status tree_fold(enum cs_format f, const struct cs_source *sources, size_t k,
+                                uint32_t b, uint32_t e, uint8_t *out, struct cs_runs *out_runs,
+                                float opaque, struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
+{
+	if (!cs__blend_scratch_reserve(sc, k))
+		return CS_ENOMEM;
+	struct fold F = {.f = f, .bpp = cs_format_bytes(f), .b = b, .e = e, .opaque = opaque,
+	                 .sc = sc, .cnt = cnt};
+	for (size_t j = 0; j < k; j++)
+		walk_start(&sc->walks[j], &sources[j], b, e);
+	struct node stack[66]; /* floor(log2 k) + 2 at most */
+	for (uint32_t t0 = b, t1; t0 < e; t0 = t1) {
+		t1 = e - t0 > CS_TILE ? t0 + CS_TILE : e;
+		F.t0 = t0;
+		F.t1 = t1;
+		F.nfree = 0;
+		for (size_t i = sc->nbuf; i-- > 0;)
+			F.free_buf[F.nfree++] = (int32_t)i;
+		size_t sp = 0, ndone = 0;
+		const size_t nchunks = (t1 - t0 + CHUNK - 1) / CHUNK;
+		uint8_t done[CS_TILE / CHUNK] = {0};
+		for (size_t j = 0; j < k; j++) {
+			struct cs_walk *w = &sc->walks[j];
+			while (w->re <= t0)
+				walk_next(w, b, e);
+			/* The leaves of a large record lie in as many messages, each
+			 * a cache miss of its own (a direct-send record at N = 1024
+			 * reads 1024 of them for a few pixels each); asking for the
+			 * first two lines of the leaf four ahead took the blends of
+			 * `simulate -a direct-send -n 1024 -p 64x64 --scene thin`
+			 * from 0.184 s to 0.116 s here. */
+			if (j + 4 < k) {
+				const struct cs_walk *pw = &sc->walks[j + 4];
+				if (pw->rb != UINT32_MAX && pw->rb < t1 && pw->re > t0) {
+					const uint8_t *p = walk_at(pw, pw->rb > t0 ? pw->rb : t0, F.bpp);
+					__builtin_prefetch(p);
+					__builtin_prefetch(p + 64);
+				}
+			}
+			/* joined in place: a node copied just after join() wrote it
+			 * stalls its loads on those stores (a record of 1024
+			 * four-pixel sources took 1.4 times as long) */
+			stack[sp++] = (struct node){.buf = -1, .level = 0, .n = (uint32_t)j, .active = 0};
+			for (; sp > 1 && stack[sp - 2].level == stack[sp - 1].level; sp--)
+				join(&F, &stack[sp - 2], &stack[sp - 1]);
+			if (opaque < 1.0f && (ndone += saturate(&F, &stack[sp - 1], done)) == nchunks)
+				break;
+		}
+		for (; sp > 1; sp--)
+			join(&F, &stack[sp - 2], &stack[sp - 1]);
+		if (sp && emit(&F, &stack[0], out, out_runs) != CS_OK)
+			return CS_ENOMEM;
+	}
+	return CS_OK;
+}
+
 enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size_t k, uint32_t b,
                          uint32_t e, uint8_t *out, struct cs_runs *out_runs, float opaque,
                          struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
@@ -530,7 +904,7 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 	if (k == 0)
 		return CS_OK;
 	if (k == 1) {
-		struct walk A;
+		struct cs_walk A;
 		walk_start(&A, &sources[0], b, e);
 		if (!reserve_within(out_runs, sources[0].nruns + 1, b, e))
 			return CS_ENOMEM;
@@ -546,92 +920,5 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 	if (k == 2)
 		return blend2(f, sources, b, e, out, out_runs, opaque, sc, cnt);
 
-	/* k >= 3: fold into a float32 accumulator over [b, e), whose runs
-	 * ping-pong between ra and rb; out is written only at the end, so a
-	 * source living in out is read intact. */
-	if (!cs__blend_scratch_reserve(sc, e - b))
-		return CS_ENOMEM;
-	float *acc = sc->acc - 4 * (size_t)b; /* acc[4x] is offset x */
-	/* The opaque cut: a chunk of the accumulator whose every pixel is
-	 * active and at least `opaque` opaque would come out of over_cut
-	 * unchanged, bit for bit, whatever lies behind; so the fold skips it,
-	 * and stops once every chunk is skipped.  Direct send, which folds all
-	 * N layers in one record, saves most of its blends this way. */
-	size_t nchunks = (e - b + CHUNK - 1) / CHUNK, nsat = 0;
-	bool cut = opaque < 1.0f;
-	if (cut)
-		memset(sc->sat, 0, nchunks); /* reserved with acc */
-	struct cs_runs *cur = &sc->ra, *nxt = &sc->rb;
-	cur->n = 0;
-	{
-		struct walk A;
-		walk_start(&A, &sources[0], b, e);
-		if (!reserve_within(cur, sources[0].nruns + 1, b, e))
-			return CS_ENOMEM;
-		for (; A.rb != UINT32_MAX; walk_next(&A, b, e)) {
-			cs__decode(f, acc + 4 * (size_t)A.rb, walk_at(&A, A.rb, bpp), A.re - A.rb);
-			cnt->in_pixels += A.re - A.rb;
-			cs__runs_append(cur, A.rb, A.re);
-		}
-	}
-	for (size_t j = 1; j < k; j++) {
-		if (cut && (nsat += saturate(cur, acc, b, e, opaque, sc->sat)) == nchunks)
-			break;
-		struct walk B;
-		walk_start(&B, &sources[j], b, e);
-		nxt->n = 0;
-		if (!reserve_within(nxt, cur->n + sources[j].nruns + 1, b, e))
-			return CS_ENOMEM;
-		size_t ai = 0;
-		uint32_t x = b;
-		for (;;) {
-			uint32_t arb = ai < cur->n ? (cur->v[ai].b > x ? cur->v[ai].b : x) : UINT32_MAX;
-			uint32_t are = ai < cur->n ? cur->v[ai].e : UINT32_MAX;
-			if (arb == UINT32_MAX && B.rb == UINT32_MAX)
-				break;
-			bool a_on = arb <= x, b_on = B.rb <= x;
-			if (!a_on && !b_on) {
-				x = arb < B.rb ? arb : B.rb;
-				continue;
-			}
-			uint32_t y;
-			if (a_on && b_on) {
-				y = are < B.re ? are : B.re;
-				for (uint32_t c0 = x, c1; c0 < y; c0 = c1) {
-					size_t c = (c0 - b) / CHUNK;
-					c1 = b + (uint32_t)(c + 1) * CHUNK;
-					c1 = c1 < y ? c1 : y;
-					if (cut && sc->sat[c])
-						continue;
-					over_acc(f, acc + 4 * (size_t)c0, walk_at(&B, c0, bpp), c1 - c0, opaque,
-					         sc->tmp);
-					cnt->in_pixels += c1 - c0;
-					cnt->over_ops += c1 - c0;
-				}
-			} else if (a_on) {
-				y = are < B.rb ? are : B.rb;
-			} else {
-				y = B.re < arb ? B.re : arb;
-				cs__decode(f, acc + 4 * (size_t)x, walk_at(&B, x, bpp), y - x);
-				cnt->in_pixels += y - x;
-			}
-			cs__runs_append(nxt, x, y);
-			x = y;
-			if (ai < cur->n && are == x)
-				ai++;
-			if (B.re == x)
-				walk_next(&B, b, e);
-		}
-		struct cs_runs *t = cur;
-		cur = nxt;
-		nxt = t;
-	}
-	if (!reserve_within(out_runs, cur->n, b, e))
-		return CS_ENOMEM;
-	for (size_t i = 0; i < cur->n; i++) {
-		cs__encode(f, out + (size_t)cur->v[i].b * bpp, acc + 4 * (size_t)cur->v[i].b,
-		           cur->v[i].e - cur->v[i].b);
-		cs__runs_append(out_runs, cur->v[i].b, cur->v[i].e);
-	}
-	return CS_OK;
+	return tree_fold(f, sources, k, b, e, out, out_runs, opaque, sc, cnt);
 }

@@ -129,26 +129,40 @@ struct cs_blend_count {
 };
 
 /* Scratch a blend needs; reused across calls so the hot loop allocates
- * nothing once warm. */
+ * nothing once warm.  A record of three or more sources is folded one tile
+ * of CS_TILE pixels at a time, as a balanced tree (cs__blend), so its
+ * scratch grows with the tree's depth, not with the record's pixels. */
+#define CS_TILE 1024
+struct cs_walk;
 struct cs_blend_scratch {
-	float *acc;     /* float32 accumulator, dense over the buffer */
-	size_t acc_cap; /* pixels */
-	float *tmp;     /* decode space for one chunk */
-	uint8_t *sat;   /* per chunk of a record: saturated under the opaque cut */
-	size_t sat_cap;
-	struct cs_runs ra, rb;
+	float *buf;           /* nbuf tiles of CS_TILE float32 RGBA pixels */
+	struct cs_run **runs; /* nbuf + 1 run lists of CS_TILE / 2 + 1 runs */
+	size_t nbuf;
+	float *tmp;             /* decode space for two chunks */
+	struct cs_walk *walks;  /* one per source */
+	size_t walk_cap;
 };
 CS_PRIVATE void cs__blend_scratch_free(struct cs_blend_scratch *s);
-/* Room for records of up to pixels pixels, touched once; false when out of
- * memory. */
-CS_PRIVATE bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t pixels);
+/* Room for records of up to `sources` sources, touched once; false when out
+ * of memory. */
+CS_PRIVATE bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t sources);
+/* Grows whenever the scratch does: an executor's count of allocations. */
+static inline size_t cs__blend_scratch_size(const struct cs_blend_scratch *s)
+{
+	return s->nbuf + s->walk_cap + (s->tmp != NULL);
+}
 
-/* Execute one blend record over [b, e): fold sources[0..k) front to back
- * ((s0 over s1) over s2 ...), skipping blank pixels of any source, in
- * float32, and round once into the storage format at out (a dense buffer
- * indexed by offset, which may be the data of a dense source: every source
- * is read before the first write to out).  The result's runs replace
- * nothing: they are appended to *out_runs.  Returns CS_ENOMEM or CS_OK. */
+/* Execute one blend record over [b, e): fold sources[0..k) (front to back)
+ * as a balanced tree in visibility order, adjacent pairs first, then pairs
+ * of pairs ((s0 over s1) over (s2 over s3), and an odd one out joins at the
+ * level it completes: five sources fold as ((s0 s1)(s2 s3)) s4), skipping
+ * blank pixels of any source, in float32, and round once into the storage
+ * format at out (a dense buffer indexed by offset, which may be the data of
+ * a dense source: every source is read before the first write to out).
+ * Two and three sources fold as a chain does.  The result per pixel does
+ * not depend on [b, e), so any split of a record gives the same bits.  The
+ * result's runs replace nothing: they are appended to *out_runs.  Returns
+ * CS_ENOMEM or CS_OK. */
 CS_PRIVATE enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size_t k, uint32_t b,
                          uint32_t e, uint8_t *out, struct cs_runs *out_runs, float opaque,
                          struct cs_blend_scratch *scratch, struct cs_blend_count *count);

@@ -42,7 +42,7 @@ static double blend_rate(enum cs_format fmt)
 	struct cs_runs out = {0};
 	const struct cs_run all = {0, (uint32_t)n};
 	double best = INFINITY;
-	if (a && b && o && f && cs__blend_scratch_reserve(&sc, n)) {
+	if (a && b && o && f && cs__blend_scratch_reserve(&sc, 2)) {
 		for (size_t i = 0; i < n; i++) {
 			const float al = (float)(i % 97) / 200.0f;
 			f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = al * 0.5f;
@@ -52,7 +52,7 @@ static double blend_rate(enum cs_format fmt)
 		cs__encode(fmt, b, f, n);
 		const struct cs_source src[2] = {{&all, 1, a, false}, {&all, 1, b, false}};
 		for (int rep = 0; rep < 7; rep++) {
-			struct cs_blend_count cnt;
+			struct cs_blend_count cnt = {0, 0};
 			out.n = 0;
 			const double t0 = MPI_Wtime();
 			if (cs__blend(fmt, src, 2, 0, (uint32_t)n, o, &out, 2.0f, &sc, &cnt) != CS_OK) {

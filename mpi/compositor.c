@@ -115,7 +115,7 @@ struct cs_mpi {
 	double t_load, t_gather;
 	int64_t allocations;
 	/* the scratch's capacities, to count the blends' growth */
-	size_t sc_caps[5];
+	size_t sc_caps[2];
 };
 
 struct cs_mpi_options cs_mpi_options_default(void)
@@ -381,8 +381,7 @@ static bool reserve(cs_mpi *c)
 				return false;
 	}
 	const size_t half = (size_t)(c->P + 1) / 2 + 1;
-	return cs__runs_reserve(&c->runs, half) && cs__blend_scratch_reserve(&c->scratch, (size_t)c->P) &&
-	       cs__runs_reserve(&c->scratch.ra, half) && cs__runs_reserve(&c->scratch.rb, half);
+	return cs__runs_reserve(&c->runs, half) && cs__blend_scratch_reserve(&c->scratch, c->max_src);
 }
 
 enum cs_status cs_mpi_create(MPI_Comm comm, const cs_schedule *s, const struct cs_mpi_options *options,
@@ -438,10 +437,8 @@ enum cs_status cs_mpi_create(MPI_Comm comm, const cs_schedule *s, const struct c
 		cs_mpi_free(c);
 		return st;
 	}
-	const size_t *caps[5] = {&c->scratch.acc_cap, &c->scratch.sat_cap, &c->scratch.ra.cap,
-	                         &c->scratch.rb.cap, &c->runs.cap};
-	for (int k = 0; k < 5; k++)
-		c->sc_caps[k] = *caps[k];
+	c->sc_caps[0] = cs__blend_scratch_size(&c->scratch);
+	c->sc_caps[1] = c->runs.cap;
 	*out = c;
 	return CS_OK;
 }
@@ -715,9 +712,8 @@ static int send_in_place(cs_mpi *c, const struct stage *t, const struct link *L,
 
 static void count_growth(cs_mpi *c)
 {
-	const size_t caps[5] = {c->scratch.acc_cap, c->scratch.sat_cap, c->scratch.ra.cap,
-	                        c->scratch.rb.cap, c->runs.cap};
-	for (int k = 0; k < 5; k++)
+	const size_t caps[2] = {cs__blend_scratch_size(&c->scratch), c->runs.cap};
+	for (int k = 0; k < 2; k++)
 		if (caps[k] != c->sc_caps[k]) {
 			c->allocations++;
 			c->sc_caps[k] = caps[k];

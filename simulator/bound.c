@@ -1,8 +1,8 @@
 /* The simulator's yardstick: the float64 reference a window's layers fold
  * into, front to back; the error of an image against it; and the bound of
- * docs/error-bound.md, from how deep the schedule nests "over" (D, the most
- * sources a blend record folds, less one, summed over stages) and the
- * storage format. */
+ * docs/error-bound.md, from how deep the schedule nests "over" (D: per stage
+ * the depth of its deepest record's tree, ceil(log2 sources), summed over
+ * stages) and the storage format. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,7 +21,12 @@ int64_t cs_schedule_over_depth(const cs_schedule *s)
 		uint32_t m = 1;
 		for (size_t i = 0; i < nb; i++)
 			m = b[i].nsources > m ? b[i].nsources : m;
-		d += m - 1;
+		/* a record of m sources folds as a balanced tree (kernel.h):
+		 * ceil(log2 m) joins deep */
+		int64_t depth = 0;
+		while (((uint64_t)1 << depth) < m)
+			depth++;
+		d += depth;
 	}
 	return d;
 }

@@ -856,7 +856,7 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 	}
 	if (!r->rank || !r->image || !m.hold || !m.hold_gen || !m.active ||
 	    !m.cand || !m.reads || !m.depth || !m.rank_stamp || !m.layer || !m.scratch || !meter_ok ||
-	    (m.opt.sequential && (!m.seq[0] || !m.seq[1])) || !cs__blend_scratch_reserve(&m.blend, W)) {
+	    (m.opt.sequential && (!m.seq[0] || !m.seq[1])) || !cs__blend_scratch_reserve(&m.blend, max_src)) {
 		st = cs__fail(err, CS_ENOMEM, "out of memory: %d ranks, %zu pixels a window", (int)m.n, W);
 		goto done;
 	}

@@ -191,18 +191,45 @@ static bool in_runs(const struct cs_runs *r, uint32_t x)
 	return false;
 }
 
+/* The fold of a record's sources j0..j0+k-1 at pixel x, as kernel.h defines
+ * it: the first p (the largest power of two below k) as a tree, over the
+ * rest as a tree; a source blank at x is absent (false), and every join is
+ * over_cut. */
+static bool tree_at(const uint8_t *const *stored, const struct cs_runs *runs, enum cs_format fmt,
+                    size_t j0, size_t k, uint32_t x, float opaque, float out[4])
+{
+	if (k == 1) {
+		if (!in_runs(&runs[j0], x))
+			return false;
+		cs__decode(fmt, out, stored[j0] + x * cs_format_bytes(fmt), 1);
+		return true;
+	}
+	size_t p = 1;
+	while (2 * p < k)
+		p *= 2;
+	float f[4], b[4];
+	const bool hf = tree_at(stored, runs, fmt, j0, p, x, opaque, f);
+	const bool hb = tree_at(stored, runs, fmt, j0 + p, k - p, x, opaque, b);
+	if (hf && hb)
+		cs__over_cut(out, f, b, 1, opaque);
+	else if (hf || hb)
+		memcpy(out, hf ? f : b, 4 * sizeof(float));
+	return hf || hb;
+}
+
 /* A blend record of k sources, some packed, one dense living in the output,
- * against the per-pixel left fold over the active sources. */
+ * against the per-pixel tree of the active sources; LEN spans two tiles. */
+enum { MAXK = 24 };
 static void check_blend(size_t k, enum cs_format fmt, float opaque)
 {
 	enum { LEN = 1300 }; /* several chunks of the opaque cut */
 	size_t bpp = cs_format_bytes(fmt);
-	struct cs_runs runs[8] = {0};
-	float *dense[8];
-	struct cs_source src[8];
-	struct cs_runs packed_runs[8] = {0};
-	struct cs_bytes packed[8] = {0};
-	uint8_t *stored[8];
+	struct cs_runs runs[MAXK] = {0};
+	float *dense[MAXK];
+	struct cs_source src[MAXK];
+	struct cs_runs packed_runs[MAXK] = {0};
+	struct cs_bytes packed[MAXK] = {0};
+	uint8_t *stored[MAXK];
 	size_t own = k / 2; /* this source lives in the output buffer */
 	for (size_t j = 0; j < k; j++) {
 		dense[j] = calloc(4 * LEN, sizeof(float));
@@ -217,26 +244,11 @@ static void check_blend(size_t k, enum cs_format fmt, float opaque)
 			src[j] = (struct cs_source){packed_runs[j].v, packed_runs[j].n, packed[j].v, true};
 		}
 	}
-	/* expected: the fold of decoded stored values over the active sources */
-	float expect[4 * LEN];
+	/* expected: the tree of decoded stored values over the active sources */
+	float expect[4 * LEN] = {0};
 	bool active[LEN] = {0};
-	for (uint32_t x = 10; x < LEN - 10; x++) {
-		float acc[4] = {0};
-		bool any = false;
-		for (size_t j = 0; j < k; j++) {
-			if (!in_runs(&runs[j], x))
-				continue;
-			float v[4];
-			cs__decode(fmt, v, stored[j] + x * bpp, 1);
-			if (any)
-				cs__over_cut(acc, acc, v, 1, opaque);
-			else
-				memcpy(acc, v, sizeof acc);
-			any = true;
-		}
-		active[x] = any;
-		memcpy(expect + 4 * x, acc, sizeof acc);
-	}
+	for (uint32_t x = 10; x < LEN - 10; x++)
+		active[x] = tree_at((const uint8_t *const *)stored, runs, fmt, 0, k, x, opaque, expect + 4 * x);
 	struct cs_runs out = {0};
 	struct cs_blend_scratch sc = {0};
 	struct cs_blend_count cnt = {0, 0};
@@ -252,6 +264,41 @@ static void check_blend(size_t k, enum cs_format fmt, float opaque)
 		cs__encode(fmt, want, expect + 4 * x, 1);
 		REQUIRE(memcmp(outbuf + x * bpp, want, bpp) == 0, "k=%zu %s opaque %g x=%u differs", k,
 		        cs_format_name(fmt), (double)opaque, x);
+	}
+	/* without the cut, every active source's pixel enters once and each
+	 * pixel costs its active sources less one over operations, as a chain
+	 * would */
+	if (opaque > 1.0f) {
+		int64_t in = 0, ops = 0;
+		for (uint32_t x = 10; x < LEN - 10; x++) {
+			int64_t here = 0;
+			for (size_t j = 0; j < k; j++)
+				here += in_runs(&runs[j], x);
+			in += here;
+			ops += here ? here - 1 : 0;
+		}
+		REQUIRE(cnt.in_pixels == in && cnt.over_ops == ops, "k=%zu: %lld in, %lld ops; want %lld, %lld",
+		        k, (long long)cnt.in_pixels, (long long)cnt.over_ops, (long long)in, (long long)ops);
+	}
+	/* a record split anywhere (as the simulator's windows split it) gives
+	 * the same bits: the tree's shape is k's alone, not the range's */
+	{
+		uint8_t *whole = malloc(LEN * bpp), *parts = malloc(LEN * bpp);
+		memcpy(whole, outbuf, LEN * bpp);
+		memcpy(outbuf, saved, LEN * bpp);
+		struct cs_runs o3 = {0};
+		struct cs_blend_count c3 = {0, 0};
+		const uint32_t cut = 10 + (uint32_t)(next() % (LEN - 20));
+		ck_assert_int_eq(cs__blend(fmt, src, k, 10, cut, outbuf, &o3, opaque, &sc, &c3), CS_OK);
+		ck_assert_int_eq(cs__blend(fmt, src, k, cut, LEN - 10, outbuf, &o3, opaque, &sc, &c3), CS_OK);
+		memcpy(parts, outbuf, LEN * bpp);
+		for (uint32_t x = 10; x < LEN - 10; x++)
+			REQUIRE(!active[x] || memcmp(whole + x * bpp, parts + x * bpp, bpp) == 0,
+			        "k=%zu split at %u: pixel %u differs", k, cut, x);
+		memcpy(outbuf, whole, LEN * bpp);
+		free(whole);
+		free(parts);
+		cs__runs_free(&o3);
 	}
 	/* the cut saves work on records of three or more sources */
 	if (k >= 3 && opaque < 0.75f) {
@@ -287,11 +334,12 @@ START_TEST(blend_matches_the_per_pixel_fold)
 	/* the opaque cut skips whole saturated chunks: the same bits as the
 	 * per-pixel cut */
 	static const float opaque[] = {2.0f, 0.9f, 0.3f};
+	static const size_t ks[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 12, 13, 16, 17, 23, 24};
 	for (int rep = 0; rep < 10; rep++)
-		for (size_t k = 1; k <= 8; k++)
+		for (size_t i = 0; i < sizeof ks / sizeof *ks; i++)
 			for (int f = 0; f < 3; f++)
 				for (int o = 0; o < 3; o++)
-					check_blend(k, fmts[f], opaque[o]);
+					check_blend(ks[i], fmts[f], opaque[o]);
 }
 END_TEST
 

@@ -144,9 +144,35 @@ START_TEST(shared_association_order_gives_shared_bits)
 }
 END_TEST
 
-/* Direct send folds every layer of a piece in one record, front to back:
- * sequential float32 compositing, which the test does itself. */
-START_TEST(direct_send_is_sequential_front_to_back)
+/* The tree of kernel.h over layers[i0 .. i0 + k) at one pixel: the first p
+ * (the largest power of two below k) over the rest, blank layers absent. */
+static bool tree_pixel(const float *const *layers, int32_t i0, int32_t k, int64_t x, float out[4])
+{
+	if (k == 1) {
+		const float *p = layers[i0] + 4 * x;
+		if (p[3] == 0 && p[0] == 0 && p[1] == 0 && p[2] == 0)
+			return false;
+		memcpy(out, p, 4 * sizeof *out);
+		return true;
+	}
+	int32_t h = 1;
+	while (2 * h < k)
+		h *= 2;
+	float f[4], b[4];
+	const bool hf = tree_pixel(layers, i0, h, x, f), hb = tree_pixel(layers, i0 + h, k - h, x, b);
+	if (hf && hb) {
+		const float t = 1.0f - f[3];
+		for (int c = 0; c < 4; c++)
+			out[c] = f[c] + t * b[c];
+	} else if (hf || hb) {
+		memcpy(out, hf ? f : b, 4 * sizeof *out);
+	}
+	return hf || hb;
+}
+
+/* Direct send folds every layer of a piece in one record, as a balanced
+ * tree in visibility order, which the test builds itself, pixel by pixel. */
+START_TEST(direct_send_is_the_pairwise_tree)
 {
 	for (int32_t n = 1; n <= 40; n += 3) {
 		/* i -> 7i mod n is a permutation when 7 does not divide n */
@@ -157,26 +183,42 @@ START_TEST(direct_send_is_sequential_front_to_back)
 		cs_layers *l = scene("mixed", s, 1.0);
 		cs_sim_result *r = sim(s, l, NULL);
 		int64_t P = cs_schedule_pixels(s);
-		float *acc = calloc((size_t)P * 4, sizeof *acc), *layer = malloc((size_t)P * 16);
+		float *want = calloc((size_t)P * 4, sizeof *want);
+		float **layers = malloc((size_t)n * sizeof *layers);
 		struct cs_err err;
 		for (int32_t i = 0; i < n; i++) {
-			ck_assert_int_eq(cs_layers_read(l, order[i], 0, P, layer, &err), CS_OK);
-			for (int64_t x = 0; x < P; x++) {
-				float *q = acc + 4 * x, *p = layer + 4 * x;
-				if (p[3] == 0 && p[0] == 0 && p[1] == 0 && p[2] == 0)
-					continue;
-				float t = 1.0f - q[3];
-				for (int c = 0; c < 4; c++)
-					q[c] = q[c] + t * p[c];
-			}
+			layers[i] = malloc((size_t)P * 16);
+			ck_assert_int_eq(cs_layers_read(l, order[i], 0, P, layers[i], &err), CS_OK);
 		}
-		REQUIRE(memcmp(acc, cs_sim_image(r), (size_t)P * 16) == 0, "N=%d differs", (int)n);
-		free(acc);
-		free(layer);
+		for (int64_t x = 0; x < P; x++)
+			tree_pixel((const float *const *)layers, 0, n, x, want + 4 * x);
+		REQUIRE(memcmp(want, cs_sim_image(r), (size_t)P * 16) == 0, "N=%d differs", (int)n);
+		for (int32_t i = 0; i < n; i++)
+			free(layers[i]);
+		free(layers);
+		free(want);
 		free(order);
 		cs_sim_result_free(r);
 		cs_layers_free(l);
 		cs_schedule_free(s);
+	}
+}
+END_TEST
+
+/* At N = 2^m direct send's tree is binary swap's (pairs of neighbours in
+ * visibility order, then pairs of pairs): the same bits in float32. */
+START_TEST(direct_send_is_binary_swap_at_powers_of_two)
+{
+	for (int32_t n = 2; n <= 128; n *= 2) {
+		cs_schedule *d = plan_ok("direct-send", n, 40, 24), *b = plan_ok("binary-swap", n, 40, 24);
+		cs_layers *l = scene("mixed", d, 1.0);
+		cs_sim_result *rd = sim(d, l, NULL), *rb = sim(b, l, NULL);
+		REQUIRE(memcmp(cs_sim_image(rd), cs_sim_image(rb), image_bytes(d)) == 0, "N=%d differs", (int)n);
+		cs_sim_result_free(rd);
+		cs_sim_result_free(rb);
+		cs_layers_free(l);
+		cs_schedule_free(d);
+		cs_schedule_free(b);
 	}
 }
 END_TEST
@@ -295,28 +337,34 @@ START_TEST(formats_stay_within_their_bound)
 }
 END_TEST
 
-/* 1024 layers of the stress scenes, the deepest trees: within the bound,
- * and the tree's error is no worse than sequential compositing's. */
+/* 1024 layers of the stress scenes, the deepest records: within the bound
+ * (D = 10 for both: direct send's record of 1024 sources is a tree of
+ * depth 10), and direct send's error at most 1.5 times 2-3 swap's (issue
+ * 29's goal; a front-to-back chain, as direct send folded before, was 12
+ * times 2-3 swap's on thin). */
 START_TEST(stress_scenes_at_1024)
 {
 	static const char *scenes[] = {"thin", "opaque", "denormal", "mixed"};
 	static const char *algs[] = {"2-3-swap", "direct-send"};
-	for (size_t i = 0; i < 4; i++)
+	for (size_t i = 0; i < 4; i++) {
+		double err[2] = {0, 0};
 		for (size_t a = 0; a < 2; a++) {
 			cs_schedule *s = plan_ok(algs[a], 1024, 16, 8);
+			ck_assert_int_eq(cs_schedule_over_depth(s), 10);
 			cs_layers *l = scene(scenes[i], s, 1.0);
 			struct cs_sim_options o = cs_sim_options_default();
 			o.sequential = true;
 			cs_sim_result *r = sim(s, l, &o);
 			check_bound(s, r);
-			const struct cs_sim_error *f2b = cs_sim_error_of(r, CS_SIM_SEQUENTIAL_F2B);
-			ck_assert_ptr_nonnull(f2b);
-			if (a == 1) /* direct send is the sequential fold */
-				ck_assert_double_eq(cs_sim_error_of(r, CS_SIM_SCHEDULE)->max_abs, f2b->max_abs);
+			ck_assert_ptr_nonnull(cs_sim_error_of(r, CS_SIM_SEQUENTIAL_F2B));
+			err[a] = cs_sim_error_of(r, CS_SIM_SCHEDULE)->max_abs;
 			cs_sim_result_free(r);
 			cs_layers_free(l);
 			cs_schedule_free(s);
 		}
+		REQUIRE(err[1] <= 1.5 * err[0], "%s: direct send's error %g, 2-3 swap's %g", scenes[i],
+		        err[1], err[0]);
+	}
 }
 END_TEST
 
@@ -357,7 +405,9 @@ START_TEST(thresholds_trade_bounded_error_for_traffic)
 	cs_sim_result_free(cut);
 	cs_layers_free(l);
 	cs_schedule_free(s);
-	/* direct send folds all N layers in one record: the cut skips most */
+	/* direct send folds all N layers in one record: the cut skips most
+	 * (where a subtree of the record's tree saturates a chunk, the sources
+	 * after it are not read: 16 of 64 here, the chain it replaced read 13) */
 	s = plan_ok("direct-send", 64, 64, 64);
 	l = scene("full", s, 1.0);
 	exact = sim(s, l, NULL);
@@ -365,7 +415,7 @@ START_TEST(thresholds_trade_bounded_error_for_traffic)
 	cut = sim(s, l, &o);
 	oe = cs_sim_stage_stats(exact, 1)->over_ops;
 	oc = cs_sim_stage_stats(cut, 1)->over_ops;
-	ck_assert_msg(oc * 4 < oe, "direct send: %lld over ops with the cut, %lld without",
+	ck_assert_msg(oc * 3 < oe, "direct send: %lld over ops with the cut, %lld without",
 	              (long long)oc, (long long)oe);
 	ck_assert_double_le(cs_sim_error_of(cut, CS_SIM_SCHEDULE)->max_abs, 1e-3 + cs_sim_bound(exact));
 	cs_sim_result_free(exact);
@@ -429,7 +479,8 @@ int main(int argc, char **argv)
 	} else {
 		tcase_add_test(tc, runs_are_bit_identical);
 		tcase_add_test(tc, shared_association_order_gives_shared_bits);
-		tcase_add_test(tc, direct_send_is_sequential_front_to_back);
+		tcase_add_test(tc, direct_send_is_the_pairwise_tree);
+	tcase_add_test(tc, direct_send_is_binary_swap_at_powers_of_two);
 		tcase_add_test(tc, sparse_equals_dense);
 		tcase_add_test(tc, bricks_composite_to_the_whole_volume);
 		tcase_add_test(tc, formats_stay_within_their_bound);

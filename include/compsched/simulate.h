@@ -209,9 +209,10 @@ CS_API int64_t cs_sim_windows(const cs_sim_result *r);  /* number of windows */
 CS_API double cs_sim_time_total(const cs_sim_result *r); /* compositing, all stages */
 CS_API double cs_sim_time_reference(const cs_sim_result *r); /* reading + reference */
 
-/* Over-operation depth of a schedule: the sum over stages of the largest
- * (sources - 1) of any blend record, the most over operations a pixel's
- * value can pass through (the D of the bound). */
+/* Over-operation depth of a schedule: the sum over stages of the deepest
+ * blend record's tree, ceil(log2 sources) (a record folds its sources as a
+ * balanced tree), the most over operations a pixel's value can pass
+ * through (the D of the bound). */
 CS_API int64_t cs_schedule_over_depth(const cs_schedule *s);
 
 #ifdef __cplusplus
