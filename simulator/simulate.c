@@ -745,8 +745,9 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 	}
 
 	/* Windows.  A window's buffers are its pixels' (the layer as read, the
-	 * reference, the blend accumulator, the output scratch, the sequential
-	 * composites) and its active pixels' (held twice, as a stage reads and
+	 * reference, the output scratch, the sequential composites; a blend's
+	 * scratch is a few tiles, whatever the window) and its active pixels'
+	 * (held twice, as a stage reads and
 	 * writes, and once on the wire).  With the footprints known, windows
 	 * are bands of whole rows as large as the budget allows for the pixels
 	 * the footprints may hold (an upper bound: a footprint is a bounding
@@ -758,7 +759,7 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 	 * window's buffers then stay in cache between stages.  --window fixes
 	 * the size (any window gives the same bits). */
 	const int64_t budget = m.opt.memory_budget ? m.opt.memory_budget : (int64_t)64 << 20;
-	const int64_t fixed = 16 + 40 + 16 + (int64_t)m.bpp + (m.opt.sequential ? 32 : 0);
+	const int64_t fixed = 16 + 40 + (int64_t)m.bpp + (m.opt.sequential ? 32 : 0);
 	const int64_t per_active = 2 * (int64_t)m.bpp + 8;
 	/* A window's active pixels: few enough that its pools stay in a core's
 	 * cache between stages (1 MiB of them), unless the records walked
