@@ -166,6 +166,9 @@ int cmd_time(int argc, char **argv)
 	if ((rc = open_platform(&pa, &p)))
 		goto out;
 	cs_schedule *s = NULL;
+	/* declared before the first goto done, which frees them */
+	cs_timing *free_run = NULL, *lock = NULL;
+	cs_cost *cost = NULL;
 	if (!force && optind == argc && algorithm && strcmp(algorithm, "auto") != 0) {
 		/* too many messages to time: said before planning what may not fit */
 		int32_t n;
@@ -201,8 +204,6 @@ int cmd_time(int argc, char **argv)
 			goto done;
 		}
 	}
-	cs_timing *free_run = NULL, *lock = NULL;
-	cs_cost *cost = NULL;
 	struct cs_time_options fo = to, lo = to;
 	fo.lockstep = false;
 	lo.lockstep = true;
