@@ -457,19 +457,18 @@ void cs__blend_scratch_free(struct cs_blend_scratch *s)
 	free(s->runs);
 	free(s->tmp);
 	free(s->walks);
+	free(s->live);
 	*s = (struct cs_blend_scratch){0};
 }
 
-/* The tiles a tree fold of k sources holds at once: one per level of the
- * stack (at most floor(log2 k) + 1 partial results) and one more for a
- * pair of leaves being joined. */
+/* The tiles a tree fold of k sources holds at once: a front operand held
+ * at each level of the tree while the back one is folded (ceil(log2 k)),
+ * and one more for a pair of leaves being joined. */
 static size_t tiles_for(size_t k)
 {
-	size_t d = 1;
-	while (k > 1) {
-		k >>= 1;
+	size_t d = 0;
+	while (((size_t)1 << d) < k)
 		d++;
-	}
 	return d + 1;
 }
 
@@ -485,9 +484,13 @@ bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t sources)
 		return true;
 	if (s->walk_cap < sources) {
 		void *w = realloc(s->walks, sources * sizeof *s->walks);
-		if (!w)
+		if (w)
+			s->walks = w;
+		void *l = realloc(s->live, sources * sizeof *s->live);
+		if (l)
+			s->live = l;
+		if (!w || !l)
 			return false;
-		s->walks = w;
 		s->walk_cap = sources;
 	}
 	const size_t nb = tiles_for(sources);
@@ -517,22 +520,23 @@ bool cs__blend_scratch_reserve(struct cs_blend_scratch *s, size_t sources)
 
 /* ---- the tree fold of three or more sources ---------------------------
  *
- * A record's range is folded one tile of CS_TILE pixels at a time.  Inside
- * a tile the sources are pushed in visibility order on a stack of partial
- * results, and a new one joins the stack's top while both stand at the
- * same level, as in pairwise summation: the tree is that of adjacent pairs,
- * then pairs of pairs, whatever lies in the tile, so its shape is fixed by
- * k alone and every split of the record gives the same bits.  A blank
- * pixel is the identity of over on both sides (the file's opening note),
- * so joining across the blanks of one operand is the same tree collapsed.
- * Leaves are read where they lie (a message or the rank's own buffer);
- * a join writes into the float32 tile of one operand (the one with more
+ * A record's range is folded one tile of at most CS_TILE pixels at a
+ * time, a tile starting where some source next holds a pixel (so blank
+ * stretches cost nothing).  Inside a tile, only the sources holding pixels
+ * there (the live ones) are visited, down the tree kernel.h defines: the
+ * first p of a span of sources (p the largest power of two below its
+ * length) over the rest, a span with one live source being that source.
+ * The tree's shape is k's alone and a blank pixel is the identity of over
+ * on both sides (the file's opening note), so skipping blank sources,
+ * blank stretches or a tile's choice of start changes no bit: every split
+ * of a record gives the same bits, as the simulator's windows need.
+ * Leaves are read where they lie (a message or the rank's own buffer); a
+ * join writes into the float32 tile of one operand (the one with more
  * pixels, so that what is copied is the smaller side) or, for two leaves,
  * into a free one. */
 
 struct node {
-	int32_t buf;    /* tile buffer, or -1: a leaf */
-	uint32_t level; /* joins above the leaves */
+	int32_t buf;    /* tile buffer; -1: a leaf; -2: nothing (no live source) */
 	uint32_t n;     /* buffer nodes: runs in runs[buf]; leaves: the source, whose
 	                 * walk stands at its first run in the tile */
 	int64_t active; /* buffer nodes: pixels in those runs */
@@ -547,6 +551,10 @@ struct fold {
 	struct cs_blend_count *cnt;
 	int32_t free_buf[64];
 	int nfree;
+	/* the opaque cut: chunks of the tile past which no source matters */
+	uint8_t done[CS_TILE / CHUNK];
+	size_t ndone, nchunks;
+	size_t nlive, next_leaf; /* live sources; the next leaf the fold reaches */
 };
 
 /* One operand walked along the tile. */
@@ -576,10 +584,13 @@ static inline void cursor_start(struct cursor *c, const struct node *n, const st
 {
 	c->n = n;
 	c->i = 0;
-	if (n->buf >= 0)
+	if (n->buf >= 0) {
 		c->r = F->sc->runs[n->buf];
-	else
+		c->w = (struct cs_walk){0};
+	} else {
+		c->r = NULL;
 		c->w = F->sc->walks[n->n];
+	}
 	cursor_load(c, F);
 }
 
@@ -596,12 +607,9 @@ static inline void cursor_next(struct cursor *c, const struct fold *F)
 	cursor_load(c, F);
 }
 
-static inline bool node_empty(const struct node *n, const struct fold *F)
+static inline bool node_empty(const struct node *n)
 {
-	if (n->buf >= 0)
-		return false;
-	const struct cs_walk *w = &F->sc->walks[n->n];
-	return w->rb == UINT32_MAX || w->rb >= F->t1;
+	return n->buf == -2;
 }
 
 /* Pixel x of a tile buffer. */
@@ -664,26 +672,26 @@ static inline bool covers(const struct fold *F, const struct node *n)
 		const struct cs_run *r = F->sc->runs[n->buf];
 		return n->n == 1 && r[0].b == F->t0 && r[0].e == F->t1;
 	}
+	if (n->buf == -2)
+		return false;
 	const struct cs_walk *w = &F->sc->walks[n->n];
 	return w->rb != UINT32_MAX && w->rb <= F->t0 && w->re >= F->t1;
 }
 
-/* *front = *front over *back, within the tile. */
-static void join(struct fold *F, struct node *front, const struct node *back)
+/* front over back, within the tile.  Nodes pass by value: one written
+ * through a pointer and read back at once stalled every load on its store
+ * (store-to-load forwarding fails on a part of a 16-byte store here, AMD
+ * EPYC: a record of 1024 four-pixel sources took 1.6 times as long). */
+static struct node join(struct fold *F, const struct node fr, const struct node bk)
 {
-	const uint32_t level = front->level + 1;
+	const struct node *front = &fr, *back = &bk;
 	const bool dense = covers(F, front) && covers(F, back);
 	if (dense)
 		goto joined;
-	if (node_empty(back, F)) {
-		front->level = level;
-		return;
-	}
-	if (node_empty(front, F)) {
-		*front = *back;
-		front->level = level;
-		return;
-	}
+	if (node_empty(back))
+		return fr;
+	if (node_empty(front))
+		return bk;
 joined:;
 	int32_t dst;
 	if (front->buf >= 0 && back->buf >= 0)
@@ -724,8 +732,7 @@ joined:;
 			F->free_buf[F->nfree++] = front->buf;
 		if (back->buf >= 0 && back->buf != dst)
 			F->free_buf[F->nfree++] = back->buf;
-		*front = (struct node){.buf = dst, .level = level, .n = 1, .active = len};
-		return;
+		return (struct node){.buf = dst, .n = 1, .active = len};
 	}
 	struct cs_run *out = sc->runs[sc->nbuf];
 	size_t nr = 0;
@@ -776,17 +783,19 @@ joined:;
 		F->free_buf[F->nfree++] = front->buf;
 	if (back->buf >= 0 && back->buf != dst)
 		F->free_buf[F->nfree++] = back->buf;
-	*front = (struct node){.buf = dst, .level = level, .n = (uint32_t)nr, .active = active};
+	return (struct node){.buf = dst, .n = (uint32_t)nr, .active = active};
 }
 
 /* Marks the chunks of the tile (CHUNK pixels from its start) where n holds
  * every pixel, each with alpha at least the opaque cut: there over_cut
  * keeps n, bit for bit, whatever lies behind, so no source after n matters
  * to them (nor does n's place in the tree: a join with n in front returns
- * n there, and one with n behind reads nothing after it).  Returns how many
- * became marked. */
-static size_t saturate(const struct fold *F, const struct node *n, uint8_t *done)
+ * n there, and one with n behind reads nothing after it). */
+static void saturate(struct fold *F, const struct node *n)
 {
+	if (node_empty(n))
+		return;
+	uint8_t *done = F->done;
 	size_t added = 0;
 	struct cursor c;
 	cursor_start(&c, n, F);
@@ -810,13 +819,13 @@ static size_t saturate(const struct fold *F, const struct node *n, uint8_t *done
 			added++;
 		}
 	}
-	return added;
+	F->ndone += added;
 }
 
 /* The tile's result into out (stored) and out_runs. */
 static enum cs_status emit(struct fold *F, const struct node *n, uint8_t *out, struct cs_runs *out_runs)
 {
-	if (node_empty(n, F))
+	if (node_empty(n))
 		return CS_OK;
 	struct cursor c;
 	cursor_start(&c, n, F);
@@ -836,6 +845,56 @@ static enum cs_status emit(struct fold *F, const struct node *n, uint8_t *out, s
 	return CS_OK;
 }
 
+/* The tree over the sources [j0, j0 + len), of which live[lo, hi) hold
+ * pixels in the tile. */
+static struct node fold_span(struct fold *F, size_t j0, size_t len, size_t lo, size_t hi)
+{
+	const uint32_t *live = F->sc->live;
+	struct node r = {.buf = -2, .n = 0, .active = 0};
+	if (lo == hi || (F->nchunks && F->ndone == F->nchunks))
+		return r; /* nothing here, or nothing after a saturated node matters */
+	if (hi - lo == 1) {
+		r = (struct node){.buf = -1, .n = live[lo], .active = 0};
+		/* The leaves of a large record lie in as many messages, each a
+		 * cache miss of its own (a direct-send record at N = 1024 reads
+		 * 1024 of them for a few pixels each); asking for the first two
+		 * lines of the leaf four ahead took the blends of `simulate -a
+		 * direct-send -n 1024 -p 64x64 --scene thin` from 0.184 s to
+		 * 0.116 s here. */
+		if (F->next_leaf + 4 < F->nlive) {
+			const struct cs_walk *w = &F->sc->walks[live[F->next_leaf + 4]];
+			const uint8_t *p = walk_at(w, w->rb > F->t0 ? w->rb : F->t0, F->bpp);
+			__builtin_prefetch(p);
+			__builtin_prefetch(p + 64);
+		}
+		F->next_leaf++;
+	} else {
+		size_t p = 1;
+		while (2 * p < len)
+			p *= 2;
+		/* the first live source of the back span: at once where every
+		 * source of the span is live (dense tiles), else by bisection */
+		size_t mid = lo + p;
+		if (hi - lo != len) {
+			size_t l = lo, h = hi;
+			while (l < h) {
+				const size_t m = l + (h - l) / 2;
+				if (live[m] < j0 + p)
+					l = m + 1;
+				else
+					h = m;
+			}
+			mid = l;
+		}
+		r = fold_span(F, j0, p, lo, mid);
+		const struct node back = fold_span(F, j0 + p, len - p, mid, hi);
+		r = join(F, r, back);
+	}
+	if (F->nchunks)
+		saturate(F, &r);
+	return r;
+}
+
 static enum cs_status tree_fold(enum cs_format f, const struct cs_source *sources, size_t k,
                                 uint32_t b, uint32_t e, uint8_t *out, struct cs_runs *out_runs,
                                 float opaque, struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
@@ -846,47 +905,34 @@ static enum cs_status tree_fold(enum cs_format f, const struct cs_source *source
 	                 .sc = sc, .cnt = cnt};
 	for (size_t j = 0; j < k; j++)
 		walk_start(&sc->walks[j], &sources[j], b, e);
-	struct node stack[66]; /* floor(log2 k) + 2 at most */
 	for (uint32_t t0 = b, t1; t0 < e; t0 = t1) {
-		t1 = e - t0 > CS_TILE ? t0 + CS_TILE : e;
-		F.t0 = t0;
-		F.t1 = t1;
-		F.nfree = 0;
-		for (size_t i = sc->nbuf; i-- > 0;)
-			F.free_buf[F.nfree++] = (int32_t)i;
-		size_t sp = 0, ndone = 0;
-		const size_t nchunks = (t1 - t0 + CHUNK - 1) / CHUNK;
-		uint8_t done[CS_TILE / CHUNK] = {0};
+		/* the tile starts at the next pixel any source holds */
+		uint32_t first = UINT32_MAX;
 		for (size_t j = 0; j < k; j++) {
 			struct cs_walk *w = &sc->walks[j];
 			while (w->re <= t0)
 				walk_next(w, b, e);
-			/* The leaves of a large record lie in as many messages, each
-			 * a cache miss of its own (a direct-send record at N = 1024
-			 * reads 1024 of them for a few pixels each); asking for the
-			 * first two lines of the leaf four ahead took the blends of
-			 * `simulate -a direct-send -n 1024 -p 64x64 --scene thin`
-			 * from 0.184 s to 0.116 s here. */
-			if (j + 4 < k) {
-				const struct cs_walk *pw = &sc->walks[j + 4];
-				if (pw->rb != UINT32_MAX && pw->rb < t1 && pw->re > t0) {
-					const uint8_t *p = walk_at(pw, pw->rb > t0 ? pw->rb : t0, F.bpp);
-					__builtin_prefetch(p);
-					__builtin_prefetch(p + 64);
-				}
-			}
-			/* joined in place: a node copied just after join() wrote it
-			 * stalls its loads on those stores (a record of 1024
-			 * four-pixel sources took 1.4 times as long) */
-			stack[sp++] = (struct node){.buf = -1, .level = 0, .n = (uint32_t)j, .active = 0};
-			for (; sp > 1 && stack[sp - 2].level == stack[sp - 1].level; sp--)
-				join(&F, &stack[sp - 2], &stack[sp - 1]);
-			if (opaque < 1.0f && (ndone += saturate(&F, &stack[sp - 1], done)) == nchunks)
-				break;
+			first = w->rb < first ? w->rb : first;
 		}
-		for (; sp > 1; sp--)
-			join(&F, &stack[sp - 2], &stack[sp - 1]);
-		if (sp && emit(&F, &stack[0], out, out_runs) != CS_OK)
+		if (first == UINT32_MAX)
+			break;
+		t0 = first > t0 ? first : t0;
+		t1 = e - t0 > CS_TILE ? t0 + CS_TILE : e;
+		F.t0 = t0;
+		F.t1 = t1;
+		F.nlive = 0;
+		for (size_t j = 0; j < k; j++)
+			if (sc->walks[j].rb < t1)
+				sc->live[F.nlive++] = (uint32_t)j;
+		F.next_leaf = 0;
+		F.nfree = 0;
+		for (size_t i = sc->nbuf; i-- > 0;)
+			F.free_buf[F.nfree++] = (int32_t)i;
+		F.ndone = 0;
+		F.nchunks = opaque < 1.0f ? (t1 - t0 + CHUNK - 1) / CHUNK : 0;
+		memset(F.done, 0, sizeof F.done);
+		const struct node r = fold_span(&F, 0, k, 0, F.nlive);
+		if (emit(&F, &r, out, out_runs) != CS_OK)
 			return CS_ENOMEM;
 	}
 	return CS_OK;

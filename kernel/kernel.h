@@ -140,6 +140,7 @@ struct cs_blend_scratch {
 	size_t nbuf;
 	float *tmp;             /* decode space for two chunks */
 	struct cs_walk *walks;  /* one per source */
+	uint32_t *live;         /* the sources holding pixels in a tile */
 	size_t walk_cap;
 };
 CS_PRIVATE void cs__blend_scratch_free(struct cs_blend_scratch *s);
