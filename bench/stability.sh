@@ -2,7 +2,8 @@
 # Numerical stability of compositing orders (docs/stability.md): for each
 # stress scene and N, the float32 error against the float64 reference of
 # the tree orders (2-3 swap, binary swap, reduced binary swap), direct send
-# (one record: sequential front to back) and sequential back to front.
+# (one record of N sources, folded as a balanced tree) and float32
+# sequential compositing, front to back and back to front.
 # Writes bench/results/stability.tsv and a gnuplot plot of max error vs N.
 # Usage: bench/stability.sh [BUILD_DIR]   (default build-bench)
 set -euo pipefail
@@ -31,6 +32,8 @@ for scene in full thin opaque denormal mixed; do
 			d=$(printf '%s\n' "$text" | sed -n 's/^bound: D = \([0-9]*\).*/\1/p')
 			printf '%s\t%s\t%s\t%s\t%s\n' "$scene" "$n" "$a" "$d" "$(printf '%s\n' "$text" | field schedule)" >>"$tsv"
 			if [ "$a" = direct-send ]; then
+				printf '%s\t%s\t%s\t%s\t%s\n' "$scene" "$n" "sequential-f2b" "$((n - 1))" \
+					"$(printf '%s\n' "$text" | field 'sequential front-to-back')" >>"$tsv"
 				printf '%s\t%s\t%s\t%s\t%s\n' "$scene" "$n" "sequential-b2f" "$((n - 1))" \
 					"$(printf '%s\n' "$text" | field 'sequential back-to-front')" >>"$tsv"
 			fi
@@ -39,13 +42,14 @@ for scene in full thin opaque denormal mixed; do
 done
 
 echo
-echo "| scene | N | 2-3 swap | reduced binary swap | binary swap | direct send = sequential f2b | sequential b2f |"
-echo "|---|---|---|---|---|---|---|"
+echo "| scene | N | 2-3 swap | reduced binary swap | binary swap | direct send | sequential f2b | sequential b2f |"
+echo "|---|---|---|---|---|---|---|---|"
 awk -F'\t' 'NR > 1 { k = $1 SUBSEP $2; v[k, $3] = $5; if (!(k in seen)) { seen[k] = 1; keys[++nk] = k } }
 	END { for (i = 1; i <= nk; i++) { split(keys[i], p, SUBSEP);
 		b = v[keys[i], "binary-swap"]; if (b == "") b = "-";
-		printf "| %s | %s | %s | %s | %s | %s | %s |\n", p[1], p[2], v[keys[i], "2-3-swap"],
-			v[keys[i], "reduced-binary-swap"], b, v[keys[i], "direct-send"], v[keys[i], "sequential-b2f"] } }' "$tsv"
+		printf "| %s | %s | %s | %s | %s | %s | %s | %s |\n", p[1], p[2], v[keys[i], "2-3-swap"],
+			v[keys[i], "reduced-binary-swap"], b, v[keys[i], "direct-send"], v[keys[i], "sequential-f2b"],
+			v[keys[i], "sequential-b2f"] } }' "$tsv"
 
 if command -v gnuplot >/dev/null; then
 	for term in "pngcairo size 1000,600" "svg size 1000,600"; do
@@ -62,7 +66,7 @@ set key top left
 set datafile separator "\t"
 do for [sc in "thin full"] {
   set title sc
-  plot for [o in "2-3-swap reduced-binary-swap direct-send sequential-b2f"] \
+  plot for [o in "2-3-swap reduced-binary-swap direct-send sequential-f2b sequential-b2f"] \
     "$tsv" using (strcol(1) eq sc && strcol(3) eq o ? \$2 : NaN):(\$5 > 0 ? \$5 : 1e-12) \
     with points pointsize 1.5 title o
 }

@@ -681,7 +681,7 @@ static inline bool covers(const struct fold *F, const struct node *n)
 /* front over back, within the tile.  Nodes pass by value: one written
  * through a pointer and read back at once stalled every load on its store
  * (store-to-load forwarding fails on a part of a 16-byte store here, AMD
- * EPYC: a record of 1024 four-pixel sources took 1.6 times as long). */
+ * EPYC: a record of 1024 four-pixel sources took 1.3 times as long). */
 static struct node join(struct fold *F, const struct node fr, const struct node bk)
 {
 	const struct node *front = &fr, *back = &bk;

@@ -338,19 +338,21 @@ START_TEST(formats_stay_within_their_bound)
 END_TEST
 
 /* 1024 layers of the stress scenes, the deepest records: within the bound
- * (D = 10 for both: direct send's record of 1024 sources is a tree of
- * depth 10), and direct send's error at most 1.5 times 2-3 swap's (issue
- * 29's goal; a front-to-back chain, as direct send folded before, was 12
- * times 2-3 swap's on thin). */
+ * (D = 10 for 2-3 swap and direct send: its record of 1024 sources is a
+ * tree of depth 10), and the errors of direct send and radix-k, whose
+ * records fold many sources, at most 1.5 times 2-3 swap's (issue 29's
+ * goal; a front-to-back chain, as direct send folded before, was 12 times
+ * 2-3 swap's on thin). */
 START_TEST(stress_scenes_at_1024)
 {
 	static const char *scenes[] = {"thin", "opaque", "denormal", "mixed"};
-	static const char *algs[] = {"2-3-swap", "direct-send"};
+	static const char *algs[] = {"2-3-swap", "direct-send", "radix-k", "234-swap", "tree"};
 	for (size_t i = 0; i < 4; i++) {
-		double err[2] = {0, 0};
-		for (size_t a = 0; a < 2; a++) {
+		double err[5] = {0};
+		for (size_t a = 0; a < 5; a++) {
 			cs_schedule *s = plan_ok(algs[a], 1024, 16, 8);
-			ck_assert_int_eq(cs_schedule_over_depth(s), 10);
+			if (a < 2)
+				ck_assert_int_eq(cs_schedule_over_depth(s), 10);
 			cs_layers *l = scene(scenes[i], s, 1.0);
 			struct cs_sim_options o = cs_sim_options_default();
 			o.sequential = true;
@@ -362,8 +364,9 @@ START_TEST(stress_scenes_at_1024)
 			cs_layers_free(l);
 			cs_schedule_free(s);
 		}
-		REQUIRE(err[1] <= 1.5 * err[0], "%s: direct send's error %g, 2-3 swap's %g", scenes[i],
-		        err[1], err[0]);
+		for (size_t a = 1; a < 3; a++) /* the records of many sources */
+			REQUIRE(err[a] <= 1.5 * err[0], "%s: %s's error %g, 2-3 swap's %g", scenes[i], algs[a],
+			        err[a], err[0]);
 	}
 }
 END_TEST
