@@ -125,6 +125,7 @@ float cs__half_to_float(uint16_t h)
  * exactly, so the bits agree (tested on every finite half and on ties). */
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <cpuid.h>
+#include <stdatomic.h>
 #include <immintrin.h>
 #define CS_F16C 1
 __attribute__((target("avx,f16c"))) static void decode_half_f16c(float *out, const uint8_t *in,
@@ -157,9 +158,20 @@ static bool have_f16c(void)
 {
 	/* F16C is CPUID.1:ECX bit 29; asked of cpuid directly because clang's
 	 * __builtin_cpu_supports does not know "f16c" (AVX also covers the OS
-	 * saving the YMM state) */
-	unsigned a, b, c, d;
-	return __builtin_cpu_supports("avx") && __get_cpuid(1, &a, &b, &c, &d) && (c >> 29 & 1u);
+	 * saving the YMM state).  Asked once: cpuid traps to the hypervisor in
+	 * a VM, and asked at every decode (256 pixels or fewer) it took 2-3
+	 * swap's rgba16f composite at N = 64, 1024x1024 to 1.72 s on this VM,
+	 * against 0.135 s asked once (`simulate --format rgba16f`).  Every
+	 * thread computes the same answer, so a relaxed race on the cache is
+	 * harmless. */
+	static _Atomic int known = -1;
+	int k = atomic_load_explicit(&known, memory_order_relaxed);
+	if (k < 0) {
+		unsigned a, b, c, d;
+		k = __builtin_cpu_supports("avx") && __get_cpuid(1, &a, &b, &c, &d) && (c >> 29 & 1u);
+		atomic_store_explicit(&known, k, memory_order_relaxed);
+	}
+	return k;
 }
 #endif
 
