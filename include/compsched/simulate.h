@@ -3,8 +3,9 @@
  * cs_simulate() executes any valid schedule as its N ranks would, in one
  * process: each rank owns its buffers, the messages of a stage copy the
  * active spans of the sender's pre-stage data, each blend record folds its
- * sources front to back with the premultiplied-alpha over operator, and the
- * final pieces are gathered into one image.  Compositing is independent per
+ * sources with the premultiplied-alpha over operator, as a balanced tree in
+ * visibility order (adjacent pairs, then pairs of pairs), and the final
+ * pieces are gathered into one image.  Compositing is independent per
  * pixel, so the simulator streams through windows of pixels, running the
  * schedule restricted to each window: memory grows with N x window, never
  * with N x P.  Blank pixels (alpha 0) are neither sent nor blended.  In the
