@@ -154,10 +154,11 @@ static inline size_t cs__blend_scratch_size(const struct cs_blend_scratch *s)
 }
 
 /* Execute one blend record over [b, e): fold sources[0..k) (front to back)
- * as a balanced tree in visibility order, adjacent pairs first, then pairs
- * of pairs ((s0 over s1) over (s2 over s3), and an odd one out joins at the
- * level it completes: five sources fold as ((s0 s1)(s2 s3)) s4), skipping
- * blank pixels of any source, in float32, and round once into the storage
+ * as a balanced tree in visibility order, the first p sources (p the
+ * largest power of two below k) as a tree over the rest as a tree: adjacent
+ * pairs, then pairs of pairs ((s0 over s1) over (s2 over s3) for four,
+ * ((s0 s1)(s2 s3)) s4 for five, ((s0 s1)(s2 s3)) ((s4 s5) s6) for seven),
+ * skipping blank pixels of any source, in float32, and round once into the storage
  * format at out (a dense buffer indexed by offset, which may be the data of
  * a dense source: every source is read before the first write to out).
  * Two and three sources fold as a chain does.  The result per pixel does
