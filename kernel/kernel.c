@@ -690,6 +690,16 @@ static inline bool covers(const struct fold *F, const struct node *n)
 	return w->rb != UINT32_MAX && w->rb <= F->t0 && w->re >= F->t1;
 }
 
+/* The operands' tiles other than the join's result go back to the pool. */
+static inline void release(struct fold *F, const struct node *front, const struct node *back,
+                           int32_t dst)
+{
+	if (front->buf >= 0 && front->buf != dst)
+		F->free_buf[F->nfree++] = front->buf;
+	if (back->buf >= 0 && back->buf != dst)
+		F->free_buf[F->nfree++] = back->buf;
+}
+
 /* front over back, within the tile.  Nodes pass by value: one written
  * through a pointer and read back at once stalled every load on its store
  * (store-to-load forwarding fails on a part of a 16-byte store here, AMD
@@ -697,14 +707,10 @@ static inline bool covers(const struct fold *F, const struct node *n)
 static struct node join(struct fold *F, const struct node fr, const struct node bk)
 {
 	const struct node *front = &fr, *back = &bk;
-	const bool dense = covers(F, front) && covers(F, back);
-	if (dense)
-		goto joined;
 	if (node_empty(back))
 		return fr;
 	if (node_empty(front))
 		return bk;
-joined:;
 	int32_t dst;
 	if (front->buf >= 0 && back->buf >= 0)
 		dst = front->active >= back->active ? front->buf : back->buf;
@@ -715,7 +721,8 @@ joined:;
 	else
 		dst = F->free_buf[--F->nfree]; /* tiles_for() keeps one free */
 	struct cs_blend_scratch *sc = F->sc;
-	if (dense) {
+	struct node r = {.buf = dst, .n = 1, .active = F->t1 - F->t0};
+	if (covers(F, front) && covers(F, back)) {
 		/* dense operands, the common case of full scenes: one over, no
 		 * walking of runs */
 		if (F->f == CS_RGBA32F) {
@@ -736,15 +743,11 @@ joined:;
 			cursor_start(&B, back, F);
 			over_into(F, tile_at(F, dst, F->t0), &A, &B, F->t0, F->t1);
 		}
-		const int64_t len = F->t1 - F->t0;
-		F->cnt->over_ops += len;
-		F->cnt->in_pixels += len * ((front->buf < 0) + (back->buf < 0));
+		F->cnt->over_ops += r.active;
+		F->cnt->in_pixels += r.active * ((front->buf < 0) + (back->buf < 0));
 		sc->runs[dst][0] = (struct cs_run){F->t0, F->t1};
-		if (front->buf >= 0 && front->buf != dst)
-			F->free_buf[F->nfree++] = front->buf;
-		if (back->buf >= 0 && back->buf != dst)
-			F->free_buf[F->nfree++] = back->buf;
-		return (struct node){.buf = dst, .n = 1, .active = len};
+		release(F, front, back, dst);
+		return r;
 	}
 	struct cs_run *out = sc->runs[sc->nbuf];
 	size_t nr = 0;
@@ -791,11 +794,10 @@ joined:;
 	F->cnt->in_pixels += leaf_px;
 	sc->runs[sc->nbuf] = sc->runs[dst];
 	sc->runs[dst] = out;
-	if (front->buf >= 0 && front->buf != dst)
-		F->free_buf[F->nfree++] = front->buf;
-	if (back->buf >= 0 && back->buf != dst)
-		F->free_buf[F->nfree++] = back->buf;
-	return (struct node){.buf = dst, .n = (uint32_t)nr, .active = active};
+	r.n = (uint32_t)nr;
+	r.active = active;
+	release(F, front, back, dst);
+	return r;
 }
 
 /* Marks the chunks of the tile (CHUNK pixels from its start) where n holds
