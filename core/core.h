@@ -55,6 +55,14 @@ CS_PRIVATE enum cs_status cs__fail(struct cs_err *err, enum cs_status status, co
 enum cs_status cs__read_stream(FILE *f, const char *path, size_t max, char **buf, size_t *len,
                                struct cs_err *err);
 
+/* JSON values, for the library's writers (the schedule, the trace): a
+ * string with the quote, the backslash and the control characters escaped
+ * (RFC 8259), and the shortest decimal that reads back as the same double
+ * (as Python's repr), so a document written, read and written again is the
+ * same bytes.  A failing stream is caught where the document ends (ferror). */
+void cs__json_string(FILE *out, const char *v);
+void cs__json_double(FILE *out, double d);
+
 /* A growable array of fixed-size elements. */
 struct cs__vec {
 	void *data;

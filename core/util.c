@@ -118,3 +118,34 @@ enum cs_status cs__read_stream(FILE *f, const char *path, size_t max, char **out
 	*len = n;
 	return CS_OK;
 }
+
+void cs__json_double(FILE *out, double d)
+{
+	char buf[32];
+	for (int prec = 1; prec <= 17; prec++) {
+		snprintf(buf, sizeof buf, "%.*g", prec, d);
+		if (strtod(buf, NULL) == d)
+			break;
+	}
+	fputs(buf, out);
+}
+
+void cs__json_string(FILE *out, const char *v)
+{
+	/* by c - 0x08: \b \t \n, none for 0x0b, \f \r; other control
+	 * characters as \u00xx (lower-case hex, as cJSON writes them); other
+	 * bytes, UTF-8 included, as they are */
+	static const char shortform[] = "btn\0fr";
+	fputc('"', out);
+	for (const unsigned char *c = (const unsigned char *)v; *c; c++) {
+		if (*c == '"' || *c == '\\')
+			fprintf(out, "\\%c", *c);
+		else if (*c >= 0x08 && *c <= 0x0d && *c != 0x0b)
+			fprintf(out, "\\%c", shortform[*c - 0x08]);
+		else if (*c < 0x20)
+			fprintf(out, "\\u%04x", *c);
+		else
+			fputc(*c, out);
+	}
+	fputc('"', out);
+}

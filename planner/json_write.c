@@ -77,17 +77,10 @@ static enum cs_status write_tree(const cs_schedule *s, FILE *out)
 	return CS_OK;
 }
 
-/* The shortest text that reads back as the same double (as Python's repr):
- * a file written, read and written again is the same bytes. */
 static void put_double(FILE *out, const char *key, double d)
 {
-	char buf[32];
-	for (int prec = 1; prec <= 17; prec++) {
-		snprintf(buf, sizeof buf, "%.*g", prec, d);
-		if (strtod(buf, NULL) == d)
-			break;
-	}
-	fprintf(out, ", \"%s\": %s", key, buf);
+	fprintf(out, ", \"%s\": ", key);
+	cs__json_double(out, d);
 }
 
 static void put_factors(FILE *out, const char *key, const int32_t *k, size_t nk)
@@ -98,27 +91,10 @@ static void put_factors(FILE *out, const char *key, const int32_t *k, size_t nk)
 	fputc(']', out);
 }
 
-/* A string as JSON: the quote, the backslash and the control characters
- * escaped, the short forms where JSON has one and \u00xx (lower-case hex, as
- * cJSON writes them) otherwise; other bytes, UTF-8 included, as they are.
- * A failing stream is caught where the document ends (ferror). */
 static void put_string(FILE *out, const char *prefix, const char *v)
 {
-	/* by c - 0x08: \b \t \n, none for 0x0b, \f \r */
-	static const char shortform[] = "btn\0fr";
 	fputs(prefix, out);
-	fputc('"', out);
-	for (const unsigned char *c = (const unsigned char *)v; *c; c++) {
-		if (*c == '"' || *c == '\\')
-			fprintf(out, "\\%c", *c);
-		else if (*c >= 0x08 && *c <= 0x0d && *c != 0x0b)
-			fprintf(out, "\\%c", shortform[*c - 0x08]);
-		else if (*c < 0x20)
-			fprintf(out, "\\u%04x", *c);
-		else
-			fputc(*c, out);
-	}
-	fputc('"', out);
+	cs__json_string(out, v);
 }
 
 /* The "parameters" line, when there is anything to say. */
