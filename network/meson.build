@@ -8,4 +8,5 @@ network_sources = files(
   'programs.c',
   'choose.c',
   'sweep.c',
+  'trace.c',
 )

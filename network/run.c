@@ -231,6 +231,8 @@ static void usable(struct sim *S, int64_t mi)
 	struct cs_rank_time *x = rt(S, m->stage, m->dst);
 	if (S->now > x->recv_end)
 		x->recv_end = S->now;
+	if (S->t->msgs)
+		S->t->msgs[mi].usable = S->now;
 	q->recvs--;
 	for (int64_t k = S->wait_off[mi]; k < S->wait_off[mi + 1]; k++) {
 		int64_t g = S->wait_rec[k];
@@ -387,6 +389,8 @@ static void to_nic(struct sim *S, int64_t mi)
 static void posted(struct sim *S, int64_t mi)
 {
 	struct msg *m = &S->m[mi];
+	if (S->t->msgs)
+		S->t->msgs[mi].posted = S->now;
 	if (m->rendezvous)
 		ev_push(S, S->now + m->latency, E_RTS, mi);
 	else
@@ -414,6 +418,8 @@ static void flow_done(struct sim *S, int64_t mi, int64_t fid)
 	for (int i = 0; i < nr; i++)
 		acc[res[i]] += m->bytes;
 	S->eng.release(S->eng.self, fid);
+	if (S->t->msgs)
+		S->t->msgs[mi].end = S->now;
 	if (!m->intra) {
 		int64_t a = S->nic[m->src], d = S->nic[m->dst];
 		S->tx_busy[a]--;
@@ -486,6 +492,8 @@ static void start_flow(struct sim *S, int64_t mi)
 	const int nr = message_resources(S, m, res);
 	if (S->eng.add(S->eng.self, S->now, res, nr, m->bytes, INFINITY, mi) < 0)
 		S->oom = true;
+	if (S->t->msgs)
+		S->t->msgs[mi].start = S->now;
 	S->t->flows++;
 }
 
@@ -785,6 +793,7 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	S.fn = cs__fn_new(S.nres, capacity, cs__net_max_path(p));
 	t->nranks = S.n;
 	t->nstages = S.ns;
+	t->gather = S.o.gather;
 	t->stages = calloc((size_t)(S.ns ? S.ns : 1), sizeof *t->stages);
 	t->ranks = calloc((size_t)(S.ns ? S.ns : 1) * (size_t)S.n, sizeof *t->ranks);
 	t->platform = platform_copy(p);
@@ -808,6 +817,16 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	for (int64_t i = 0; i < S.nendpoints; i++)
 		S.txq_head[i] = S.txq_tail[i] = S.rxq_head[i] = S.rxq_tail[i] = -1;
 	st = cs__run_build(&S, err);
+	if (st == CS_OK && S.o.messages) {
+		t->msgs = malloc((size_t)(S.nm ? S.nm : 1) * sizeof *t->msgs);
+		if (!t->msgs)
+			st = cs__fail(err, CS_ENOMEM, "out of memory keeping %lld messages' times",
+			              (long long)S.nm);
+		t->nmsgs = t->msgs ? S.nm : 0;
+		for (int64_t i = 0; i < t->nmsgs; i++)
+			t->msgs[i] = (struct cs_message_time){.stage = S.m[i].stage, .src = S.m[i].src,
+			                                      .dst = S.m[i].dst, .bytes = S.m[i].bytes};
+	}
 	if (st != CS_OK) {
 		sim_free(&S);
 		cs_timing_free(t);
@@ -857,6 +876,7 @@ void cs_timing_free(cs_timing *t)
 		return;
 	free(t->stages);
 	free(t->ranks);
+	free(t->msgs);
 	free(t->platform);
 	free(t);
 }
@@ -876,6 +896,12 @@ const struct cs_rank_time *cs_timing_ranks(const cs_timing *t, int32_t stage)
 	return stage >= 1 && stage <= t->nstages
 	           ? t->ranks + (size_t)(stage - 1) * (size_t)t->nranks
 	           : NULL;
+}
+
+const struct cs_message_time *cs_timing_messages(const cs_timing *t, int64_t *count)
+{
+	*count = t->nmsgs;
+	return t->msgs;
 }
 
 void cs_timing_resource_name(const cs_timing *t, int64_t id, char *buf, size_t cap)

@@ -45,10 +45,13 @@ struct rankstate {
 
 struct cs_timing {
 	int32_t nranks, nstages;
+	bool gather; /* the last stage is the gather */
 	double makespan;
 	struct cs_stage_time *stages;
 	struct cs_rank_time *ranks; /* nstages x nranks */
 	int64_t flows, recomputes;
+	struct cs_message_time *msgs; /* nmsgs when asked for (cs_time_options.messages) */
+	int64_t nmsgs;
 	/* for resource names */
 	cs_platform *platform;
 	struct cs__net_layout lay;

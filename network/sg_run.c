@@ -45,7 +45,9 @@ static bool sg_result_io(struct sim *S, struct sg_result *r, int fd, bool out)
 	return cs__pipe_all(fd, r, sizeof *r, out) &&
 	       cs__pipe_all(fd, S->t->ranks, nrt * sizeof *S->t->ranks, out) &&
 	       cs__pipe_all(fd, S->res_bytes, nrb * sizeof *S->res_bytes, out) &&
-	       cs__pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, out);
+	       cs__pipe_all(fd, S->rs, (size_t)S->n * sizeof *S->rs, out) &&
+	       (!S->t->msgs ||
+	        cs__pipe_all(fd, S->t->msgs, (size_t)S->t->nmsgs * sizeof *S->t->msgs, out));
 }
 
 static enum cs_status sg_child(struct sim *S, const struct cs__sg_machine *mc, int fd)

@@ -111,6 +111,7 @@ struct cs_time_options {
 	bool gather;             /* add the gather of the final pieces to rank 0 */
 	enum cs_send_order order;
 	enum cs_engine engine;   /* CS_EDEPENDENCY when the build lacks it */
+	bool messages;           /* keep each message's times (cs_timing_messages) */
 };
 
 /* Per stage and rank: absolute times in seconds from the start. */
@@ -140,6 +141,21 @@ struct cs_stage_time {
 	struct cs_resource_load link, nic; /* the busiest of each kind */
 };
 
+/* One message as the engine timed it: all of a stage's ranges from src to
+ * dst travel as one message (as compsched-mpi sends them).  Absolute times
+ * in seconds from the start. */
+struct cs_message_time {
+	int32_t stage;      /* 1..stages; stages + 1 is the gather */
+	int32_t src, dst;
+	double bytes;
+	double posted;      /* the sender posted it (after its send overhead) */
+	double start;       /* its data began to move (after latency, and the
+	                     * rendezvous handshake when it is one) */
+	double end;         /* its last byte arrived */
+	double usable;      /* the receiver had it: in its stage, after its
+	                     * receive overhead */
+};
+
 typedef struct cs_timing cs_timing;
 
 /* Time a valid schedule (cs_schedule_validate() first: the engine trusts
@@ -157,6 +173,19 @@ CS_API int32_t cs_timing_stages(const cs_timing *t);
 CS_API const struct cs_stage_time *cs_timing_stage(const cs_timing *t, int32_t stage);
 /* The N records of one stage; NULL outside 1..cs_timing_stages(). */
 CS_API const struct cs_rank_time *cs_timing_ranks(const cs_timing *t, int32_t stage);
+/* The messages, stage by stage, by source, then in the send order, when
+ * cs_time_options.messages was set (else NULL, *count 0). */
+CS_API const struct cs_message_time *cs_timing_messages(const cs_timing *t, int64_t *count);
+/* The timing as a trace in the trace-event JSON format that Perfetto
+ * (ui.perfetto.dev) and chrome://tracing open: a process per rank, its
+ * threads the stages, sends, receive waits and blends (the intervals of
+ * cs_rank_time), each message a flow arrow from its posting to when the
+ * receiver had it (timed with cs_time_options.messages; without, no
+ * arrows), and per stage the busiest link's and NIC's utilisation as
+ * counters.  `title` names the run in the trace's metadata.  CS_EIO when
+ * the stream fails. */
+CS_API enum cs_status cs_timing_write_trace(const cs_timing *t, const char *title, FILE *f,
+                                            struct cs_err *err);
 /* Engine statistics: flows (messages and shared-core blends) and the times
  * the max-min allocation was recomputed. */
 CS_API int64_t cs_timing_flows(const cs_timing *t);
