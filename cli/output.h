@@ -5,6 +5,7 @@
 #define COMPSCHED_CLI_OUTPUT_H
 
 #include <stdbool.h>
+#include <stdint.h>
 #include <stdio.h>
 
 struct output {
@@ -29,5 +30,15 @@ bool output_probe(const char *path);
 /* Run `gnuplot SCRIPT` (its stdout to /dev/null).  A missing gnuplot sets
  * *missing and returns 0; a failing one prints a message and returns 2. */
 int run_gnuplot(const char *script, bool *missing);
+
+struct cs_rank_time;
+/* --gantt FILE: FILE must end in .png or .svg and be fit for gnuplot's
+ * quotes; 0, or the failure's status 2 (its message names `option`). */
+int gantt_name_ok(const char *option, const char *file);
+/* The timeline of nstages x nranks records (stage-major, as
+ * cs_timing_ranks() lays them out) drawn by gnuplot into FILE, whole or
+ * not at all (cli/gantt.c); 0 or 2. */
+int write_gantt(const char *file, const char *title, int32_t nranks, int32_t nstages,
+                const struct cs_rank_time *ranks);
 
 #endif

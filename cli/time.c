@@ -25,6 +25,12 @@ static const char *time_help =
 	"  --bpp N             bytes per pixel (16: RGBA float32)\n"
 	"  --report FILE       per stage and rank: start, send and receive end, blend\n"
 	"                      start, end and busy time, end, in seconds (TSV)\n"
+	"  --trace FILE        the same run as a timeline for Perfetto (ui.perfetto.dev)\n"
+	"                      or chrome://tracing: trace-event JSON, a process per\n"
+	"                      rank, every message an arrow, the busiest link and NIC\n"
+	"                      per stage as counters\n"
+	"  --gantt FILE        the same run drawn by gnuplot (.png or .svg): ranks down,\n"
+	"                      time across, each stage's sends, receive wait and blends\n"
 	"  --force             time a schedule of more than 10000000 messages one flow\n"
 	"                      at a time (without it, such a schedule gets its lower\n"
 	"                      bound and the engine's estimated time, one line)\n"
@@ -99,22 +105,37 @@ static int write_report(const char *path, const cs_timing *t, int32_t n)
 	return 0;
 }
 
+static int write_trace(const char *path, const char *title, const cs_timing *t)
+{
+	struct output o;
+	struct cs_err err;
+	if (!output_open(&o, path))
+		return write_failed(path);
+	if (cs_timing_write_trace(t, title, o.f, &err) != CS_OK || !output_commit(&o)) {
+		output_abort(&o);
+		return write_failed(path);
+	}
+	return 0;
+}
+
 int cmd_time(int argc, char **argv)
 {
-	enum { O_LOCKSTEP = 256, O_GATHER, O_BPP, O_REPORT, O_ORDER, O_FORCE };
+	enum { O_LOCKSTEP = 256, O_GATHER, O_BPP, O_REPORT, O_ORDER, O_FORCE, O_TRACE, O_GANTT };
 	static const struct option opts[] = {
 		PLATFORM_OPTIONS,
 		{"lockstep", no_argument, NULL, O_LOCKSTEP},
 		{"gather", no_argument, NULL, O_GATHER},
 		{"bpp", required_argument, NULL, O_BPP},
 		{"report", required_argument, NULL, O_REPORT},
+		{"trace", required_argument, NULL, O_TRACE},
+		{"gantt", required_argument, NULL, O_GANTT},
 		{"order", required_argument, NULL, O_ORDER},
 		{"force", no_argument, NULL, O_FORCE},
 		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0},
 	};
 	const char *algorithm = NULL, *ranks = NULL, *pixels = NULL, *order = NULL;
-	const char *report = NULL;
+	const char *report = NULL, *trace = NULL, *gantt = NULL;
 	struct platform_args pa = {0};
 	struct cs_time_options to = {0};
 	bool force = false;
@@ -130,6 +151,12 @@ int cmd_time(int argc, char **argv)
 		case O_LOCKSTEP: to.lockstep = true; break;
 		case O_GATHER: to.gather = true; break;
 		case O_REPORT: report = optarg; break;
+		case O_TRACE: trace = optarg; break;
+		case O_GANTT:
+			if ((rc = gantt_name_ok("--gantt", optarg)))
+				goto out;
+			gantt = optarg;
+			break;
 		case O_FORCE: force = true; break;
 		case O_BPP:
 			if (!parse_double(optarg, &to.bytes_per_pixel) || !(to.bytes_per_pixel > 0) ||
@@ -161,6 +188,13 @@ int cmd_time(int argc, char **argv)
 		goto out;
 	}
 	to.engine = pa.engine;
+	/* the outputs refused before the timing, which may be long */
+	const char *outs[] = {report, trace, gantt};
+	for (size_t i = 0; i < sizeof outs / sizeof *outs; i++)
+		if (outs[i] && strcmp(outs[i], "-") != 0 && !output_probe(outs[i])) {
+			rc = write_failed(outs[i]);
+			goto out;
+		}
 	struct cs_err err;
 	cs_platform *p = NULL;
 	if ((rc = open_platform(&pa, &p)))
@@ -207,6 +241,8 @@ int cmd_time(int argc, char **argv)
 	struct cs_time_options fo = to, lo = to;
 	fo.lockstep = false;
 	lo.lockstep = true;
+	/* the messages' times of the run the trace shows */
+	(to.lockstep ? &lo : &fo)->messages = trace != NULL;
 	if (!rc && (cs_time_schedule(s, p, &fo, &free_run, &err) != CS_OK ||
 	            cs_time_schedule(s, p, &lo, &lock, &err) != CS_OK))
 		rc = fail_err(&err);
@@ -214,6 +250,19 @@ int cmd_time(int argc, char **argv)
 		rc = fail_err(&err);
 	if (!rc && report)
 		rc = write_report(report, to.lockstep ? lock : free_run, cs_schedule_ranks(s));
+	char title[256] = "";
+	if (!rc)
+		snprintf(title, sizeof title, "%s, %d ranks, %lldx%lld on %s, %s",
+		         cs_schedule_algorithm(s), (int)cs_schedule_ranks(s),
+		         (long long)cs_schedule_width(s), (long long)cs_schedule_height(s),
+		         cs_platform_name(p), to.lockstep ? "lockstep" : "free running");
+	if (!rc && trace)
+		rc = write_trace(trace, title, to.lockstep ? lock : free_run);
+	if (!rc && gantt) {
+		const cs_timing *t = to.lockstep ? lock : free_run;
+		rc = write_gantt(gantt, title, cs_schedule_ranks(s), cs_timing_stages(t),
+		                 cs_timing_ranks(t, 1));
+	}
 	if (!rc) {
 		const double bpp = to.bytes_per_pixel > 0 ? to.bytes_per_pixel : 16;
 		const cs_timing *t = to.lockstep ? lock : free_run;

@@ -7,6 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cjson/cJSON.h>
+#include <math.h>
+
 #include "common.h"
 
 struct run {
@@ -406,6 +409,114 @@ START_TEST(time_and_platform)
 	for (const char *name = "xt4\0fat-tree\0dragonfly\0crossbar\0here\0"; *name; name += strlen(name) + 1)
 		ck_assert_msg(strstr(r.out, name), "platform list lacks %s", name);
 	done(&r);
+}
+END_TEST
+
+/* --trace and --gantt: the trace's slices last what --report says, to the
+ * nanosecond it is written in; every link of every stage is one arrow;
+ * the Gantt picture is a PNG or an SVG, whole. */
+static double tsv_field(const char *row, int col)
+{
+	for (int i = 0; i < col; i++) {
+		row = strchr(row, '\t');
+		ck_assert_ptr_nonnull(row);
+		row++;
+	}
+	return strtod(row, NULL);
+}
+
+START_TEST(time_trace_and_gantt)
+{
+	char dir[] = "/tmp/cs-trace-XXXXXX";
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	char report[64], trace[64], png[64], svg[64];
+	snprintf(report, sizeof report, "%s/r.tsv", dir);
+	snprintf(trace, sizeof trace, "%s/t.json", dir);
+	snprintf(png, sizeof png, "%s/g.png", dir);
+	snprintf(svg, sizeof svg, "%s/g.svg", dir);
+	for (int lockstep = 0; lockstep < 2; lockstep++) {
+		struct run r = run(lockstep ? ARGS("time", "-a", "2-3-swap", "-n", "11", "-p", "128x96",
+		                                   "--platform", "xt4", "--gather", "--lockstep",
+		                                   "--report", report, "--trace", trace, "--gantt", svg)
+		                            : ARGS("time", "-a", "2-3-swap", "-n", "11", "-p", "128x96",
+		                                   "--platform", "xt4", "--gather", "--report", report,
+		                                   "--trace", trace, "--gantt", png),
+		                   NULL);
+		ck_assert_msg(r.status == 0, "%s", r.err);
+		done(&r);
+		char *text = read_text(trace);
+		cJSON *j = cJSON_Parse(text);
+		free(text);
+		ck_assert_ptr_nonnull(j);
+		const cJSON *other = cJSON_GetObjectItemCaseSensitive(j, "otherData");
+		ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(other, "title")->valuestring,
+		                 lockstep ? "2-3-swap, 11 ranks, 128x96 on xt4, lockstep"
+		                          : "2-3-swap, 11 ranks, 128x96 on xt4, free running");
+		/* 2-3 swap at 11: three stages and the gather */
+		double dur[4][11][5] = {{{0}}};
+		int flows = 0, ends = 0;
+		const cJSON *e;
+		cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(j, "traceEvents")) {
+			const char *ph = cJSON_GetObjectItemCaseSensitive(e, "ph")->valuestring;
+			if (strcmp(ph, "s") == 0)
+				flows++;
+			if (strcmp(ph, "f") == 0)
+				ends++;
+			if (strcmp(ph, "X") != 0)
+				continue;
+			const int st = cJSON_GetObjectItemCaseSensitive(
+			                   cJSON_GetObjectItemCaseSensitive(e, "args"), "stage")->valueint;
+			const int pid = cJSON_GetObjectItemCaseSensitive(e, "pid")->valueint;
+			const int tid = cJSON_GetObjectItemCaseSensitive(e, "tid")->valueint;
+			ck_assert(st >= 1 && st <= 4 && pid >= 0 && pid < 11 && tid >= 1 && tid <= 4);
+			dur[st - 1][pid][tid] += cJSON_GetObjectItemCaseSensitive(e, "dur")->valuedouble;
+		}
+		cJSON_Delete(j);
+		/* the links of the three stages and the 10 pieces gathered to rank 0 */
+		cs_schedule *s = plan_ok("2-3-swap", 11, 128, 96);
+		int links = 10;
+		for (int32_t st = 1; st <= 3; st++) {
+			size_t nm;
+			const struct cs_message *m = cs_schedule_messages(s, st, &nm);
+			bool seen[121] = {false};
+			for (size_t i = 0; i < nm; i++)
+				if (!seen[m[i].src * 11 + m[i].dst]) {
+					seen[m[i].src * 11 + m[i].dst] = true;
+					links++;
+				}
+		}
+		cs_schedule_free(s);
+		ck_assert_int_eq(flows, links);
+		ck_assert_int_eq(ends, links);
+		/* stage rank start send_end recv_end blend_start blend_end blend_busy end */
+		text = read_text(report);
+		int rows = 0;
+		for (char *row = strchr(text, '\n') + 1; *row; row = strchr(row, '\n') + 1, rows++) {
+			const int st = (int)tsv_field(row, 0), rk = (int)tsv_field(row, 1);
+			const double start = tsv_field(row, 2);
+			const double want[5] = {0, tsv_field(row, 8) - start, tsv_field(row, 3) - start,
+			                        tsv_field(row, 4) - start, tsv_field(row, 6) - tsv_field(row, 5)};
+			for (int k = 1; k <= 4; k++)
+				REQUIRE(fabs(dur[st - 1][rk][k] - want[k] * 1e6) < 1e-2,
+				        "stage %d rank %d thread %d: %.4f us in the trace, %.9g s reported", st,
+				        rk, k, dur[st - 1][rk][k], want[k]);
+		}
+		ck_assert_int_eq(rows, 4 * 11);
+		free(text);
+	}
+	/* the pictures: a PNG's signature, an SVG's root */
+	char *img = read_text(png);
+	ck_assert(memcmp(img, "\x89PNG\r\n\x1a\n", 8) == 0);
+	free(img);
+	img = read_text(svg);
+	ck_assert_ptr_nonnull(strstr(img, "<svg"));
+	ck_assert_ptr_nonnull(strstr(img, "2-3-swap, 11 ranks, 128x96 on xt4, lockstep"));
+	free(img);
+	unlink(report);
+	unlink(trace);
+	unlink(png);
+	unlink(svg);
+	rmdir(dir);
 }
 END_TEST
 
@@ -1227,6 +1338,7 @@ int main(void)
 	tcase_add_test(tc, time_and_platform);
 	tcase_add_test(tc, memory_limits);
 	tcase_add_test(tc, every_command_has_help);
+	tcase_add_test(tc, time_trace_and_gantt);
 	tcase_add_test(tc, no_nan_at_one_rank_and_pixel);
 	tcase_add_test(tc, layout_names_every_file);
 	tcase_add_test(tc, private_headers_stay_in_their_layers);
