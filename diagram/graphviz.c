@@ -114,6 +114,11 @@ static Agraph_t *new_graph(const char *name)
 	/* Graphviz would print its own warnings on stderr; a tool prints one
 	 * line of its own instead. */
 	agseterr(AGMAX);
+	/* gvContext() declares the default node label ("\N") for every graph
+	 * opened after it, so the DOT text of a graph would depend on whether
+	 * the process had drawn a picture before (Python draws both in one
+	 * process): the context comes first, always. */
+	(void)context();
 	Agraph_t *g = agopen((char *)name, Agdirected, NULL);
 	if (g) {
 		agattr(g, AGRAPH, "fontname", "Helvetica");
