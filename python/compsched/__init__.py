@@ -24,7 +24,7 @@ import numpy as np
 from . import _lib
 from ._lib import lib
 
-__all__ = ["Error", "Schedule", "Cost", "Model", "plan", "choose", "sweep", "simulate", "algorithms"]
+__all__ = ["Error", "Schedule", "Cost", "Timing", "Model", "plan", "choose", "sweep", "simulate", "algorithms"]
 __version__ = _lib._config.VERSION
 
 _C = _lib.CONSTANTS  # the C values, checked against the library at import
@@ -119,7 +119,19 @@ STAGE_COST_DTYPE = np.dtype([("stage", "i4"), ("messages", "i8"), ("max_nsend", 
                              ("max_precv", "i8"), ("max_psendrecv", "i8"), ("max_pblend", "i8"),
                              ("pixels_moved", "i8"), ("time", "f8")])
 STAGE_TIME_DTYPE = np.dtype([("stage", "i4"), ("start", "f8"), ("end", "f8"), ("exchange", "f8"),
-                             ("blend", "f8"), ("slowest", "f8")])
+                             ("blend", "f8"), ("slowest", "f8"),
+                             ("link", "U64"), ("link_bytes", "f8"), ("link_util", "f8"),
+                             ("nic", "U64"), ("nic_bytes", "f8"), ("nic_util", "f8")])
+# struct cs_rank_time, field for field (seven doubles, network.h)
+RANK_TIME_DTYPE = np.dtype([("start", "f8"), ("send_end", "f8"), ("recv_end", "f8"),
+                            ("blend_start", "f8"), ("blend_end", "f8"), ("blend_busy", "f8"),
+                            ("end", "f8")])
+P_DOUBLE = ctypes.POINTER(ctypes.c_double)
+# struct cs_message_time (network.h)
+MESSAGE_TIME_DTYPE = np.dtype({"names": ["stage", "src", "dst", "bytes", "posted", "start", "end",
+                                         "usable"],
+                               "formats": ["i4", "i4", "i4", "f8", "f8", "f8", "f8", "f8"],
+                               "offsets": [0, 4, 8, 16, 24, 32, 40, 48], "itemsize": 56})
 
 
 class Schedule:
@@ -204,6 +216,26 @@ class Schedule:
         return (f"<compsched.Schedule {self.algorithm} N={self.ranks} "
                 f"{self.width}x{self.height}, {self.stages} stages>")
 
+    def dot(self, format="dot"):
+        """The compositing tree as `compsched dot` draws it (Graphviz):
+        format "dot" (the graph's text, a str), "svg" (a str) or "png"
+        (bytes).  Leaves are "r<rank>", groups "s<stage>g<group>"."""
+        if format not in _lib.DIAGRAM_FORMATS:
+            raise ValueError(f"format: {format!r} is not one of dot, svg, png")
+        d, err = _lib.diagram(), _lib.Err()
+        code, out = _lib.to_bytes(lambda f: d.cs_draw_tree(self._h, _lib.DIAGRAM_FORMATS[format], f,
+                                                           ctypes.byref(err)))
+        _check(code, err)
+        return out if format == "png" else out.decode()
+
+    # A notebook draws the tree inline; past this many ranks Graphviz's
+    # layout takes seconds and the picture is unreadable, so the notebook
+    # shows the repr (dot("svg") still draws any size).
+    SVG_MAX_RANKS = 256
+
+    def _repr_svg_(self):
+        return self.dot("svg") if self.ranks <= self.SVG_MAX_RANKS else None
+
     # -- the records as numpy arrays ----------------------------------------
     @property
     def messages(self):
@@ -259,30 +291,116 @@ class Schedule:
         return Cost(self, _model(model))
 
     def time(self, platform, engine="flow", lockstep=False, gather=False, bytes_per_pixel=16,
-             **fields):
+             messages=False, **fields):
         """The schedule on a modeled network (`compsched time`): platform a
         preset name (xt4, fat-tree, dragonfly, frontier, aurora, bgp, crossbar, here) or a platform
-        file, fields overrides of its fields (ranks_per_node=4, ...).
-        Returns (makespan in seconds, per-stage structured array)."""
+        file, fields overrides of its fields (ranks_per_node=4, ...);
+        messages=True keeps every message's times (Timing.messages, and the
+        arrows of Timing.to_trace).  Returns a Timing, which also unpacks as
+        (makespan in seconds, per-stage structured array)."""
         err = _lib.Err()
         code = _engine(engine)
         pf = _platform(platform, fields)
         t = ctypes.c_void_p()
         try:
             o = _lib.TimeOptions(float(bytes_per_pixel), bool(lockstep), bool(gather),
-                                 _C["CS_ORDER_PLATFORM"], code)
+                                 _C["CS_ORDER_PLATFORM"], code, bool(messages))
             _check(lib.cs_time_schedule(self._h, pf, ctypes.byref(o), ctypes.byref(t),
                                         ctypes.byref(err)), err)
-            n = lib.cs_timing_stages(t)
-            rows = []
-            for i in range(1, n + 1):
-                s = lib.cs_timing_stage(t, i).contents
-                rows.append((s.stage, s.start, s.end, s.exchange, s.blend, s.slowest))
-            return lib.cs_timing_makespan(t), np.array(rows, STAGE_TIME_DTYPE)
+            timing = Timing(self, t.value, lib.cs_platform_name(pf).decode(), lockstep)
+            t = None  # the Timing owns it now
+            return timing
         finally:
             if t:
                 lib.cs_timing_free(t)
             lib.cs_platform_free(pf)
+
+
+class Timing:
+    """Schedule.time(): .makespan (seconds), .stages (one row per stage:
+    start, end, exchange, blend and slowest rank in seconds, the busiest link
+    and NIC with their bytes and utilisation, as `compsched time` prints
+    them), .ranks (per stage and rank, the engine's times: shape (stages, N)
+    of RANK_TIME_DTYPE, the rows of `compsched time --report`) and
+    .messages (each message's times, MESSAGE_TIME_DTYPE, when timed with
+    messages=True; else empty).  Unpacks as (makespan, stages); a notebook
+    shows the per-stage table; to_trace() writes `compsched time --trace`'s
+    file.  Holds the library's timing until it is freed with the object."""
+
+    def __init__(self, schedule, t, platform, lockstep):
+        self._t = t
+        self.platform, self.lockstep = platform, lockstep
+        self.algorithm, self.n = schedule.algorithm, schedule.ranks
+        self.width, self.height = schedule.width, schedule.height
+        self.makespan = lib.cs_timing_makespan(t)
+        name = ctypes.create_string_buffer(128)
+
+        def resource(r):
+            if r.id < 0:
+                return ("", 0.0, 0.0)
+            lib.cs_timing_resource_name(t, r.id, name, len(name))
+            return (name.value.decode(), r.bytes, r.utilisation)
+
+        rows, ranks = [], []
+        for i in range(1, lib.cs_timing_stages(t) + 1):
+            st = lib.cs_timing_stage(t, i).contents
+            rows.append((st.stage, st.start, st.end, st.exchange, st.blend, st.slowest) +
+                        resource(st.link) + resource(st.nic))
+            r = lib.cs_timing_ranks(t, i)
+            ranks.append(np.ctypeslib.as_array(ctypes.cast(r, P_DOUBLE), shape=(self.n * 7,))
+                         .copy().view(RANK_TIME_DTYPE))
+        self.stages = np.array(rows, STAGE_TIME_DTYPE)
+        self.ranks = np.array(ranks, RANK_TIME_DTYPE).reshape(len(rows), self.n)
+        count = ctypes.c_int64()
+        m = lib.cs_timing_messages(t, ctypes.byref(count))
+        self.messages = np.zeros(0, MESSAGE_TIME_DTYPE)
+        if count.value:
+            self.messages = np.frombuffer(
+                ctypes.string_at(m, count.value * MESSAGE_TIME_DTYPE.itemsize),
+                MESSAGE_TIME_DTYPE).copy()
+
+    def __del__(self):
+        if getattr(self, "_t", None):
+            lib.cs_timing_free(self._t)
+            self._t = None
+
+    def to_trace(self, path):
+        """The timeline as trace-event JSON (Perfetto, chrome://tracing), as
+        `compsched time --trace` writes it; arrows for the messages when
+        timed with messages=True."""
+        mode = "lockstep" if self.lockstep else "free running"
+        title = (f"{self.algorithm}, {self.n} ranks, {self.width}x{self.height} on "
+                 f"{self.platform}, {mode}")
+        err = _lib.Err()
+        code, out = _lib.to_bytes(lambda f: lib.cs_timing_write_trace(self._t, title.encode(), f,
+                                                                      ctypes.byref(err)))
+        _check(code, err)
+        with open(path, "wb") as f:
+            f.write(out)
+
+    def __iter__(self):
+        return iter((self.makespan, self.stages))
+
+    def __repr__(self):
+        mode = "lockstep" if self.lockstep else "free running"
+        return (f"<compsched.Timing {self.algorithm} N={self.n} on {self.platform}, {mode}: "
+                f"{self.makespan:.6g} s, {len(self.stages)} stages>")
+
+    def _repr_html_(self):
+        from html import escape
+        head = ("stage", "start ms", "end ms", "exchange", "blend", "slowest",
+                "busiest link", "MiB", "util", "busiest NIC", "MiB", "util")
+        out = [f"<p>{escape(repr(self))}; times in ms</p><table><thead><tr>"]
+        out += [f"<th>{escape(h)}</th>" for h in head]
+        out.append("</tr></thead><tbody>")
+        for r in self.stages:
+            cells = [str(r["stage"])] + [f"{r[k] * 1e3:.4f}" for k in
+                                         ("start", "end", "exchange", "blend", "slowest")]
+            for k in ("link", "nic"):
+                cells += [escape(str(r[k])), f"{r[k + '_bytes'] / 2**20:.3f}", f"{r[k + '_util']:.2f}"]
+            out.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+        out.append("</tbody></table>")
+        return "".join(out)
 
 
 class Cost:
@@ -400,7 +518,7 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", **fi
         code = _engine(engine)
         pf = _platform(platform, fields)
         try:
-            o = _lib.TimeOptions(net.bytes_per_pixel, False, False, _C["CS_ORDER_PLATFORM"], code)
+            o = _lib.TimeOptions(net.bytes_per_pixel, False, False, _C["CS_ORDER_PLATFORM"], code, False)
             _check(lib.cs_plan_auto_on(ctypes.byref(p), ctypes.byref(net), pf, ctypes.byref(o),
                                        ctypes.byref(why), ctypes.byref(out), ctypes.byref(err)),
                    err)

@@ -5,8 +5,10 @@ struct field for field, and each constant its C value.  At import, every
 mirror is checked against the library loaded (cs_layout(), layout.h:
 sizes, offsets, constants), so a header that changed fails the import
 instead of corrupting memory.  The library is found, in order, at
-$COMPSCHED_LIBRARY, where `meson install` put it (_config.py), then by the
-loader's own search.
+$COMPSCHED_LIBRARY, where `meson install` or the wheel put it
+(_config.LIBDIR), then by the loader's own search; libcompsched-diagram
+(the pictures: Schedule.dot, _repr_svg_) the same way, through
+$COMPSCHED_DIAGRAM_LIBRARY, when first asked for.
 """
 import ctypes
 import ctypes.util
@@ -97,13 +99,27 @@ class SimError(ctypes.Structure):
 class TimeOptions(ctypes.Structure):
     _c_name_ = "cs_time_options"
     _fields_ = [("bytes_per_pixel", ctypes.c_double), ("lockstep", ctypes.c_bool),
-                ("gather", ctypes.c_bool), ("order", ctypes.c_int), ("engine", ctypes.c_int)]
+                ("gather", ctypes.c_bool), ("order", ctypes.c_int), ("engine", ctypes.c_int),
+                ("messages", ctypes.c_bool)]
 
 
 class ResourceLoad(ctypes.Structure):
     _c_name_ = "cs_resource_load"
     _fields_ = [("id", ctypes.c_int64), ("bytes", ctypes.c_double),
                 ("utilisation", ctypes.c_double)]
+
+
+class MessageTime(ctypes.Structure):
+    _c_name_ = "cs_message_time"
+    _fields_ = [("stage", ctypes.c_int32), ("src", ctypes.c_int32), ("dst", ctypes.c_int32),
+                ("bytes", ctypes.c_double), ("posted", ctypes.c_double), ("start", ctypes.c_double),
+                ("end", ctypes.c_double), ("usable", ctypes.c_double)]
+
+
+class RankTime(ctypes.Structure):
+    _c_name_ = "cs_rank_time"
+    _fields_ = [(f, ctypes.c_double) for f in
+                ("start", "send_end", "recv_end", "blend_start", "blend_end", "blend_busy", "end")]
 
 
 class StageTime(ctypes.Structure):
@@ -162,20 +178,25 @@ class Choice(ctypes.Structure):
                 ("c", Candidate * CHOOSE_MAX)]
 
 
-def _open():
+def _libdir():
+    d = _config.LIBDIR
+    return d if os.path.isabs(d) else os.path.join(os.path.dirname(os.path.abspath(__file__)), d)
+
+
+def _open(name, env):
     tried = []
-    for path in (os.environ.get("COMPSCHED_LIBRARY"), _config.LIBRARY,
-                 ctypes.util.find_library("compsched")):
+    for path in (os.environ.get(env), os.path.join(_libdir(), f"lib{name}{_config.SUFFIX}"),
+                 ctypes.util.find_library(name)):
         if not path:
             continue
         try:
             return ctypes.CDLL(path)
         except OSError as e:
             tried.append(f"{path}: {e}")
-    raise ImportError("cannot load libcompsched (set COMPSCHED_LIBRARY): " + "; ".join(tried))
+    raise ImportError(f"cannot load lib{name} (set {env}): " + "; ".join(tried))
 
 
-lib = _open()
+lib = _open("compsched", "COMPSCHED_LIBRARY")
 
 P = ctypes.POINTER
 vp = ctypes.c_void_p
@@ -246,8 +267,61 @@ for _name, _res, _args in [
     ("cs_timing_makespan", ctypes.c_double, [vp]),
     ("cs_timing_stages", i32, [vp]),
     ("cs_timing_stage", P(StageTime), [vp, i32]),
+    ("cs_timing_ranks", P(RankTime), [vp, i32]),
+    ("cs_timing_resource_name", None, [vp, i64, ctypes.c_char_p, sz]),
+    ("cs_platform_name", ctypes.c_char_p, [vp]),
+    ("cs_timing_messages", P(MessageTime), [vp, P(i64)]),
+    ("cs_timing_write_trace", ctypes.c_int, [vp, ctypes.c_char_p, vp, ERR]),
 ]:
     _decl(_name, _res, *_args)
+
+
+_diagram = None
+
+
+def diagram():
+    """libcompsched-diagram (compsched/diagram.h), loaded on first use so
+    that importing the package does not load Graphviz and libpng."""
+    global _diagram
+    if _diagram is None:
+        d = _open("compsched-diagram", "COMPSCHED_DIAGRAM_LIBRARY")
+        d.cs_draw_tree.restype = ctypes.c_int
+        d.cs_draw_tree.argtypes = [vp, ctypes.c_int, vp, ERR]
+        _diagram = d
+    return _diagram
+
+
+# The diagram functions write to a FILE *: glibc's open_memstream gives one
+# over a buffer that fclose hands back.
+_libc = ctypes.CDLL(None)
+_libc.open_memstream.restype = vp
+_libc.open_memstream.argtypes = [P(ctypes.c_char_p), P(sz)]
+_libc.fclose.restype = ctypes.c_int
+_libc.fclose.argtypes = [vp]
+_libc.free.restype = None
+_libc.free.argtypes = [vp]
+
+
+def to_bytes(write):
+    """What write(FILE *) writes, as bytes; write returns a cs_status, and
+    the bytes are returned with it: (status, bytes)."""
+    buf, n = ctypes.c_char_p(), sz()
+    f = _libc.open_memstream(ctypes.byref(buf), ctypes.byref(n))
+    if not f:
+        raise MemoryError("open_memstream")
+    try:
+        status = write(f)
+    finally:
+        _libc.fclose(f)
+    try:
+        return status, ctypes.string_at(buf, n.value)
+    finally:
+        _libc.free(buf)
+
+
+# cs_diagram_format's values (diagram.h); the diagram library has no
+# cs_layout of its own, so these are checked by the tests' drawing.
+DIAGRAM_FORMATS = {"dot": 0, "svg": 1, "png": 2}
 
 
 def _check_layout():

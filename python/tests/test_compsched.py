@@ -282,6 +282,50 @@ def test_time_on_a_platform_is_the_cli_time():
         s.time("nowhere")
 
 
+def test_timing_is_the_cli_report_and_trace(tmp_path):
+    """Timing.ranks are `time --report`'s rows, Timing.to_trace writes
+    `time --trace`'s file byte for byte, the messages are one per link."""
+    s = cs.plan("2-3-swap", 11, (128, 96))
+    report, trace = tmp_path / "r.tsv", tmp_path / "t.json"
+    run("time", "-a", "2-3-swap", "-n", "11", "-p", "128x96", "--platform", "xt4", "--gather",
+        "--report", str(report), "--trace", str(trace))
+    t = s.time("xt4", gather=True, messages=True)
+    rows = np.loadtxt(report, skiprows=1)
+    assert t.ranks.shape == (4, 11)
+    for k, f in enumerate(["start", "send_end", "recv_end", "blend_start", "blend_end",
+                           "blend_busy", "end"]):
+        np.testing.assert_allclose(t.ranks[f].ravel(), rows[:, 2 + k], rtol=1e-8, atol=1e-15)
+    ours = tmp_path / "py.json"
+    t.to_trace(ours)
+    assert ours.read_bytes() == trace.read_bytes()
+    m = t.messages
+    links = {(st, a, b) for st in range(1, s.stages + 1)
+             for _, a, b, *_ in s.messages[s.messages["stage"] == st]} | \
+        {(s.stages + 1, r, 0) for r in set(s.final["rank"]) if r != 0}
+    assert sorted(zip(m["stage"], m["src"], m["dst"])) == sorted(links)
+    assert np.all(m["posted"] <= m["start"]) and np.all(m["end"] <= m["usable"])
+    # without messages=True: the same times, no messages
+    plain = s.time("xt4", gather=True)
+    assert plain.makespan == t.makespan and len(plain.messages) == 0
+    makespan, stages = plain
+    assert makespan == t.makespan and list(stages["stage"]) == [1, 2, 3, 4]
+    html = t._repr_html_()
+    assert html.count("<tr>") == 1 + 4 and "busiest link" in html
+
+
+def test_notebook_pictures_are_the_cli_diagrams(tmp_path):
+    """Schedule._repr_svg_ is `compsched dot -T svg`'s picture; dot() gives
+    the three formats; a large schedule leaves the notebook its repr."""
+    s = cs.plan("2-3-swap", 7, (64, 64))
+    cli = run("dot", "-a", "2-3-swap", "-n", "7", "-p", "64x64", "-T", "svg").stdout
+    assert s._repr_svg_() == cli
+    assert s.dot() == run("dot", "-a", "2-3-swap", "-n", "7", "-p", "64x64").stdout
+    assert s.dot("png")[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match="gif"):
+        s.dot("gif")
+    assert cs.plan("binary-swap", 512, (64, 64))._repr_svg_() is None
+
+
 class _Mallinfo2(ctypes.Structure):
     _fields_ = [(f, ctypes.c_size_t) for f in
                 ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks",
