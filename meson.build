@@ -60,6 +60,21 @@ if simgrid_dep.found()
     '-DCS_SIMGRID_MODULE_BUILD="@0@"'.format(meson.project_build_root() / 'simgrid' / 'compsched-simgrid.so')]
 endif
 
+# Shared libraries carry the project's version (libcompsched.so.0 ->
+# .so.0.1.0), except in a wheel: a wheel holds no symbolic links, so
+# meson-python would bundle the .so.0.1.0 alone and the programs' NEEDED
+# .so.0 would be missing; there the libraries are plain libNAME.so.
+so_version = get_option('wheel') ? {} : {'version' : meson.project_version()}
+# The tools of a wheel land in the environment's bin, its libraries in
+# purelib/.compsched.mesonpy.libs; meson-python takes the programs from the
+# build tree, so the path between the two goes in as their build RPATH.
+tool_rpath = ''
+if get_option('wheel')
+  tool_rpath = '$ORIGIN' / run_command(import('python').find_installation(), '-c',
+    'import os, sysconfig; print(os.path.relpath(sysconfig.get_path("purelib"), sysconfig.get_path("scripts")))',
+    check : true).stdout().strip() / '.compsched.mesonpy.libs'
+endif
+
 # libc and libm only: Graphviz and libpng are libcompsched-diagram's.  The
 # version script sorts the exports into the API and the private tier.
 version_script = meson.current_source_dir() / 'libcompsched.map'
@@ -70,7 +85,7 @@ libcompsched = library('compsched', lib_sources,
   c_args : lib_args,
   link_args : ['-Wl,--version-script=' + version_script],
   link_depends : version_script,
-  version : meson.project_version(),
+  kwargs : so_version,
   install : true)
 
 compsched_dep = declare_dependency(link_with : libcompsched, include_directories : inc)

@@ -7,7 +7,7 @@ libcompsched_diagram = library('compsched-diagram', 'graphviz.c', 'png.c',
   dependencies : [compsched_dep, png_dep, cgraph_dep, gvc_dep],
   gnu_symbol_visibility : 'hidden',
   c_args : ['-DCS_BUILDING_LIBRARY'],
-  version : meson.project_version(),
+  kwargs : so_version,
   install : true)
 compsched_diagram_dep = declare_dependency(link_with : libcompsched_diagram,
   include_directories : inc, dependencies : compsched_dep)

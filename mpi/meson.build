@@ -8,7 +8,7 @@ libcompsched_mpi = library('compsched-mpi', 'compositor.c', 'calibrate.c',
   dependencies : [compsched_dep, mpi_dep, m_dep],
   gnu_symbol_visibility : 'hidden',
   c_args : ['-DCS_BUILDING_MPI_LIBRARY'],
-  version : meson.project_version(),
+  kwargs : so_version,
   install : true)
 install_headers('../include/compsched/mpi.h', subdir : 'compsched')
 compsched_mpi_dep = declare_dependency(link_with : libcompsched_mpi, include_directories : inc,

@@ -3,4 +3,5 @@
 # helper library only.  A file a job (compsched_mpi.h says which).
 compsched_mpi_exe = executable('compsched-mpi', 'main.c', 'job.c', 'calibrate.c', 'run.c', 'bench.c',
   dependencies : [compsched_mpi_dep, cli_helpers_dep, compsched_dep, mpi_dep, m_dep],
+  build_rpath : tool_rpath,
   install : true)
