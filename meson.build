@@ -110,6 +110,10 @@ if mpi_dep.found()
   subdir('programs/mpi')
   subdir('examples')
 endif
+# not in a wheel: meson-python has no place for {mandir}
+if not get_option('wheel')
+  subdir('docs/man')
+endif
 if check_dep.found()
   subdir('tests')
 endif

@@ -333,15 +333,30 @@ out:
 
 static const char *platform_help =
 	"usage: compsched platform [NAME|FILE]\n"
+	"       compsched platform --fields\n"
 	"Without an argument, list the presets; with one, print that platform (a preset\n"
 	"or a file, checked) in the text form a --platform FILE takes, every field\n"
-	"written (docs/network.md describes them).\n";
+	"written (docs/network.md describes them).  The text form is lines\n"
+	"\"key = value\", '#' starting a comment; a field given twice, an unknown one\n"
+	"or a required one missing is refused with the file and line.\n"
+	"  --fields   every field of the text form, a line each: its key, the values it\n"
+	"             takes, its default (or \"required\") and what it means (TSV)\n";
 
 int cmd_platform(int argc, char **argv)
 {
 	if (argc > 1 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
 		fputs(platform_help, stdout);
 		return 0;
+	}
+	if (argc == 2 && strcmp(argv[1], "--fields") == 0) {
+		printf("field\tvalues\tdefault\tmeaning\n");
+		struct cs_platform_field f;
+		for (size_t i = 0; i < cs_platform_field_count(); i++) {
+			if (!cs_platform_field(i, &f))
+				return fail("out of memory");
+			printf("%s\t%s\t%s\t%s\n", f.key, f.values, f.fallback, f.what);
+		}
+		return fflush(stdout) == 0 ? 0 : write_failed(NULL);
 	}
 	if (argc > 2)
 		return fail("one platform at most; see --help");

@@ -26,9 +26,10 @@ static const struct field {
 } fields[] = {
 #define D(k, m, s, x, w) {#k, F_DOUBLE, offsetof(struct cs_platform, k), m, s, x, w}
 #define I(k, m, x, w) {#k, F_INT, offsetof(struct cs_platform, k), m, false, x, w}
-	I(ranks_per_node, 1, 1 << 20, "ranks sharing a node and its NIC"),
+	I(ranks_per_node, 1, 1 << 20, "ranks sharing a node, its NICs and its cores"),
 	I(cores_per_node, 1, 1 << 20, "cores a node's ranks share for blending"),
-	I(nics_per_node, 1, 1 << 20, "NICs of a node, each its own endpoint of the topology"),
+	I(nics_per_node, 1, 1 << 20,
+	  "NICs of a node (at most ranks_per_node), each its own endpoint of the topology"),
 	D(link_bandwidth, 0, true, 1e18, "bytes/s per direction of a network link"),
 	D(link_latency, 0, false, 1, "seconds per link a message crosses"),
 	D(injection_bandwidth, 0, true, 1e18, "bytes/s a node's NIC sends"),
@@ -51,6 +52,85 @@ static const struct field {
 #undef D
 #undef I
 };
+
+/* The fields that are words or lists, for cs_platform_field(): the values
+ * set_field() takes, its default and what it means. */
+static const struct text_field {
+	const char *key, *values, *fallback, *what;
+} text_fields[] = {
+	{"name", "a word", "platform", "shown in reports"},
+	{"topology", "crossbar, torus XxYxZ, fat-tree K LEVELS or dragonfly G A P", NULL,
+	 "the network between the NICs (docs/network.md: machines and routes)"},
+	{"nic_binding", "round-robin, or one NIC index per local rank", "round-robin",
+	 "which NIC each of a node's ranks sends and receives on"},
+	{"loopback_by_ranks", "R:B R:B ... (R >= 2, increasing, at most 64 entries)", "none",
+	 "the loopback's bytes/s when the node holds R ranks, linear between entries"},
+	{"send_order", "plain or staggered", "plain",
+	 "a rank's sends in rank order, or rank+1, rank+2, ..."},
+	{"routing", "minimal, valiant or ugal", "minimal",
+	 "dragonfly: direct, through a third group, or chosen per message by load"},
+	{"torus_block", "AxBxC or none", "none", "torus: a job gets whole blocks, its own torus"},
+	{"mapping", "linear, round-robin, random:SEED or file:PATH", "linear",
+	 "which node (slot) each rank runs on"},
+};
+
+/* The fields a platform must state: nothing about the machine is assumed. */
+static const char *const required[] = {"topology", "link_bandwidth", "injection_bandwidth",
+                                       "ejection_bandwidth", "loopback_bandwidth", "latency",
+                                       "blend_rate", "eager_limit"};
+static const size_t nrequired = sizeof required / sizeof *required;
+
+static cs_platform *platform_new(void);
+
+size_t cs_platform_field_count(void)
+{
+	return sizeof text_fields / sizeof *text_fields + sizeof fields / sizeof *fields;
+}
+
+bool cs_platform_field(size_t i, struct cs_platform_field *out)
+{
+	const size_t nt = sizeof text_fields / sizeof *text_fields;
+	*out = (struct cs_platform_field){0};
+	if (i < nt) {
+		const struct text_field *t = &text_fields[i];
+		out->key = t->key;
+		out->what = t->what;
+		snprintf(out->values, sizeof out->values, "%s", t->values);
+		snprintf(out->fallback, sizeof out->fallback, "%s", t->fallback ? t->fallback : "required");
+		return true;
+	}
+	if ((i -= nt) >= sizeof fields / sizeof *fields)
+		return false;
+	const struct field *f = &fields[i];
+	out->key = f->key;
+	out->what = f->what;
+	if (f->type == F_INT)
+		snprintf(out->values, sizeof out->values, "an integer in %.0f..%.0f", f->min, f->max);
+	else
+		snprintf(out->values, sizeof out->values, "a number %s %g", f->strict ? ">" : ">=", f->min);
+	bool req = false;
+	for (size_t k = 0; k < nrequired; k++)
+		req = req || strcmp(required[k], f->key) == 0;
+	if (req) {
+		snprintf(out->fallback, sizeof out->fallback, "required");
+	} else if (strcmp(f->key, "global_bandwidth") == 0) {
+		/* the parser asks for it when the topology is a dragonfly */
+		snprintf(out->fallback, sizeof out->fallback, "required on a dragonfly");
+	} else {
+		/* the default is what a platform that leaves the field out holds */
+		cs_platform *p = platform_new();
+		if (!p)
+			return false;
+		if (f->type == F_INT)
+			snprintf(out->fallback, sizeof out->fallback, "%d",
+			         (int)*(const int32_t *)(const void *)((const char *)p + f->off));
+		else
+			snprintf(out->fallback, sizeof out->fallback, "%g",
+			         *(const double *)(const void *)((const char *)p + f->off));
+		free(p);
+	}
+	return true;
+}
 
 static double *dfield(cs_platform *p, const struct field *f)
 {
@@ -465,10 +545,6 @@ static cs_platform *platform_new(void)
 	return p;
 }
 
-/* The fields a platform must state: nothing about the machine is assumed. */
-static const char *const required[] = {"topology", "link_bandwidth", "injection_bandwidth",
-                                       "ejection_bandwidth", "loopback_bandwidth", "latency",
-                                       "blend_rate", "eager_limit"};
 
 enum cs_status cs_platform_parse(const char *text, const char *origin, cs_platform **out,
                                  struct cs_err *err)

@@ -231,4 +231,55 @@ static inline int run_suite(Suite *suite)
 	return failed == 0 ? 0 : 1;
 }
 
+/* The manual pages (docs/man/manpage.py) against the help they come from. */
+/* A page the build wrote (docs/man, $COMPSCHED_MAN). */
+static inline char *man_page(const char *name)
+{
+	const char *dir = getenv("COMPSCHED_MAN");
+	ck_assert_msg(dir != NULL, "COMPSCHED_MAN is not set");
+	char path[512];
+	snprintf(path, sizeof path, "%s/%s", dir, name);
+	return read_text(path);
+}
+
+/* Text as roff: the backslash as \e, a hyphen as \- (manpage.py's esc). */
+static inline void roff_escape(const char *s, size_t len, char *out, size_t cap)
+{
+	size_t k = 0;
+	for (size_t i = 0; i < len && k + 3 < cap; i++) {
+		if (s[i] == '\\' || s[i] == '-') {
+			out[k++] = '\\';
+			out[k++] = s[i] == '-' ? '-' : 'e';
+		} else {
+			out[k++] = s[i];
+		}
+	}
+	out[k] = 0;
+}
+
+/* Every option line of a help ("  -x, --long ARG   what") is an entry
+ * ".B -x, --long ARG" of the page. */
+static inline void options_in_page(const char *help, const char *page, const char *what)
+{
+	int options = 0;
+	for (const char *l = help; *l; l = strchr(l, '\n') ? strchr(l, '\n') + 1 : l + strlen(l)) {
+		const char *a = l;
+		while (*a == ' ')
+			a++;
+		if (a == l || a - l > 8 || *a != '-')
+			continue;
+		const char *eol = strchr(a, '\n') ? strchr(a, '\n') : a + strlen(a);
+		const char *z = strstr(a, "  ");
+		if (!z || z > eol)
+			z = eol;
+		char spec[256], want[300];
+		roff_escape(a, (size_t)(z - a), spec, sizeof spec);
+		snprintf(want, sizeof want, "\n.B %s\n", spec);
+		REQUIRE(strstr(page, want) != NULL, "%s: the page lacks the option '%.*s'", what,
+		        (int)(z - a), a);
+		options++;
+	}
+	REQUIRE(options > 0, "%s: no option lines in its help", what);
+}
+
 #endif

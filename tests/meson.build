@@ -2,6 +2,7 @@ test_env = environment()
 test_env.set('CS_SOURCE_DIR', meson.project_source_root())
 test_env.set('COMPSCHED', compsched_exe.full_path())
 test_env.set('CK_VERBOSITY', 'normal')
+test_env.set('COMPSCHED_MAN', meson.project_build_root() / 'docs' / 'man')
 if simgrid_dep.found()
   # this build's module, not one an earlier `meson install` left in the
   # prefix (the sanitizer build must not load an uninstrumented one)

@@ -1142,6 +1142,9 @@ START_TEST(every_command_has_help)
 		p = strchr(p, '\n') + 1;
 	}
 	REQUIRE_I(n, >=, 12);
+	/* compsched(1), written from the same help at build time: a section a
+	 * command, every option of its help an entry there */
+	char *page = man_page("compsched.1");
 	for (size_t i = 0; i < n; i++) {
 		struct run h = run(ARGS(names[i], "--help"), NULL);
 		REQUIRE(h.status == 0, "%s --help: status %d", names[i], h.status);
@@ -1150,8 +1153,16 @@ START_TEST(every_command_has_help)
 		REQUIRE(strncmp(h.out, want, strlen(want)) == 0, "%s --help begins '%.40s'", names[i],
 		        h.out);
 		ck_assert_str_eq(h.err, "");
+		char head[64];
+		snprintf(head, sizeof head, ".SH \"COMPSCHED ");
+		for (const char *c = names[i]; *c; c++)
+			snprintf(head + strlen(head), sizeof head - strlen(head), "%s",
+			         *c == '-' ? "\\-" : (char[]){(char)toupper((unsigned char)*c), 0});
+		REQUIRE(strstr(page, head) != NULL, "compsched.1 has no section %s\"", head);
+		options_in_page(h.out, page, names[i]);
 		done(&h);
 	}
+	free(page);
 	done(&r);
 	/* the README's commands */
 	char path[512];
@@ -1168,6 +1179,22 @@ START_TEST(every_command_has_help)
 	}
 	free(readme);
 	bad(ARGS("frobnicate"), NULL, "unknown command 'frobnicate'; see --help");
+	/* compsched-platform(5): every field `platform --fields` lists, an entry */
+	struct run fl = run(ARGS("platform", "--fields"), NULL);
+	ck_assert_int_eq(fl.status, 0);
+	page = man_page("compsched-platform.5");
+	int fields = 0;
+	for (const char *l = strchr(fl.out, '\n') + 1; *l; l = strchr(l, '\n') + 1, fields++) {
+		char key[64], want[160];
+		ck_assert_int_eq(sscanf(l, "%63[^\t]", key), 1);
+		char esc[128];
+		roff_escape(key, strlen(key), esc, sizeof esc);
+		snprintf(want, sizeof want, "\n.B %s\n", esc);
+		REQUIRE(strstr(page, want) != NULL, "compsched-platform.5 lacks the field %s", key);
+	}
+	REQUIRE_I(fields, ==, (int)cs_platform_field_count());
+	free(page);
+	done(&fl);
 }
 END_TEST
 

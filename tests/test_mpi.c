@@ -280,6 +280,11 @@ START_TEST(help_names_the_image_files)
 	ck_assert_uint_gt(got, 0);
 	ck_assert_msg(strstr(text, "--images DIR") && strstr(text, "DIR/0.npy .. DIR/N-1.npy"), "%s",
 	              text);
+	/* compsched-mpi(1), written from this help at build time, has every
+	 * option of it */
+	char *page = man_page("compsched-mpi.1");
+	options_in_page(text, page, "compsched-mpi");
+	free(page);
 	free(text);
 }
 END_TEST

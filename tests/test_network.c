@@ -1068,6 +1068,23 @@ START_TEST(platforms)
 {
 	struct cs_err err;
 	cs_platform *p, *q;
+	/* the field list (compsched platform --fields, the manual page) names
+	 * every key the parser takes and no other: a listed key with a bad
+	 * value is refused for its value, an unlisted one as unknown */
+	p = preset("frontier");
+	struct cs_platform_field pf_field;
+	size_t nf = 0;
+	for (; cs_platform_field(nf, &pf_field); nf++) {
+		ck_assert(pf_field.key && pf_field.what && pf_field.values[0] && pf_field.fallback[0]);
+		if (strcmp(pf_field.key, "name") == 0)
+			continue; /* any word is a name */
+		ck_assert_int_eq(cs_platform_set(p, pf_field.key, "?", &err), CS_EINVAL);
+		ck_assert_msg(!strstr(err.msg, "unknown field"), "%s: %s", pf_field.key, err.msg);
+	}
+	ck_assert_uint_eq(nf, cs_platform_field_count());
+	ck_assert_int_eq(cs_platform_set(p, "link_speed", "1", &err), CS_EINVAL);
+	ck_assert_ptr_nonnull(strstr(err.msg, "unknown field"));
+	cs_platform_free(p);
 	/* every preset writes a text that parses back to the same text */
 	for (size_t i = 0; i < cs_platform_preset_count(); i++) {
 		p = preset(cs_platform_preset_name(i));

@@ -48,6 +48,18 @@ CS_API size_t cs_platform_preset_count(void);
 CS_API const char *cs_platform_preset_name(size_t i);
 CS_API const char *cs_platform_preset_summary(size_t i);
 
+/* The text form's fields, for help and manual pages (compsched platform
+ * --fields, compsched-platform(5)): i in 0..count-1. */
+struct cs_platform_field {
+	const char *key;    /* "latency"; static */
+	char values[96];    /* what it takes: "a number >= 0", "plain or staggered" */
+	char fallback[32];  /* its value when a file leaves it out, or "required" */
+	const char *what;   /* what it means; static */
+};
+CS_API size_t cs_platform_field_count(void);
+/* false when i is out of range (or out of memory for a default). */
+CS_API bool cs_platform_field(size_t i, struct cs_platform_field *out);
+
 /* A preset by name.  CS_EINVAL names the presets when `name` is unknown. */
 CS_API enum cs_status cs_platform_preset(const char *name, cs_platform **out, struct cs_err *err);
 /* A platform from its text form (lines "key = value", '#' comments; see
