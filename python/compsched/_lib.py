@@ -180,7 +180,8 @@ class Choice(ctypes.Structure):
 
 def _libdir():
     d = _config.LIBDIR
-    return d if os.path.isabs(d) else os.path.join(os.path.dirname(os.path.abspath(__file__)), d)
+    return d if os.path.isabs(d) else os.path.normpath(
+        os.path.join(os.path.dirname(os.path.abspath(__file__)), d))
 
 
 def _open(name, env):
