@@ -13,15 +13,18 @@
 #include "cli.h"
 #include "output.h"
 
-int gantt_name_ok(const char *option, const char *file)
+int opt_gantt(const char *option, const char *file, struct cs_err *e)
 {
 	const char *ext = strrchr(file, '.');
+	e->status = CS_EINVAL;
 	if (!ext || (strcmp(ext, ".svg") != 0 && strcmp(ext, ".png") != 0))
-		return fail("%s: '%s' must end in .png or .svg", option, file);
-	if (strchr(file, '\'') || strchr(file, '\n'))
-		return fail("%s: '%s': a file name with quotes or newlines cannot go to gnuplot", option,
-		            file);
-	return 0;
+		snprintf(e->msg, sizeof e->msg, "%s: '%s' must end in .png or .svg", option, file);
+	else if (strchr(file, '\'') || strchr(file, '\n'))
+		snprintf(e->msg, sizeof e->msg,
+		         "%s: '%s': a file name with quotes or newlines cannot go to gnuplot", option, file);
+	else
+		return 0;
+	return 2;
 }
 
 /* The lanes: name, colour, and where in a rank's row (offsets from the

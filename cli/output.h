@@ -32,9 +32,11 @@ bool output_probe(const char *path);
 int run_gnuplot(const char *script, bool *missing);
 
 struct cs_rank_time;
+struct cs_err;
 /* --gantt FILE: FILE must end in .png or .svg and be fit for gnuplot's
- * quotes; 0, or the failure's status 2 (its message names `option`). */
-int gantt_name_ok(const char *option, const char *file);
+ * quotes; 0, or 2 with e's message naming `option` (printed by the
+ * caller, as cli.h's option parsers). */
+int opt_gantt(const char *option, const char *file, struct cs_err *e);
 /* The timeline of nstages x nranks records (stage-major, as
  * cs_timing_ranks() lays them out) drawn by gnuplot into FILE, whole or
  * not at all (cli/gantt.c); 0 or 2. */

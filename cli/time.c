@@ -136,6 +136,7 @@ int cmd_time(int argc, char **argv)
 	};
 	const char *algorithm = NULL, *ranks = NULL, *pixels = NULL, *order = NULL;
 	const char *report = NULL, *trace = NULL, *gantt = NULL;
+	struct cs_err err;
 	struct platform_args pa = {0};
 	struct cs_time_options to = {0};
 	bool force = false;
@@ -153,8 +154,10 @@ int cmd_time(int argc, char **argv)
 		case O_REPORT: report = optarg; break;
 		case O_TRACE: trace = optarg; break;
 		case O_GANTT:
-			if ((rc = gantt_name_ok("--gantt", optarg)))
+			if (opt_gantt("--gantt", optarg, &err)) {
+				rc = fail_err(&err);
 				goto out;
+			}
 			gantt = optarg;
 			break;
 		case O_FORCE: force = true; break;
@@ -195,7 +198,6 @@ int cmd_time(int argc, char **argv)
 			rc = write_failed(outs[i]);
 			goto out;
 		}
-	struct cs_err err;
 	cs_platform *p = NULL;
 	if ((rc = open_platform(&pa, &p)))
 		goto out;

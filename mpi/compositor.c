@@ -49,6 +49,10 @@ struct link {
 	size_t first, count;
 	int64_t pixels;
 	bool in_place; /* sends: no range meets the rank's own records of the stage */
+	/* of the last composite: when the send was posted or the receive was
+	 * in hand (MPI_Wtime), and its bytes */
+	double at;
+	int64_t bytes;
 };
 
 /* A message whose pixels lie in at most this many runs of the held buffer
@@ -112,6 +116,8 @@ struct cs_mpi {
 	bool composited;
 	/* figures of the last call */
 	struct cs_mpi_stage_time *times;
+	struct cs_rank_time *timeline; /* nstages + 1: the stages, then the gather */
+	bool blended;                  /* a record of the current stage was blended */
 	double t_load, t_gather;
 	int64_t allocations;
 	/* the scratch's capacities, to count the blends' growth */
@@ -224,7 +230,7 @@ static bool make_links(const struct range *r, size_t n, struct link **out, size_
 		int64_t px = 0;
 		for (; j < n && r[j].peer == r[i].peer; j++)
 			px += r[j].end - r[j].begin;
-		(*out)[(*nl)++] = (struct link){r[i].peer, i, j - i, px, false};
+		(*out)[(*nl)++] = (struct link){.peer = r[i].peer, .first = i, .count = j - i, .pixels = px};
 		i = j;
 	}
 	return true;
@@ -425,7 +431,8 @@ enum cs_status cs_mpi_create(MPI_Comm comm, const cs_schedule *s, const struct c
 	}
 	c->st = calloc(c->nstages ? (size_t)c->nstages : 1, sizeof *c->st);
 	c->times = calloc(c->nstages ? (size_t)c->nstages : 1, sizeof *c->times);
-	bool ok = c->st && c->times;
+	c->timeline = calloc((size_t)c->nstages + 1, sizeof *c->timeline);
+	bool ok = c->st && c->times && c->timeline;
 	for (int32_t i = 0; ok && i < c->nstages; i++)
 		ok = copy_stage(s, i + 1, me, &c->st[i]);
 	ok = ok && reserve(c);
@@ -479,6 +486,7 @@ void cs_mpi_free(cs_mpi *c)
 	free(c->mine);
 	free(c->out);
 	free(c->times);
+	free(c->timeline);
 	if (c->comm != MPI_COMM_NULL && c->comm != 0)
 		MPI_Comm_free(&c->comm);
 	free(c);
@@ -748,13 +756,19 @@ static enum cs_status blend_ready(cs_mpi *c, const struct stage *t, int32_t stag
 			                               buf + CS_WIRE_COUNT_BYTES + nr * sizeof(struct cs_run), true};
 		}
 		const double t0 = MPI_Wtime();
+		struct cs_rank_time *tl = &c->timeline[stage - 1];
+		if (!c->blended) {
+			tl->blend_start = t0;
+			c->blended = true;
+		}
 		struct cs_blend_count cnt = {0, 0};
 		c->rec_runs[i].n = 0;
 		const size_t cap = c->rec_runs[i].cap;
 		enum cs_status s = cs__blend(c->opt.format, c->src, r->count, (uint32_t)r->begin,
 		                             (uint32_t)r->end, c->held, &c->rec_runs[i], c->opaque,
 		                             &c->scratch, &cnt);
-		tm->blend += MPI_Wtime() - t0;
+		tl->blend_end = MPI_Wtime();
+		tm->blend += tl->blend_end - t0;
 		count_growth(c);
 		c->allocations += c->rec_runs[i].cap != cap;
 		if (s != CS_OK)
@@ -770,6 +784,9 @@ static enum cs_status run_stage(cs_mpi *c, int32_t stage, struct cs_err *err)
 	struct cs_mpi_stage_time *tm = &c->times[stage - 1];
 	*tm = (struct cs_mpi_stage_time){0};
 	const double t0 = MPI_Wtime();
+	struct cs_rank_time *tl = &c->timeline[stage - 1];
+	*tl = (struct cs_rank_time){t0, t0, t0, t0, t0, 0, t0};
+	c->blended = false;
 	for (size_t i = 0; i < t->nrec; i++)
 		c->done[i] = false;
 	/* receives first, each into its slot's worst-case buffer */
@@ -790,12 +807,16 @@ static enum cs_status run_stage(cs_mpi *c, int32_t stage, struct cs_err *err)
 		const size_t nr = t->sl[i].in_place ? count_runs(c, t, &t->sl[i], IN_PLACE_RUNS) : SIZE_MAX;
 		if (nr <= IN_PLACE_RUNS) {
 			size_t bytes;
+			t->sl[i].at = MPI_Wtime();
 			rc = send_in_place(c, t, &t->sl[i], c->sbuf[i].buf, stage, &c->req[t->nrl + i], &bytes,
 			                   &active);
 			tm->bytes_sent += (int64_t)bytes;
+			t->sl[i].bytes = (int64_t)bytes;
 		} else {
 			const size_t bytes = pack(c, t, &t->sl[i], c->sbuf[i].buf, &active);
 			tm->bytes_sent += (int64_t)bytes;
+			t->sl[i].bytes = (int64_t)bytes;
+			t->sl[i].at = MPI_Wtime();
 			rc = MPI_Isend(c->sbuf[i].buf, (int)bytes, MPI_BYTE, t->sl[i].peer, stage, c->comm,
 			               &c->req[t->nrl + i]);
 		}
@@ -815,6 +836,8 @@ static enum cs_status run_stage(cs_mpi *c, int32_t stage, struct cs_err *err)
 		int got = 0;
 		MPI_Get_count(&ms, MPI_BYTE, &got);
 		tm->bytes_received += got;
+		t->rl[idx].at = tl->recv_end = MPI_Wtime();
+		t->rl[idx].bytes = got;
 		c->arrived[idx] = true;
 		s = blend_ready(c, t, stage, tm, err);
 	}
@@ -823,6 +846,9 @@ static enum cs_status run_stage(cs_mpi *c, int32_t stage, struct cs_err *err)
 	int rc = t->nsl ? MPI_Waitall((int)t->nsl, c->req + t->nrl, MPI_STATUSES_IGNORE) : MPI_SUCCESS;
 	if (rc != MPI_SUCCESS)
 		return mpi_fail(c, rc, "MPI_Waitall", err);
+	/* MPI says when all sends are done, not when each was */
+	if (t->nsl)
+		tl->send_end = MPI_Wtime();
 	for (size_t i = 0; i < t->nrl; i++)
 		c->link_of[t->rl[i].peer] = -1;
 	/* a rank with records holds exactly what they produced, in begin order */
@@ -838,7 +864,9 @@ static enum cs_status run_stage(cs_mpi *c, int32_t stage, struct cs_err *err)
 		}
 		c->cur = c->held;
 	}
-	tm->exchange = MPI_Wtime() - t0 - tm->blend;
+	tl->end = MPI_Wtime();
+	tl->blend_busy = tm->blend;
+	tm->exchange = tl->end - t0 - tm->blend;
 	return CS_OK;
 }
 
@@ -908,6 +936,8 @@ enum cs_status cs_mpi_gather(cs_mpi *c, int root, float *image, struct cs_err *e
 	enum cs_status st = CS_OK;
 	c->allocations = 0;
 	const double t0 = MPI_Wtime();
+	struct cs_rank_time *tl = &c->timeline[c->nstages];
+	*tl = (struct cs_rank_time){t0, t0, t0, t0, t0, 0, t0};
 	if (root < 0 || root >= c->n)
 		st = cs__fail(&mine, CS_EINVAL, "rank %d: gather to rank %d of %d", c->me, root, c->n);
 	else if (!c->composited)
@@ -946,7 +976,11 @@ enum cs_status cs_mpi_gather(cs_mpi *c, int root, float *image, struct cs_err *e
 			st = mpi_fail(c, rc, "the gather's MPI_Waitall", err);
 	}
 	MPI_Type_free(&px);
-	c->t_gather = MPI_Wtime() - t0;
+	tl->end = MPI_Wtime();
+	/* the root's receives and everyone's sends end in the one Waitall */
+	if (nreq)
+		(c->me == root ? &tl->recv_end : &tl->send_end)[0] = tl->end;
+	c->t_gather = tl->end - t0;
 	return st;
 }
 
@@ -954,6 +988,25 @@ const struct cs_mpi_stage_time *cs_mpi_stage_times(const cs_mpi *c, int32_t *sta
 {
 	*stages = c->nstages;
 	return c->times;
+}
+
+const struct cs_rank_time *cs_mpi_timeline(const cs_mpi *c, int32_t *entries)
+{
+	*entries = c->nstages + 1;
+	return c->timeline;
+}
+
+size_t cs_mpi_messages(const cs_mpi *c, int32_t stage, bool sends, struct cs_mpi_message *out,
+                       size_t cap)
+{
+	if (stage < 1 || stage > c->nstages)
+		return 0;
+	const struct stage *t = &c->st[stage - 1];
+	const struct link *L = sends ? t->sl : t->rl;
+	const size_t n = sends ? t->nsl : t->nrl;
+	for (size_t i = 0; i < n && i < cap; i++)
+		out[i] = (struct cs_mpi_message){L[i].peer, L[i].bytes, L[i].at};
+	return n;
 }
 
 double cs_mpi_load_time(const cs_mpi *c) { return c->t_load; }

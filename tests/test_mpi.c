@@ -12,6 +12,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cjson/cJSON.h>
+
 #include "common.h"
 #include "core.h" /* CS__PRIVATE_ABI_STRING: the revision this build has */
 
@@ -340,6 +342,111 @@ static size_t tsv_rows(char *text, char *cells[][8], size_t max_rows)
 
 /* --report: per rank exchange, blend, gather (Figures 8 and 9), the total
  * their sum; the summary's difference ratio is that of the totals. */
+/* --trace of a 4-rank run: every rank's slices for each stage and the
+ * gather, lasting what --report says; every link of the schedule one
+ * arrow, from its sender to its receiver; each clock's offset within the
+ * half round trip of its ping-pong (the ranks share the host's
+ * CLOCK_REALTIME, which the trace gives as the reference: 1 us more for
+ * reading it); --gantt an SVG. */
+START_TEST(measured_trace)
+{
+	char dir[] = "/tmp/cs-mpi-trace-XXXXXX";
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	char trace[64], gantt[64], rep[64];
+	snprintf(trace, sizeof trace, "%s/t.json", dir);
+	snprintf(gantt, sizeof gantt, "%s/g.svg", dir);
+	snprintf(rep, sizeof rep, "%s/r.tsv", dir);
+	struct run r = mpirun(4, ARGS("-a", "2-3-swap", "-p", "64x48", "--scene", "bricks", "--repeat",
+	                              "2", "--trace", trace, "--gantt", gantt, "--report", rep));
+	ck_assert_msg(r.status == 0, "%s", r.err);
+	free(r.err);
+	char *text = read_text(trace);
+	cJSON *j = cJSON_Parse(text);
+	free(text);
+	ck_assert_ptr_nonnull(j);
+	const cJSON *other = cJSON_GetObjectItemCaseSensitive(j, "otherData");
+	const cJSON *off = cJSON_GetObjectItemCaseSensitive(other, "clock_offset_s");
+	const cJSON *er = cJSON_GetObjectItemCaseSensitive(other, "clock_error_s");
+	const cJSON *ref = cJSON_GetObjectItemCaseSensitive(other, "clock_reference_s");
+	ck_assert_int_eq(cJSON_GetArraySize(off), 4);
+	const double ref0 = cJSON_GetArrayItem(ref, 0)->valuedouble;
+	for (int k = 1; k < 4; k++) {
+		const double o = cJSON_GetArrayItem(off, k)->valuedouble;
+		const double e = cJSON_GetArrayItem(er, k)->valuedouble;
+		const double truth = ref0 - cJSON_GetArrayItem(ref, k)->valuedouble;
+		ck_assert_msg(e > 0 && fabs(o - truth) <= e + 1e-6,
+		              "rank %d: offset %.9g, the host clock says %.9g, half round trip %.3g", k, o,
+		              truth, e);
+	}
+	/* 2-3 swap at 4: two stages and the gather; threads 1-4 of each rank */
+	double dur[3][4][5] = {{{0}}};
+	int slices = 0, starts = 0, ends = 0;
+	const cJSON *e;
+	cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(j, "traceEvents")) {
+		const char *ph = cJSON_GetObjectItemCaseSensitive(e, "ph")->valuestring;
+		const int pid = cJSON_GetObjectItemCaseSensitive(e, "pid")->valueint;
+		if (strcmp(ph, "s") == 0 || strcmp(ph, "f") == 0) {
+			const cJSON *a = cJSON_GetObjectItemCaseSensitive(e, "args");
+			if (ph[0] == 's') {
+				starts++;
+				ck_assert_int_eq(cJSON_GetObjectItemCaseSensitive(a, "src")->valueint, pid);
+				ck_assert(cJSON_GetObjectItemCaseSensitive(a, "bytes")->valuedouble >= 8);
+			} else {
+				ends++;
+			}
+		}
+		if (strcmp(ph, "X") != 0)
+			continue;
+		const int st = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(e, "args"),
+		                                                "stage")->valueint;
+		const int tid = cJSON_GetObjectItemCaseSensitive(e, "tid")->valueint;
+		ck_assert(st >= 1 && st <= 3 && pid >= 0 && pid < 4 && tid >= 1 && tid <= 4);
+		dur[st - 1][pid][tid] += cJSON_GetObjectItemCaseSensitive(e, "dur")->valuedouble;
+		ck_assert(cJSON_GetObjectItemCaseSensitive(e, "ts")->valuedouble >= -1e-3);
+		slices++;
+	}
+	cJSON_Delete(j);
+	ck_assert_int_eq(slices, 3 * 4 * 4);
+	/* the schedule's links: 2-3 swap at 4 is two stages of pairs */
+	cs_schedule *s = plan_ok("2-3-swap", 4, 64, 48);
+	int links = 0;
+	for (int32_t st = 1; st <= 2; st++) {
+		size_t nm;
+		const struct cs_message *m = cs_schedule_messages(s, st, &nm);
+		bool seen[16] = {false};
+		for (size_t i = 0; i < nm; i++)
+			if (!seen[m[i].src * 4 + m[i].dst]) {
+				seen[m[i].src * 4 + m[i].dst] = true;
+				links++;
+			}
+	}
+	cs_schedule_free(s);
+	ck_assert_int_eq(starts, links);
+	ck_assert_int_eq(ends, links);
+	/* the stage slices are --report's exchange + blend, the gather's its
+	 * gather (the same repetition, the fastest) */
+	text = read_text(rep);
+	char *cells[8][8];
+	ck_assert_uint_eq(tsv_rows(text, cells, 8), 5);
+	for (int k = 0; k < 4; k++) {
+		const double ex = atof(cells[k + 1][1]), bl = atof(cells[k + 1][2]), ga = atof(cells[k + 1][3]);
+		ck_assert_msg(fabs(dur[0][k][1] + dur[1][k][1] - 1e6 * (ex + bl)) < 0.01,
+		              "rank %d: stages %.3f us, report %.3f us", k, dur[0][k][1] + dur[1][k][1],
+		              1e6 * (ex + bl));
+		ck_assert_msg(fabs(dur[2][k][1] - 1e6 * ga) < 0.01, "rank %d: gather %.3f us, report %.3f us",
+		              k, dur[2][k][1], 1e6 * ga);
+	}
+	free(text);
+	text = read_text(gantt);
+	ck_assert_ptr_nonnull(strstr(text, "<svg"));
+	free(text);
+	unlink(trace);
+	unlink(gantt);
+	unlink(rep);
+	rmdir(dir);
+}
+END_TEST
+
 START_TEST(report_per_rank_and_difference_ratio)
 {
 	char rep[] = "/tmp/cs-mpi-rep-XXXXXX", stg[] = "/tmp/cs-mpi-stg-XXXXXX", out[] = "/tmp/cs-mpi-out-XXXXXX";
@@ -593,6 +700,7 @@ int main(int argc, char **argv)
 		tcase_add_test(tc, bad_input_ends_every_rank);
 		tcase_add_test(tc, calibrate_and_bench_run);
 		tcase_add_test(tc, help_names_the_image_files);
+		tcase_add_test(tc, measured_trace);
 		tcase_add_test(tc, report_per_rank_and_difference_ratio);
 		tcase_add_test(tc, auto_k_rule_and_memory_limit);
 		tcase_add_test(tc, example_renders_as_the_simulator);

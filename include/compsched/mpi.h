@@ -54,6 +54,7 @@
 #include <mpi.h>
 
 #include <compsched/cost.h>
+#include <compsched/network.h>
 #include <compsched/schedule.h>
 #include <compsched/simulate.h>
 
@@ -151,6 +152,28 @@ struct cs_mpi_stage_time {
  * gather.  Timed with MPI_Wtime. */
 CS_MPI_API const struct cs_mpi_stage_time *cs_mpi_stage_times(const cs_mpi *c, int32_t *stages);
 CS_MPI_API double cs_mpi_load_time(const cs_mpi *c);
+/* This rank's timeline of the last cs_mpi_composite and cs_mpi_gather, in
+ * MPI_Wtime seconds of this rank's own clock: *entries = stages + 1
+ * records, the stages then the gather, with the fields of the network
+ * model's records (network.h): entered, sends done (MPI's Waitall on them
+ * returned: it tells when all are done, not each), last receive in hand,
+ * first blend record started and last done, seconds blending, left.  A
+ * stage without sends, receives or blends has those times at its start.
+ * Points into c; valid until the next composite. */
+CS_MPI_API const struct cs_rank_time *cs_mpi_timeline(const cs_mpi *c, int32_t *entries);
+/* One message of the last composite as this rank saw it: the peer, the
+ * bytes on the wire, and when it was posted (a send) or in hand (a
+ * receive), MPI_Wtime seconds. */
+struct cs_mpi_message {
+	int32_t peer;
+	int64_t bytes;
+	double at;
+};
+/* This rank's sends (or receives) of one stage (1..stages) of the last
+ * composite, one a peer, in the compositor's order: their count, and the
+ * first cap of them copied to out. */
+CS_MPI_API size_t cs_mpi_messages(const cs_mpi *c, int32_t stage, bool sends,
+                                  struct cs_mpi_message *out, size_t cap);
 CS_MPI_API double cs_mpi_gather_time(const cs_mpi *c);
 
 /* Buffer (re)allocations made by the last cs_mpi_composite or

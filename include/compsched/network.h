@@ -198,6 +198,28 @@ CS_API const struct cs_message_time *cs_timing_messages(const cs_timing *t, int6
  * the stream fails. */
 CS_API enum cs_status cs_timing_write_trace(const cs_timing *t, const char *title, FILE *f,
                                             struct cs_err *err);
+/* A timeline to write as a trace, whoever made it: the model
+ * (cs_timing_write_trace builds one) or compsched-mpi's measured run. */
+struct cs_trace {
+	const char *title;   /* the run, in the trace's metadata (or NULL) */
+	const char *source;  /* what modeled or measured it (or NULL) */
+	int32_t ranks, stages; /* stages: records per rank, the gather included */
+	bool gather;         /* the last of them is the gather */
+	const struct cs_rank_time *times; /* stages x ranks, stage-major, seconds */
+	const struct cs_message_time *messages; /* nmessages of them, or NULL */
+	int64_t nmessages;
+	const double *clock_offset, *clock_error; /* per rank, seconds, or NULL */
+	/* per rank: its host's CLOCK_REALTIME minus the clock its times were
+	 * taken on, read when the offset was measured, or NULL.  Ranks of one
+	 * host share CLOCK_REALTIME, so there clock_offset[r] - (ref[0] -
+	 * ref[r]) is the offset's own error. */
+	const double *clock_reference;
+	double makespan;
+};
+/* The trace of cs_timing_write_trace without the model's counters.
+ * CS_EINVAL names a message outside the ranks or stages; the caller's
+ * arrays are only read. */
+CS_API enum cs_status cs_trace_write(const struct cs_trace *t, FILE *f, struct cs_err *err);
 /* Engine statistics: flows (messages and shared-core blends) and the times
  * the max-min allocation was recomputed. */
 CS_API int64_t cs_timing_flows(const cs_timing *t);

@@ -132,7 +132,7 @@ int bench_mode(const struct args *a, struct cs_mpi_options *o)
 		}
 		struct timing t;
 		float *image;
-		execute(&j, &im, o, a->repeat, &t, &image);
+		execute(&j, &im, o, a->repeat, &t, &image, NULL);
 		if (me == 0) {
 			double model = 0;
 			for (int32_t i = 1; i <= cs_schedule_stages(s); i++) {

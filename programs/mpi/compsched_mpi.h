@@ -18,7 +18,7 @@ extern int me, nranks;
 struct args {
 	const char *mode; /* NULL: run */
 	const char *file, *algorithm, *pixels, *k, *k_rule, *scene, *images, *format, *output,
-		*report, *stages, *algs;
+		*report, *stages, *algs, *trace, *gantt;
 	uint64_t seed;
 	double coverage, blank, opaque;
 	bool clamp, dense, calibrate, help;
@@ -51,6 +51,27 @@ struct timing {
 	double *rank;
 };
 
+/* --trace, --gantt (trace.c): the clocks' offsets against rank 0's and
+ * the repetition kept, every rank's timeline and messages on rank 0's
+ * clock from the earliest start (rank 0 holds them). */
+struct trace_run {
+	double *offset, *error;        /* per rank (rank 0) */
+	double *reference;             /* per rank: CLOCK_REALTIME - MPI_Wtime (rank 0) */
+	struct cs_rank_time *times;    /* stages x ranks, stage-major */
+	int32_t stages;                /* the schedule's and the gather */
+	struct cs_message_time *messages;
+	int64_t nmessages;
+	double makespan;
+};
+/* Collective: the ping-pongs that measure the offsets. */
+void trace_clocks(struct trace_run *tr);
+/* Collective: gather c's last composite and gather to rank 0. */
+void trace_keep(struct trace_run *tr, const cs_mpi *c);
+/* Rank 0: write what was kept; 0, or 2 after saying why on stderr. */
+int trace_write(const struct trace_run *tr, const char *title, const char *trace,
+                const char *gantt);
+void trace_free(struct trace_run *tr);
+
 /* Fill err with status st and the message; returns st (main.c). */
 enum cs_status say(struct cs_err *err, enum cs_status st, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));
@@ -81,7 +102,7 @@ float *render(cs_layers *l, struct cs_mpi_image *out);
 /* Composite `repeat` times, each gathered on rank 0; the fastest
  * repetition's figures into *best (rank 0), the image into *image. */
 void execute(const struct job *j, const struct cs_mpi_image *im, const struct cs_mpi_options *o,
-             int repeat, struct timing *best, float **image);
+             int repeat, struct timing *best, float **image, struct trace_run *trace);
 void timing_free(struct timing *t);
 void predict_stage(const cs_cost *c, int32_t i, const struct cs_net *net, size_t bpp, double *ex,
                    double *bl);

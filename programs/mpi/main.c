@@ -68,6 +68,12 @@ static const char *help =
 	"  --report FILE       per rank: exchange, blend and gather time (the paper's\n"
 	"                      Figures 8 and 9) and the time to take in the image, TSV\n"
 	"  --stages FILE       the per-stage table as TSV\n"
+	"  --trace FILE        the kept repetition's timeline as trace-event JSON\n"
+	"                      (Perfetto, chrome://tracing), as `compsched time --trace`\n"
+	"                      writes the model's: each rank's stages, sends, receive\n"
+	"                      waits and blends, every message an arrow, on rank 0's\n"
+	"                      clock (the offsets measured by ping-pong, in the trace)\n"
+	"  --gantt FILE        the same drawn by gnuplot (.png or .svg)\n"
 	"  --repeat R          execute R times and report the fastest (1)\n"
 	"  --calibrate         measure l_sendrecv, B_sendrecv, B_blend first and predict\n"
 	"                      with them (else the MODEL options or their defaults)\n"
@@ -151,6 +157,7 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 		{"repeat", required_argument, NULL, 'R'},    {"calibrate", no_argument, NULL, 'Z'},
 		{"latency", required_argument, NULL, 'L'},   {"bandwidth", required_argument, NULL, 'B'},
 		{"blend-rate", required_argument, NULL, 'b'}, {"help", no_argument, NULL, 'h'},
+		{"trace", required_argument, NULL, 'T'},     {"gantt", required_argument, NULL, 'G'},
 		{NULL, 0, NULL, 0}};
 	*a = (struct args){.seed = 1, .coverage = 1, .repeat = 1, .net = cs_net_default(),
 	                   .rule = CS_K_RULE_MINIGRAPHICS};
@@ -185,6 +192,12 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 		case 'o': a->output = optarg; break;
 		case 'r': a->report = optarg; break;
 		case 's': a->stages = optarg; break;
+		case 'T': a->trace = optarg; break;
+		case 'G':
+			a->gantt = optarg;
+			if (opt_gantt("--gantt", optarg, e))
+				return 2;
+			break;
 		case 'Q':
 			a->k_rule = optarg;
 			if (opt_k_rule(optarg, &a->rule, e))

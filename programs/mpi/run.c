@@ -47,7 +47,7 @@ float *render(cs_layers *l, struct cs_mpi_image *out)
 /* Composite R times, each gathered on rank 0 (every repetition gives the
  * same image); keep the fastest repetition's figures (rank 0). */
 void execute(const struct job *j, const struct cs_mpi_image *im, const struct cs_mpi_options *o,
-             int repeat, struct timing *best, float **image)
+             int repeat, struct timing *best, float **image, struct trace_run *trace)
 {
 	const cs_schedule *s = j->mine;
 	const int32_t ns = cs_schedule_stages(s);
@@ -76,6 +76,8 @@ void execute(const struct job *j, const struct cs_mpi_image *im, const struct cs
 	 * crash Open MPI 4.1's mpirun in its PMIx log path) */
 	if (cs_mpi_create(MPI_COMM_WORLD, s, o, &c, &err) != CS_OK)
 		leave(&err);
+	if (trace)
+		trace_clocks(trace);
 	for (int rep = 0; rep < repeat; rep++) {
 		const struct cs_mpi_piece *pieces;
 		size_t npieces;
@@ -110,6 +112,8 @@ void execute(const struct job *j, const struct cs_mpi_image *im, const struct cs
 			}
 			if (me == 0)
 				memcpy(best->rank, ranks, 4 * (size_t)nranks * sizeof *ranks);
+			if (trace)
+				trace_keep(trace, c);
 		}
 	}
 	cs_mpi_free(c);
@@ -186,8 +190,8 @@ int run_mode(const struct args *a, struct cs_mpi_options *o)
 	/* the outputs are checked now, before the exchange, and written when
 	 * their contents are ready: a job killed in between leaves no file */
 	struct output img = {.f = NULL}, rep = {.f = NULL}, stg = {.f = NULL};
-	const char *outs[3] = {a->output, a->report, a->stages};
-	for (int k = 0; k < 3; k++)
+	const char *outs[5] = {a->output, a->report, a->stages, a->trace, a->gantt};
+	for (int k = 0; k < 5; k++)
 		if (!rc && me == 0 && outs[k] && !output_probe(outs[k]))
 			rc = snprintf(err.msg, sizeof err.msg, "cannot write %s: %s", outs[k], strerror(errno)) > 0;
 	if ((rc = agree(rc ? 2 : 0, err.msg))) {
@@ -200,7 +204,8 @@ int run_mode(const struct args *a, struct cs_mpi_options *o)
 	float *layer = render(l, &im);
 	struct timing t;
 	float *image;
-	execute(&j, &im, o, a->repeat, &t, &image);
+	struct trace_run tr = {0};
+	execute(&j, &im, o, a->repeat, &t, &image, a->trace || a->gantt ? &tr : NULL);
 	free(layer);
 	if (me == 0) {
 		const int32_t ns = cs_schedule_stages(s);
@@ -265,6 +270,15 @@ int run_mode(const struct args *a, struct cs_mpi_options *o)
 				rc = 2;
 			}
 		}
+		if (a->trace || a->gantt) {
+			char title[256];
+			snprintf(title, sizeof title, "%s, %d ranks, %" PRId64 "x%" PRId64 ", %s, measured "
+			         "(compsched-mpi, the fastest of %d)", cs_schedule_algorithm(s), nranks,
+			         cs_schedule_width(s), cs_schedule_height(s),
+			         a->images ? "images" : a->scene ? a->scene : "full", a->repeat);
+			if (trace_write(&tr, title, a->trace, a->gantt))
+				rc = 2;
+		}
 		if (f && !output_commit(&stg)) {
 			output_abort(&stg);
 			fprintf(stderr, "compsched-mpi: cannot write %s\n", a->stages);
@@ -274,6 +288,7 @@ int run_mode(const struct args *a, struct cs_mpi_options *o)
 		fflush(stdout);
 	}
 	timing_free(&t);
+	trace_free(&tr);
 	cs_cost_free(cost);
 	cs_layers_free(l);
 	job_free(&j);
