@@ -35,6 +35,7 @@ gvc_dep = dependency('libgvc')
 check_dep = dependency('check', required : get_option('tests'))
 mpi_dep = dependency('mpi', language : 'c', required : get_option('mpi'))
 simgrid_dep = dependency('simgrid', version : '>= 3.32', required : get_option('simgrid'))
+otf2_dep = dependency('otf2', required : get_option('otf2'))
 
 inc = include_directories('include')
 subdir('include/compsched')
@@ -103,6 +104,10 @@ pkg.generate(libcompsched,
   libraries_private : [m_dep])
 
 subdir('diagram')
+otf2_helpers_dep = declare_dependency()
+if otf2_dep.found()
+  subdir('otf2')
+endif
 subdir('cli')
 subdir('python')
 if mpi_dep.found()

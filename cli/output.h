@@ -37,6 +37,16 @@ struct cs_err;
  * quotes; 0, or 2 with e's message naming `option` (printed by the
  * caller, as cli.h's option parsers). */
 int opt_gantt(const char *option, const char *file, struct cs_err *e);
+struct cs_trace;
+typedef struct cs_timing cs_timing;
+/* --trace FILE: refused at once when FILE ends in .otf2 and the build has
+ * no OTF2; 0 or 2 with e's message (cli/trace.c). */
+int opt_trace(const char *path, struct cs_err *e);
+/* t as FILE: trace-event JSON, or OTF2 for a .otf2 name; for the model,
+ * `model` adds its counters to the JSON (cs_timing_write_trace).  0, or
+ * 2 after saying why. */
+int write_trace(const char *path, const struct cs_trace *t, const cs_timing *model);
+
 /* The timeline of nstages x nranks records (stage-major, as
  * cs_timing_ranks() lays them out) drawn by gnuplot into FILE, whole or
  * not at all (cli/gantt.c); 0 or 2. */

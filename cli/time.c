@@ -28,7 +28,8 @@ static const char *time_help =
 	"  --trace FILE        the same run as a timeline for Perfetto (ui.perfetto.dev)\n"
 	"                      or chrome://tracing: trace-event JSON, a process per\n"
 	"                      rank, every message an arrow, the busiest link and NIC\n"
-	"                      per stage as counters\n"
+	"                      per stage as counters; FILE.otf2: an OTF2 archive for\n"
+	"                      Vampir (builds with -Dotf2)\n"
 	"  --gantt FILE        the same run drawn by gnuplot (.png or .svg): ranks down,\n"
 	"                      time across, each stage's sends, receive wait and blends\n"
 	"  --force             time a schedule of more than 10000000 messages one flow\n"
@@ -105,19 +106,6 @@ static int write_report(const char *path, const cs_timing *t, int32_t n)
 	return 0;
 }
 
-static int write_trace(const char *path, const char *title, const cs_timing *t)
-{
-	struct output o;
-	struct cs_err err;
-	if (!output_open(&o, path))
-		return write_failed(path);
-	if (cs_timing_write_trace(t, title, o.f, &err) != CS_OK || !output_commit(&o)) {
-		output_abort(&o);
-		return write_failed(path);
-	}
-	return 0;
-}
-
 int cmd_time(int argc, char **argv)
 {
 	enum { O_LOCKSTEP = 256, O_GATHER, O_BPP, O_REPORT, O_ORDER, O_FORCE, O_TRACE, O_GANTT };
@@ -152,7 +140,13 @@ int cmd_time(int argc, char **argv)
 		case O_LOCKSTEP: to.lockstep = true; break;
 		case O_GATHER: to.gather = true; break;
 		case O_REPORT: report = optarg; break;
-		case O_TRACE: trace = optarg; break;
+		case O_TRACE:
+			if (opt_trace(optarg, &err)) {
+				rc = fail_err(&err);
+				goto out;
+			}
+			trace = optarg;
+			break;
 		case O_GANTT:
 			if (opt_gantt("--gantt", optarg, &err)) {
 				rc = fail_err(&err);
@@ -258,8 +252,21 @@ int cmd_time(int argc, char **argv)
 		         cs_schedule_algorithm(s), (int)cs_schedule_ranks(s),
 		         (long long)cs_schedule_width(s), (long long)cs_schedule_height(s),
 		         cs_platform_name(p), to.lockstep ? "lockstep" : "free running");
-	if (!rc && trace)
-		rc = write_trace(trace, title, to.lockstep ? lock : free_run);
+	if (!rc && trace) {
+		const cs_timing *t = to.lockstep ? lock : free_run;
+		int64_t nm;
+		const struct cs_message_time *m = cs_timing_messages(t, &nm);
+		const struct cs_trace tr = {.title = title,
+		                            .source = "compsched time: the network model's timing",
+		                            .ranks = cs_schedule_ranks(s),
+		                            .stages = cs_timing_stages(t),
+		                            .gather = to.gather,
+		                            .times = cs_timing_ranks(t, 1),
+		                            .messages = m,
+		                            .nmessages = nm,
+		                            .makespan = cs_timing_makespan(t)};
+		rc = write_trace(trace, &tr, t);
+	}
 	if (!rc && gantt) {
 		const cs_timing *t = to.lockstep ? lock : free_run;
 		rc = write_gantt(gantt, title, cs_schedule_ranks(s), cs_timing_stages(t),

@@ -258,8 +258,8 @@ static inline void roff_escape(const char *s, size_t len, char *out, size_t cap)
 }
 
 /* Every option line of a help ("  -x, --long ARG   what") is an entry
- * ".B -x, --long ARG" of the page. */
-static inline void options_in_page(const char *help, const char *page, const char *what)
+ * ".B -x, --long ARG" of the page; the count of them. */
+static inline int options_in_page(const char *help, const char *page, const char *what)
 {
 	int options = 0;
 	for (const char *l = help; *l; l = strchr(l, '\n') ? strchr(l, '\n') + 1 : l + strlen(l)) {
@@ -279,7 +279,7 @@ static inline void options_in_page(const char *help, const char *page, const cha
 		        (int)(z - a), a);
 		options++;
 	}
-	REQUIRE(options > 0, "%s: no option lines in its help", what);
+	return options;
 }
 
 #endif

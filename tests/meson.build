@@ -3,6 +3,14 @@ test_env.set('CS_SOURCE_DIR', meson.project_source_root())
 test_env.set('COMPSCHED', compsched_exe.full_path())
 test_env.set('CK_VERBOSITY', 'normal')
 test_env.set('COMPSCHED_MAN', meson.project_build_root() / 'docs' / 'man')
+# OTF2 traces: written when the build has OTF2, read back by otf2-print
+if otf2_dep.found()
+  test_env.set('CS_HAVE_OTF2', '1')
+  otf2_print = find_program('otf2-print', required : false)
+  if otf2_print.found()
+    test_env.set('OTF2_PRINT', otf2_print.full_path())
+  endif
+endif
 if simgrid_dep.found()
   # this build's module, not one an earlier `meson install` left in the
   # prefix (the sanitizer build must not load an uninstrumented one)

@@ -434,6 +434,7 @@ START_TEST(time_trace_and_gantt)
 	snprintf(trace, sizeof trace, "%s/t.json", dir);
 	snprintf(png, sizeof png, "%s/g.png", dir);
 	snprintf(svg, sizeof svg, "%s/g.svg", dir);
+	int otf2_links = 0;
 	for (int lockstep = 0; lockstep < 2; lockstep++) {
 		struct run r = run(lockstep ? ARGS("time", "-a", "2-3-swap", "-n", "11", "-p", "128x96",
 		                                   "--platform", "xt4", "--gather", "--lockstep",
@@ -488,6 +489,7 @@ START_TEST(time_trace_and_gantt)
 		cs_schedule_free(s);
 		ck_assert_int_eq(flows, links);
 		ck_assert_int_eq(ends, links);
+		otf2_links = links;
 		/* stage rank start send_end recv_end blend_start blend_end blend_busy end */
 		text = read_text(report);
 		int rows = 0;
@@ -504,6 +506,47 @@ START_TEST(time_trace_and_gantt)
 		ck_assert_int_eq(rows, 4 * 11);
 		free(text);
 	}
+	/* OTF2: the same slices and messages, read back by otf2-print; a build
+	 * without OTF2 refuses the name at once */
+	char otf2[64], cmd[256];
+	snprintf(otf2, sizeof otf2, "%s/t.otf2", dir);
+	struct run o = run(ARGS("time", "-a", "2-3-swap", "-n", "11", "-p", "128x96", "--platform",
+	                        "xt4", "--gather", "--trace", otf2),
+	                   NULL);
+	if (!getenv("CS_HAVE_OTF2")) {
+		ck_assert_int_eq(o.status, 2);
+		ck_assert_ptr_nonnull(strstr(o.err, "this build has no OTF2"));
+	} else {
+		ck_assert_msg(o.status == 0, "%s", o.err);
+		ck_assert_int_eq(access(otf2, R_OK), 0);
+		if (getenv("OTF2_PRINT")) {
+			snprintf(cmd, sizeof cmd, "%s %s", getenv("OTF2_PRINT"), otf2);
+			FILE *p = popen(cmd, "r");
+			ck_assert_ptr_nonnull(p);
+			char line[512];
+			int enter = 0, leave = 0, send = 0, recv = 0;
+			while (fgets(line, sizeof line, p)) {
+				enter += strncmp(line, "ENTER ", 6) == 0;
+				leave += strncmp(line, "LEAVE ", 6) == 0;
+				send += strncmp(line, "MPI_SEND ", 9) == 0;
+				recv += strncmp(line, "MPI_RECV ", 9) == 0;
+			}
+			ck_assert_int_eq(pclose(p), 0);
+			/* four regions a rank a stage (three stages and the gather);
+			 * the JSON trace's arrows, counted above (the last run's) */
+			ck_assert_int_eq(enter, 4 * 4 * 11);
+			ck_assert_int_eq(leave, enter);
+			ck_assert_int_eq(send, otf2_links);
+			ck_assert_int_eq(recv, otf2_links);
+		}
+		char part[80];
+		snprintf(part, sizeof part, "%s/t.def", dir);
+		unlink(part);
+		snprintf(cmd, sizeof cmd, "rm -rf %s/t", dir);
+		ck_assert_int_eq(system(cmd), 0);
+		unlink(otf2);
+	}
+	done(&o);
 	/* the pictures: a PNG's signature, an SVG's root */
 	char *img = read_text(png);
 	ck_assert(memcmp(img, "\x89PNG\r\n\x1a\n", 8) == 0);
@@ -1237,7 +1280,8 @@ END_TEST
  * .c files (and .h files, with headers) calling fn with the folder and the
  * file's name. */
 static const char *const source_dirs[] = {"core",    "planner", "kernel", "simulator",    "cli",
-                                          "network", "diagram", "mpi",    "programs/mpi", "simgrid"};
+                                          "network", "diagram", "mpi",    "programs/mpi", "simgrid",
+                                          "otf2"};
 
 static void each_source(bool headers, void (*fn)(const char *dir, const char *name, void *ctx),
                         void *ctx)
@@ -1301,6 +1345,7 @@ static const struct {
 	{"cli.h", " cli mpi-program "},
 	{"plan.h", " cli "},
 	{"output.h", " cli mpi-program "},
+	{"cs_otf2.h", " cli otf2 "},
 };
 
 static void includes_allowed(const char *dir, const char *name, void *unused)

@@ -72,7 +72,8 @@ static const char *help =
 	"                      (Perfetto, chrome://tracing), as `compsched time --trace`\n"
 	"                      writes the model's: each rank's stages, sends, receive\n"
 	"                      waits and blends, every message an arrow, on rank 0's\n"
-	"                      clock (the offsets measured by ping-pong, in the trace)\n"
+	"                      clock (the offsets measured by ping-pong, in the trace);\n"
+	"                      FILE.otf2: an OTF2 archive for Vampir (-Dotf2)\n"
 	"  --gantt FILE        the same drawn by gnuplot (.png or .svg)\n"
 	"  --repeat R          execute R times and report the fastest (1)\n"
 	"  --calibrate         measure l_sendrecv, B_sendrecv, B_blend first and predict\n"
@@ -192,7 +193,11 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 		case 'o': a->output = optarg; break;
 		case 'r': a->report = optarg; break;
 		case 's': a->stages = optarg; break;
-		case 'T': a->trace = optarg; break;
+		case 'T':
+			a->trace = optarg;
+			if (opt_trace(optarg, e))
+				return 2;
+			break;
 		case 'G':
 			a->gantt = optarg;
 			if (opt_gantt("--gantt", optarg, e))

@@ -248,15 +248,7 @@ int trace_write(const struct trace_run *tr, const char *title, const char *trace
 		                           .clock_error = tr->error,
 		                           .clock_reference = tr->reference,
 		                           .makespan = tr->makespan};
-		struct output o = {.f = NULL};
-		struct cs_err err;
-		if (!output_open(&o, trace) || cs_trace_write(&t, o.f, &err) != CS_OK ||
-		    !output_commit(&o)) {
-			if (o.f)
-				output_abort(&o);
-			fprintf(stderr, "compsched-mpi: cannot write %s\n", trace);
-			rc = 2;
-		}
+		rc = write_trace(trace, &t, NULL);
 	}
 	if (gantt && write_gantt(gantt, title, nranks, tr->stages, tr->times))
 		rc = 2;
