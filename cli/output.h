@@ -33,10 +33,27 @@ int run_gnuplot(const char *script, bool *missing);
 
 struct cs_rank_time;
 struct cs_err;
-/* --gantt FILE: FILE must end in .png or .svg and be fit for gnuplot's
- * quotes; 0, or 2 with e's message naming `option` (printed by the
- * caller, as cli.h's option parsers). */
-int opt_gantt(const char *option, const char *file, struct cs_err *e);
+/* A picture's FILE (--plot, --gantt): it must end in .png or .svg and be
+ * fit for gnuplot's quotes; 0, or 2 with e's message naming `option`
+ * (printed by the caller, as cli.h's option parsers). */
+int opt_plot_file(const char *option, const char *file, struct cs_err *e);
+
+/* A gnuplot picture in the making: its data and script in a private
+ * temporary folder, the image under a temporary name beside FILE that
+ * replaces FILE only when gnuplot succeeded (cli/gnuplot.c).  Write the
+ * data to d, the script to g (its `set output` is img.tmp). */
+struct plot {
+	char dir[40], data[64], script[64];
+	FILE *d, *g;
+	struct output img;
+	bool svg;
+};
+/* 0, or 2 when a file could not be made (said, and cleaned up). */
+int plot_open(struct plot *p, const char *file);
+/* Run gnuplot and put the image in place when rc is 0, else drop it;
+ * clean up either way.  The outcome: 0 or 2 (said; `option` names what
+ * asked for the picture when gnuplot is missing). */
+int plot_finish(struct plot *p, int rc, const char *option);
 struct cs_trace;
 typedef struct cs_timing cs_timing;
 /* --trace FILE: refused at once when FILE ends in .otf2 and the build has

@@ -148,7 +148,7 @@ int cmd_time(int argc, char **argv)
 			trace = optarg;
 			break;
 		case O_GANTT:
-			if (opt_gantt("--gantt", optarg, &err)) {
+			if (opt_plot_file("--gantt", optarg, &err)) {
 				rc = fail_err(&err);
 				goto out;
 			}

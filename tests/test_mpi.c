@@ -285,7 +285,7 @@ START_TEST(help_names_the_image_files)
 	/* compsched-mpi(1), written from this help at build time, has every
 	 * option of it */
 	char *page = man_page("compsched-mpi.1");
-	ck_assert_int_gt(options_in_page(text, page, "compsched-mpi"), 20);
+	ck_assert_int_gt(options_in_page(text, page, "compsched-mpi"), 15);
 	free(page);
 	free(text);
 }

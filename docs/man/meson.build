@@ -3,16 +3,21 @@
 # tests/test_cli.c (every_command_has_help) holds each page to the help.
 python3 = find_program('python3')
 manpage = files('manpage.py')
+# The programs run at build time, the sanitizer build's too: Open MPI's
+# initialisation leaves blocks LeakSanitizer would fail compsched-mpi's
+# --help on (not ours; the tests' mpi_env says the same).
+man_env = environment()
+man_env.set('ASAN_OPTIONS', 'detect_leaks=0')
 man_pages = []
 man_pages += custom_target('compsched.1', output : 'compsched.1',
   command : [python3, manpage, 'compsched', compsched_exe, meson.project_version(), '@OUTPUT@'],
-  install : true, install_dir : get_option('mandir') / 'man1', install_tag : 'man')
+  env : man_env, install : true, install_dir : get_option('mandir') / 'man1', install_tag : 'man')
 man_pages += custom_target('compsched-platform.5', output : 'compsched-platform.5',
   command : [python3, manpage, 'platform', compsched_exe, meson.project_version(), '@OUTPUT@'],
-  install : true, install_dir : get_option('mandir') / 'man5', install_tag : 'man')
+  env : man_env, install : true, install_dir : get_option('mandir') / 'man5', install_tag : 'man')
 if mpi_dep.found()
   man_pages += custom_target('compsched-mpi.1', output : 'compsched-mpi.1',
     command : [python3, manpage, 'compsched-mpi', compsched_mpi_exe, meson.project_version(),
                '@OUTPUT@'],
-    install : true, install_dir : get_option('mandir') / 'man1', install_tag : 'man')
+    env : man_env, install : true, install_dir : get_option('mandir') / 'man1', install_tag : 'man')
 endif

@@ -200,7 +200,7 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 			break;
 		case 'G':
 			a->gantt = optarg;
-			if (opt_gantt("--gantt", optarg, e))
+			if (opt_plot_file("--gantt", optarg, e))
 				return 2;
 			break;
 		case 'Q':
