@@ -54,6 +54,7 @@ int main(int argc, char **argv)
 		best_over = t1 - t0 < best_over ? t1 - t0 : best_over;
 		best_copy = t2 - t1 < best_copy ? t2 - t1 : best_copy;
 	}
+	(void)sink; /* read once more: the loops' results are used */
 	double px = (double)n * reps;
 	printf("pixels\t%zu\nover_Mpx_s\t%.0f\ncopy_Mpx_s\t%.0f\nratio\t%.3f\n", n,
 	       px / best_over / 1e6, px / best_copy / 1e6, best_copy / best_over);

@@ -373,7 +373,7 @@ int cmd_reproduce(int argc, char **argv)
 		        net.latency, net.bandwidth, net.blend_rate, net.bytes_per_pixel, EAGER_LIMIT,
 		        RENDEZVOUS_EXTRA(net));
 		for (int si = 0; si < 3; si++) {
-			if (drop_at[si][0])
+			if (drop_at[si][0] != 0)
 				fprintf(o, "  %lldx%lld: direct send drops from N = %d to %d (paper: 131 to 132 at "
 				           "1024^2, 524 to 525 at 2048^2)\n",
 				        (long long)sides[si], (long long)sides[si], (int)drop_at[si][0] - 1,

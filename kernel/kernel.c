@@ -245,7 +245,11 @@ void cs__encode(enum cs_format f, uint8_t *out, const float *in, size_t n)
 #define CS_KERNEL
 #endif
 
-CS_KERNEL void cs__over(float *out, const float *front, const float *back, size_t n)
+/* The clones are static, called through the two functions below: clang
+ * (14) names a target_clones function's ifunc NAME.ifunc and leaves calls
+ * to NAME from other files unresolved, so the name other files call must
+ * be a plain function. */
+static CS_KERNEL void over_px(float *out, const float *front, const float *back, size_t n)
 {
 	for (size_t i = 0; i < n; i++) {
 		const float *fp = front + 4 * i, *bp = back + 4 * i;
@@ -259,13 +263,18 @@ CS_KERNEL void cs__over(float *out, const float *front, const float *back, size_
 	}
 }
 
-void cs_over(float *out, const float *front, const float *back, size_t n)
+void cs__over(float *out, const float *front, const float *back, size_t n)
 {
-	cs__over(out, front, back, n);
+	over_px(out, front, back, n);
 }
 
-CS_KERNEL void cs__over_cut(float *out, const float *front, const float *back, size_t n,
-                            float opaque)
+void cs_over(float *out, const float *front, const float *back, size_t n)
+{
+	over_px(out, front, back, n);
+}
+
+static CS_KERNEL void over_cut_px(float *out, const float *front, const float *back, size_t n,
+                                  float opaque)
 {
 	for (size_t i = 0; i < n; i++) {
 		const float *fp = front + 4 * i, *bp = back + 4 * i;
@@ -279,6 +288,11 @@ CS_KERNEL void cs__over_cut(float *out, const float *front, const float *back, s
 		out[4 * i + 2] = bl;
 		out[4 * i + 3] = a;
 	}
+}
+
+void cs__over_cut(float *out, const float *front, const float *back, size_t n, float opaque)
+{
+	over_cut_px(out, front, back, n, opaque);
 }
 
 /* ---- runs and packing -------------------------------------------------- */
