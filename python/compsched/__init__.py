@@ -328,7 +328,7 @@ class Timing:
     file.  Holds the library's timing until it is freed with the object."""
 
     def __init__(self, schedule, t, platform, lockstep):
-        self._t = t
+        self._t = None  # owned once everything below is read (else time() frees it)
         self.platform, self.lockstep = platform, lockstep
         self.algorithm, self.n = schedule.algorithm, schedule.ranks
         self.width, self.height = schedule.width, schedule.height
@@ -358,6 +358,7 @@ class Timing:
             self.messages = np.frombuffer(
                 ctypes.string_at(m, count.value * MESSAGE_TIME_DTYPE.itemsize),
                 MESSAGE_TIME_DTYPE).copy()
+        self._t = t
 
     def __del__(self):
         if getattr(self, "_t", None):
