@@ -978,8 +978,10 @@ enum cs_status cs_mpi_gather(cs_mpi *c, int root, float *image, struct cs_err *e
 	MPI_Type_free(&px);
 	tl->end = MPI_Wtime();
 	/* the root's receives and everyone's sends end in the one Waitall */
-	if (nreq)
-		(c->me == root ? &tl->recv_end : &tl->send_end)[0] = tl->end;
+	if (nreq && c->me == root)
+		tl->recv_end = tl->end;
+	else if (nreq)
+		tl->send_end = tl->end;
 	c->t_gather = tl->end - t0;
 	return st;
 }

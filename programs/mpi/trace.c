@@ -158,6 +158,8 @@ void trace_keep(struct trace_run *tr, const cs_mpi *c)
 	                                   : NULL;
 	if (me == 0 && !all)
 		MPI_Abort(MPI_COMM_WORLD, 1);
+	_Static_assert(sizeof(struct cs_rank_time) == 7 * sizeof(double),
+	               "a timeline record travels as seven doubles");
 	MPI_Gather(tl, entries * 7, MPI_DOUBLE, all, entries * 7, MPI_DOUBLE, 0, MPI_COMM_WORLD);
 	int ns, nr, *cs, *ds, *cr, *dr, ts, trr;
 	double *s = pack_messages(c, entries - 1, true, &ns);
