@@ -59,7 +59,7 @@ static void print_bound(const char *what, const struct cs_time_bound *b, double 
  * why, and the bounds, from the schedule when there is one (s), else from
  * the planner's records streamed (pp). */
 static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int64_t messages,
-                      const cs_platform *p, const struct cs_time_options *to)
+                      const cs_platform *p, const struct cs_time_options *to, bool outputs)
 {
 	struct cs_err err;
 	struct cs_time_bound bf, bl;
@@ -83,6 +83,8 @@ static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int
 	       est >= 3600 ? "h" : est >= 60 ? "min" : "s", ENGINE_SECONDS_PER_MESSAGE);
 	print_bound("(free running)", &bf, 0);
 	print_bound("(lockstep)", &bl, 0);
+	if (outputs)
+		printf("--report, --trace and --gantt are of a timing: none written\n");
 	return fflush(stdout) == 0 ? 0 : write_failed(NULL);
 }
 
@@ -212,7 +214,7 @@ int cmd_time(int argc, char **argv)
 		if (cs_plan_size(&pp, &z, &err) != CS_OK)
 			rc = fail_err(&err);
 		else if (z.messages > TIME_MAX_MESSAGES)
-			rc = bound_only(NULL, &pp, z.messages, p, &to);
+			rc = bound_only(NULL, &pp, z.messages, p, &to, report || trace || gantt);
 		free(ord);
 		if (rc || z.messages > TIME_MAX_MESSAGES)
 			goto done;
@@ -230,7 +232,7 @@ int cmd_time(int argc, char **argv)
 			m += (int64_t)nm;
 		}
 		if (m > TIME_MAX_MESSAGES) {
-			rc = bound_only(s, NULL, m, p, &to);
+			rc = bound_only(s, NULL, m, p, &to, report || trace || gantt);
 			goto done;
 		}
 	}

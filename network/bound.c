@@ -605,7 +605,10 @@ static void finish(const struct acc *A, const struct cs_time_options *o, struct 
 				x = fmax(x, rank_stage(A, st, r, true));
 			ranks += x;
 		}
-		if (ranks > b->resource)
+		if (ranks > b->resource && A->ns == 1)
+			snprintf(b->binding, sizeof b->binding,
+			         "the one stage, its slowest rank or busiest resource");
+		else if (ranks > b->resource)
 			snprintf(b->binding, sizeof b->binding,
 			         "the %d stages in lockstep, each its slowest rank or busiest resource",
 			         (int)A->ns);
@@ -712,6 +715,10 @@ enum cs_status cs_time_bound_plan(const struct cs_plan_params *pp, const cs_plat
 			if (f[i].rank != 0)
 				add_message(&A, at, f[i].rank, 0, f[i].end - f[i].begin);
 	}
+	/* the stages the schedule has, not the ones reserved: the lockstep
+	 * bound's sentence counts them (the empty ones added nothing) */
+	if (st == CS_OK && cs_schedule_stages(s) + (gather ? 1 : 0) <= A.ns)
+		A.ns = cs_schedule_stages(s) + (gather ? 1 : 0);
 	if (st == CS_OK)
 		finish(&A, o, b);
 	cs_schedule_free(s);
