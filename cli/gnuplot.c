@@ -64,6 +64,8 @@ int plot_open(struct plot *p, const char *file)
 		return plot_finish(p, write_failed(p->d ? p->script : p->data), NULL);
 	if (!output_open(&p->img, file))
 		return plot_finish(p, write_failed(file), NULL);
+	if (p->img.direct) /* gnuplot writes a file of its own, then renamed */
+		return plot_finish(p, fail("%s: a picture goes to a file, not a device", file), NULL);
 	return 0;
 }
 

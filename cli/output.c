@@ -10,9 +10,20 @@ bool output_open(struct output *o, const char *path)
 {
 	o->f = NULL;
 	o->path = o->tmp = NULL;
+	o->direct = false;
 	if (!path || strcmp(path, "-") == 0) {
 		o->f = stdout;
 		return true;
+	}
+	/* A device, a FIFO or a socket (-o /dev/null) is written as it is: a
+	 * temporary renamed over it would replace the device with a file (as
+	 * root, /dev/null itself), and "whole or not at all" means nothing
+	 * for a stream. */
+	struct stat st;
+	if (stat(path, &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) {
+		o->f = fopen(path, "w");
+		o->direct = o->f != NULL;
+		return o->f != NULL;
 	}
 	size_t len = strlen(path);
 	o->path = malloc(len + 1);
@@ -46,6 +57,13 @@ bool output_open(struct output *o, const char *path)
 
 bool output_commit(struct output *o)
 {
+	if (o->direct) {
+		bool ok = fflush(o->f) == 0 && !ferror(o->f);
+		ok = fclose(o->f) == 0 && ok;
+		o->f = NULL;
+		o->direct = false;
+		return ok;
+	}
 	if (!o->path)
 		return fflush(o->f) == 0 && !ferror(o->f);
 	bool ok = fflush(o->f) == 0 && !ferror(o->f);
@@ -79,6 +97,12 @@ bool output_probe(const char *path)
 
 void output_abort(struct output *o)
 {
+	if (o->direct) {
+		fclose(o->f);
+		o->f = NULL;
+		o->direct = false;
+		return;
+	}
 	if (!o->path)
 		return;
 	if (o->f)

@@ -1,6 +1,7 @@
 /* Output files that appear whole or not at all: write to a temporary file
  * beside the target, rename on success, remove on failure.  "-" or NULL is
- * standard output. */
+ * standard output; a device, FIFO or socket (/dev/null) is written as it
+ * is. */
 #ifndef COMPSCHED_CLI_OUTPUT_H
 #define COMPSCHED_CLI_OUTPUT_H
 
@@ -10,8 +11,9 @@
 
 struct output {
 	FILE *f;
-	char *path; /* final name, NULL for stdout */
+	char *path; /* final name, NULL for stdout and for a device */
 	char *tmp;
+	bool direct; /* a device, FIFO or socket, written in place */
 };
 
 /* On failure prints nothing; returns false with errno set. */

@@ -118,6 +118,29 @@ START_TEST(plan_prints_the_golden_schedule)
 }
 END_TEST
 
+/* -o /dev/null writes into the device: a temporary renamed over it would
+ * replace it with a file (as root, which CI runs as, for the whole
+ * machine). */
+START_TEST(dev_null_stays_a_device)
+{
+	const char *const *cmds[] = {
+		ARGS("plan", "-a", "2-3-swap", "-n", "7", "-p", "64", "-o", "/dev/null"),
+		ARGS("sweep", "-a", "2-3-swap", "-n", "1..9", "-p", "64", "-o", "/dev/null"),
+		ARGS("compare", "-n", "4,5", "-p", "64", "-o", "/dev/null"),
+		ARGS("time", "-a", "2-3-swap", "-n", "5", "-p", "64", "--platform", "xt4", "--report",
+		     "/dev/null", "--trace", "/dev/null"),
+	};
+	for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
+		struct run r = run(cmds[i], NULL);
+		ck_assert_msg(r.status == 0, "%s: %s", cmds[i][0], r.err);
+		done(&r);
+		struct stat st;
+		ck_assert_int_eq(stat("/dev/null", &st), 0);
+		ck_assert_msg(S_ISCHR(st.st_mode), "%s -o /dev/null left /dev/null a file", cmds[i][0]);
+	}
+}
+END_TEST
+
 START_TEST(plan_writes_whole_files)
 {
 	char dir[] = "/tmp/cs-cli-XXXXXX";
@@ -1392,6 +1415,7 @@ int main(void)
 	tcase_set_timeout(tc, 120);
 	tcase_add_test(tc, plan_prints_the_golden_schedule);
 	tcase_add_test(tc, plan_writes_whole_files);
+	tcase_add_test(tc, dev_null_stays_a_device);
 	tcase_add_test(tc, bad_input_exits_2_with_one_line);
 	tcase_add_test(tc, validate_names_the_field);
 	tcase_add_test(tc, sweep_columns);
