@@ -231,6 +231,35 @@ static inline int run_suite(Suite *suite)
 	return failed == 0 ? 0 : 1;
 }
 
+/* The links of a stage, (src, dst) with all of their ranges: the
+ * messages the network model and compsched-mpi send, one a link; stage
+ * stages + 1 is the gather of the final pieces to rank 0.  seen (N x N,
+ * the caller's) marks them; their count. */
+static inline int64_t schedule_links(const cs_schedule *s, int32_t stage, bool *seen)
+{
+	const int32_t n = cs_schedule_ranks(s);
+	memset(seen, 0, (size_t)n * (size_t)n * sizeof *seen);
+	int64_t k = 0;
+	if (stage > cs_schedule_stages(s)) {
+		size_t nf;
+		const struct cs_piece *f = cs_schedule_final(s, &nf);
+		for (size_t i = 0; i < nf; i++)
+			if (f[i].rank != 0 && !seen[f[i].rank * n]) {
+				seen[f[i].rank * n] = true;
+				k++;
+			}
+		return k;
+	}
+	size_t nm;
+	const struct cs_message *m = cs_schedule_messages(s, stage, &nm);
+	for (size_t i = 0; i < nm; i++)
+		if (!seen[m[i].src * n + m[i].dst]) {
+			seen[m[i].src * n + m[i].dst] = true;
+			k++;
+		}
+	return k;
+}
+
 /* The manual pages (docs/man/manpage.py) against the help they come from. */
 /* A page the build wrote (docs/man, $COMPSCHED_MAN). */
 static inline char *man_page(const char *name)

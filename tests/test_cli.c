@@ -498,17 +498,11 @@ START_TEST(time_trace_and_gantt)
 		cJSON_Delete(j);
 		/* the links of the three stages and the 10 pieces gathered to rank 0 */
 		cs_schedule *s = plan_ok("2-3-swap", 11, 128, 96);
-		int links = 10;
-		for (int32_t st = 1; st <= 3; st++) {
-			size_t nm;
-			const struct cs_message *m = cs_schedule_messages(s, st, &nm);
-			bool seen[121] = {false};
-			for (size_t i = 0; i < nm; i++)
-				if (!seen[m[i].src * 11 + m[i].dst]) {
-					seen[m[i].src * 11 + m[i].dst] = true;
-					links++;
-				}
-		}
+		bool seen[121];
+		ck_assert_int_eq(schedule_links(s, 4, seen), 10);
+		int links = 0;
+		for (int32_t st = 1; st <= 4; st++)
+			links += (int)schedule_links(s, st, seen);
 		cs_schedule_free(s);
 		ck_assert_int_eq(flows, links);
 		ck_assert_int_eq(ends, links);

@@ -409,17 +409,10 @@ START_TEST(measured_trace)
 	ck_assert_int_eq(slices, 3 * 4 * 4);
 	/* the schedule's links: 2-3 swap at 4 is two stages of pairs */
 	cs_schedule *s = plan_ok("2-3-swap", 4, 64, 48);
+	bool seen[16];
 	int links = 0;
-	for (int32_t st = 1; st <= 2; st++) {
-		size_t nm;
-		const struct cs_message *m = cs_schedule_messages(s, st, &nm);
-		bool seen[16] = {false};
-		for (size_t i = 0; i < nm; i++)
-			if (!seen[m[i].src * 4 + m[i].dst]) {
-				seen[m[i].src * 4 + m[i].dst] = true;
-				links++;
-			}
-	}
+	for (int32_t st = 1; st <= 2; st++)
+		links += (int)schedule_links(s, st, seen);
 	cs_schedule_free(s);
 	ck_assert_int_eq(starts, links);
 	ck_assert_int_eq(ends, links);

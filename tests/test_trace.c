@@ -26,33 +26,6 @@ static cs_timing *timed(const cs_schedule *s, const cs_platform *p, bool lockste
 	return t;
 }
 
-/* The links of a stage, (src, dst) with all of their ranges: the
- * messages the engine times (one a link, as compsched-mpi sends them). */
-static int64_t links_of(const cs_schedule *s, int32_t stage, bool *seen)
-{
-	const int32_t n = cs_schedule_ranks(s);
-	memset(seen, 0, (size_t)n * (size_t)n * sizeof *seen);
-	int64_t k = 0;
-	if (stage > cs_schedule_stages(s)) {
-		size_t nf;
-		const struct cs_piece *f = cs_schedule_final(s, &nf);
-		for (size_t i = 0; i < nf; i++)
-			if (f[i].rank != 0 && !seen[f[i].rank * n]) {
-				seen[f[i].rank * n] = true;
-				k++;
-			}
-		return k;
-	}
-	size_t nm;
-	const struct cs_message *m = cs_schedule_messages(s, stage, &nm);
-	for (size_t i = 0; i < nm; i++)
-		if (!seen[m[i].src * n + m[i].dst]) {
-			seen[m[i].src * n + m[i].dst] = true;
-			k++;
-		}
-	return k;
-}
-
 static cJSON *trace_of(const cs_timing *t)
 {
 	char *buf = NULL;
@@ -114,7 +87,7 @@ static void check_case(const char *alg, int32_t n, const char *platform, bool lo
 	ck_assert_ptr_nonnull(seen);
 	int64_t at = 0;
 	for (int32_t st = 1; st <= ns; st++) {
-		const int64_t k = links_of(s, st, seen);
+		const int64_t k = schedule_links(s, st, seen);
 		const struct cs_rank_time *x = cs_timing_ranks(t, st);
 		for (int64_t i = at; i < at + k; i++) {
 			REQUIRE(i < nm && m[i].stage == st, "%s N=%d: message %lld is not of stage %d", alg,
@@ -252,7 +225,7 @@ START_TEST(simgrid_messages)
 	int64_t nm;
 	const struct cs_message_time *m = cs_timing_messages(t, &nm);
 	bool seen[49];
-	REQUIRE_I(nm, ==, links_of(s, 1, seen) + links_of(s, 2, seen));
+	REQUIRE_I(nm, ==, schedule_links(s, 1, seen) + schedule_links(s, 2, seen));
 	for (int64_t i = 0; i < nm; i++)
 		REQUIRE_T(m[i].posted <= m[i].start && m[i].start <= m[i].end && m[i].end <= m[i].usable &&
 		          m[i].usable <= cs_timing_makespan(t) && m[i].end > 0);
