@@ -156,6 +156,10 @@ int check_plan(const struct cs_plan_params *p);
 int load_checked(const char *file, cs_schedule **s);
 int load_or_plan(const char *file, const char *algorithm, const char *ranks, const char *pixels,
                  const char *order, cs_schedule **s);
+/* algorithm planned for n ranks of w x h in that visibility order (NULL:
+ * rank order) with the default model; 0, or 2. */
+int plan_ordered(const char *algorithm, int32_t n, int64_t w, int64_t h, const int32_t *order,
+                 cs_schedule **s);
 
 /* The sweep summary: section 5's pixel figures and Figure 7's partners. */
 void print_sweep_stats(const char *algorithm, const struct cs_sweep_stats *u, int32_t lo,
@@ -172,6 +176,7 @@ int cmd_matrix(int argc, char **argv);
 int cmd_reproduce(int argc, char **argv);
 int cmd_compare(int argc, char **argv);
 int cmd_time(int argc, char **argv);
+int cmd_traffic(int argc, char **argv);
 int cmd_platform(int argc, char **argv);
 
 #endif

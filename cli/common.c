@@ -624,12 +624,17 @@ int load_or_plan(const char *file, const char *algorithm, const char *ranks, con
 	int64_t w, h;
 	int32_t *o;
 	int rc = parse_plan(ranks, pixels, order, &n, &w, &h, &o);
-	if (rc)
-		return rc;
-	struct cs_plan_params p = {.algorithm = algorithm, .ranks = n, .width = w, .height = h,
-		.order = o};
-	const struct cs_net net = cs_net_default();
-	rc = plan_with(&p, &net, NULL, stderr, false, s);
+	if (!rc)
+		rc = plan_ordered(algorithm, n, w, h, o, s);
 	free(o);
 	return rc;
+}
+
+int plan_ordered(const char *algorithm, int32_t n, int64_t w, int64_t h, const int32_t *order,
+                 cs_schedule **s)
+{
+	struct cs_plan_params p = {.algorithm = algorithm, .ranks = n, .width = w, .height = h,
+	                           .order = order};
+	const struct cs_net net = cs_net_default();
+	return plan_with(&p, &net, NULL, stderr, false, s);
 }

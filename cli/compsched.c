@@ -45,6 +45,7 @@ static const struct {
 	{"simulate", "run a schedule on images in memory: the composite and its error",
 	 cmd_simulate},
 	{"time", "a schedule timed on a modeled network (link and NIC contention)", cmd_time},
+	{"traffic", "what a schedule sends for a scene: bytes per message, pixels per blend", cmd_traffic},
 	{"dot", "a schedule's compositing tree as Graphviz (DOT, SVG, PNG)", cmd_dot},
 	{"matrix", "a schedule's communication matrix, per stage or summed", cmd_matrix},
 	{"platform", "list the network presets, or print one in the platform text form",

@@ -13,6 +13,7 @@
 #include <compsched/diagram.h>
 
 #include "cli.h"
+#include "scene.h"
 #include "output.h"
 
 static const char *simulate_help =
@@ -21,22 +22,11 @@ static const char *simulate_help =
 	"Execute the schedule as its N ranks would, window by window in one process,\n"
 	"on a built-in scene or on N partial images, and compare the result with a\n"
 	"float64 serial composite computed in the same run.\n"
-	"Images:\n"
-	"      --scene NAME      full (default), bricks, thin, opaque, denormal, mixed\n"
-	"      --seed S          scene seed (1)\n"
-	"      --coverage F      active fraction of each rank's image, (0, 1] (1)\n"
-	"      --images DIR      DIR/0.npy .. DIR/N-1.npy, RGBA (H, W, 4) float32 or\n"
-	"                        float64, C or Fortran order (as numpy saves them),\n"
-	"                        premultiplied; bad pixels are refused unless --clamp\n"
-	"      --clamp           clamp images into 0 <= colour <= alpha <= 1\n"
+	"Images (the full scene when none is named):\n"
+	SCENE_HELP_IMAGES
 	"Execution:\n"
-	"      --format F        rgba32f (default), rgba16f, rgba8\n"
-	"      --blank-alpha E   treat input alpha < E as blank (0: exact)\n"
-	"      --opaque-alpha E  stop blending behind alpha >= 1 - E (0: exact)\n"
-	"      --dense           send and blend blank pixels too (the dense baseline)\n"
+	SCENE_HELP_RUN
 	"      --sequential      also report float32 front-to-back and back-to-front\n"
-	"      --window PIXELS   pixels per window (default: what --memory allows)\n"
-	"      --memory MIB      window buffers' budget in MiB (64)\n"
 	"Output:\n"
 	"  -o, --output OUT.npy  the composited image, float32 RGBA\n"
 	"      --png OUT.png     the composited image, 8-bit straight alpha\n"
@@ -44,38 +34,23 @@ static const char *simulate_help =
 	"With -a, the bricks scene plans in its view order unless --order is given.\n";
 
 struct sim_args {
-	const char *algorithm, *ranks, *pixels, *order, *scene, *images, *format, *output, *png,
-		*report, *file;
-	uint64_t seed;
-	double coverage, blank, opaque;
-	bool clamp, dense, sequential;
-	int64_t window, memory_mib;
+	const char *algorithm, *ranks, *pixels, *order, *output, *png, *report, *file;
+	struct scene_args sc;
+	bool sequential;
 };
 
-enum {
-	O_ORDER = 256, O_SCENE, O_SEED, O_COVERAGE, O_IMAGES, O_CLAMP, O_FORMAT, O_BLANK, O_OPAQUE,
-	O_DENSE, O_SEQ, O_WINDOW, O_MEMORY, O_PNG, O_REPORT,
-};
+enum { O_ORDER = 256, O_SEQ, O_PNG, O_REPORT };
 
 static int get_opts(int argc, char **argv, struct sim_args *a)
 {
 	static const struct option opts[] = {
 		{"algorithm", required_argument, NULL, 'a'},  {"ranks", required_argument, NULL, 'n'},
 		{"pixels", required_argument, NULL, 'p'},     {"order", required_argument, NULL, O_ORDER},
-		{"scene", required_argument, NULL, O_SCENE},  {"seed", required_argument, NULL, O_SEED},
-		{"coverage", required_argument, NULL, O_COVERAGE},
-		{"images", required_argument, NULL, O_IMAGES}, {"clamp", no_argument, NULL, O_CLAMP},
-		{"format", required_argument, NULL, O_FORMAT},
-		{"blank-alpha", required_argument, NULL, O_BLANK},
-		{"opaque-alpha", required_argument, NULL, O_OPAQUE},
-		{"dense", no_argument, NULL, O_DENSE},        {"sequential", no_argument, NULL, O_SEQ},
-		{"window", required_argument, NULL, O_WINDOW},
-		{"memory", required_argument, NULL, O_MEMORY},
+		SCENE_OPTIONS,                                {"sequential", no_argument, NULL, O_SEQ},
 		{"output", required_argument, NULL, 'o'},     {"png", required_argument, NULL, O_PNG},
 		{"report", required_argument, NULL, O_REPORT}, {"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0}};
-	int c;
-	struct cs_err e;
+	int c, rc;
 	opterr = 0;
 	optind = 1;
 	while ((c = getopt_long(argc, argv, ":a:n:p:o:h", opts, NULL)) != -1) {
@@ -84,36 +59,11 @@ static int get_opts(int argc, char **argv, struct sim_args *a)
 		case 'n': a->ranks = optarg; break;
 		case 'p': a->pixels = optarg; break;
 		case O_ORDER: a->order = optarg; break;
-		case O_SCENE: a->scene = optarg; break;
-		case O_SEED:
-			if (opt_seed(optarg, &a->seed, &e))
-				return fail_err(&e);
+		SCENE_CASES:
+			if ((rc = scene_opt(c, optarg, &a->sc)))
+				return rc;
 			break;
-		case O_COVERAGE:
-			if (opt_coverage(optarg, &a->coverage, &e))
-				return fail_err(&e);
-			break;
-		case O_IMAGES: a->images = optarg; break;
-		case O_CLAMP: a->clamp = true; break;
-		case O_FORMAT: a->format = optarg; break;
-		case O_BLANK:
-			if (opt_alpha("blank-alpha", optarg, &a->blank, &e))
-				return fail_err(&e);
-			break;
-		case O_OPAQUE:
-			if (opt_alpha("opaque-alpha", optarg, &a->opaque, &e))
-				return fail_err(&e);
-			break;
-		case O_DENSE: a->dense = true; break;
 		case O_SEQ: a->sequential = true; break;
-		case O_WINDOW:
-			if (!parse_i64(optarg, 1, (int64_t)1 << 30, &a->window))
-				return fail("--window: '%s' is not a pixel count in 1..2^30", optarg);
-			break;
-		case O_MEMORY:
-			if (!parse_i64(optarg, 1, (int64_t)1 << 30, &a->memory_mib))
-				return fail("--memory: '%s' is not a size in MiB (1..2^30)", optarg);
-			break;
 		case 'o': a->output = optarg; break;
 		case O_PNG: a->png = optarg; break;
 		case O_REPORT: a->report = optarg; break;
@@ -130,39 +80,7 @@ static int get_opts(int argc, char **argv, struct sim_args *a)
 		return fail("give a SCHEDULE file or -a/-n/-p, not both");
 	if (!a->file && !a->algorithm)
 		return fail("a SCHEDULE file or -a ALGO -n N -p WxH is required; see --help");
-	if (a->images && (a->scene || a->coverage != 1 || a->seed != 1))
-		return fail("--images replaces --scene, --seed and --coverage");
-	if (a->clamp && !a->images)
-		return fail("--clamp applies to --images only");
-	return 0;
-}
-
-static int make(const struct sim_args *a, cs_schedule **s)
-{
-	/* A file, an explicit order or user images: plan as every command does. */
-	if (a->file || a->order || a->images)
-		return load_or_plan(a->file, a->algorithm, a->ranks, a->pixels, a->order, s);
-	/* Otherwise plan in the scene's own visibility order (bricks: the view's). */
-	int32_t n;
-	int64_t w, h;
-	int32_t *order;
-	int rc = parse_plan(a->ranks, a->pixels, NULL, &n, &w, &h, &order);
-	if (rc)
-		return rc;
-	struct cs_err err;
-	struct cs_scene_params sp = {a->scene ? a->scene : "full", n, w, h, a->seed, 1.0, NULL};
-	if (!(order = malloc((size_t)n * sizeof *order)))
-		return fail("out of memory");
-	if (cs_scene_order(&sp, order, &err) != CS_OK) {
-		free(order);
-		return fail_err(&err);
-	}
-	struct cs_plan_params p = {.algorithm = a->algorithm, .ranks = n, .width = w, .height = h,
-		.order = order};
-	const struct cs_net net = cs_net_default();
-	rc = plan_with(&p, &net, NULL, stderr, false, s);
-	free(order);
-	return rc;
+	return scene_check(&a->sc);
 }
 
 static double mib(int64_t bytes) { return (double)bytes / (1024.0 * 1024.0); }
@@ -172,12 +90,12 @@ static void print_report(const struct sim_args *a, const cs_schedule *s, const c
 {
 	printf("%s, %d ranks, %" PRId64 "x%" PRId64 ", %s, %s\n", cs_schedule_algorithm(s),
 	       (int)cs_schedule_ranks(s), cs_schedule_width(s), cs_schedule_height(s),
-	       a->images ? a->images : a->scene ? a->scene : "full", cs_format_name(fmt));
+	       a->sc.images ? a->sc.images : a->sc.scene ? a->sc.scene : "full", cs_format_name(fmt));
 	if (converted)
 		printf("images: %d of %d were float64 or Fortran-ordered, converted to float32 C order once\n",
 		       (int)converted, (int)cs_schedule_ranks(s));
 	printf("windows: %" PRId64 " of up to %" PRId64 " pixels%s\n", cs_sim_windows(r),
-	       cs_sim_window(r), a->dense ? ", dense" : "");
+	       cs_sim_window(r), a->sc.dense ? ", dense" : "");
 	printf("%5s %12s %10s %10s %9s %12s %12s %12s %10s %10s %9s %9s\n", "stage", "sent_px",
 	       "sent_MiB", "worst_MiB", "runs", "blend_px", "worst_blend", "over_ops", "max_snd_MiB",
 	       "max_rcv_MiB", "xchg_ms", "blend_ms");
@@ -203,7 +121,7 @@ static void print_report(const struct sim_args *a, const cs_schedule *s, const c
 			printf(" at (%" PRId64 ", %" PRId64 ")", e->max_pixel % w, e->max_pixel / w);
 		printf(", rmse %.3g, psnr %.1f dB\n", e->rmse, e->psnr);
 	}
-	if (a->blank == 0 && a->opaque == 0)
+	if (a->sc.blank == 0 && a->sc.opaque == 0)
 		printf("bound: D = %" PRId64 " over levels, %d rounding levels, largest bound %.3g, "
 		       "max error/bound %.3g (%s)\n",
 		       cs_sim_depth(r), (int)cs_sim_levels(r), cs_sim_bound(r), cs_sim_bound_ratio(r),
@@ -247,23 +165,18 @@ static bool write_ranks(FILE *f, const cs_sim_result *r, const cs_cost *c, int32
 
 int cmd_simulate(int argc, char **argv)
 {
-	struct sim_args a = {.seed = 1, .coverage = 1.0};
+	struct sim_args a = {.sc = scene_args_default()};
 	int rc = get_opts(argc, argv, &a);
 	if (rc)
 		return rc < 0 ? 0 : rc;
 	struct cs_err err;
-	struct cs_sim_options opt = cs_sim_options_default();
-	if (a.format && cs_format_parse(a.format, &opt.format, &err) != CS_OK)
-		return fail_err(&err);
-	opt.blank_alpha = a.blank;
-	opt.opaque_alpha = a.opaque;
-	opt.dense = a.dense;
+	struct cs_sim_options opt;
+	if ((rc = scene_sim_options(&a.sc, &opt)))
+		return rc;
 	opt.sequential = a.sequential;
-	opt.window = a.window;
-	opt.memory_budget = a.memory_mib << 20;
 
 	cs_schedule *s = NULL;
-	if ((rc = make(&a, &s)))
+	if ((rc = scene_plan(&a.sc, a.file, a.algorithm, a.ranks, a.pixels, a.order, &s)))
 		return rc;
 	/* the result image stays whole in memory (and the PNG's rows), beside
 	 * the window buffers' budget */
@@ -275,20 +188,13 @@ int cmd_simulate(int argc, char **argv)
 		return rc ? rc : check_memory("simulating this image", INT64_MAX, NULL);
 	}
 	cs_layers *layers = NULL;
-	enum cs_status st;
-	if (a.images) {
-		st = cs_layers_npy(a.images, cs_schedule_ranks(s), cs_schedule_width(s),
-		                   cs_schedule_height(s), a.clamp, &layers, &err);
-	} else {
-		struct cs_scene_params sp = {a.scene ? a.scene : "full", cs_schedule_ranks(s),
-		                             cs_schedule_width(s), cs_schedule_height(s), a.seed,
-		                             a.coverage, cs_schedule_order(s)};
-		st = cs_layers_scene(&sp, &layers, &err);
+	if ((rc = scene_layers(&a.sc, s, &layers))) {
+		cs_schedule_free(s);
+		return rc;
 	}
 	cs_sim_result *r = NULL;
-	if (st == CS_OK)
-		st = cs_simulate(s, layers, &opt, &r, &err);
-	const int32_t converted = layers ? cs_layers_npy_converted(layers) : 0;
+	enum cs_status st = cs_simulate(s, layers, &opt, &r, &err);
+	const int32_t converted = cs_layers_npy_converted(layers);
 	cs_layers_free(layers);
 	if (st != CS_OK) {
 		cs_schedule_free(s);

@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "output.h"
+#include "scene.h"
 
 static const char *time_help =
 	"usage: compsched time SCHEDULE|-a ALGO -n N -p PIXELS [--order ORDER]\n"
@@ -32,6 +33,17 @@ static const char *time_help =
 	"                      Vampir (builds with -Dotf2)\n"
 	"  --gantt FILE        the same run drawn by gnuplot (.png or .svg): ranks down,\n"
 	"                      time across, each stage's sends, receive wait and blends\n"
+	;
+static const char *time_help_images =
+	"Sparse images (every pixel active, no header, without them):\n"
+	"  --scene NAME, --images DIR and the options below: each message timed at\n"
+	"                      the bytes compsched-mpi sends for those images (runs of\n"
+	"                      active pixels; `compsched traffic`), each blend at the\n"
+	"                      pixels entering it; -a plans in the scene's view order\n"
+	SCENE_HELP_IMAGES
+	SCENE_HELP_RUN
+	"  --traffic FILE      the same from a file `compsched traffic` wrote (for this\n"
+	"                      schedule: -a plans in the order the file records)\n"
 	"  --force             time a schedule of more than 10000000 messages one flow\n"
 	"                      at a time (without it, such a schedule gets its lower\n"
 	"                      bound and the engine's estimated time, one line)\n"
@@ -110,9 +122,12 @@ static int write_report(const char *path, const cs_timing *t, int32_t n)
 
 int cmd_time(int argc, char **argv)
 {
-	enum { O_LOCKSTEP = 256, O_GATHER, O_BPP, O_REPORT, O_ORDER, O_FORCE, O_TRACE, O_GANTT };
+	enum { O_LOCKSTEP = 256, O_GATHER, O_BPP, O_REPORT, O_ORDER, O_FORCE, O_TRACE, O_GANTT,
+	       O_TRAFFIC };
 	static const struct option opts[] = {
 		PLATFORM_OPTIONS,
+		SCENE_OPTIONS,
+		{"traffic", required_argument, NULL, O_TRAFFIC},
 		{"lockstep", no_argument, NULL, O_LOCKSTEP},
 		{"gather", no_argument, NULL, O_GATHER},
 		{"bpp", required_argument, NULL, O_BPP},
@@ -125,7 +140,10 @@ int cmd_time(int argc, char **argv)
 		{NULL, 0, NULL, 0},
 	};
 	const char *algorithm = NULL, *ranks = NULL, *pixels = NULL, *order = NULL;
-	const char *report = NULL, *trace = NULL, *gantt = NULL;
+	const char *report = NULL, *trace = NULL, *gantt = NULL, *traffic = NULL;
+	char *traffic_order = NULL;
+	struct scene_args sc = scene_args_default();
+	cs_traffic *tfc = NULL;
 	struct cs_err err;
 	struct platform_args pa = {0};
 	struct cs_time_options to = {0};
@@ -157,6 +175,11 @@ int cmd_time(int argc, char **argv)
 			gantt = optarg;
 			break;
 		case O_FORCE: force = true; break;
+		case O_TRAFFIC: traffic = optarg; break;
+		SCENE_CASES:
+			if ((rc = scene_opt(c, optarg, &sc)))
+				goto out;
+			break;
 		case O_BPP:
 			if (!parse_double(optarg, &to.bytes_per_pixel) || !(to.bytes_per_pixel > 0) ||
 			    to.bytes_per_pixel > 1024)
@@ -168,6 +191,7 @@ int cmd_time(int argc, char **argv)
 			break;
 		case 'h':
 			fputs(time_help, stdout);
+			fputs(time_help_images, stdout);
 			rc = -1;
 			goto out;
 		case ':':
@@ -186,6 +210,16 @@ int cmd_time(int argc, char **argv)
 		rc = fail("--platform NAME|FILE is required; see --help");
 		goto out;
 	}
+	if (traffic && sc.any) {
+		rc = fail("--traffic replaces --scene, --images and their options");
+		goto out;
+	}
+	if ((rc = scene_check(&sc)))
+		goto out;
+	if (traffic && optind == argc && !order && (rc = traffic_file_order(traffic, &traffic_order)))
+		goto out;
+	if (traffic_order)
+		order = traffic_order;
 	to.engine = pa.engine;
 	/* the outputs refused before the timing, which may be long */
 	const char *outs[] = {report, trace, gantt};
@@ -220,8 +254,11 @@ int cmd_time(int argc, char **argv)
 			goto done;
 	}
 	if (!rc)
-		rc = load_or_plan(optind < argc ? argv[optind] : NULL, algorithm, ranks, pixels, order, &s);
+		rc = scene_plan(&sc, optind < argc ? argv[optind] : NULL, algorithm, ranks, pixels, order,
+		                &s);
 	if (!rc && cs_schedule_validate(s, &err) != CS_OK)
+		rc = fail_err(&err);
+	if (!rc && traffic && cs_traffic_read(s, traffic, &tfc, &err) != CS_OK)
 		rc = fail_err(&err);
 	if (!rc && !force && cs_schedule_slice_rank(s) < 0) {
 		/* a file, or a plan the size estimate let through */
@@ -236,6 +273,11 @@ int cmd_time(int argc, char **argv)
 			goto done;
 		}
 	}
+	/* the scene's traffic, after the size check: its pass is the
+	 * simulator's over every window */
+	if (!rc && sc.any)
+		rc = traffic_of(&sc, s, &tfc);
+	to.traffic = tfc;
 	struct cs_time_options fo = to, lo = to;
 	fo.lockstep = false;
 	lo.lockstep = true;
@@ -289,6 +331,15 @@ int cmd_time(int argc, char **argv)
 		       cs_schedule_algorithm(s), (int)cs_schedule_ranks(s), cs_schedule_pixels(s),
 		       cs_schedule_width(s), cs_schedule_height(s), desc,
 		       to.lockstep ? "lockstep" : "free running");
+		if (tfc) {
+			char desc2[400];
+			if (traffic)
+				snprintf(desc2, sizeof desc2, "traffic %s", traffic);
+			else
+				scene_describe(&sc, desc2, sizeof desc2);
+			printf("messages and blends at the images' sizes (%s):\n", desc2);
+			print_traffic_summary(stdout, tfc);
+		}
 		printf("%5s %10s %10s %10s %10s %10s %10s  %-30s %9s %5s  %-12s %9s %5s\n", "stage",
 		       "start ms", "end ms", "exchange", "blend", "slowest", "eq. 8", "busiest link",
 		       "MiB", "util", "busiest NIC", "MiB", "util");
@@ -333,12 +384,14 @@ int cmd_time(int argc, char **argv)
 			rc = write_failed(NULL);
 	}
 done:
+	cs_traffic_free(tfc);
 	cs_cost_free(cost);
 	cs_timing_free(free_run);
 	cs_timing_free(lock);
 	cs_schedule_free(s);
 	cs_platform_free(p);
 out:
+	free(traffic_order);
 	return rc < 0 ? 0 : rc;
 }
 

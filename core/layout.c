@@ -99,6 +99,7 @@ static const struct {
 	FIELD(cs_time_options, order),
 	FIELD(cs_time_options, engine),
 	FIELD(cs_time_options, messages),
+	FIELD(cs_time_options, traffic),
 	STRUCT(cs_message_time),
 	FIELD(cs_message_time, stage),
 	FIELD(cs_message_time, src),

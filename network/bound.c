@@ -198,10 +198,9 @@ static void cross_cuts(struct acc *A, int32_t st, int64_t a, int64_t b, double b
 	}
 }
 
-/* One message (or, streamed, one record) of `pixels` pixels. */
-static void add_message(struct acc *A, int32_t stage, int32_t src, int32_t dst, int64_t pixels)
+/* One message (or, streamed, one record) of `bytes` bytes. */
+static void add_message(struct acc *A, int32_t stage, int32_t src, int32_t dst, double bytes)
 {
-	const double bytes = (double)pixels * A->bpp;
 	const size_t k = (size_t)(stage - 1) * (size_t)A->n;
 	const size_t ke = (size_t)(stage - 1) * (size_t)A->nend;
 	A->messages++;
@@ -240,9 +239,11 @@ static void add_message(struct acc *A, int32_t stage, int32_t src, int32_t dst, 
 	cross_cuts(A, stage, a, b, bytes);
 }
 
-static void add_blend(struct acc *A, int32_t stage, int32_t rank, int64_t pixels, uint32_t sources)
+/* A blend record that `pixels` pixels enter (its length times its sources,
+ * dense). */
+static void add_blend(struct acc *A, int32_t stage, int32_t rank, double pixels)
 {
-	const double work = (double)pixels * (double)sources * A->bpp / A->p->blend_rate;
+	const double work = pixels * A->bpp / A->p->blend_rate;
 	A->cpu[(size_t)(stage - 1) * (size_t)A->n + (size_t)rank] += work;
 	A->n_cpu[(size_t)(stage - 1) * (size_t)A->nnodes + (size_t)A->node[rank]] += work;
 }
@@ -320,7 +321,7 @@ static void add_round(struct acc *A, int32_t stage, uint32_t k, const int32_t *o
 			A->sc_set_px[set[i]] += px;
 		}
 		if (px > 0)
-			add_blend(A, stage, r, parts[j].end - parts[j].begin, k);
+			add_blend(A, stage, r, (double)(parts[j].end - parts[j].begin) * (double)k);
 	}
 	A->messages += parts_sent * (int64_t)(k - 1);
 	for (uint32_t j = 0; j < k; j++) {
@@ -366,13 +367,13 @@ static void sink_round(void *ctx, int32_t stage, uint32_t k, const int32_t *owne
 static void sink_message(void *ctx, int32_t stage, int32_t src, int32_t dst, int64_t begin,
                          int64_t end)
 {
-	add_message(ctx, stage, src, dst, end - begin);
+	add_message(ctx, stage, src, dst, (double)(end - begin) * ((struct acc *)ctx)->bpp);
 }
 
 static void sink_blend(void *ctx, int32_t stage, int32_t rank, int64_t begin, int64_t end,
                        uint32_t nsources)
 {
-	add_blend(ctx, stage, rank, end - begin, nsources);
+	add_blend(ctx, stage, rank, (double)(end - begin) * (double)nsources);
 }
 
 /* ---- setup and the bound ------------------------------------------------ */
@@ -415,9 +416,9 @@ static enum cs_status acc_init(struct acc *A, const cs_platform *p, int32_t n, i
 	A->n = n;
 	A->ns = ns;
 	A->exact = exact;
-	A->bpp = cs__net_pixel_bytes(o);
-	if (!isfinite(A->bpp))
-		return cs__fail(err, CS_EINVAL, "bytes per pixel: %g is not a size", A->bpp);
+	enum cs_status bst = cs__net_bpp(o, &A->bpp, err);
+	if (bst != CS_OK)
+		return bst;
 	A->node = malloc((size_t)n * sizeof *A->node);
 	A->nic = malloc((size_t)n * sizeof *A->nic);
 	if (!A->node || !A->nic)
@@ -646,6 +647,11 @@ enum cs_status cs_time_bound(const cs_schedule *s, const cs_platform *platform,
 	const cs_platform job = cs__net_job_platform(platform, n);
 	struct acc A = {0};
 	enum cs_status st = acc_init(&A, &job, n, stages + gather, o, true, err);
+	/* a traffic's links are the packed messages below, in their order, and
+	 * its records the stages' arrays (the engine checks them: programs.c) */
+	size_t ntl = 0, ntb = 0, tl = 0, tb0 = 0;
+	const struct cs_link_traffic *links = o && o->traffic ? cs_traffic_links(o->traffic, &ntl) : NULL;
+	const struct cs_blend_traffic *recs = o && o->traffic ? cs_traffic_blends(o->traffic, &ntb) : NULL;
 	for (int32_t sg = 1; st == CS_OK && sg <= stages; sg++) {
 		size_t nm, nb;
 		const struct cs_message *m = cs_schedule_messages(s, sg, &nm);
@@ -659,11 +665,24 @@ enum cs_status cs_time_bound(const cs_schedule *s, const cs_platform *platform,
 			size_t j = i;
 			for (; j < nm && m[r0.sends[j]].src == x->src && m[r0.sends[j]].dst == x->dst; j++)
 				px += m[r0.sends[j]].end - m[r0.sends[j]].begin;
-			add_message(&A, sg, x->src, x->dst, px);
+			if (links && (tl >= ntl || links[tl].stage != sg || links[tl].src != x->src ||
+			              links[tl].dst != x->dst)) {
+				st = cs__fail(err, CS_EINVAL, "the traffic is not this schedule's: its link %zu "
+				              "is not stage %d's message from %d to %d", tl + 1, (int)sg,
+				              (int)x->src, (int)x->dst);
+				break;
+			}
+			add_message(&A, sg, x->src, x->dst, links ? (double)links[tl++].bytes : (double)px * A.bpp);
 			i = j;
 		}
-		for (size_t i = 0; i < nb; i++)
-			add_blend(&A, sg, bl[i].rank, bl[i].end - bl[i].begin, bl[i].nsources);
+		if (recs && st == CS_OK && tb0 + nb > ntb)
+			st = cs__fail(err, CS_EINVAL, "the traffic is not this schedule's: %zu blend records",
+			              ntb);
+		for (size_t i = 0; st == CS_OK && i < nb; i++)
+			add_blend(&A, sg, bl[i].rank,
+			          recs ? (double)recs[tb0 + i].pixels
+			               : (double)(bl[i].end - bl[i].begin) * (double)bl[i].nsources);
+		tb0 += nb;
 	}
 	if (st == CS_OK && gather) {
 		size_t nf;
@@ -676,7 +695,7 @@ enum cs_status cs_time_bound(const cs_schedule *s, const cs_platform *platform,
 			px[f[i].rank] += f[i].end - f[i].begin;
 		for (int32_t r = 1; px && r < n; r++)
 			if (px[r])
-				add_message(&A, stages + 1, r, 0, px[r]);
+				add_message(&A, stages + 1, r, 0, (double)px[r] * A.bpp);
 		free(px);
 	}
 	if (st == CS_OK)
@@ -690,6 +709,9 @@ enum cs_status cs_time_bound_plan(const struct cs_plan_params *pp, const cs_plat
                                   struct cs_err *err)
 {
 	*b = (struct cs_time_bound){0};
+	if (o && o->traffic)
+		return cs__fail(err, CS_EINVAL, "a traffic belongs to a schedule: bound the schedule "
+		                "(cs_time_bound), not a streamed plan");
 	/* the stage count first: a streamed plan without a sink stores the
 	 * header only, so plan it once to count (cheap: no records kept) */
 	struct acc A = {0};
@@ -713,7 +735,7 @@ enum cs_status cs_time_bound_plan(const struct cs_plan_params *pp, const cs_plat
 		const int32_t at = cs_schedule_stages(s) + 1;
 		for (size_t i = 0; i < nf; i++)
 			if (f[i].rank != 0)
-				add_message(&A, at, f[i].rank, 0, f[i].end - f[i].begin);
+				add_message(&A, at, f[i].rank, 0, (double)(f[i].end - f[i].begin) * A.bpp);
 	}
 	/* the stages the schedule has, not the ones reserved: the lockstep
 	 * bound's sentence counts them (the empty ones added nothing) */

@@ -3,6 +3,7 @@
 #ifndef COMPSCHED_NET_INTERNAL_H
 #define COMPSCHED_NET_INTERNAL_H
 
+#include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -236,6 +237,25 @@ enum cs_status cs__plan_auto_on(const struct cs_plan_params *params, const struc
 static inline double cs__net_pixel_bytes(const struct cs_time_options *o)
 {
 	return o && o->bytes_per_pixel > 0 ? o->bytes_per_pixel : (double)cs_format_bytes(CS_RGBA32F);
+}
+
+/* The same for a timing or bound, checked: with a traffic, its format's
+ * bytes (a different bytes_per_pixel is refused). */
+static inline enum cs_status cs__net_bpp(const struct cs_time_options *o, double *bpp,
+                                         struct cs_err *err)
+{
+	*bpp = cs__net_pixel_bytes(o);
+	if (!isfinite(*bpp))
+		return cs__fail(err, CS_EINVAL, "bytes per pixel: %g is not a size", *bpp);
+	if (o && o->traffic) {
+		const double tb = (double)cs_traffic_bytes_per_pixel(o->traffic);
+		if (o->bytes_per_pixel > 0 && o->bytes_per_pixel != tb)
+			return cs__fail(err, CS_EINVAL,
+			                "the traffic counts %g bytes a pixel, the timing was asked %g", tb,
+			                o->bytes_per_pixel);
+		*bpp = tb;
+	}
+	return CS_OK;
 }
 
 #endif

@@ -37,6 +37,9 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 	if (!S->m || !S->out_off || !S->in_off || !S->rec_rank_off)
 		return cs__fail(err, CS_ENOMEM, "out of memory timing %lld messages", (long long)total);
 	S->nm = 0;
+	/* a traffic's links are these messages, in this order (traffic.c) */
+	size_t ntl = 0, tl = 0;
+	const struct cs_link_traffic *tlinks = S->o.traffic ? cs_traffic_links(S->o.traffic, &ntl) : NULL;
 	for (int32_t st = 1; st <= ns; st++) {
 		/* the stage's ranges by (src, dst): the senders' programs in rank
 		 * order; the gather (the stage after the last) sends each final
@@ -77,9 +80,20 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 				px += pr[j].pixels;
 			struct msg *m = &S->m[S->nm++];
 			const bool intra = S->node[pr[i].src] == S->node[pr[i].dst];
+			double bytes = (double)px * S->bpp;
+			if (tlinks && st <= stages) {
+				const struct cs_link_traffic *L = tl < ntl ? &tlinks[tl++] : NULL;
+				if (!L || L->stage != st || L->src != pr[i].src || L->dst != pr[i].dst) {
+					const int32_t a = pr[i].src, b = pr[i].dst;
+					free(pr);
+					return cs__fail(err, CS_EINVAL,
+					                "the traffic is not this schedule's: its link %zu is not "
+					                "stage %d's message from %d to %d", tl, (int)st, (int)a, (int)b);
+				}
+				bytes = (double)L->bytes;
+			}
 			*m = (struct msg){.src = pr[i].src, .dst = pr[i].dst, .stage = st, .intra = intra,
-			                  .via = -1, .bytes = (double)px * S->bpp, .qnext = -1,
-			                  .rtsnext = -1};
+			                  .via = -1, .bytes = bytes, .qnext = -1, .rtsnext = -1};
 			m->rendezvous = m->bytes > S->p->eager_limit;
 			if (intra) {
 				m->latency = S->p->loopback_latency;
@@ -97,6 +111,9 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 		}
 	}
 	free(pr);
+	if (tlinks && tl != ntl)
+		return cs__fail(err, CS_EINVAL, "the traffic is not this schedule's: %zu links, the "
+		                "schedule's messages make %zu", ntl, tl);
 	for (size_t k = 1; k < slots; k++) {
 		S->out_off[k] += S->out_off[k - 1];
 		S->in_off[k] += S->in_off[k - 1];
@@ -161,6 +178,13 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 	S->wait_off = calloc((size_t)S->nm + 1, sizeof *S->wait_off);
 	if (!S->rec || !S->missing || !S->wait_off)
 		return cs__fail(err, CS_ENOMEM, "out of memory timing");
+	size_t ntb = 0;
+	const struct cs_blend_traffic *tb = S->o.traffic ? cs_traffic_blends(S->o.traffic, &ntb) : NULL;
+	if (tb && ntb != (size_t)nrec)
+		return cs__fail(err, CS_EINVAL, "the traffic is not this schedule's: %zu blend records, "
+		                "the schedule has %lld", ntb, (long long)nrec);
+	if (tb && !(S->rec_px = malloc((size_t)(nrec ? nrec : 1) * sizeof *S->rec_px)))
+		return cs__fail(err, CS_ENOMEM, "out of memory timing");
 	int64_t g = 0;
 	for (int32_t st = 1; st <= stages; st++) {
 		/* by rank and begin: the blend programs */
@@ -169,6 +193,18 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 		const struct cs_rank_stage r0 = cs_schedule_rank(S->s, st, 0);
 		for (size_t i = 0; i < nb; i++) {
 			S->rec[g + (int64_t)i] = &b[r0.blends[i]];
+			if (tb) {
+				/* the traffic's records are in the stage's array order */
+				const struct cs_blend_traffic *x = &tb[g + (int64_t)r0.blends[i]];
+				const struct cs_blend *y = &b[r0.blends[i]];
+				if (x->stage != st || x->rank != y->rank || x->begin != y->begin || x->end != y->end)
+					return cs__fail(err, CS_EINVAL,
+					                "the traffic is not this schedule's: its blend record %lld "
+					                "is not stage %d's of rank %d at [%lld, %lld)",
+					                (long long)(g + (int64_t)r0.blends[i] + 1), (int)st, (int)y->rank,
+					                (long long)y->begin, (long long)y->end);
+				S->rec_px[g + (int64_t)i] = x->pixels;
+			}
 			S->rec_rank_off[(size_t)(st - 1) * (size_t)n + (size_t)b[r0.blends[i]].rank + 1]++;
 		}
 		g += (int64_t)nb;

@@ -107,6 +107,8 @@ static double job_work(const struct sim *S, const struct job *j)
 		return S->p->recv_overhead;
 	default: {
 		const struct cs_blend *b = S->rec[j->id];
+		if (S->rec_px)
+			return (double)S->rec_px[j->id] * S->bpp / S->p->blend_rate;
 		return (double)(b->end - b->begin) * (double)b->nsources * S->bpp / S->p->blend_rate;
 	}
 	}
@@ -678,6 +680,7 @@ static void sim_free(struct sim *S)
 	free(S->in_off);
 	free(S->in_idx);
 	free(S->rec);
+	free(S->rec_px);
 	free(S->rec_rank_off);
 	free(S->missing);
 	free(S->wait_off);
@@ -733,9 +736,9 @@ enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
 	cs__vec_init(&S.jobvec, sizeof(struct job));
 	cs__vec_init(&S.ended, sizeof(struct ended));
 	S.o = o ? *o : (struct cs_time_options){0};
-	S.bpp = cs__net_pixel_bytes(&S.o);
-	if (!isfinite(S.bpp))
-		return cs__fail(err, CS_EINVAL, "bytes per pixel: %g is not a size", S.bpp);
+	enum cs_status bst = cs__net_bpp(&S.o, &S.bpp, err);
+	if (bst != CS_OK)
+		return bst;
 	if (S.o.engine != CS_ENGINE_FLOW && S.o.engine != CS_ENGINE_SIMGRID)
 		return cs__fail(err, CS_EINVAL, "engine %d: expected flow or simgrid", (int)S.o.engine);
 	if (S.o.engine == CS_ENGINE_SIMGRID && p->routing == CS_ROUTE_UGAL)

@@ -81,6 +81,7 @@ struct sim {
 	int64_t *in_idx;
 	/* blend records: global id = rec_off[stage-1] + k, per rank by begin */
 	const struct cs_blend **rec;
+	int64_t *rec_px; /* by record: the pixels entering it (a traffic's), or NULL: dense */
 	int64_t *rec_rank_off; /* (ns * n + 1) */
 	int32_t *missing;
 	int64_t *wait_off, *wait_rec; /* records waiting on each message */

@@ -2,6 +2,7 @@ simulator_sources = files(
   'layers.c',
   'bricks.c',
   'simulate.c',
+  'traffic.c',
   'bound.c',
   'npy.c',
 )

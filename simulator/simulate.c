@@ -35,6 +35,7 @@
 #include "bound.h"
 #include "layers.h"
 #include "kernel.h"
+#include "traffic.h"
 
 struct cs_sim_result {
 	int64_t w, h;
@@ -165,6 +166,9 @@ struct sim {
 	int32_t *reads;            /* the window's ranks to read, in depth order */
 	uint64_t stamp;
 	cs_sim_result *r;
+	/* counting a traffic (cs_traffic_compute): no composite, no reference */
+	cs_traffic *tr;
+	uint64_t win; /* the window's index */
 };
 
 static void pool_free(struct pool *p)
@@ -318,7 +322,8 @@ static int32_t window_ranks(struct sim *m, int64_t y0, int64_t y1)
 static enum cs_status load_window(struct sim *m, int64_t w0, int64_t w1, struct cs_err *err)
 {
 	const uint32_t len = (uint32_t)(w1 - w0);
-	cs__meter_clear(&m->meter, len);
+	if (!m->tr)
+		cs__meter_clear(&m->meter, len);
 	if (m->opt.sequential) {
 		memset(m->seq[0], 0, (size_t)len * 16);
 		memset(m->seq[1], 0, (size_t)len * 16);
@@ -340,7 +345,8 @@ static enum cs_status load_window(struct sim *m, int64_t w0, int64_t w1, struct 
 			cs__layers_read_sparse(m->layers, r, w0, w1, layer, &m->layer_runs, err);
 		if (st)
 			return st;
-		cs__meter_under(&m->meter, layer, &m->layer_runs);
+		if (!m->tr)
+			cs__meter_under(&m->meter, layer, &m->layer_runs);
 		if (m->opt.sequential)
 			for (size_t k = 0; k < m->layer_runs.n; k++)
 				for (uint32_t x = m->layer_runs.v[k].b; x < m->layer_runs.v[k].e; x++)
@@ -474,6 +480,9 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 			ss->sent_pixels += active;
 			ss->sent_bytes += bytes;
 			ss->runs += nr;
+			if (m->tr)
+				cs__traffic_piece(m->tr, stage, mpos, m->win, w0, w1, b, e, msg->begin, msg->end,
+				                  m->wire_runs.v + sl->run_off, sl->nruns, active);
 			if (nr > 0 && m->rank_stamp[msg->dst] != stamp) {
 				m->rank_stamp[msg->dst] = stamp;
 				m->cand[ncand++] = msg->dst;
@@ -541,6 +550,8 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 			if (st)
 				return cs__fail(err, st, "out of memory blending");
 			rk[rank].blend_pixels += cnt.in_pixels;
+			if (m->tr)
+				m->tr->blend[m->tr->blend_off[stage - 1] + rp.blends[ri]].pixels += cnt.in_pixels;
 			rk[rank].over_ops += cnt.over_ops;
 			ss->blend_pixels += cnt.in_pixels;
 			ss->over_ops += cnt.over_ops;
@@ -680,8 +691,11 @@ static bool footprints(struct sim *m, int64_t *est, bool *oom)
 	return true;
 }
 
-enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct cs_sim_options *opt,
-                           cs_sim_result **out, struct cs_err *err)
+/* cs_simulate(), or with tr the pass that counts a traffic: the same
+ * windows and stages, without the composite, the reference and the
+ * sequential images. */
+static enum cs_status run(const cs_schedule *s, cs_layers *layers, const struct cs_sim_options *opt,
+                          cs_traffic *tr, cs_sim_result **out, struct cs_err *err)
 {
 	*out = NULL;
 	if (cs_schedule_slice_rank(s) >= 0)
@@ -690,6 +704,9 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 		                (int)cs_schedule_slice_rank(s));
 	struct sim m = {.s = s, .layers = layers};
 	m.opt = opt ? *opt : cs_sim_options_default();
+	m.tr = tr;
+	if (tr)
+		m.opt.sequential = false;
 	m.fmt = m.opt.format;
 	m.bpp = cs_format_bytes(m.fmt);
 	m.n = cs_schedule_ranks(s);
@@ -836,9 +853,11 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 	r->window = m.W;
 	r->rank = calloc(nsn * (size_t)m.n, sizeof *r->rank);
 	/* zeroed here, so its page faults are not timed as the gather */
-	r->image = malloc((size_t)m.P * 16);
-	if (r->image)
-		touch(r->image, 0, (size_t)m.P * 16);
+	if (!tr) {
+		r->image = malloc((size_t)m.P * 16);
+		if (r->image)
+			touch(r->image, 0, (size_t)m.P * 16);
+	}
 	const size_t W = (size_t)m.W, n = (size_t)m.n;
 	m.hold = malloc(n * sizeof *m.hold);
 	m.hold_gen = calloc(n, sizeof *m.hold_gen);
@@ -849,13 +868,13 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 	m.rank_stamp = calloc(n, sizeof *m.rank_stamp);
 	m.layer = malloc(W * 16);
 	m.scratch = malloc(W * m.bpp);
-	const bool meter_ok = cs__meter_init(&m.meter, (int64_t)W);
+	const bool meter_ok = tr || cs__meter_init(&m.meter, (int64_t)W);
 	m.order = cs_schedule_order(s);
 	if (m.opt.sequential) {
 		m.seq[0] = malloc(W * 16);
 		m.seq[1] = malloc(W * 16);
 	}
-	if (!r->rank || !r->image || !m.hold || !m.hold_gen || !m.active ||
+	if (!r->rank || (!tr && !r->image) || !m.hold || !m.hold_gen || !m.active ||
 	    !m.cand || !m.reads || !m.depth || !m.rank_stamp || !m.layer || !m.scratch || !meter_ok ||
 	    (m.opt.sequential && (!m.seq[0] || !m.seq[1])) || !cs__blend_scratch_reserve(&m.blend, max_src)) {
 		st = cs__fail(err, CS_ENOMEM, "out of memory: %d ranks, %zu pixels a window", (int)m.n, W);
@@ -874,11 +893,13 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 
 	r->depth = cs_schedule_over_depth(s);
 	r->levels = m.ns + 1;
-	cs__error_bound(r->depth, r->levels, m.fmt, &m.meter);
+	if (!tr)
+		cs__error_bound(r->depth, r->levels, m.fmt, &m.meter);
 
 	for (size_t wi = 0; wi < nwin; wi++) {
 		const int64_t w0 = bounds[wi], w1 = bounds[wi + 1];
 		double t0 = now();
+		m.win = wi;
 		if ((st = load_window(&m, w0, w1, err)))
 			goto done;
 		double t1 = now();
@@ -886,15 +907,18 @@ enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct
 		for (int32_t i = 1; i <= m.ns; i++)
 			if ((st = run_stage(&m, i, w0, w1, err)))
 				goto done;
-		gather(&m, w0, w1);
+		if (!tr)
+			gather(&m, w0, w1);
 		r->t_total += now() - t1;
+		r->windows++;
+		if (tr)
+			continue;
 		bool exact = m.opt.blank_alpha == 0 && m.opt.opaque_alpha == 0;
 		cs__meter_measure(&m.meter, CS_SIM_SCHEDULE, r->image + 4 * w0, w0, w1, exact);
 		if (m.opt.sequential) {
 			cs__meter_measure(&m.meter, CS_SIM_SEQUENTIAL_F2B, m.seq[0], w0, w1, false);
 			cs__meter_measure(&m.meter, CS_SIM_SEQUENTIAL_B2F, m.seq[1], w0, w1, false);
 		}
-		r->windows++;
 	}
 	for (int k = 0; k < 3; k++) {
 		r->have[k] = k == 0 || m.opt.sequential;
@@ -927,6 +951,39 @@ done:
 		return st;
 	}
 	*out = r;
+	return CS_OK;
+}
+
+enum cs_status cs_simulate(const cs_schedule *s, cs_layers *layers, const struct cs_sim_options *opt,
+                           cs_sim_result **out, struct cs_err *err)
+{
+	return run(s, layers, opt, NULL, out, err);
+}
+
+enum cs_status cs_traffic_compute(const cs_schedule *s, cs_layers *layers,
+                                  const struct cs_sim_options *opt, cs_traffic **out,
+                                  struct cs_err *err)
+{
+	*out = NULL;
+	const struct cs_sim_options o = opt ? *opt : cs_sim_options_default();
+	if (cs_schedule_slice_rank(s) >= 0)
+		return cs__fail(err, CS_EINVAL,
+		                "the schedule is rank %d's slice; a traffic needs the whole schedule",
+		                (int)cs_schedule_slice_rank(s));
+	if (o.format != CS_RGBA32F && o.format != CS_RGBA16F && o.format != CS_RGBA8)
+		return cs__fail(err, CS_EINVAL, "unknown pixel format %d", (int)o.format);
+	cs_traffic *t;
+	enum cs_status st = cs__traffic_layout(s, cs_format_bytes(o.format), true, &t, err);
+	if (st)
+		return st;
+	cs_sim_result *r = NULL;
+	if ((st = run(s, layers, &o, t, &r, err))) {
+		cs_traffic_free(t);
+		return st;
+	}
+	cs_sim_result_free(r);
+	cs__traffic_finish(t);
+	*out = t;
 	return CS_OK;
 }
 

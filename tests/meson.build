@@ -76,6 +76,9 @@ test('network-simgrid', exe, args : ['simgrid'], env : test_env, timeout : 1200,
 exe = executable('test_trace', 'test_trace.c', dependencies : test_deps)
 test('trace', exe, env : test_env, timeout : 600, is_parallel : true)
 
+exe = executable('test_traffic', 'test_traffic.c', dependencies : test_deps)
+test('traffic', exe, env : test_env, timeout : 900, is_parallel : true)
+
 # The rebuilt engine against the old one's table (tests/network/golden.tsv).
 exe = executable('test_network_golden', 'test_network_golden.c', dependencies : test_deps)
 test('network-golden', exe, env : test_env, timeout : 3000, is_parallel : true)

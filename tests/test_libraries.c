@@ -162,7 +162,7 @@ static const char *library_path(void)
  * siblings' own. */
 static const char *const core_headers[] = {
 	"status.h", "schedule.h", "planner.h", "json.h",    "cost.h",
-	"choose.h", "simulate.h", "image.h",   "network.h", "layout.h",
+	"choose.h", "simulate.h", "traffic.h", "image.h",   "network.h", "layout.h",
 };
 
 START_TEST(exports_are_the_declared_api)

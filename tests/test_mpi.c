@@ -440,6 +440,94 @@ START_TEST(measured_trace)
 }
 END_TEST
 
+/* The traffic the simulator counts (compsched/traffic.h) is what
+ * compsched-mpi sends: every message's bytes in its trace, for three
+ * scenes (one at rgba16f, one with a blank threshold) and several
+ * algorithms at N = 4, 7 and 8, planned as compsched-mpi plans them (in
+ * the scene's view order). */
+START_TEST(traffic_is_what_mpi_sends)
+{
+	static const struct {
+		const char *scene, *coverage, *format, *blank;
+	} cases[] = {{"bricks", "1", "rgba32f", "0"}, {"thin", "0.3", "rgba16f", "0"},
+	             {"mixed", "0.5", "rgba32f", "0.02"}};
+	static const char *algs[] = {"2-3-swap", "radix-k", "direct-send", "binary-swap"};
+	static const int32_t ns[] = {4, 7, 8};
+	char dir[] = "/tmp/cs-mpi-traffic-XXXXXX";
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	char trace[64];
+	snprintf(trace, sizeof trace, "%s/t.json", dir);
+	int checked = 0;
+	for (size_t c = 0; c < 3; c++)
+		for (size_t a = 0; a < 4; a++)
+			for (size_t k = 0; k < 3; k++) {
+				const int32_t n = ns[k];
+				if (cs_algorithm_supports(algs[a], n, NULL) != CS_OK)
+					continue;
+				int32_t order[8];
+				struct cs_err err;
+				struct cs_scene_params sp = {cases[c].scene, n, 48, 40, 1, 1.0, NULL};
+				ck_assert_int_eq(cs_scene_order(&sp, order, &err), CS_OK);
+				cs_schedule *s = plan_order(algs[a], n, 48, 40, order);
+				cs_layers *l = scene_of(cases[c].scene, s, atof(cases[c].coverage));
+				struct cs_sim_options o = cs_sim_options_default();
+				ck_assert_int_eq(cs_format_parse(cases[c].format, &o.format, &err), CS_OK);
+				o.blank_alpha = atof(cases[c].blank);
+				cs_traffic *t = NULL;
+				ck_assert_msg(cs_traffic_compute(s, l, &o, &t, &err) == CS_OK, "%s", err.msg);
+				struct run r = mpirun(n, ARGS("-a", algs[a], "-p", "48x40", "--scene",
+				                              cases[c].scene, "--coverage", cases[c].coverage,
+				                              "--format", cases[c].format, "--blank-alpha",
+				                              cases[c].blank, "--trace", trace));
+				ck_assert_msg(r.status == 0, "%s", r.err);
+				free(r.err);
+				/* the trace's messages by stage, sender and receiver */
+				static int64_t sent[8][8][8];
+				memset(sent, -1, sizeof sent);
+				char *text = read_text(trace);
+				cJSON *j = cJSON_Parse(text);
+				free(text);
+				ck_assert_ptr_nonnull(j);
+				const cJSON *e;
+				int64_t messages = 0;
+				cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(j, "traceEvents")) {
+					if (strcmp(cJSON_GetObjectItemCaseSensitive(e, "ph")->valuestring, "s") != 0)
+						continue;
+					const cJSON *x = cJSON_GetObjectItemCaseSensitive(e, "args");
+					const int st = cJSON_GetObjectItemCaseSensitive(x, "stage")->valueint;
+					const int src = cJSON_GetObjectItemCaseSensitive(x, "src")->valueint;
+					const int dst = cJSON_GetObjectItemCaseSensitive(x, "dst")->valueint;
+					ck_assert(st >= 1 && st <= 8 && src >= 0 && src < n && dst >= 0 && dst < n);
+					if (st > cs_schedule_stages(s))
+						continue; /* the gather: dense, not a traffic's */
+					sent[st - 1][src][dst] =
+						(int64_t)cJSON_GetObjectItemCaseSensitive(x, "bytes")->valuedouble;
+					messages++;
+				}
+				cJSON_Delete(j);
+				size_t nl;
+				const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
+				REQUIRE(messages == (int64_t)nl, "%s N=%d %s: %lld messages sent, %zu links",
+				        algs[a], (int)n, cases[c].scene, (long long)messages, nl);
+				for (size_t i = 0; i < nl; i++)
+					REQUIRE(sent[L[i].stage - 1][L[i].src][L[i].dst] == L[i].bytes,
+					        "%s N=%d %s %s: stage %d, %d to %d sent %lld bytes, the traffic "
+					        "says %lld",
+					        algs[a], (int)n, cases[c].scene, cases[c].format, (int)L[i].stage,
+					        (int)L[i].src, (int)L[i].dst,
+					        (long long)sent[L[i].stage - 1][L[i].src][L[i].dst],
+					        (long long)L[i].bytes);
+				checked++;
+				cs_traffic_free(t);
+				cs_layers_free(l);
+				cs_schedule_free(s);
+			}
+	ck_assert_int_ge(checked, 30);
+	unlink(trace);
+	rmdir(dir);
+}
+END_TEST
+
 START_TEST(report_per_rank_and_difference_ratio)
 {
 	char rep[] = "/tmp/cs-mpi-rep-XXXXXX", stg[] = "/tmp/cs-mpi-stg-XXXXXX", out[] = "/tmp/cs-mpi-out-XXXXXX";
@@ -694,6 +782,7 @@ int main(int argc, char **argv)
 		tcase_add_test(tc, calibrate_and_bench_run);
 		tcase_add_test(tc, help_names_the_image_files);
 		tcase_add_test(tc, measured_trace);
+		tcase_add_test(tc, traffic_is_what_mpi_sends);
 		tcase_add_test(tc, report_per_rank_and_difference_ratio);
 		tcase_add_test(tc, auto_k_rule_and_memory_limit);
 		tcase_add_test(tc, example_renders_as_the_simulator);

@@ -14,6 +14,7 @@
 #include <compsched/choose.h>
 #include <compsched/simulate.h>
 #include <compsched/image.h>
+#include <compsched/traffic.h>
 #include <compsched/network.h>
 #include <compsched/layout.h>
 

@@ -35,6 +35,7 @@
 #include <compsched/cost.h>
 #include <compsched/schedule.h>
 #include <compsched/status.h>
+#include <compsched/traffic.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -124,6 +125,12 @@ struct cs_time_options {
 	enum cs_send_order order;
 	enum cs_engine engine;   /* CS_EDEPENDENCY when the build lacks it */
 	bool messages;           /* keep each message's times (cs_timing_messages) */
+	/* What the schedule sends for a scene (compsched/traffic.h, the
+	 * caller's, read during the call only): each message at its bytes on
+	 * the wire and each blend at the pixels that entered it, in the
+	 * traffic's format (bytes_per_pixel 0 takes it; another is refused).
+	 * NULL: every pixel active, no header (the schedule's dense size). */
+	const cs_traffic *traffic;
 };
 
 /* Per stage and rank: absolute times in seconds from the start. */

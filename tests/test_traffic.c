@@ -1,0 +1,425 @@
+/* A schedule's traffic for a scene (compsched/traffic.h): the dense
+ * traffic is the schedule's bytes plus the stated headers, windows do not
+ * change it, blank images send headers only and blend nothing, the file
+ * reads back to the same timing to the bit, and a file for another
+ * schedule is refused with its line.  (Against compsched-mpi's own byte
+ * counters: tests/test_mpi.c, traffic_is_what_mpi_sends.) */
+#include <math.h>
+#include <unistd.h>
+
+#include "common.h"
+
+static cs_layers *scene(const cs_schedule *s, const char *name, double coverage)
+{
+	struct cs_err err;
+	cs_layers *l = NULL;
+	struct cs_scene_params p = {name, cs_schedule_ranks(s), cs_schedule_width(s),
+	                            cs_schedule_height(s), 3, coverage, cs_schedule_order(s)};
+	REQUIRE(cs_layers_scene(&p, &l, &err) == CS_OK, "%s: %s", name, err.msg);
+	return l;
+}
+
+static cs_traffic *traffic(const cs_schedule *s, cs_layers *l, const struct cs_sim_options *o)
+{
+	struct cs_err err;
+	cs_traffic *t = NULL;
+	REQUIRE(cs_traffic_compute(s, l, o, &t, &err) == CS_OK, "%s N=%d: %s",
+	        cs_schedule_algorithm(s), (int)cs_schedule_ranks(s), err.msg);
+	return t;
+}
+
+/* Every pixel active: each link is its messages' pixels, one run a message
+ * (a range clips the sender's one run), 8 bytes of count; each record
+ * blends its length times its sources. */
+static void check_dense(const cs_schedule *s, const cs_traffic *t, size_t bpp)
+{
+	const char *alg = cs_schedule_algorithm(s);
+	const int32_t n = cs_schedule_ranks(s);
+	size_t nl, nb, k = 0;
+	const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
+	const struct cs_blend_traffic *B = cs_traffic_blends(t, &nb);
+	int64_t links = 0, recs = 0, dense = 0, headers = 0;
+	bool *seen = malloc((size_t)n * (size_t)n * sizeof *seen);
+	ck_assert_ptr_nonnull(seen);
+	for (int32_t st = 1; st <= cs_schedule_stages(s); st++) {
+		size_t nm, nr;
+		const struct cs_message *m = cs_schedule_messages(s, st, &nm);
+		const struct cs_blend *b = cs_schedule_blends(s, st, &nr);
+		links += schedule_links(s, st, seen);
+		for (size_t i = 0; i < nm; i++)
+			dense += (m[i].end - m[i].begin) * (int64_t)bpp;
+		for (size_t i = 0; i < nr; i++, k++) {
+			REQUIRE(B[k].stage == st && B[k].rank == b[i].rank && B[k].begin == b[i].begin &&
+			            B[k].end == b[i].end,
+			        "%s N=%d: record %zu out of place", alg, (int)n, k);
+			REQUIRE(B[k].pixels == (b[i].end - b[i].begin) * (int64_t)b[i].nsources,
+			        "%s N=%d stage %d: record of rank %d blends %lld pixels, dense %lld", alg,
+			        (int)n, (int)st, (int)b[i].rank, (long long)B[k].pixels,
+			        (long long)((b[i].end - b[i].begin) * (int64_t)b[i].nsources));
+		}
+		recs += (int64_t)nr;
+	}
+	free(seen);
+	REQUIRE_I((int64_t)nl, ==, links);
+	REQUIRE_I((int64_t)nb, ==, recs);
+	for (size_t i = 0; i < nl; i++) {
+		/* the link's messages: those of its stage from src to dst */
+		size_t nm, msgs = 0;
+		int64_t px = 0;
+		const struct cs_message *m = cs_schedule_messages(s, L[i].stage, &nm);
+		for (size_t j = 0; j < nm; j++)
+			if (m[j].src == L[i].src && m[j].dst == L[i].dst) {
+				msgs++;
+				px += m[j].end - m[j].begin;
+			}
+		REQUIRE(L[i].pixels == px && L[i].runs == (int64_t)msgs &&
+		            L[i].bytes == 8 + 8 * (int64_t)msgs + px * (int64_t)bpp,
+		        "%s N=%d link %zu (stage %d, %d to %d): %lld runs, %lld pixels, %lld bytes; "
+		        "dense %zu, %lld, %lld",
+		        alg, (int)n, i, (int)L[i].stage, (int)L[i].src, (int)L[i].dst,
+		        (long long)L[i].runs, (long long)L[i].pixels, (long long)L[i].bytes, msgs,
+		        (long long)px, (long long)(8 + 8 * (int64_t)msgs + px * (int64_t)bpp));
+		headers += 8 + 8 * (int64_t)msgs;
+	}
+	REQUIRE_I(cs_traffic_dense_bytes(t), ==, dense);
+	REQUIRE_I(cs_traffic_total_bytes(t), ==, dense + headers);
+}
+
+START_TEST(dense_is_the_schedules_bytes_plus_headers)
+{
+	/* an odd image, and windows of 97 pixels: runs cut at every window's
+	 * boundary must join again */
+	const int64_t w = 37, h = 23;
+	for (size_t a = 0; a < cs_algorithm_count(); a++) {
+		const char *alg = cs_algorithm_name(a);
+		for (int32_t n = 1; n <= 64; n = sweep_next(n, 64)) {
+			if (cs_algorithm_supports(alg, n, NULL) != CS_OK)
+				continue;
+			cs_schedule *s = plan_ok(alg, n, w, h);
+			cs_layers *l = scene(s, "full", 1.0);
+			struct cs_sim_options o = cs_sim_options_default();
+			for (int pass = 0; pass < 3; pass++) {
+				o.window = pass == 1 ? 97 : 0;
+				o.dense = pass == 2;
+				o.format = pass == 2 ? CS_RGBA8 : CS_RGBA32F;
+				cs_traffic *t = traffic(s, l, &o);
+				REQUIRE_I((int64_t)cs_traffic_bytes_per_pixel(t), ==, pass == 2 ? 4 : 16);
+				check_dense(s, t, pass == 2 ? 4 : 16);
+				cs_traffic_free(t);
+			}
+			cs_layers_free(l);
+			cs_schedule_free(s);
+		}
+	}
+}
+END_TEST
+
+static void same_traffic(const cs_traffic *a, const cs_traffic *b, const char *what)
+{
+	size_t na, nb, ma, mb;
+	const struct cs_link_traffic *la = cs_traffic_links(a, &na), *lb = cs_traffic_links(b, &nb);
+	const struct cs_blend_traffic *ba = cs_traffic_blends(a, &ma), *bb = cs_traffic_blends(b, &mb);
+	REQUIRE(na == nb && ma == mb, "%s: counts differ", what);
+	for (size_t i = 0; i < na; i++)
+		REQUIRE(la[i].stage == lb[i].stage && la[i].src == lb[i].src && la[i].dst == lb[i].dst &&
+		            la[i].begin == lb[i].begin && la[i].end == lb[i].end &&
+		            la[i].runs == lb[i].runs && la[i].pixels == lb[i].pixels &&
+		            la[i].bytes == lb[i].bytes,
+		        "%s: link %zu: %lld runs %lld pixels against %lld, %lld", what, i,
+		        (long long)la[i].runs, (long long)la[i].pixels, (long long)lb[i].runs,
+		        (long long)lb[i].pixels);
+	for (size_t i = 0; i < ma; i++)
+		REQUIRE(ba[i].stage == bb[i].stage && ba[i].rank == bb[i].rank &&
+		            ba[i].begin == bb[i].begin && ba[i].end == bb[i].end &&
+		            ba[i].pixels == bb[i].pixels,
+		        "%s: record %zu differs", what, i);
+}
+
+/* The windows are the simulator's business: any size gives the traffic of
+ * whole images (a run cut by a window's edge is one run on the wire). */
+START_TEST(windows_do_not_change_it)
+{
+	static const char *algs[] = {"2-3-swap", "radix-k", "direct-send", "binary-swap", "tree"};
+	static const char *scenes[] = {"bricks", "thin", "mixed"};
+	for (size_t a = 0; a < sizeof algs / sizeof *algs; a++)
+		for (int32_t n = 4; n <= 16; n *= 2) {
+			cs_schedule *s = plan_ok(algs[a], n, 96, 80);
+			for (size_t c = 0; c < 3; c++) {
+				cs_layers *l = scene(s, scenes[c], 0.4);
+				struct cs_sim_options o = cs_sim_options_default();
+				cs_traffic *whole = traffic(s, l, &o);
+				const int64_t windows[] = {1, 61, 500, 4096};
+				for (size_t k = 0; k < 4; k++) {
+					o.window = windows[k];
+					cs_traffic *t = traffic(s, l, &o);
+					char what[128];
+					snprintf(what, sizeof what, "%s N=%d %s window %lld", algs[a], (int)n,
+					         scenes[c], (long long)windows[k]);
+					same_traffic(whole, t, what);
+					cs_traffic_free(t);
+				}
+				/* the sparse scene sends less than dense, headers and all */
+				REQUIRE(cs_traffic_total_bytes(whole) < cs_traffic_dense_bytes(whole),
+				        "%s N=%d %s: %lld bytes, dense %lld", algs[a], (int)n, scenes[c],
+				        (long long)cs_traffic_total_bytes(whole),
+				        (long long)cs_traffic_dense_bytes(whole));
+				cs_traffic_free(whole);
+				cs_layers_free(l);
+			}
+			cs_schedule_free(s);
+		}
+}
+END_TEST
+
+static cs_platform *preset(const char *name)
+{
+	struct cs_err err;
+	cs_platform *p = NULL;
+	REQUIRE(cs_platform_preset(name, &p, &err) == CS_OK, "%s: %s", name, err.msg);
+	return p;
+}
+
+/* Blank images: every link its 8-byte count, every record free; timed,
+ * each message is its header and latency, no rank blends. */
+START_TEST(blank_images_send_headers_and_blend_nothing)
+{
+	const int64_t w = 64, h = 48;
+	float *zero = calloc((size_t)(w * h * 4), sizeof *zero);
+	ck_assert_ptr_nonnull(zero);
+	const float *img[16];
+	for (int i = 0; i < 16; i++)
+		img[i] = zero;
+	cs_platform *p = preset("xt4");
+	static const char *algs[] = {"2-3-swap", "binary-swap", "radix-k", "direct-send"};
+	for (size_t a = 0; a < 4; a++) {
+		cs_schedule *s = plan_ok(algs[a], 16, w, h);
+		struct cs_err err;
+		cs_layers *l = NULL;
+		ck_assert_int_eq(cs_layers_memory(16, w, h, img, false, &l, &err), CS_OK);
+		cs_traffic *t = traffic(s, l, NULL);
+		size_t nl, nb;
+		const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
+		const struct cs_blend_traffic *B = cs_traffic_blends(t, &nb);
+		for (size_t i = 0; i < nl; i++)
+			REQUIRE(L[i].runs == 0 && L[i].pixels == 0 && L[i].bytes == 8, "%s link %zu", algs[a], i);
+		for (size_t i = 0; i < nb; i++)
+			REQUIRE_I(B[i].pixels, ==, 0);
+		struct cs_time_options o = {.traffic = t, .messages = true};
+		cs_timing *tm = NULL;
+		ck_assert_msg(cs_time_schedule(s, p, &o, &tm, &err) == CS_OK, "%s", err.msg);
+		int64_t nm;
+		const struct cs_message_time *mt = cs_timing_messages(tm, &nm);
+		REQUIRE_I(nm, ==, (int64_t)nl);
+		for (int64_t i = 0; i < nm; i++)
+			REQUIRE(mt[i].bytes == 8, "%s message %lld: %g bytes", algs[a], (long long)i, mt[i].bytes);
+		for (int32_t st = 1; st <= cs_timing_stages(tm); st++) {
+			const struct cs_rank_time *r = cs_timing_ranks(tm, st);
+			for (int32_t q = 0; q < 16; q++)
+				REQUIRE(r[q].blend_busy == 0, "%s stage %d rank %d blends %g s", algs[a],
+				        (int)st, (int)q, r[q].blend_busy);
+		}
+		/* and the dense timing of the same schedule is longer */
+		cs_timing *dense = NULL;
+		ck_assert_int_eq(cs_time_schedule(s, p, NULL, &dense, &err), CS_OK);
+		REQUIRE(cs_timing_makespan(tm) < cs_timing_makespan(dense), "%s: %g against dense %g",
+		        algs[a], cs_timing_makespan(tm), cs_timing_makespan(dense));
+		cs_timing_free(dense);
+		cs_timing_free(tm);
+		cs_traffic_free(t);
+		cs_layers_free(l);
+		cs_schedule_free(s);
+	}
+	cs_platform_free(p);
+	free(zero);
+}
+END_TEST
+
+static char *write_tmp(const cs_traffic *t, const char *source)
+{
+	char *path = strdup("/tmp/cs-traffic-XXXXXX");
+	int fd = mkstemp(path);
+	ck_assert_int_ge(fd, 0);
+	FILE *f = fdopen(fd, "w");
+	ck_assert_ptr_nonnull(f);
+	ck_assert(cs_traffic_write(t, source, f));
+	ck_assert_int_eq(fclose(f), 0);
+	return path;
+}
+
+static bool same_timing(const cs_timing *a, const cs_timing *b, int32_t n)
+{
+	if (cs_timing_makespan(a) != cs_timing_makespan(b) || cs_timing_stages(a) != cs_timing_stages(b))
+		return false;
+	for (int32_t st = 1; st <= cs_timing_stages(a); st++)
+		if (memcmp(cs_timing_ranks(a, st), cs_timing_ranks(b, st),
+		           (size_t)n * sizeof(struct cs_rank_time)) != 0)
+			return false;
+	return true;
+}
+
+/* Written and read back, a traffic times as the scene it came from, to the
+ * bit, free running and in lockstep, on two machines. */
+START_TEST(file_times_as_the_scene)
+{
+	static const char *algs[] = {"2-3-swap", "radix-k", "binary-swap", "234-swap"};
+	static const char *plats[] = {"xt4", "frontier"};
+	for (size_t a = 0; a < 4; a++)
+		for (int32_t n = 6; n <= 32; n += 13) {
+			if (cs_algorithm_supports(algs[a], n, NULL) != CS_OK)
+				continue;
+			int32_t order[32];
+			struct cs_scene_params sp = {"bricks", n, 128, 96, 5, 1.0, NULL};
+			struct cs_err err;
+			ck_assert_int_eq(cs_scene_order(&sp, order, &err), CS_OK);
+			cs_schedule *s = plan_order(algs[a], n, 128, 96, order);
+			cs_layers *l = scene(s, "bricks", 1.0);
+			cs_traffic *t = traffic(s, l, NULL);
+			char *path = write_tmp(t, "bricks, seed 3");
+			cs_traffic *back = NULL;
+			ck_assert_msg(cs_traffic_read(s, path, &back, &err) == CS_OK, "%s", err.msg);
+			same_traffic(t, back, "read back");
+			for (size_t q = 0; q < 2; q++) {
+				cs_platform *p = preset(plats[q]);
+				for (int lock = 0; lock < 2; lock++) {
+					struct cs_time_options o1 = {.traffic = t, .lockstep = lock};
+					struct cs_time_options o2 = {.traffic = back, .lockstep = lock};
+					cs_timing *x = NULL, *y = NULL;
+					ck_assert_int_eq(cs_time_schedule(s, p, &o1, &x, &err), CS_OK);
+					ck_assert_int_eq(cs_time_schedule(s, p, &o2, &y, &err), CS_OK);
+					REQUIRE(same_timing(x, y, n), "%s N=%d %s", algs[a], (int)n, plats[q]);
+					/* and the bound stays below the timing */
+					struct cs_time_bound bd;
+					ck_assert_int_eq(cs_time_bound(s, p, &o1, &bd, &err), CS_OK);
+					REQUIRE(bd.makespan <= cs_timing_makespan(x) * (1 + 1e-12),
+					        "%s N=%d %s: bound %g above %g", algs[a], (int)n, plats[q],
+					        bd.makespan, cs_timing_makespan(x));
+					cs_timing_free(x);
+					cs_timing_free(y);
+				}
+				cs_platform_free(p);
+			}
+			unlink(path);
+			free(path);
+			cs_traffic_free(back);
+			cs_traffic_free(t);
+			cs_layers_free(l);
+			cs_schedule_free(s);
+		}
+}
+END_TEST
+
+/* A file with one line changed: refused, naming the file and the line
+ * (the changed one when line is 0). */
+static void refused(const cs_schedule *s, const char *text, const char *from, const char *to,
+                    int line, const char *needle)
+{
+	char *changed = NULL;
+	const char *at = strstr(text, from);
+	ck_assert_msg(at != NULL, "'%s' is not in the file", from);
+	size_t len = strlen(text) - strlen(from) + strlen(to) + 1;
+	changed = malloc(len);
+	snprintf(changed, len, "%.*s%s%s", (int)(at - text), text, to, at + strlen(from));
+	if (line == 0) {
+		line = 1;
+		for (const char *c = text; c < at; c++)
+			line += *c == '\n';
+	}
+	char path[] = "/tmp/cs-traffic-bad-XXXXXX";
+	int fd = mkstemp(path);
+	ck_assert(write(fd, changed, strlen(changed)) == (ssize_t)strlen(changed));
+	close(fd);
+	struct cs_err err;
+	cs_traffic *t = (cs_traffic *)&err; /* must come back NULL */
+	ck_assert_int_eq(cs_traffic_read(s, path, &t, &err), CS_EINVAL);
+	ck_assert_ptr_null(t);
+	char want[128];
+	snprintf(want, sizeof want, "%s:%d: ", path, line);
+	REQUIRE(strstr(err.msg, want) == err.msg && strstr(err.msg, needle) != NULL,
+	        "'%s' lacks '%s' or '%s'", err.msg, want, needle);
+	unlink(path);
+	free(changed);
+}
+
+START_TEST(another_schedules_file_is_refused)
+{
+	cs_schedule *s = plan_ok("2-3-swap", 7, 64, 64);
+	cs_layers *l = scene(s, "bricks", 1.0);
+	cs_traffic *t = traffic(s, l, NULL);
+	char *path = write_tmp(t, NULL);
+	char *text = read_text(path);
+	struct cs_err err;
+	/* other schedules: another N, other stages, other messages */
+	static const char *others[] = {"2-3-swap", "radix-k", "binary-swap"};
+	static const int32_t on[] = {6, 7, 8};
+	for (int i = 0; i < 3; i++) {
+		cs_schedule *o = plan_ok(others[i], on[i], 64, 64);
+		cs_traffic *x = NULL;
+		ck_assert_int_eq(cs_traffic_read(o, path, &x, &err), CS_EINVAL);
+		REQUIRE(strstr(err.msg, path) == err.msg && strstr(err.msg, ":2: ") != NULL,
+		        "%s N=%d: '%s'", others[i], (int)on[i], err.msg);
+		ck_assert_ptr_null(x);
+		cs_schedule_free(o);
+	}
+	/* a timing refuses a traffic of another schedule too */
+	cs_schedule *o = plan_ok("radix-k", 7, 64, 64);
+	cs_platform *p = preset("xt4");
+	struct cs_time_options to = {.traffic = t};
+	cs_timing *tm = NULL;
+	ck_assert_int_eq(cs_time_schedule(o, p, &to, &tm, &err), CS_EINVAL);
+	ck_assert_msg(strstr(err.msg, "not this schedule's") != NULL, "%s", err.msg);
+	to.bytes_per_pixel = 8;
+	ck_assert_int_eq(cs_time_schedule(s, p, &to, &tm, &err), CS_EINVAL);
+	ck_assert_msg(strstr(err.msg, "bytes a pixel") != NULL, "%s", err.msg);
+	cs_platform_free(p);
+	cs_schedule_free(o);
+	/* malformed lines, at their line numbers */
+	size_t nl;
+	const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
+	char row[160], neg[160], big[160], malformed[160];
+	snprintf(row, sizeof row, "link\t1\t%d\t%d\t%lld\t%lld\t%lld\t%lld\t%lld\n", (int)L[0].src,
+	         (int)L[0].dst, (long long)L[0].begin, (long long)L[0].end, (long long)L[0].runs,
+	         (long long)L[0].pixels, (long long)L[0].bytes);
+	snprintf(neg, sizeof neg, "link\t1\t%d\t%d\t%lld\t%lld\t%lld\t%lld\t-5\n", (int)L[0].src,
+	         (int)L[0].dst, (long long)L[0].begin, (long long)L[0].end, (long long)L[0].runs,
+	         (long long)L[0].pixels);
+	snprintf(big, sizeof big, "link\t1\t%d\t%d\t%lld\t%lld\t%lld\t%lld\t%lld\n", (int)L[0].src,
+	         (int)L[0].dst, (long long)L[0].begin, (long long)L[0].end, (long long)L[0].runs,
+	         (long long)L[0].pixels, (long long)L[0].bytes + 1);
+	snprintf(malformed, sizeof malformed, "link\t1\t%d\tx\n", (int)L[0].src);
+	refused(s, text, row, neg, 0, "negative");
+	refused(s, text, row, big, 0, "on the wire");
+	refused(s, text, row, malformed, 0, "field 4 is not an integer");
+	refused(s, text, "kind\tstage", "kind\tstep", 0, "the header");
+	refused(s, text, "# compsched traffic 1", "# something else", 1, "not a compsched traffic file");
+	refused(s, text, "links 28", "links 29", 2, "links");
+	/* a file cut short */
+	char *cut = strdup(text);
+	cut[strlen(cut) - 1] = '\0';
+	*(strrchr(cut, '\n') + 1) = '\0';
+	int lines = 0;
+	for (const char *c = cut; *c; c++)
+		lines += *c == '\n';
+	refused(s, cut, "# compsched traffic 1", "# compsched traffic 1", lines + 1, "ends after");
+	free(cut);
+	unlink(path);
+	free(path);
+	free(text);
+	cs_traffic_free(t);
+	cs_layers_free(l);
+	cs_schedule_free(s);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *suite = suite_create("traffic");
+	TCase *tc = tcase_create("traffic");
+	tcase_set_timeout(tc, 600);
+	tcase_add_test(tc, dense_is_the_schedules_bytes_plus_headers);
+	tcase_add_test(tc, windows_do_not_change_it);
+	tcase_add_test(tc, blank_images_send_headers_and_blend_nothing);
+	tcase_add_test(tc, file_times_as_the_scene);
+	tcase_add_test(tc, another_schedules_file_is_refused);
+	suite_add_tcase(suite, tc);
+	return run_suite(suite);
+}
