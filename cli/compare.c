@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "scene.h"
 #include "output.h"
 
 static const char *compare_help =
@@ -39,6 +40,12 @@ static const char *compare_help =
 	"tsv's last column, binding, names the term that gives the bound (the busiest\n"
 	"NIC, link, cut or core, or a rank's stages one after another).\n"
 	PLATFORM_HELP MODEL_HELP;
+static const char *compare_help_images =
+	"With --platform, --scene NAME or --images DIR times every schedule at what it\n"
+	"sends for those images (`compsched traffic`: each message its bytes on the\n"
+	"wire, each blend its pixels), each planned in the scene's view order; the\n"
+	"bounds are the traffic's too (a schedule too large to plan then has none):\n"
+	SCENE_HELP_IMAGES SCENE_HELP_RUN;
 
 struct row {
 	const char *algorithm;
@@ -62,11 +69,12 @@ struct row {
  * times it, or not).  Too many messages to plan (CS_CHOOSE_MESSAGE_LIMIT:
  * no equation 10) or, on a platform, to time (CS_CHOOSE_TIME_LIMIT): the
  * bound stands in. */
-static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const struct cs_net *net,
-                   const cs_platform *pf, const struct cs_time_options *to, bool bound_only,
-                   struct row *r)
+static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const int32_t *order,
+                   const struct cs_net *net, const cs_platform *pf,
+                   const struct cs_time_options *to, bool bound_only, struct row *r)
 {
-	struct cs_plan_params pp = {.algorithm = alg, .ranks = n, .width = w, .height = h};
+	struct cs_plan_params pp = {.algorithm = alg, .ranks = n, .width = w, .height = h,
+	                            .order = order};
 	struct cs_err err;
 	struct cs_plan_size z;
 	if (cs_plan_size(&pp, &z, &err) != CS_OK)
@@ -96,10 +104,11 @@ static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const struc
 /* The engine's time of a row measured bound_only: planned again (the
  * schedules of one N are not all held at once: at N = 65536 they are
  * hundreds of MiB each). */
-static int time_row(const struct row *r, int64_t w, int64_t h, const cs_platform *pf,
-                    const struct cs_time_options *to, double *simulated)
+static int time_row(const struct row *r, int64_t w, int64_t h, const int32_t *order,
+                    const cs_platform *pf, const struct cs_time_options *to, double *simulated)
 {
-	struct cs_plan_params pp = {.algorithm = r->algorithm, .ranks = r->n, .width = w, .height = h};
+	struct cs_plan_params pp = {.algorithm = r->algorithm, .ranks = r->n, .width = w, .height = h,
+	                            .order = order};
 	struct cs_err err;
 	cs_schedule *s;
 	if (cs_plan(&pp, &s, &err) != CS_OK)
@@ -280,7 +289,8 @@ static int plot(const char *file, const struct row *r, size_t nr, const char *co
 
 static int compare(const char *ranks, const char *pixels, const char *algs, const char *format,
                    const char *output, const char *plot_file, const struct cs_net *netp,
-                   const cs_platform *pf, const struct cs_time_options *to, bool all);
+                   const cs_platform *pf, const struct cs_time_options *to,
+                   const struct scene_args *sc, bool all);
 
 int cmd_compare(int argc, char **argv)
 {
@@ -290,13 +300,15 @@ int cmd_compare(int argc, char **argv)
 		{"output", required_argument, NULL, 'o'},    {"plot", required_argument, NULL, 'P'},
 		{"all", no_argument, NULL, 'A'},
 		MODEL_OPTIONS,                               {"help", no_argument, NULL, 'h'},
-		PLATFORM_OPTIONS,                            {NULL, 0, NULL, 0}};
+		PLATFORM_OPTIONS,                            SCENE_OPTIONS,
+		{NULL, 0, NULL, 0}};
 	const char *algs = NULL, *ranks = NULL, *pixels = NULL, *format = "table", *output = NULL,
 	           *plot_file = NULL;
 	bool all = false;
 	struct platform_args pa = {0};
 	struct cs_net net = cs_net_default();
-	int c;
+	struct scene_args sc = scene_args_default();
+	int c, rc;
 	opterr = 0;
 	optind = 1;
 	while ((c = getopt_long(argc, argv, ":a:n:p:o:h", opts, NULL)) != -1) {
@@ -319,29 +331,45 @@ int cmd_compare(int argc, char **argv)
 			if (parse_platform_opt(c, optarg, &pa))
 				return 2;
 			break;
-		case 'h': fputs(compare_help, stdout); return 0;
+		SCENE_CASES:
+			if ((rc = scene_opt(c, optarg, &sc)))
+				return rc;
+			break;
+		case 'h':
+			fputs(compare_help, stdout);
+			fputs(compare_help_images, stdout);
+			return 0;
 		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
 		default: return fail("unknown option %s; see --help", argv[optind - 1]);
 		}
 	}
 	if (optind < argc)
 		return fail("unexpected argument '%s'; see --help", argv[optind]);
-	cs_platform *pf;
-	int rc = open_platform(&pa, &pf);
-	if (rc)
+	if ((rc = scene_check(&sc)))
 		return rc;
-	const struct cs_time_options to = {.bytes_per_pixel = net.bytes_per_pixel, .engine = pa.engine};
-	rc = compare(ranks, pixels, algs, format, output, plot_file, &net, pf, &to, all);
+	if (sc.any && !pa.platform)
+		return fail("--scene and --images time on a platform: give --platform");
+	cs_platform *pf;
+	if ((rc = open_platform(&pa, &pf)))
+		return rc;
+	const struct cs_time_options to = {.bytes_per_pixel = sc.any ? 0 : net.bytes_per_pixel,
+	                                   .engine = pa.engine};
+	rc = compare(ranks, pixels, algs, format, output, plot_file, &net, pf, &to,
+	             sc.any ? &sc : NULL, all);
 	cs_platform_free(pf);
 	return rc;
 }
 
 static int compare(const char *ranks, const char *pixels, const char *algs, const char *format,
                    const char *output, const char *plot_file, const struct cs_net *netp,
-                   const cs_platform *pf, const struct cs_time_options *to, bool all)
+                   const cs_platform *pf, const struct cs_time_options *to,
+                   const struct scene_args *sc, bool all)
 {
 	const struct cs_net net = *netp;
+	struct cs_sim_options so;
 	int rc;
+	if (sc && (rc = scene_sim_options(sc, &so)))
+		return rc;
 	if (!ranks)
 		return fail("-n LIST is required (e.g. 7,100,513 or 1..1024)");
 	struct cs_err perr;
@@ -372,12 +400,23 @@ static int compare(const char *ranks, const char *pixels, const char *algs, cons
 	if (!rc && !rows)
 		rc = fail("out of memory");
 	size_t nr = 0;
+	if (!rc && sc && sc->images && nn > 1)
+		rc = fail("--images holds one N of images: give -n that N alone");
 	for (size_t i = 0; i < nn && !rc; i++) {
 		const size_t first = nr;
+		/* the scene's images at this N, every schedule in its view order */
+		int32_t *order = NULL;
+		cs_layers *layers = NULL;
+		struct cs_time_options tn = *to;
+		if (sc && !(rc = scene_order(sc, ns[i], w, h, &order)) &&
+		    !(rc = scene_layers_for(sc, ns[i], w, h, order, &layers))) {
+			tn.layers = layers;
+			tn.sim = &so;
+		}
 		for (size_t a = 0; a < nalg && !rc; a++) {
 			if (cs_algorithm_supports(names[a], ns[i], NULL) != CS_OK)
 				continue;
-			if (!(rc = measure(names[a], ns[i], w, h, &net, pf, to, pf && !all, &rows[nr])))
+			if (!(rc = measure(names[a], ns[i], w, h, order, &net, pf, &tn, pf && !all, &rows[nr])))
 				nr++;
 		}
 		if (!rc && pf && !all) {
@@ -385,23 +424,25 @@ static int compare(const char *ranks, const char *pixels, const char *algs, cons
 			 * the fastest time so far cannot be the fastest and is not
 			 * timed (it keeps its bound): the `*` is the one timing every
 			 * row would give */
-			const struct row *order[64];
+			const struct row *by[64];
 			size_t k = 0;
 			for (size_t j = first; j < nr; j++)
 				if (!rows[j].untimed)
-					order[k++] = &rows[j];
-			qsort(order, k, sizeof *order, by_bound);
+					by[k++] = &rows[j];
+			qsort(by, k, sizeof *by, by_bound);
 			double fastest = INFINITY;
 			for (size_t j = 0; j < k && !rc; j++) {
-				struct row *x = &rows[order[j] - rows];
+				struct row *x = &rows[by[j] - rows];
 				if (x->bound > fastest) {
 					x->untimed = x->pruned = true;
 					continue;
 				}
-				rc = time_row(x, w, h, pf, to, &x->simulated);
+				rc = time_row(x, w, h, order, pf, &tn, &x->simulated);
 				fastest = fmin(fastest, x->simulated);
 			}
 		}
+		cs_layers_free(layers);
+		free(order);
 		size_t best = nr;
 		for (size_t j = first; j < nr; j++) {
 			if (rows[j].unplanned || rows[j].untimed)
@@ -421,6 +462,12 @@ static int compare(const char *ranks, const char *pixels, const char *algs, cons
 		if (!output_open(&o, output)) {
 			rc = write_failed(output);
 		} else {
+			if (sc && !tsv) {
+				char desc[400];
+				scene_describe(sc, desc, sizeof desc);
+				fprintf(o.f, "simulated at what each schedule sends for the images (%s); "
+				             "Psendrecv, Pblend and network MB are every pixel's\n", desc);
+			}
 			print_rows(o.f, rows, nr, w * h, net.bytes_per_pixel, tsv, pf != NULL);
 			if (!output_commit(&o))
 				rc = write_failed(output);

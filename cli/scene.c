@@ -74,36 +74,52 @@ int scene_plan(const struct scene_args *a, const char *file, const char *algorit
 	int64_t w, h;
 	int32_t *ord;
 	int rc = parse_plan(ranks, pixels, NULL, &n, &w, &h, &ord);
-	if (rc)
-		return rc;
-	struct cs_err err;
-	struct cs_scene_params sp = {a->scene ? a->scene : "full", n, w, h, a->seed, 1.0, NULL};
-	if (!(ord = malloc((size_t)n * sizeof *ord)))
-		return fail("out of memory");
-	if (cs_scene_order(&sp, ord, &err) != CS_OK) {
-		free(ord);
-		return fail_err(&err);
-	}
-	rc = plan_ordered(algorithm, n, w, h, ord, s);
+	if (!rc)
+		rc = scene_order(a, n, w, h, &ord);
+	if (!rc)
+		rc = plan_ordered(algorithm, n, w, h, ord, s);
 	free(ord);
 	return rc;
 }
 
 int scene_layers(const struct scene_args *a, const cs_schedule *s, cs_layers **out)
 {
+	return scene_layers_for(a, cs_schedule_ranks(s), cs_schedule_width(s), cs_schedule_height(s),
+	                        cs_schedule_order(s), out);
+}
+
+int scene_layers_for(const struct scene_args *a, int32_t n, int64_t w, int64_t h,
+                     const int32_t *order, cs_layers **out)
+{
 	struct cs_err err;
 	enum cs_status st;
 	*out = NULL;
 	if (a->images) {
-		st = cs_layers_npy(a->images, cs_schedule_ranks(s), cs_schedule_width(s),
-		                   cs_schedule_height(s), a->clamp, out, &err);
+		st = cs_layers_npy(a->images, n, w, h, a->clamp, out, &err);
 	} else {
-		struct cs_scene_params sp = {a->scene ? a->scene : "full", cs_schedule_ranks(s),
-		                             cs_schedule_width(s), cs_schedule_height(s), a->seed,
-		                             a->coverage, cs_schedule_order(s)};
+		struct cs_scene_params sp = {a->scene ? a->scene : "full", n, w, h, a->seed, a->coverage,
+		                             order};
 		st = cs_layers_scene(&sp, out, &err);
 	}
 	return st == CS_OK ? 0 : fail_err(&err);
+}
+
+int scene_order(const struct scene_args *a, int32_t n, int64_t w, int64_t h, int32_t **order_out)
+{
+	*order_out = NULL;
+	if (a->images)
+		return 0;
+	struct cs_err err;
+	struct cs_scene_params sp = {a->scene ? a->scene : "full", n, w, h, a->seed, 1.0, NULL};
+	int32_t *ord = malloc((size_t)n * sizeof *ord);
+	if (!ord)
+		return fail("out of memory");
+	if (cs_scene_order(&sp, ord, &err) != CS_OK) {
+		free(ord);
+		return fail_err(&err);
+	}
+	*order_out = ord;
+	return 0;
 }
 
 static void append(char *buf, size_t size, size_t *at, const char *fmt, ...)

@@ -77,6 +77,12 @@ int scene_plan(const struct scene_args *a, const char *file, const char *algorit
                const char *ranks, const char *pixels, const char *order, cs_schedule **s);
 /* The schedule's ranks' images; 0, or 2 (the layers NULL). */
 int scene_layers(const struct scene_args *a, const cs_schedule *s, cs_layers **out);
+/* The same for n ranks of w x h planned in `order` (NULL: rank order),
+ * and that order for the scene (the view's for bricks) into order_out
+ * (malloc'd; NULL for --images, whose ranks are in rank order). */
+int scene_layers_for(const struct scene_args *a, int32_t n, int64_t w, int64_t h,
+                     const int32_t *order, cs_layers **out);
+int scene_order(const struct scene_args *a, int32_t n, int64_t w, int64_t h, int32_t **order_out);
 /* "bricks scene, seed 1, rgba32f" or "images DIR, rgba8, blank-alpha 0.01". */
 void scene_describe(const struct scene_args *a, char *buf, size_t size);
 

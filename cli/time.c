@@ -218,8 +218,15 @@ int cmd_time(int argc, char **argv)
 		goto out;
 	if (traffic && optind == argc && !order && (rc = traffic_file_order(traffic, &traffic_order)))
 		goto out;
-	if (traffic_order)
-		order = traffic_order;
+	if (traffic_order) {
+		/* the file's order, when it is of -n ranks (else the reader says
+		 * whose traffic the file is) */
+		int64_t n = 0, k = 1;
+		for (const char *q = traffic_order; *q; q++)
+			k += *q == ',';
+		if (ranks && parse_i64(ranks, 1, INT32_MAX, &n) && n == k)
+			order = traffic_order;
+	}
 	to.engine = pa.engine;
 	/* the outputs refused before the timing, which may be long */
 	const char *outs[] = {report, trace, gantt};

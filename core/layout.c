@@ -100,6 +100,8 @@ static const struct {
 	FIELD(cs_time_options, engine),
 	FIELD(cs_time_options, messages),
 	FIELD(cs_time_options, traffic),
+	FIELD(cs_time_options, layers),
+	FIELD(cs_time_options, sim),
 	STRUCT(cs_message_time),
 	FIELD(cs_message_time, stage),
 	FIELD(cs_message_time, src),

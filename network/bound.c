@@ -633,9 +633,28 @@ static void finish(const struct acc *A, const struct cs_time_options *o, struct 
 	b->streamed = !A->exact;
 }
 
+static enum cs_status time_bound(const cs_schedule *s, const cs_platform *platform,
+                                 const struct cs_time_options *o, struct cs_time_bound *b,
+                                 struct cs_err *err);
+
 enum cs_status cs_time_bound(const cs_schedule *s, const cs_platform *platform,
                              const struct cs_time_options *o, struct cs_time_bound *b,
                              struct cs_err *err)
+{
+	*b = (struct cs_time_bound){0};
+	struct cs_time_options with;
+	const struct cs_time_options *use;
+	cs_traffic *own;
+	enum cs_status st = cs__net_traffic(s, o, &with, &own, &use, err);
+	if (st == CS_OK)
+		st = time_bound(s, platform, use, b, err);
+	cs_traffic_free(own);
+	return st;
+}
+
+static enum cs_status time_bound(const cs_schedule *s, const cs_platform *platform,
+                                 const struct cs_time_options *o, struct cs_time_bound *b,
+                                 struct cs_err *err)
 {
 	*b = (struct cs_time_bound){0};
 	if (cs_schedule_slice_rank(s) >= 0)
@@ -709,7 +728,7 @@ enum cs_status cs_time_bound_plan(const struct cs_plan_params *pp, const cs_plat
                                   struct cs_err *err)
 {
 	*b = (struct cs_time_bound){0};
-	if (o && o->traffic)
+	if (o && (o->traffic || o->layers))
 		return cs__fail(err, CS_EINVAL, "a traffic belongs to a schedule: bound the schedule "
 		                "(cs_time_bound), not a streamed plan");
 	/* the stage count first: a streamed plan without a sink stores the

@@ -14,8 +14,19 @@ static enum cs_status bound(void *ctx, const struct cs_plan_params *p, double *o
                             struct cs_err *err)
 {
 	const struct scorer *k = ctx;
-	struct cs_time_bound b;
-	enum cs_status st = cs_time_bound_plan(p, k->p, &k->o, &b, err);
+	struct cs_time_bound b = {0};
+	enum cs_status st;
+	if (k->o.layers) {
+		/* a scene's traffic needs the schedule: planned for its bound (a
+		 * streamed plan's dense bytes do not bound a sparse time) */
+		cs_schedule *s = NULL;
+		st = cs_plan(p, &s, err);
+		if (st == CS_OK)
+			st = cs_time_bound(s, k->p, &k->o, &b, err);
+		cs_schedule_free(s);
+	} else {
+		st = cs_time_bound_plan(p, k->p, &k->o, &b, err);
+	}
 	*out = b.makespan;
 	return st;
 }

@@ -239,6 +239,26 @@ static inline double cs__net_pixel_bytes(const struct cs_time_options *o)
 	return o && o->bytes_per_pixel > 0 ? o->bytes_per_pixel : (double)cs_format_bytes(CS_RGBA32F);
 }
 
+/* o's own traffic, or with layers and no traffic one counted for s into
+ * *own (the caller frees it) and a copy of o that carries it in *with; o
+ * itself otherwise (*own NULL). */
+static inline enum cs_status cs__net_traffic(const cs_schedule *s, const struct cs_time_options *o,
+                                             struct cs_time_options *with, cs_traffic **own,
+                                             const struct cs_time_options **use, struct cs_err *err)
+{
+	*own = NULL;
+	*use = o;
+	if (!o || o->traffic || !o->layers)
+		return CS_OK;
+	enum cs_status st = cs_traffic_compute(s, o->layers, o->sim, own, err);
+	if (st != CS_OK)
+		return st;
+	*with = *o;
+	with->traffic = *own;
+	*use = with;
+	return CS_OK;
+}
+
 /* The same for a timing or bound, checked: with a traffic, its format's
  * bytes (a different bytes_per_pixel is refused). */
 static inline enum cs_status cs__net_bpp(const struct cs_time_options *o, double *bpp,

@@ -719,9 +719,28 @@ bool cs_engine_available(enum cs_engine e)
 #endif
 }
 
+static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
+                                    const struct cs_time_options *o, cs_timing **out,
+                                    struct cs_err *err);
+
 enum cs_status cs_time_schedule(const cs_schedule *s, const cs_platform *p,
                                 const struct cs_time_options *o, cs_timing **out,
                                 struct cs_err *err)
+{
+	*out = NULL;
+	struct cs_time_options with;
+	const struct cs_time_options *use;
+	cs_traffic *own;
+	enum cs_status st = cs__net_traffic(s, o, &with, &own, &use, err);
+	if (st == CS_OK)
+		st = time_schedule(s, p, use, out, err);
+	cs_traffic_free(own);
+	return st;
+}
+
+static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
+                                    const struct cs_time_options *o, cs_timing **out,
+                                    struct cs_err *err)
 {
 	*out = NULL;
 	/* a torus of blocks: the job's own block of it */

@@ -26,12 +26,14 @@ enum cs_status cs_sweep_row(const struct cs_plan_params *params, const struct cs
 		return st;
 	if (z.messages > CS_CHOOSE_MESSAGE_LIMIT) {
 		row->messages = z.messages;
-		return p ? cs_time_bound_plan(params, p, o, &row->bound, err) : CS_OK;
+		/* a scene's traffic needs the schedule: no bound then */
+		return p && !o->layers ? cs_time_bound_plan(params, p, o, &row->bound, err) : CS_OK;
 	}
 	cs_schedule *s;
 	if ((st = cs_plan(params, &s, err)) != CS_OK)
 		return st;
 	cs_cost *c = NULL;
+	cs_traffic *own = NULL;
 	if ((st = cs_cost_create(s, &c, err)) != CS_OK ||
 	    (st = cs_cost_predict(c, net, &row->predicted, err)) != CS_OK)
 		goto out;
@@ -46,6 +48,10 @@ enum cs_status cs_sweep_row(const struct cs_plan_params *params, const struct cs
 	}
 	for (int32_t i = 1; i <= row->totals.stages; i++)
 		row->max_partners[i - 1] = cs_cost_stage(c, i)->max_partners;
+	/* a scene's traffic, once for the bound and the timing */
+	struct cs_time_options with;
+	if (p && (st = cs__net_traffic(s, o, &with, &own, &o, err)) != CS_OK)
+		goto out;
 	if (p && (st = cs_time_bound(s, p, o, &row->bound, err)) != CS_OK)
 		goto out;
 	if (p && time && row->messages <= CS_CHOOSE_TIME_LIMIT) {
@@ -62,6 +68,7 @@ out:
 		c = NULL;
 	}
 	cs_cost_free(c);
+	cs_traffic_free(own);
 	cs_schedule_free(s);
 	if (st != CS_OK)
 		row->planned = row->timed = false;

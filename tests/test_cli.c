@@ -384,6 +384,114 @@ START_TEST(time_engine_simgrid)
 }
 END_TEST
 
+/* The line of out that starts with `key` (a copy), or NULL. */
+static char *line_of(const char *out, const char *key)
+{
+	for (const char *p = out; p && *p; p = strchr(p, '\n') ? strchr(p, '\n') + 1 : NULL)
+		if (strncmp(p, key, strlen(key)) == 0)
+			return strndup(p, strcspn(p, "\n"));
+	return NULL;
+}
+
+/* compsched traffic writes what time --traffic reads back, to the same
+ * makespans as time --scene; a file for another schedule or a broken row
+ * ends with one line naming the file and line. */
+START_TEST(traffic_file_and_time)
+{
+	char dir[] = "/tmp/cs-traffic-cli-XXXXXX";
+	ck_assert_ptr_nonnull(mkdtemp(dir));
+	char tsv[96], bad_tsv[96], missing[96];
+	snprintf(tsv, sizeof tsv, "%s/t.tsv", dir);
+	snprintf(bad_tsv, sizeof bad_tsv, "%s/bad.tsv", dir);
+	snprintf(missing, sizeof missing, "%s/never.tsv", dir);
+	struct run r = run(ARGS("traffic", "-a", "radix-k", "-n", "12", "-p", "96x64", "--scene",
+	                        "bricks", "-o", tsv),
+	                   NULL);
+	ck_assert_msg(r.status == 0, "%s", r.err);
+	ck_assert_ptr_nonnull(strstr(r.out, "traffic: "));
+	done(&r);
+	/* bricks at 12 ranks: a 3x2x2 grid, planned in the view's order */
+	char *text = read_text(tsv);
+	ck_assert_ptr_nonnull(strstr(text, "\n# order "));
+	struct run a = run(ARGS("time", "-a", "radix-k", "-n", "12", "-p", "96x64", "--platform",
+	                        "frontier", "--scene", "bricks"),
+	                   NULL);
+	struct run b = run(ARGS("time", "-a", "radix-k", "-n", "12", "-p", "96x64", "--platform",
+	                        "frontier", "--traffic", tsv),
+	                   NULL);
+	struct run d = run(ARGS("time", "-a", "radix-k", "-n", "12", "-p", "96x64", "--platform",
+	                        "frontier"),
+	                   NULL);
+	ck_assert_msg(a.status == 0 && b.status == 0 && d.status == 0, "%s %s %s", a.err, b.err, d.err);
+	char *ma = line_of(a.out, "makespan:"), *mb = line_of(b.out, "makespan:"),
+	     *md = line_of(d.out, "makespan:");
+	ck_assert_ptr_nonnull(ma);
+	ck_assert_ptr_nonnull(mb);
+	ck_assert_ptr_nonnull(md);
+	ck_assert_str_eq(ma, mb);
+	ck_assert_str_ne(ma, md);
+	ck_assert_ptr_nonnull(strstr(b.out, "traffic: "));
+	free(ma);
+	free(mb);
+	free(md);
+	done(&a);
+	done(&b);
+	done(&d);
+	/* another schedule: another N, another algorithm */
+	bad(ARGS("time", "-a", "radix-k", "-n", "11", "-p", "96x64", "--platform", "xt4", "--traffic",
+	         tsv),
+	    NULL, ":2: a traffic of 12 ranks");
+	bad(ARGS("time", "-a", "2-3-swap", "-n", "12", "-p", "96x64", "--platform", "xt4", "--traffic",
+	         tsv),
+	    NULL, "t.tsv:");
+	/* a negative byte count on the first link's row */
+	char *row = strstr(text, "\nlink\t");
+	ck_assert_ptr_nonnull(row);
+	int line = 2;
+	for (const char *c = text; c < row; c++)
+		line += *c == '\n';
+	const size_t at = (size_t)(row - text) + 1 + strcspn(row + 1, "\n");
+	FILE *f = fopen(bad_tsv, "w");
+	ck_assert_ptr_nonnull(f);
+	/* the row with its last field (bytes) replaced by -1 */
+	size_t last = at;
+	while (last > 0 && text[last - 1] != '\t')
+		last--;
+	fprintf(f, "%.*s-1%s", (int)last, text, text + at);
+	fclose(f);
+	char want[160];
+	snprintf(want, sizeof want, "bad.tsv:%d: negative", line);
+	bad(ARGS("time", "-a", "radix-k", "-n", "12", "-p", "96x64", "--platform", "xt4", "--traffic",
+	         bad_tsv),
+	    NULL, want);
+	bad(ARGS("time", "-a", "radix-k", "-n", "12", "-p", "96x64", "--platform", "xt4", "--traffic",
+	         missing),
+	    NULL, "never.tsv");
+	bad(ARGS("time", "-a", "radix-k", "-n", "12", "-p", "96x64", "--platform", "xt4", "--traffic",
+	         tsv, "--scene", "bricks"),
+	    NULL, "--traffic replaces");
+	/* bad input writes nothing under -o */
+	bad(ARGS("traffic", "-a", "radix-k", "-n", "12", "-p", "96x64", "--scene", "fog", "-o",
+	         missing),
+	    NULL, "fog");
+	ck_assert_int_ne(access(missing, F_OK), 0);
+	bad(ARGS("traffic", "-a", "radix-k", "-n", "12", "-p", "96x64", "--scene", "bricks"), NULL,
+	    "-o FILE is required");
+	bad(ARGS("compare", "-n", "12", "-p", "96x64", "--scene", "bricks"), NULL, "give --platform");
+	/* compare on the scene: the same makespan as time for radix-k */
+	struct run c = run(ARGS("compare", "-n", "12", "-p", "96x64", "-a", "radix-k,2-3-swap",
+	                        "--platform", "frontier", "--scene", "bricks", "--all"),
+	                   NULL);
+	ck_assert_msg(c.status == 0, "%s", c.err);
+	ck_assert_ptr_nonnull(strstr(c.out, "simulated at what each schedule sends"));
+	done(&c);
+	free(text);
+	unlink(tsv);
+	unlink(bad_tsv);
+	rmdir(dir);
+}
+END_TEST
+
 START_TEST(time_and_platform)
 {
 	/* binary swap, N = 8, on equation 8's crossbar: the model's time is
@@ -1431,6 +1539,7 @@ int main(void)
 	tcase_add_test(tc, memory_limits);
 	tcase_add_test(tc, every_command_has_help);
 	tcase_add_test(tc, time_trace_and_gantt);
+	tcase_add_test(tc, traffic_file_and_time);
 	tcase_add_test(tc, no_nan_at_one_rank_and_pixel);
 	tcase_add_test(tc, layout_names_every_file);
 	tcase_add_test(tc, private_headers_stay_in_their_layers);

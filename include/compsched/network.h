@@ -131,6 +131,15 @@ struct cs_time_options {
 	 * traffic's format (bytes_per_pixel 0 takes it; another is refused).
 	 * NULL: every pixel active, no header (the schedule's dense size). */
 	const cs_traffic *traffic;
+	/* Or, without a traffic, the images each schedule's traffic is counted
+	 * on (cs_traffic_compute with the simulator's options sim, NULL: the
+	 * defaults) by every call that times or bounds a schedule: for the
+	 * calls that plan several (cs_sweep_row, cs_plan_auto_on), where one
+	 * traffic cannot serve.  The caller's, used during the call only.  A
+	 * streamed plan's bound (cs_time_bound_plan) has no schedule to count
+	 * and refuses them. */
+	cs_layers *layers;
+	const struct cs_sim_options *sim;
 };
 
 /* Per stage and rank: absolute times in seconds from the start. */

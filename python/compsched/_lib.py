@@ -100,7 +100,8 @@ class TimeOptions(ctypes.Structure):
     _c_name_ = "cs_time_options"
     _fields_ = [("bytes_per_pixel", ctypes.c_double), ("lockstep", ctypes.c_bool),
                 ("gather", ctypes.c_bool), ("order", ctypes.c_int), ("engine", ctypes.c_int),
-                ("messages", ctypes.c_bool), ("traffic", ctypes.c_void_p)]
+                ("messages", ctypes.c_bool), ("traffic", ctypes.c_void_p),
+                ("layers", ctypes.c_void_p), ("sim", ctypes.c_void_p)]
 
 
 class ResourceLoad(ctypes.Structure):
