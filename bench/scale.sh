@@ -10,6 +10,9 @@
 #             scene at 2048^2, N = 1K to 64K: wall time and peak RSS, with
 #             OLD_BUILD's compsched beside it when given (the before);
 #  choose     -a auto and compare at N = 65536 on frontier;
+#  traffic    `compsched traffic` (the traffic pass) against `compsched
+#             simulate` of the same schedule and scene (bricks, 2048^2) at
+#             N = 1024 and 65536, 2-3 swap and radix-k;
 #  ranking    REPRODUCTION.md's "What changes with scale": compare of every
 #             algorithm on frontier and bgp, N = 2^10..2^16 and each one's
 #             neighbours (N - 1, N + 1), at 2048^2 and 4096^2, dense, timed
@@ -21,7 +24,7 @@
 # Each command runs once, pinned to one core (CORE, default 0), for at most
 # LIMIT seconds (default 600), its wall time and maximum RSS from GNU time.
 # Output: TSV lines on stdout, the commands with them.
-# Usage: bench/scale.sh [engine|engine65|simulator|choose|ranking|all] [BUILD_DIR] [OLD_BUILD_DIR]
+# Usage: bench/scale.sh [engine|engine65|simulator|choose|traffic|ranking|all] [BUILD_DIR] [OLD_BUILD_DIR]
 #   BUILD_DIR default build-bench (a release build, made if missing)
 # Needs GNU time (apt-get install time).
 set -euo pipefail
@@ -118,6 +121,17 @@ if [ "$what" = choose ] || [ "$what" = all ]; then
 	run "auto" "$cs" plan -a auto -n 65536 -p "$px" --platform frontier --explain -o /dev/null
 	run "compare" "$cs" compare -n 65536 -p "$px" --platform frontier
 	run "sweep" "$cs" sweep -a 2-3-swap,binary-swap,radix-k -n 65535..65536 -p "$px" --platform frontier
+fi
+
+if [ "$what" = traffic ] || [ "$what" = all ]; then
+	echo "## the traffic pass against the simulator: bricks, $px"
+	printf 'run\twall_s\tpeak_MiB\tlast line\tcommand\n'
+	for alg in 2-3-swap radix-k; do
+		for n in 1024 65536; do
+			run "$alg N=$n traffic" "$cs" traffic -a "$alg" -n "$n" -p "$px" --scene bricks -o /dev/null
+			run "$alg N=$n simulate" "$cs" simulate -a "$alg" -n "$n" -p "$px" --scene bricks
+		done
+	done
 fi
 
 if [ "$what" = ranking ] || [ "$what" = all ]; then

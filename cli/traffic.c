@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "cli.h"
 #include "output.h"
@@ -26,9 +27,18 @@ static const char *traffic_help =
 	SCENE_HELP_RUN
 	"Output:\n"
 	"  -o, --output FILE     the TSV (- for standard output), whole or not at all\n"
-	"Prints the links, their bytes against the dense ones and the blank links.\n"
+	"Prints the links, their bytes against the dense ones and the blank links,\n"
+	"and the time of the pass (the images read and the schedule run) and of the\n"
+	"writing.\n"
 	"With -a, the bricks scene plans in its view order unless --order is given\n"
 	"(the file records the order; time --traffic plans in it).\n";
+
+static double now(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 
 int cmd_traffic(int argc, char **argv)
 {
@@ -77,7 +87,9 @@ int cmd_traffic(int argc, char **argv)
 	if ((rc = scene_plan(&sc, file, algorithm, ranks, pixels, order, &s)))
 		return rc;
 	cs_traffic *t = NULL;
+	const double t0 = now();
 	rc = traffic_of(&sc, s, &t);
+	const double t1 = now();
 	if (!rc) {
 		char src[512], desc[400];
 		scene_describe(&sc, desc, sizeof desc);
@@ -92,8 +104,12 @@ int cmd_traffic(int argc, char **argv)
 			rc = write_failed(output);
 		} else if (!output_commit(&o))
 			rc = write_failed(output);
-		if (!rc)
-			print_traffic_summary(strcmp(output, "-") == 0 ? stderr : stdout, t);
+		if (!rc) {
+			FILE *say = strcmp(output, "-") == 0 ? stderr : stdout;
+			print_traffic_summary(say, t);
+			fprintf(say, "time: the pass over the images %.3f s (reading them included), "
+			             "writing %.3f s\n", t1 - t0, now() - t1);
+		}
 	}
 	cs_traffic_free(t);
 	cs_schedule_free(s);

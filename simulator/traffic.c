@@ -151,6 +151,29 @@ int64_t cs_traffic_dense_bytes(const cs_traffic *t)
 #define TRAFFIC_MAGIC "# compsched traffic 1"
 static const char header[] = "kind\tstage\trank\tpeer\tbegin\tend\truns\tpixels\tbytes";
 
+/* "kind\tv0\t...\tv7\n" into out (at least 9 x 21 bytes); its length. */
+static size_t put_row(char *out, const char *kind, const int64_t v[8])
+{
+	size_t n = strlen(kind);
+	memcpy(out, kind, n);
+	for (int k = 0; k < 8; k++) {
+		out[n++] = '\t';
+		uint64_t x = v[k] < 0 ? (uint64_t)0 - (uint64_t)v[k] : (uint64_t)v[k];
+		if (v[k] < 0)
+			out[n++] = '-';
+		char digits[20];
+		int d = 0;
+		do {
+			digits[d++] = (char)('0' + x % 10);
+			x /= 10;
+		} while (x);
+		while (d)
+			out[n++] = digits[--d];
+	}
+	out[n++] = '\n';
+	return n;
+}
+
 bool cs_traffic_write(const cs_traffic *t, const char *source, FILE *f)
 {
 	fprintf(f, TRAFFIC_MAGIC "\n");
@@ -171,17 +194,20 @@ bool cs_traffic_write(const cs_traffic *t, const char *source, FILE *f)
 	fprintf(f, "# a link is one message on the wire: 8 bytes of run count, 8 a run, the "
 	           "active pixels; a blend row counts the pixels entering the record\n");
 	fprintf(f, "%s\n", header);
+	/* rows by hand, not printf: at N = 65536 they are two million, and
+	 * printf's parsing was most of writing them */
+	char row[256];
 	for (size_t i = 0; i < t->nlinks; i++) {
 		const struct cs_link_traffic *L = &t->link[i];
-		fprintf(f, "link\t%d\t%d\t%d\t%" PRId64 "\t%" PRId64 "\t%" PRId64 "\t%" PRId64 "\t%" PRId64 "\n",
-		        (int)L->stage, (int)L->src, (int)L->dst, L->begin, L->end, L->runs, L->pixels,
-		        L->bytes);
+		const int64_t v[8] = {L->stage, L->src, L->dst, L->begin, L->end, L->runs, L->pixels,
+		                      L->bytes};
+		fwrite(row, 1, put_row(row, "link", v), f);
 	}
 	for (size_t i = 0; i < t->nblends; i++) {
 		const struct cs_blend_traffic *B = &t->blend[i];
-		fprintf(f, "blend\t%d\t%d\t-1\t%" PRId64 "\t%" PRId64 "\t-1\t%" PRId64 "\t%" PRId64 "\n",
-		        (int)B->stage, (int)B->rank, B->begin, B->end, B->pixels,
-		        B->pixels * (int64_t)t->bpp);
+		const int64_t v[8] = {B->stage, B->rank, -1, B->begin, B->end, -1, B->pixels,
+		                      B->pixels * (int64_t)t->bpp};
+		fwrite(row, 1, put_row(row, "blend", v), f);
 	}
 	return !ferror(f);
 }
