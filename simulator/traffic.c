@@ -20,7 +20,6 @@ void cs_traffic_free(cs_traffic *t)
 		return;
 	free(t->order);
 	free(t->link);
-	free(t->dense);
 	free(t->blend);
 	free(t->link_off);
 	free(t->blend_off);
@@ -65,13 +64,12 @@ enum cs_status cs__traffic_layout(const cs_schedule *s, size_t bpp, bool countin
 	}
 	/* at most a link a message; trimmed below */
 	t->link = malloc((nmsg ? nmsg : 1) * sizeof *t->link);
-	t->dense = malloc((nmsg ? nmsg : 1) * sizeof *t->dense);
 	t->blend = malloc((t->nblends ? t->nblends : 1) * sizeof *t->blend);
 	if (counting) {
 		t->msg_link = malloc((nmsg ? nmsg : 1) * sizeof *t->msg_link);
 		t->open = calloc(nmsg ? nmsg : 1, sizeof *t->open);
 	}
-	if (!t->link || !t->dense || !t->blend || (counting && (!t->msg_link || !t->open)))
+	if (!t->link || !t->blend || (counting && (!t->msg_link || !t->open)))
 		goto oom;
 	for (int32_t st = 1; st <= t->stages; st++) {
 		size_t nm, nb;
@@ -87,10 +85,11 @@ enum cs_status cs__traffic_layout(const cs_schedule *s, size_t bpp, bool countin
 			if (!L || L->src != x->src || L->dst != x->dst) {
 				L = &t->link[t->nlinks];
 				*L = (struct cs_link_traffic){st, x->src, x->dst, x->begin, x->end, 0, 0, 0};
-				t->dense[t->nlinks++] = 0;
+				t->nlinks++;
 			}
 			L->end = x->end;
-			t->dense[L - t->link] += x->end - x->begin;
+			L->bytes += x->end - x->begin; /* its dense pixels, for now */
+			t->dense += x->end - x->begin;
 			if (counting)
 				t->msg_link[t->msg_off[st - 1] + sends[i]] = (size_t)(L - t->link);
 		}
@@ -140,10 +139,7 @@ int64_t cs_traffic_total_bytes(const cs_traffic *t)
 
 int64_t cs_traffic_dense_bytes(const cs_traffic *t)
 {
-	int64_t b = 0;
-	for (size_t i = 0; i < t->nlinks; i++)
-		b += t->dense[i] * (int64_t)t->bpp;
-	return b;
+	return t->dense * (int64_t)t->bpp;
 }
 
 /* ---- TSV ------------------------------------------------------------- */
@@ -330,9 +326,9 @@ enum cs_status cs_traffic_read(const cs_schedule *s, const char *path, cs_traffi
 				    (long long)v[3], (long long)v[4]);
 			if (v[5] < 0 || v[6] < 0 || v[7] < 0)
 				BAD("negative runs, pixels or bytes");
-			if (v[6] > t->dense[nl] || v[5] > v[6])
+			if (v[6] > L->bytes || v[5] > v[6])
 				BAD("%lld pixels in %lld runs do not fit the link's %lld pixels", (long long)v[6],
-				    (long long)v[5], (long long)t->dense[nl]);
+				    (long long)v[5], (long long)L->bytes);
 			if (v[7] != cs__wire_bytes(v[5], v[6], bpp))
 				BAD("%lld bytes; %lld runs and %lld pixels are %lld on the wire", (long long)v[7],
 				    (long long)v[5], (long long)v[6], (long long)cs__wire_bytes(v[5], v[6], bpp));

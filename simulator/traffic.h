@@ -12,7 +12,9 @@ struct cs_traffic {
 	size_t bpp;
 	int32_t *order; /* the schedule's visibility order, NULL when identity */
 	struct cs_link_traffic *link;
-	int64_t *dense; /* by link: its ranges' pixels */
+	/* its links' pixels, every pixel active (each link's own sits in its
+	 * bytes from the layout until it is counted or read) */
+	int64_t dense;
 	size_t nlinks;
 	struct cs_blend_traffic *blend;
 	size_t nblends;
