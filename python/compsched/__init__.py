@@ -18,13 +18,15 @@ Python argument (a value out of place, a wrong type) raises ValueError or
 TypeError before the library is called.
 """
 import ctypes
+import os
 
 import numpy as np
 
 from . import _lib
 from ._lib import lib
 
-__all__ = ["Error", "Schedule", "Cost", "Timing", "Model", "plan", "choose", "sweep", "simulate", "algorithms"]
+__all__ = ["Error", "Schedule", "Cost", "Timing", "Traffic", "Model", "plan", "choose", "sweep",
+           "simulate", "scene_order", "algorithms"]
 __version__ = _lib._config.VERSION
 
 _C = _lib.CONSTANTS  # the C values, checked against the library at import
@@ -127,6 +129,14 @@ RANK_TIME_DTYPE = np.dtype([("start", "f8"), ("send_end", "f8"), ("recv_end", "f
                             ("blend_start", "f8"), ("blend_end", "f8"), ("blend_busy", "f8"),
                             ("end", "f8")])
 P_DOUBLE = ctypes.POINTER(ctypes.c_double)
+# struct cs_link_traffic and struct cs_blend_traffic (traffic.h)
+LINK_TRAFFIC_DTYPE = np.dtype({"names": ["stage", "src", "dst", "begin", "end", "runs", "pixels",
+                                         "bytes"],
+                               "formats": ["i4", "i4", "i4", "i8", "i8", "i8", "i8", "i8"],
+                               "offsets": [0, 4, 8, 16, 24, 32, 40, 48], "itemsize": 56})
+BLEND_TRAFFIC_DTYPE = np.dtype({"names": ["stage", "rank", "begin", "end", "pixels"],
+                                "formats": ["i4", "i4", "i8", "i8", "i8"],
+                                "offsets": [0, 4, 8, 16, 24], "itemsize": 32})
 # struct cs_message_time (network.h)
 MESSAGE_TIME_DTYPE = np.dtype({"names": ["stage", "src", "dst", "bytes", "posted", "start", "end",
                                          "usable"],
@@ -290,21 +300,52 @@ class Schedule:
         equation 8's stage time under model), totals and equation 10."""
         return Cost(self, _model(model))
 
-    def time(self, platform, engine="flow", lockstep=False, gather=False, bytes_per_pixel=16,
-             messages=False, **fields):
+    def traffic(self, scene=None, images=None, seed=1, coverage=1.0, format="rgba32f",
+                blank_alpha=0.0, opaque_alpha=0.0, dense=False, clamp=False):
+        """What the schedule sends for a set of images (`compsched traffic`):
+        a built-in scene by name (full, bricks, thin, opaque, denormal,
+        mixed; seed and coverage as `simulate` takes them) or images, a
+        folder of 0.npy .. N-1.npy or a sequence of N (H, W, 4) arrays;
+        format and the thresholds as simulate's.  For a scene with geometry
+        (bricks) plan the schedule in cs_scene_order's view order
+        (compsched.scene_order) as `compsched traffic -a` does.  Returns a
+        Traffic: .links and .blends as structured arrays."""
+        if (scene is None) == (images is None):
+            raise ValueError("give one of scene= and images=")
+        o = _sim_options(format, blank_alpha, opaque_alpha, dense)
+        layers, keep = _layers(self, scene, images, seed, coverage, clamp)
+        err, t = _lib.Err(), ctypes.c_void_p()
+        try:
+            _check(lib.cs_traffic_compute(self._h, layers, ctypes.byref(o), ctypes.byref(t),
+                                          ctypes.byref(err)), err)
+        finally:
+            lib.cs_layers_free(layers)
+            del keep
+        return Traffic(self, t.value)
+
+    def time(self, platform, engine="flow", lockstep=False, gather=False, bytes_per_pixel=None,
+             messages=False, traffic=None, **fields):
         """The schedule on a modeled network (`compsched time`): platform a
         preset name (xt4, fat-tree, dragonfly, frontier, aurora, bgp, crossbar, here) or a platform
         file, fields overrides of its fields (ranks_per_node=4, ...);
         messages=True keeps every message's times (Timing.messages, and the
-        arrows of Timing.to_trace).  Returns a Timing, which also unpacks as
-        (makespan in seconds, per-stage structured array)."""
+        arrows of Timing.to_trace); traffic (Schedule.traffic(), this
+        schedule's) times each message at its bytes on the wire and each
+        blend at its pixels, in the traffic's format (bytes_per_pixel
+        defaults to 16, or the traffic's).  Returns a Timing, which also
+        unpacks as (makespan in seconds, per-stage structured array)."""
+        if traffic is not None and not isinstance(traffic, Traffic):
+            raise TypeError("traffic: expected a Traffic (Schedule.traffic, Traffic.load)")
         err = _lib.Err()
         code = _engine(engine)
         pf = _platform(platform, fields)
         t = ctypes.c_void_p()
         try:
-            o = _lib.TimeOptions(float(bytes_per_pixel), bool(lockstep), bool(gather),
-                                 _C["CS_ORDER_PLATFORM"], code, bool(messages))
+            bpp = float(bytes_per_pixel) if bytes_per_pixel is not None else (
+                0.0 if traffic is not None else 16.0)
+            o = _lib.TimeOptions(bpp, bool(lockstep), bool(gather),
+                                 _C["CS_ORDER_PLATFORM"], code, bool(messages),
+                                 traffic._t if traffic is not None else None)
             _check(lib.cs_time_schedule(self._h, pf, ctypes.byref(o), ctypes.byref(t),
                                         ctypes.byref(err)), err)
             timing = Timing(self, t.value, lib.cs_platform_name(pf).decode(), lockstep)
@@ -314,6 +355,68 @@ class Schedule:
             if t:
                 lib.cs_timing_free(t)
             lib.cs_platform_free(pf)
+
+
+class Traffic:
+    """Schedule.traffic(): what one schedule sends for one set of images.
+    .links: a row per link (a stage's messages from one rank to another,
+    one message on the wire) of LINK_TRAFFIC_DTYPE: stage, src, dst, begin,
+    end (its first range's begin and last range's end), runs, pixels
+    (active pixels sent) and bytes (on the wire: 8 + 8 runs + pixels x
+    bytes per pixel, as compsched-mpi sends them).  .blends: a row per blend
+    record of BLEND_TRAFFIC_DTYPE: stage, rank, begin, end, pixels (entering
+    it).  .bytes, .dense_bytes (every pixel active, no header),
+    .bytes_per_pixel.  save() writes `compsched traffic`'s TSV, load() reads
+    one for a schedule; Schedule.time(platform, traffic=...) times it."""
+
+    def __init__(self, schedule, t):
+        self._t = None
+        n = ctypes.c_size_t()
+        links = lib.cs_traffic_links(t, ctypes.byref(n))
+        self.links = np.frombuffer(ctypes.string_at(links, n.value * LINK_TRAFFIC_DTYPE.itemsize),
+                                   LINK_TRAFFIC_DTYPE).copy()
+        blends = lib.cs_traffic_blends(t, ctypes.byref(n))
+        self.blends = np.frombuffer(ctypes.string_at(blends,
+                                                     n.value * BLEND_TRAFFIC_DTYPE.itemsize),
+                                    BLEND_TRAFFIC_DTYPE).copy()
+        self.bytes = lib.cs_traffic_total_bytes(t)
+        self.dense_bytes = lib.cs_traffic_dense_bytes(t)
+        self.bytes_per_pixel = lib.cs_traffic_bytes_per_pixel(t)
+        self.algorithm, self.n = schedule.algorithm, schedule.ranks
+        self._t = t
+
+    def __del__(self):
+        if getattr(self, "_t", None):
+            lib.cs_traffic_free(self._t)
+            self._t = None
+
+    @classmethod
+    def load(cls, schedule, path):
+        """A traffic file (`compsched traffic -o`) for schedule; a file of
+        another schedule raises Error naming the file and line."""
+        err, t = _lib.Err(), ctypes.c_void_p()
+        _check(lib.cs_traffic_read(schedule._h, os.fsencode(path), ctypes.byref(t),
+                                   ctypes.byref(err)), err)
+        return cls(schedule, t.value)
+
+    def to_tsv(self, source=None):
+        """The TSV `compsched traffic` writes, as bytes."""
+        ok, data = _lib.to_bytes(lambda f: lib.cs_traffic_write(
+            self._t, source.encode() if source else None, f))
+        if not ok:
+            raise Error(_C["CS_EINVAL"], "cannot write the traffic")
+        return data
+
+    def save(self, path, source=None):
+        """Write the TSV to path."""
+        with open(path, "wb") as f:
+            f.write(self.to_tsv(source))
+
+    def __repr__(self):
+        blank = int((self.links["pixels"] == 0).sum())
+        return (f"<Traffic {self.algorithm} N={self.n}: {len(self.links)} links ({blank} blank), "
+                f"{self.bytes} bytes on the wire of {self.dense_bytes} dense, "
+                f"{len(self.blends)} blend records>")
 
 
 class Timing:
@@ -592,18 +695,43 @@ def sweep(algorithms, ranks, pixels, model=None, frame=None):
     return out
 
 
-def simulate(schedule, images, format="rgba32f", blank_alpha=0.0, opaque_alpha=0.0,
-             dense=False, clamp=False):
-    """Execute schedule on images, one (H, W, 4) premultiplied RGBA array
-    per rank (float32 or float64, C or Fortran order: converted to float32
-    C order once).  Returns (composite, report): the composite an (H, W, 4)
-    float32 array; the report a dict with the error against the float64
-    serial composite (max_abs, rmse, psnr), the a-priori bound, the worst
-    error / bound ratio (within when <= 1), the over depth D and rounding
-    levels R of the bound, and the images converted."""
+def _sim_options(format, blank_alpha, opaque_alpha, dense):
     if format not in _FORMATS:
         raise ValueError(f"unknown format '{format}' (rgba32f, rgba16f, rgba8)")
+    o = lib.cs_sim_options_default()
+    o.format = _FORMATS[format]
+    o.blank_alpha, o.opaque_alpha, o.dense = float(blank_alpha), float(opaque_alpha), bool(dense)
+    return o
+
+
+def scene_order(scene, n, pixels, seed=1):
+    """The visibility order a scene's geometry implies when rank r renders
+    its r-th piece (bricks: the view's order of the grid), as an int32
+    array to plan in (plan(..., order=...)); the identity for the hash
+    scenes."""
+    w, h = pixels if isinstance(pixels, tuple) else (int(pixels), 1)
+    order = (ctypes.c_int32 * n)()
+    p = _lib.SceneParams(str(scene).encode(), int(n), int(w), int(h), int(seed), 1.0, None)
+    err = _lib.Err()
+    _check(lib.cs_scene_order(ctypes.byref(p), order, ctypes.byref(err)), err)
+    return np.array(order, np.int32)
+
+
+def _layers(schedule, scene, images, seed, coverage, clamp):
+    """The layers of a scene, a folder of .npy or in-memory images, for
+    schedule; with the arrays they read kept alive (and the count
+    converted to float32 C order)."""
     n, w, h = schedule.ranks, schedule.width, schedule.height
+    err, layers = _lib.Err(), ctypes.c_void_p()
+    if scene is not None:
+        p = _lib.SceneParams(str(scene).encode(), n, w, h, int(seed), float(coverage),
+                             lib.cs_schedule_order(schedule._h))
+        _check(lib.cs_layers_scene(ctypes.byref(p), ctypes.byref(layers), ctypes.byref(err)), err)
+        return layers, ([], 0)
+    if isinstance(images, (str, os.PathLike)):
+        _check(lib.cs_layers_npy(os.fsencode(images), n, w, h, bool(clamp), ctypes.byref(layers),
+                                 ctypes.byref(err)), err)
+        return layers, ([], 0)
     if len(images) != n:
         raise ValueError(f"{len(images)} images for a schedule of {n} ranks")
     arrays, converted = [], 0
@@ -616,13 +744,25 @@ def simulate(schedule, images, format="rgba32f", blank_alpha=0.0, opaque_alpha=0
         arrays.append(c)
     ptrs = (ctypes.POINTER(ctypes.c_float) * n)(
         *[a.ctypes.data_as(ctypes.POINTER(ctypes.c_float)) for a in arrays])
-    err, layers, res = _lib.Err(), ctypes.c_void_p(), ctypes.c_void_p()
     _check(lib.cs_layers_memory(n, w, h, ptrs, bool(clamp), ctypes.byref(layers), ctypes.byref(err)),
            err)
+    return layers, (arrays, converted)
+
+
+def simulate(schedule, images, format="rgba32f", blank_alpha=0.0, opaque_alpha=0.0,
+             dense=False, clamp=False):
+    """Execute schedule on images, one (H, W, 4) premultiplied RGBA array
+    per rank (float32 or float64, C or Fortran order: converted to float32
+    C order once).  Returns (composite, report): the composite an (H, W, 4)
+    float32 array; the report a dict with the error against the float64
+    serial composite (max_abs, rmse, psnr), the a-priori bound, the worst
+    error / bound ratio (within when <= 1), the over depth D and rounding
+    levels R of the bound, and the images converted."""
+    o = _sim_options(format, blank_alpha, opaque_alpha, dense)
+    h, w = schedule.height, schedule.width
+    layers, (arrays, converted) = _layers(schedule, None, images, 1, 1.0, clamp)
+    err, res = _lib.Err(), ctypes.c_void_p()
     try:
-        o = lib.cs_sim_options_default()
-        o.format = _FORMATS[format]
-        o.blank_alpha, o.opaque_alpha, o.dense = float(blank_alpha), float(opaque_alpha), bool(dense)
         _check(lib.cs_simulate(schedule._h, layers, ctypes.byref(o), ctypes.byref(res),
                                ctypes.byref(err)), err)
         try:

@@ -90,6 +90,13 @@ class SimOptions(ctypes.Structure):
                 ("memory_budget", ctypes.c_int64)]
 
 
+class SceneParams(ctypes.Structure):
+    _c_name_ = "cs_scene_params"
+    _fields_ = [("name", ctypes.c_char_p), ("ranks", ctypes.c_int32), ("width", ctypes.c_int64),
+                ("height", ctypes.c_int64), ("seed", ctypes.c_uint64), ("coverage", ctypes.c_double),
+                ("order", ctypes.POINTER(ctypes.c_int32))]
+
+
 class SimError(ctypes.Structure):
     _c_name_ = "cs_sim_error"
     _fields_ = [("max_abs", ctypes.c_double), ("rmse", ctypes.c_double),
@@ -115,6 +122,19 @@ class MessageTime(ctypes.Structure):
     _fields_ = [("stage", ctypes.c_int32), ("src", ctypes.c_int32), ("dst", ctypes.c_int32),
                 ("bytes", ctypes.c_double), ("posted", ctypes.c_double), ("start", ctypes.c_double),
                 ("end", ctypes.c_double), ("usable", ctypes.c_double)]
+
+
+class LinkTraffic(ctypes.Structure):
+    _c_name_ = "cs_link_traffic"
+    _fields_ = [("stage", ctypes.c_int32), ("src", ctypes.c_int32), ("dst", ctypes.c_int32),
+                ("begin", ctypes.c_int64), ("end", ctypes.c_int64), ("runs", ctypes.c_int64),
+                ("pixels", ctypes.c_int64), ("bytes", ctypes.c_int64)]
+
+
+class BlendTraffic(ctypes.Structure):
+    _c_name_ = "cs_blend_traffic"
+    _fields_ = [("stage", ctypes.c_int32), ("rank", ctypes.c_int32), ("begin", ctypes.c_int64),
+                ("end", ctypes.c_int64), ("pixels", ctypes.c_int64)]
 
 
 class RankTime(ctypes.Structure):
@@ -274,6 +294,18 @@ for _name, _res, _args in [
     ("cs_platform_name", ctypes.c_char_p, [vp]),
     ("cs_timing_messages", P(MessageTime), [vp, P(i64)]),
     ("cs_timing_write_trace", ctypes.c_int, [vp, ctypes.c_char_p, vp, ERR]),
+    ("cs_traffic_compute", ctypes.c_int, [vp, vp, P(SimOptions), P(vp), ERR]),
+    ("cs_traffic_read", ctypes.c_int, [vp, ctypes.c_char_p, P(vp), ERR]),
+    ("cs_traffic_free", None, [vp]),
+    ("cs_traffic_links", P(LinkTraffic), [vp, P(sz)]),
+    ("cs_traffic_blends", P(BlendTraffic), [vp, P(sz)]),
+    ("cs_traffic_bytes_per_pixel", sz, [vp]),
+    ("cs_traffic_total_bytes", i64, [vp]),
+    ("cs_traffic_dense_bytes", i64, [vp]),
+    ("cs_traffic_write", ctypes.c_bool, [vp, ctypes.c_char_p, vp]),
+    ("cs_scene_order", ctypes.c_int, [P(SceneParams), P(i32), ERR]),
+    ("cs_layers_scene", ctypes.c_int, [P(SceneParams), P(vp), ERR]),
+    ("cs_layers_npy", ctypes.c_int, [ctypes.c_char_p, i32, i64, i64, ctypes.c_bool, P(vp), ERR]),
 ]:
     _decl(_name, _res, *_args)
 

@@ -313,6 +313,51 @@ def test_timing_is_the_cli_report_and_trace(tmp_path):
     assert html.count("<tr>") == 1 + 4 and "busiest link" in html
 
 
+def test_traffic_is_the_cli_traffic_and_times_as_it(tmp_path):
+    """Schedule.traffic is `compsched traffic`'s file (save writes it byte
+    for byte but the source line), time(traffic=) is `time --scene`'s
+    makespan, Traffic.load reads the file back, in-memory images count as
+    the same scene read from .npy files would, and blank images send
+    headers alone."""
+    n, px = 12, (320, 240)
+    s = cs.plan("radix-k", n, px, order=cs.scene_order("bricks", n, px))
+    tsv = tmp_path / "t.tsv"
+    run("traffic", "-a", "radix-k", "-n", str(n), "-p", "320x240", "--scene", "bricks", "-o",
+        str(tsv))
+    t = s.traffic(scene="bricks")
+    cli = [ln for ln in tsv.read_bytes().splitlines() if not ln.startswith(b"# source")]
+    ours = [ln for ln in t.to_tsv().splitlines() if not ln.startswith(b"# source")]
+    assert ours == cli
+    assert t.links.dtype == cs.LINK_TRAFFIC_DTYPE and len(t.links) == len(
+        {(st, a, b) for st, a, b, *_ in s.messages})
+    assert np.all(t.links["bytes"] == 8 + 8 * t.links["runs"] + 16 * t.links["pixels"])
+    assert t.bytes == t.links["bytes"].sum() and t.bytes < t.dense_bytes
+    assert len(t.blends) == len(s.blends) and np.all(t.blends["pixels"] >= 0)
+    out = run("time", "-a", "radix-k", "-n", str(n), "-p", "320x240", "--platform", "frontier",
+              "--scene", "bricks")
+    want = float(re.search(r"makespan: free running ([0-9.e+-]+) s", out.stdout).group(1))
+    got = s.time("frontier", traffic=t).makespan
+    assert abs(got - want) <= 5e-7 and want > 1e-5  # the CLI prints microseconds
+    back = cs.Traffic.load(s, tsv)
+    assert np.array_equal(back.links, t.links) and np.array_equal(back.blends, t.blends)
+    assert s.time("frontier", traffic=back).makespan == got
+    with pytest.raises(cs.Error, match=r"t\.tsv:2: "):
+        cs.Traffic.load(cs.plan("radix-k", n + 1, px), tsv)
+    # dense and blank images as numpy arrays
+    w, h = px
+    blank = [np.zeros((h, w, 4), np.float32)] * n
+    z = s.traffic(images=blank)
+    assert np.all(z.links["bytes"] == 8) and np.all(z.blends["pixels"] == 0)
+    full = [np.full((h, w, 4), 0.5, np.float32)] * n
+    d = s.traffic(images=full)
+    assert d.bytes == d.dense_bytes + 8 * len(d.links) + 8 * len(s.messages)
+    assert s.time("frontier", traffic=z).makespan < s.time("frontier").makespan
+    with pytest.raises(ValueError, match="one of scene= and images="):
+        s.traffic()
+    with pytest.raises(TypeError, match="expected a Traffic"):
+        s.time("xt4", traffic="t.tsv")
+
+
 def test_notebook_pictures_are_the_cli_diagrams(tmp_path):
     """Schedule._repr_svg_ is `compsched dot -T svg`'s picture; dot() gives
     the three formats; a large schedule leaves the notebook its repr."""
