@@ -123,7 +123,11 @@ enum { PO_PLATFORM = 300, PO_RPN, PO_MAPPING, PO_SENDORDER, PO_SET, PO_ENGINE };
 	case PO_MAPPING:                                                            \
 	case PO_SENDORDER:                                                          \
 	case PO_SET
+struct scene_args;
 struct platform_args {
+	/* -a auto --platform: each candidate timed at what it sends for these
+	 * images (scene.h), NULL: dense */
+	const struct scene_args *scene;
 	const char *platform;
 	enum cs_engine engine;
 	size_t nsets;

@@ -16,6 +16,7 @@
 #include <compsched/compsched.h>
 
 #include "cli.h"
+#include "scene.h"
 
 const char *cmd = "compsched";
 
@@ -523,9 +524,43 @@ int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
 			free(w);
 			return rc;
 		}
-		const struct cs_time_options to = {.bytes_per_pixel = net->bytes_per_pixel,
-		                                   .engine = pa->engine};
+		struct cs_time_options to = {.bytes_per_pixel = net->bytes_per_pixel,
+		                             .engine = pa->engine};
+		cs_layers *layers = NULL;
+		struct cs_sim_options so;
+		if (pa->scene && ((rc = scene_sim_options(pa->scene, &so)) ||
+		                  (rc = scene_layers_for(pa->scene, p->ranks, p->width, p->height,
+		                                         p->order, &layers)))) {
+			cs_platform_free(pf);
+			free(w);
+			return rc;
+		}
+		if (layers) {
+			to.bytes_per_pixel = 0; /* the traffic's format */
+			to.layers = layers;
+			to.sim = &so;
+		}
 		st = cs_plan_auto_on(p, net, pf, &to, w, s, &err);
+		if (st == CS_OK && layers && say && explain) {
+			/* the same choice dense, beside the scene's */
+			char desc[400];
+			scene_describe(pa->scene, desc, sizeof desc);
+			fprintf(say, "on the images (%s): each candidate timed at what it sends\n", desc);
+			print_choice(say, w, p->width * p->height, explain);
+			to.layers = NULL;
+			to.sim = NULL;
+			to.bytes_per_pixel = net->bytes_per_pixel;
+			cs_schedule *dense = NULL;
+			st = cs_plan_auto_on(p, net, pf, &to, w, &dense, &err);
+			cs_schedule_free(dense);
+			if (st == CS_OK) {
+				fprintf(say, "dense, every pixel active (the choice above stands):\n");
+			} else {
+				cs_schedule_free(*s);
+				*s = NULL;
+			}
+		}
+		cs_layers_free(layers);
 		cs_platform_free(pf);
 	} else {
 		st = cs_plan_auto(p, net, w, s, &err);

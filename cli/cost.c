@@ -21,7 +21,8 @@ static const char *cost_help =
 	"--rank R prints rank R's own costs per stage instead, and its equation 8 time.\n"
 	"-a auto plans the algorithm with the lowest predicted T_comp under MODEL and\n"
 	"says why (--explain: every candidate and its predicted time; --platform P:\n"
-	"choose by the simulated time on P, as `compsched plan` says).\n" MODEL_HELP;
+	"choose by the simulated time on P, as `compsched plan` says; with --scene\n"
+	"NAME or --images DIR too, at what each candidate sends for those images).\n" MODEL_HELP;
 
 /* cost --rank: the slice's own rank, row by row (its costs are exact on
  * the slice: all its records are there). */

@@ -35,6 +35,11 @@ static const char *plan_help =
 	"      --platform P      with -a auto: choose by the simulated time on platform P\n"
 	"                        (`compsched time`), equation 10 shown beside it; also\n"
 	"                        --engine, --ranks-per-node, --mapping, --send-order, --set\n"
+	"      --scene NAME, --images DIR (and --seed, --coverage, --format, --blank-alpha,\n"
+	"                        --opaque-alpha, --dense, --window, --memory, --clamp): with\n"
+	"                        -a auto --platform, time each candidate at what it sends\n"
+	"                        for those images (`compsched traffic`), planned in the\n"
+	"                        scene's view order; --explain shows the dense choice too\n"
 	MODEL_HELP;
 
 
@@ -50,9 +55,10 @@ int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
 		{"k-rule", required_argument, NULL, 'U'},
 		MODEL_OPTIONS,                               {"explain", no_argument, NULL, 'E'},
 		{"rank", required_argument, NULL, 'W'},      PLATFORM_OPTIONS,
-		{NULL, 0, NULL, 0}};
-	int c;
+		SCENE_OPTIONS,                               {NULL, 0, NULL, 0}};
+	int c, rc;
 	a->net = cs_net_default();
+	a->sc = scene_args_default();
 	opterr = 0;
 	optind = 1;
 	while ((c = getopt_long(argc, argv, ":a:n:p:o:h", opts, NULL)) != -1) {
@@ -79,6 +85,10 @@ int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
 			if (parse_platform_opt(c, optarg, &a->pa))
 				return 2;
 			break;
+		SCENE_CASES:
+			if ((rc = scene_opt(c, optarg, &a->sc)))
+				return rc;
+			break;
 		case 'h': fputs(help, stdout); return -1;
 		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
 		default: return fail("unknown option %s; see --help", argv[optind - 1]);
@@ -88,6 +98,10 @@ int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
 		return fail("platform overrides need --platform; see --help");
 	if (a->pa.platform && (!a->algorithm || strcmp(a->algorithm, "auto") != 0))
 		return fail("--platform applies to -a auto only");
+	if (a->sc.any && !a->pa.platform)
+		return fail("--scene and --images apply to -a auto --platform P (they time on P)");
+	if ((rc = scene_check(&a->sc)))
+		return rc;
 	if (file_ok && optind < argc)
 		*file = argv[optind++];
 	if (optind < argc)
@@ -136,15 +150,20 @@ int make_schedule(const struct plan_args *a, FILE *say, cs_schedule **s)
 	int64_t w, h;
 	int32_t *order, *k;
 	int rc = parse_plan(a->ranks, a->pixels, a->order, &n, &w, &h, &order);
+	/* on a scene, in its view order unless --order (as simulate plans) */
+	if (!rc && a->sc.any && !a->order)
+		rc = scene_order(&a->sc, n, w, h, &order);
 	if (rc)
 		return rc;
 	struct cs_plan_params p = {.algorithm = a->algorithm, .ranks = n, .width = w, .height = h,
 		.order = order};
+	struct platform_args pa = a->pa;
+	pa.scene = a->sc.any ? &a->sc : NULL;
 	if ((rc = parse_k(a, &p, &k))) {
 		free(order);
 		return rc;
 	}
-	rc = plan_with(&p, &a->net, &a->pa, say, a->explain, s);
+	rc = plan_with(&p, &a->net, &pa, say, a->explain, s);
 	free(order);
 	free(k);
 	return rc;

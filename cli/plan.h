@@ -10,12 +10,14 @@
 #include <compsched/compsched.h>
 
 #include "cli.h"
+#include "scene.h"
 
 struct plan_args {
 	const char *algorithm, *pixels, *order, *output, *ranks, *k, *k_target, *k_rule, *rank;
 	struct cs_net net;
 	bool model, explain; /* a MODEL option or --explain was given */
 	struct platform_args pa; /* -a auto --platform: choose by simulated time */
+	struct scene_args sc;    /* and on these images (pa.scene points here when given) */
 };
 
 /* The options of plan, validate and cost (help is the command's text):

@@ -12,6 +12,7 @@
 
 #include "cli.h"
 #include "output.h"
+#include "scene.h"
 
 static const char *sweep_help =
 	"usage: compsched sweep -a ALGO[,ALGO...] -n A..B -p PIXELS [--format tsv|csv]\n"
@@ -30,7 +31,12 @@ static const char *sweep_help =
 	"t_bound, its lower bound.  A schedule of more than 4194304 messages is not\n"
 	"timed (t_sim -), one of more than 16777216 not planned either: its columns\n"
 	"but messages (estimated) and t_bound are -.\n"
-	PLATFORM_HELP;
+	PLATFORM_HELP
+	"With --platform, --scene NAME or --images DIR (and the options below) times\n"
+	"each schedule at what it sends for those images (`compsched traffic`),\n"
+	"planned in the scene's view order; t_bound is the traffic's bound (- for a\n"
+	"schedule too large to plan):\n"
+	SCENE_HELP_IMAGES SCENE_HELP_RUN;
 
 struct summary {
 	const char *algorithm;
@@ -60,7 +66,8 @@ void print_sweep_stats(const char *algorithm, const struct cs_sweep_stats *u, in
 }
 
 static int sweep(const char *algs, const char *ranks, const char *pixels, const char *format,
-                 const char *output, bool summary, const cs_platform *pf, enum cs_engine engine);
+                 const char *output, bool summary, const cs_platform *pf, enum cs_engine engine,
+                 const struct scene_args *sc);
 
 int cmd_sweep(int argc, char **argv)
 {
@@ -69,11 +76,12 @@ int cmd_sweep(int argc, char **argv)
 		{"pixels", required_argument, NULL, 'p'},    {"format", required_argument, NULL, 'f'},
 		{"output", required_argument, NULL, 'o'},    {"summary", no_argument, NULL, 's'},
 		{"help", no_argument, NULL, 'h'},            PLATFORM_OPTIONS,
-		{NULL, 0, NULL, 0}};
+		SCENE_OPTIONS,                               {NULL, 0, NULL, 0}};
 	const char *algs = NULL, *ranks = NULL, *pixels = NULL, *format = "tsv", *output = NULL;
 	bool summary = false;
 	struct platform_args pa = {0};
-	int c;
+	struct scene_args sc = scene_args_default();
+	int c, rc;
 	opterr = 0;
 	optind = 1;
 	while ((c = getopt_long(argc, argv, ":a:n:p:o:h", opts, NULL)) != -1) {
@@ -88,6 +96,10 @@ int cmd_sweep(int argc, char **argv)
 			if (parse_platform_opt(c, optarg, &pa))
 				return 2;
 			break;
+		SCENE_CASES:
+			if ((rc = scene_opt(c, optarg, &sc)))
+				return rc;
+			break;
 		case 'h': fputs(sweep_help, stdout); return 0;
 		case ':': return fail("option %s needs a value; see --help", argv[optind - 1]);
 		default: return fail("unknown option %s; see --help", argv[optind - 1]);
@@ -95,16 +107,22 @@ int cmd_sweep(int argc, char **argv)
 	}
 	if (optind < argc)
 		return fail("unexpected argument '%s'; see --help", argv[optind]);
+	if ((rc = scene_check(&sc)))
+		return rc;
+	if (sc.any && !pa.platform)
+		return fail("--scene and --images time on a platform: give --platform");
 	cs_platform *pf;
-	int rc = open_platform(&pa, &pf);
+	rc = open_platform(&pa, &pf);
 	if (!rc)
-		rc = sweep(algs, ranks, pixels, format, output, summary, pf, pa.engine);
+		rc = sweep(algs, ranks, pixels, format, output, summary, pf, pa.engine,
+		           sc.any ? &sc : NULL);
 	cs_platform_free(pf);
 	return rc;
 }
 
 static int sweep(const char *algs, const char *ranks, const char *pixels, const char *format,
-                 const char *output, bool summary, const cs_platform *pf, enum cs_engine engine)
+                 const char *output, bool summary, const cs_platform *pf, enum cs_engine engine,
+                 const struct scene_args *sc)
 {
 	if (!algs)
 		return fail("-a ALGO[,ALGO...] is required; see `compsched algorithms`");
@@ -116,9 +134,14 @@ static int sweep(const char *algs, const char *ranks, const char *pixels, const 
 	int32_t lo, hi;
 	int64_t w, h;
 	int rc = parse_rank_range(ranks, &lo, &hi);
-	const struct cs_time_options to = {.engine = engine};
+	struct cs_time_options to = {.engine = engine};
+	struct cs_sim_options so;
 	if (!rc)
 		rc = parse_pixels(pixels, &w, &h);
+	if (!rc && sc)
+		rc = scene_sim_options(sc, &so);
+	if (!rc && sc && sc->images && lo != hi)
+		rc = fail("--images holds one N of images: give -n that N alone");
 	if (rc)
 		return rc;
 
@@ -174,9 +197,23 @@ static int sweep(const char *algs, const char *ranks, const char *pixels, const 
 				continue;
 			struct cs_plan_params pp = {.algorithm = names[ai], .ranks = n, .width = w,
 				.height = h};
+			/* on the images: this N's, the schedule in the scene's order */
+			int32_t *order = NULL;
+			cs_layers *layers = NULL;
+			if (sc && ((rc = scene_order(sc, n, w, h, &order)) ||
+			           (rc = scene_layers_for(sc, n, w, h, order, &layers)))) {
+				free(order);
+				goto out;
+			}
+			pp.order = order;
+			to.layers = layers;
+			to.sim = sc ? &so : NULL;
 			struct cs_sweep_row row;
 			cs_cost *cost;
-			if (cs_sweep_row(&pp, &net, pf, &to, true, &row, &cost, &err) != CS_OK) {
+			const enum cs_status rst = cs_sweep_row(&pp, &net, pf, &to, true, &row, &cost, &err);
+			cs_layers_free(layers);
+			free(order);
+			if (rst != CS_OK) {
 				rc = fail_err(&err);
 				goto out;
 			}

@@ -24,7 +24,7 @@ int cmd_validate(int argc, char **argv)
 	if (rc)
 		return rc < 0 ? 0 : rc;
 	if (a.algorithm || a.ranks || a.pixels || a.order || a.output || a.k || a.k_target ||
-	    a.k_rule || a.model || a.explain || a.pa.platform || a.rank)
+	    a.k_rule || a.model || a.explain || a.pa.platform || a.rank || a.sc.any)
 		return fail("validate takes only a FILE; see --help");
 	cs_schedule *s;
 	if ((rc = load_arg(file, &s)))

@@ -384,6 +384,8 @@ START_TEST(time_engine_simgrid)
 }
 END_TEST
 
+static double tsv_field(const char *row, int col);
+
 /* The line of out that starts with `key` (a copy), or NULL. */
 static char *line_of(const char *out, const char *key)
 {
@@ -478,6 +480,39 @@ START_TEST(traffic_file_and_time)
 	bad(ARGS("traffic", "-a", "radix-k", "-n", "12", "-p", "96x64", "--scene", "bricks"), NULL,
 	    "-o FILE is required");
 	bad(ARGS("compare", "-n", "12", "-p", "96x64", "--scene", "bricks"), NULL, "give --platform");
+	bad(ARGS("sweep", "-a", "radix-k", "-n", "12", "-p", "96x64", "--scene", "bricks"), NULL,
+	    "give --platform");
+	bad(ARGS("plan", "-a", "auto", "-n", "12", "-p", "96x64", "--scene", "bricks"), NULL,
+	    "apply to -a auto --platform");
+	bad(ARGS("validate", "-", "--scene", "bricks"), NULL, "apply to -a auto --platform");
+	/* sweep on the scene: radix-k's t_sim is time --scene's makespan */
+	struct run sw = run(ARGS("sweep", "-a", "radix-k", "-n", "12", "-p", "320x240", "--platform",
+	                         "frontier", "--scene", "bricks"),
+	                    NULL);
+	struct run tw = run(ARGS("time", "-a", "radix-k", "-n", "12", "-p", "320x240", "--platform",
+	                         "frontier", "--scene", "bricks"),
+	                    NULL);
+	ck_assert_msg(sw.status == 0 && tw.status == 0, "%s %s", sw.err, tw.err);
+	const char *row2 = strchr(sw.out, '\n') + 1;
+	double t_sim = tsv_field(row2, 14), free_run = 0;
+	char *mline = line_of(tw.out, "makespan:");
+	ck_assert_ptr_nonnull(mline);
+	ck_assert_int_eq(sscanf(mline, "makespan: free running %lf", &free_run), 1);
+	REQUIRE(free_run > 1e-5 && fabs(t_sim - free_run) <= 5e-7, "sweep t_sim %g, time %g", t_sim,
+	        free_run);
+	free(mline);
+	done(&sw);
+	done(&tw);
+	/* -a auto on the scene writes a schedule; --explain shows the dense choice too */
+	struct run au = run(ARGS("plan", "-a", "auto", "-n", "12", "-p", "96x64", "--platform",
+	                         "frontier", "--scene", "bricks", "--explain", "-o", missing),
+	                    NULL);
+	ck_assert_msg(au.status == 0, "%s", au.err);
+	ck_assert_ptr_nonnull(strstr(au.err, "on the images (bricks scene"));
+	ck_assert_ptr_nonnull(strstr(au.err, "dense, every pixel active"));
+	ck_assert_int_eq(access(missing, F_OK), 0);
+	unlink(missing);
+	done(&au);
 	/* compare on the scene: the same makespan as time for radix-k */
 	struct run c = run(ARGS("compare", "-n", "12", "-p", "96x64", "-a", "radix-k,2-3-swap",
 	                        "--platform", "frontier", "--scene", "bricks", "--all"),

@@ -595,7 +595,9 @@ CANDIDATE_DTYPE = np.dtype([("algorithm", "U32"), ("k", "O"), ("skipped", "?"),
                             ("bound", "f8"), ("pruned", "?"), ("untimed", "?")])
 
 
-def choose(n, pixels, order=None, model=None, platform=None, engine="flow", **fields):
+def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scene=None,
+           images=None, seed=1, coverage=1.0, format="rgba32f", blank_alpha=0.0,
+           opaque_alpha=0.0, **fields):
     """The CLI's -a auto: every algorithm that takes n (radix-k once per
     factor list its rules give) ranked by equation 10 under model, or, with
     platform (a preset name or a platform file; fields override its
@@ -606,9 +608,19 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", **fi
     t_comp_rank in seconds, simulated the makespan (0 without platform);
     on a platform, bound the lower bound on it, pruned the candidates not
     timed because that bound was above the best time found, untimed those
-    of too many messages to time, given their bound only)."""
+    of too many messages to time, given their bound only).  With scene=
+    or images= (Schedule.traffic's), on a platform, each candidate is
+    timed at what it sends for those images, planned in the scene's view
+    order unless order is given."""
     err = _lib.Err()
     keep = []
+    sparse = scene is not None or images is not None
+    if sparse and platform is None:
+        raise ValueError("choose: scene= and images= time on a platform: give platform=")
+    if scene is not None and images is not None:
+        raise ValueError("give one of scene= and images=")
+    if scene is not None and order is None:
+        order = scene_order(scene, n, pixels, seed)
     p = _params("auto", n, pixels, order, keep)
     net = _model(model)._net()
     why = _lib.Choice()
@@ -620,14 +632,25 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", **fi
                                 ctypes.byref(out), ctypes.byref(err)), err)
     else:
         code = _engine(engine)
+        layers, held = None, None
+        if sparse:
+            so = _sim_options(format, blank_alpha, opaque_alpha, False)
+            layers, held = _layers_for(int(n), p.width, p.height, p.order, scene, images, seed,
+                                       coverage, False)
         pf = _platform(platform, fields)
         try:
-            o = _lib.TimeOptions(net.bytes_per_pixel, False, False, _C["CS_ORDER_PLATFORM"], code, False)
+            o = _lib.TimeOptions(0.0 if sparse else net.bytes_per_pixel, False, False,
+                                 _C["CS_ORDER_PLATFORM"], code, False, None,
+                                 layers.value if sparse else None,
+                                 ctypes.cast(ctypes.byref(so), ctypes.c_void_p) if sparse else None)
             _check(lib.cs_plan_auto_on(ctypes.byref(p), ctypes.byref(net), pf, ctypes.byref(o),
                                        ctypes.byref(why), ctypes.byref(out), ctypes.byref(err)),
                    err)
         finally:
             lib.cs_platform_free(pf)
+            if layers is not None:
+                lib.cs_layers_free(layers)
+            del held
     rows = []
     for i in range(why.count):
         c = why.c[i]
@@ -709,7 +732,7 @@ def scene_order(scene, n, pixels, seed=1):
     its r-th piece (bricks: the view's order of the grid), as an int32
     array to plan in (plan(..., order=...)); the identity for the hash
     scenes."""
-    w, h = pixels if isinstance(pixels, tuple) else (int(pixels), 1)
+    w, h = (int(x) for x in pixels) if isinstance(pixels, (tuple, list)) else (int(pixels), 1)
     order = (ctypes.c_int32 * n)()
     p = _lib.SceneParams(str(scene).encode(), int(n), int(w), int(h), int(seed), 1.0, None)
     err = _lib.Err()
@@ -721,11 +744,16 @@ def _layers(schedule, scene, images, seed, coverage, clamp):
     """The layers of a scene, a folder of .npy or in-memory images, for
     schedule; with the arrays they read kept alive (and the count
     converted to float32 C order)."""
-    n, w, h = schedule.ranks, schedule.width, schedule.height
+    return _layers_for(schedule.ranks, schedule.width, schedule.height,
+                       lib.cs_schedule_order(schedule._h), scene, images, seed, coverage, clamp)
+
+
+def _layers_for(n, w, h, order, scene, images, seed, coverage, clamp):
+    """The same for n ranks of w x h planned in order (a ctypes int32
+    pointer, or None for rank order)."""
     err, layers = _lib.Err(), ctypes.c_void_p()
     if scene is not None:
-        p = _lib.SceneParams(str(scene).encode(), n, w, h, int(seed), float(coverage),
-                             lib.cs_schedule_order(schedule._h))
+        p = _lib.SceneParams(str(scene).encode(), n, w, h, int(seed), float(coverage), order)
         _check(lib.cs_layers_scene(ctypes.byref(p), ctypes.byref(layers), ctypes.byref(err)), err)
         return layers, ([], 0)
     if isinstance(images, (str, os.PathLike)):

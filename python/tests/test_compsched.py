@@ -352,6 +352,18 @@ def test_traffic_is_the_cli_traffic_and_times_as_it(tmp_path):
     d = s.traffic(images=full)
     assert d.bytes == d.dense_bytes + 8 * len(d.links) + 8 * len(s.messages)
     assert s.time("frontier", traffic=z).makespan < s.time("frontier").makespan
+    # choose on the scene is the CLI's -a auto --platform --scene
+    f = tmp_path / "auto.json"
+    run("plan", "-a", "auto", "-n", str(n), "-p", "320x240", "--platform", "frontier", "--scene",
+        "bricks", "-o", str(f))
+    best, cands = cs.choose(n, px, platform="frontier", scene="bricks")
+    assert best.to_json() == cs.Schedule.load(f).to_json()
+    assert cands["simulated"][0] > 0
+    # its simulated time is the chosen schedule's at its own traffic
+    assert cands["simulated"][0] == best.time(
+        "frontier", traffic=best.traffic(scene="bricks")).makespan
+    with pytest.raises(ValueError, match="give platform="):
+        cs.choose(n, px, scene="bricks")
     with pytest.raises(ValueError, match="one of scene= and images="):
         s.traffic()
     with pytest.raises(TypeError, match="expected a Traffic"):
