@@ -16,7 +16,20 @@ static enum cs_status bound(void *ctx, const struct cs_plan_params *p, double *o
 	const struct scorer *k = ctx;
 	struct cs_time_bound b = {0};
 	enum cs_status st;
-	if (k->o.layers) {
+	struct cs_plan_size z = {0};
+	if (k->o.layers && (st = cs_plan_size(p, &z, err)) != CS_OK)
+		return st;
+	if (k->o.layers && z.messages > CS_CHOOSE_TIME_LIMIT) {
+		/* too many messages to time: no traffic counted for it either (at
+		 * N = 4096 direct send's 16.8 million links took minutes), but a
+		 * bound that holds for any images: every message its latency and
+		 * overheads, no byte moved, no blend */
+		struct cs_time_options none = k->o;
+		none.layers = NULL;
+		none.sim = NULL;
+		none.bytes_per_pixel = 1e-300;
+		st = cs_time_bound_plan(p, k->p, &none, &b, err);
+	} else if (k->o.layers) {
 		/* a scene's traffic needs the schedule: planned for its bound (a
 		 * streamed plan's dense bytes do not bound a sparse time) */
 		cs_schedule *s = NULL;
