@@ -13,6 +13,9 @@
 #    per round and N).  This machine is a shared VM whose rates drift
 #    between sessions and runs (BENCHMARKS.md); the second column compares
 #    the model with the machine as it is when measured.
+# SCENE (and COVERAGE) run both on that scene instead of the full one:
+# compsched-mpi sends its runs of active pixels, and `compsched time
+# --scene` times each message at those bytes (issue 26, item 3).
 # ROUNDS runs of the whole table, then per row the range and median of the
 # measured times, the simulated ones and simulated / median (BENCHMARKS.md's
 # table), and the count of rows within 30%.
@@ -50,12 +53,14 @@ if [ "${1:-}" = --summary ]; then
 fi
 dir=${1:-build-bench}
 px=1024x768
+scene=()
+[ -n "${SCENE:-}" ] && scene=(--scene "$SCENE" --coverage "${COVERAGE:-1}")
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 here_header
 printf 'round\tN\talgorithm\tmeasured_s\there_s\tratio\tcalibrated_s\tratio\n'
 simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
-	"$dir/cli/compsched" time -a "$1" -n "$2" -p $px --platform here "${@:3}" |
+	"$dir/cli/compsched" time -a "$1" -n "$2" -p $px --platform here "${scene[@]}" "${@:3}" |
 		sed -n 's/^makespan: free running \([0-9.e+-]*\) s.*/\1/p'
 }
 for round in $(seq 1 "${ROUNDS:-3}"); do
@@ -63,7 +68,7 @@ for round in $(seq 1 "${ROUNDS:-3}"); do
 	for n in ${NS:-4 6 7 8}; do
 		read -r _ _ _ xchg _ < <(here_calibrate "$dir" "$n" $px)
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
-			--repeat "${REPEAT:-5}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
+			"${scene[@]}" --repeat "${REPEAT:-5}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
 			$2 ~ /^[0-9.]+$/ {print $1, $2}' |
 		while read -r alg measured; do
 			sim=$(simulate "$alg" "$n")
