@@ -69,15 +69,21 @@ static void print_bound(const char *what, const struct cs_time_bound *b, double 
 
 /* A schedule of `messages` messages too many to time: the line that says
  * why, and the bounds, from the schedule when there is one (s), else from
- * the planner's records streamed (pp). */
+ * the planner's records streamed (pp).  With images (sparse) their traffic
+ * is not counted either, and a dense bound would not bound their time:
+ * the bounds are then those of no byte moved (latencies and overheads),
+ * which hold for any images. */
 static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int64_t messages,
-                      const cs_platform *p, const struct cs_time_options *to, bool outputs)
+                      const cs_platform *p, const struct cs_time_options *to, bool outputs,
+                      bool sparse)
 {
 	struct cs_err err;
 	struct cs_time_bound bf, bl;
 	struct cs_time_options fo = *to, lo = *to;
 	fo.lockstep = false;
 	lo.lockstep = true;
+	if (sparse)
+		fo.bytes_per_pixel = lo.bytes_per_pixel = 1e-300;
 	if (s ? cs_time_bound(s, p, &fo, &bf, &err) != CS_OK || cs_time_bound(s, p, &lo, &bl, &err) != CS_OK
 	      : cs_time_bound_plan(pp, p, &fo, &bf, &err) != CS_OK ||
 	            cs_time_bound_plan(pp, p, &lo, &bl, &err) != CS_OK)
@@ -93,6 +99,9 @@ static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int
 	       "(--force times it one flow at a time)\n", messages,
 	       est >= 3600 ? est / 3600 : est >= 60 ? est / 60 : est,
 	       est >= 3600 ? "h" : est >= 60 ? "min" : "s", ENGINE_SECONDS_PER_MESSAGE);
+	if (sparse)
+		printf("the images' traffic is not counted either: the bounds below are of no byte "
+		       "moved, true of any images\n");
 	print_bound("(free running)", &bf, 0);
 	print_bound("(lockstep)", &bl, 0);
 	if (outputs)
@@ -255,7 +264,8 @@ int cmd_time(int argc, char **argv)
 		if (cs_plan_size(&pp, &z, &err) != CS_OK)
 			rc = fail_err(&err);
 		else if (z.messages > TIME_MAX_MESSAGES)
-			rc = bound_only(NULL, &pp, z.messages, p, &to, report || trace || gantt);
+			rc = bound_only(NULL, &pp, z.messages, p, &to, report || trace || gantt,
+			                sc.any || traffic);
 		free(ord);
 		if (rc || z.messages > TIME_MAX_MESSAGES)
 			goto done;
@@ -276,7 +286,7 @@ int cmd_time(int argc, char **argv)
 			m += (int64_t)nm;
 		}
 		if (m > TIME_MAX_MESSAGES) {
-			rc = bound_only(s, NULL, m, p, &to, report || trace || gantt);
+			rc = bound_only(s, NULL, m, p, &to, report || trace || gantt, sc.any || traffic);
 			goto done;
 		}
 	}

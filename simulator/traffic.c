@@ -250,6 +250,8 @@ enum cs_status cs_traffic_read(const cs_schedule *s, const char *path, cs_traffi
 	while (getline(&line, &cap, f) > 0) {
 		lineno++;
 		line[strcspn(line, "\r\n")] = '\0';
+		if (line[0] == '\0' && lineno > 1)
+			continue; /* a blank line, as an editor may leave at the end */
 		if (lineno == 1) {
 			if (strcmp(line, TRAFFIC_MAGIC) != 0)
 				BAD("not a compsched traffic file (its first line is not '%s')", TRAFFIC_MAGIC);

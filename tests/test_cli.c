@@ -503,6 +503,14 @@ START_TEST(traffic_file_and_time)
 	free(mline);
 	done(&sw);
 	done(&tw);
+	/* too many messages to time on a scene: bounds of no byte moved, said so */
+	struct run big = run(ARGS("time", "-a", "direct-send", "-n", "4096", "-p", "64x64",
+	                          "--platform", "frontier", "--scene", "bricks"),
+	                     NULL);
+	ck_assert_msg(big.status == 0, "%s", big.err);
+	ck_assert_ptr_nonnull(strstr(big.out, "not timed: 16773120 messages"));
+	ck_assert_ptr_nonnull(strstr(big.out, "true of any images"));
+	done(&big);
 	/* -a auto on the scene writes a schedule; --explain shows the dense choice too */
 	struct run au = run(ARGS("plan", "-a", "auto", "-n", "12", "-p", "96x64", "--platform",
 	                         "frontier", "--scene", "bricks", "--explain", "-o", missing),
