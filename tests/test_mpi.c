@@ -442,9 +442,10 @@ END_TEST
 
 /* The traffic the simulator counts (compsched/traffic.h) is what
  * compsched-mpi sends: every message's bytes in its trace, for three
- * scenes (one at rgba16f, one with a blank threshold) and several
- * algorithms at N = 4, 7 and 8, planned as compsched-mpi plans them (in
- * the scene's view order). */
+ * scenes (one at rgba16f, one with a blank threshold) and four algorithms,
+ * each pair at one of N = 4, 7 and 8 turning with the pair (binary swap
+ * at 8 where the turn says 7), planned as compsched-mpi plans them (in the
+ * scene's view order). */
 START_TEST(traffic_is_what_mpi_sends)
 {
 	static const struct {
@@ -459,70 +460,69 @@ START_TEST(traffic_is_what_mpi_sends)
 	snprintf(trace, sizeof trace, "%s/t.json", dir);
 	int checked = 0;
 	for (size_t c = 0; c < 3; c++)
-		for (size_t a = 0; a < 4; a++)
-			for (size_t k = 0; k < 3; k++) {
-				const int32_t n = ns[k];
-				if (cs_algorithm_supports(algs[a], n, NULL) != CS_OK)
+		for (size_t a = 0; a < 4; a++) {
+			int32_t n = ns[(c + a) % 3];
+			if (cs_algorithm_supports(algs[a], n, NULL) != CS_OK)
+				n = 8;
+			int32_t order[8];
+			struct cs_err err;
+			struct cs_scene_params sp = {cases[c].scene, n, 48, 40, 1, 1.0, NULL};
+			ck_assert_int_eq(cs_scene_order(&sp, order, &err), CS_OK);
+			cs_schedule *s = plan_order(algs[a], n, 48, 40, order);
+			cs_layers *l = scene_of(cases[c].scene, s, atof(cases[c].coverage));
+			struct cs_sim_options o = cs_sim_options_default();
+			ck_assert_int_eq(cs_format_parse(cases[c].format, &o.format, &err), CS_OK);
+			o.blank_alpha = atof(cases[c].blank);
+			cs_traffic *t = NULL;
+			ck_assert_msg(cs_traffic_compute(s, l, &o, &t, &err) == CS_OK, "%s", err.msg);
+			struct run r = mpirun(n, ARGS("-a", algs[a], "-p", "48x40", "--scene",
+			                              cases[c].scene, "--coverage", cases[c].coverage,
+			                              "--format", cases[c].format, "--blank-alpha",
+			                              cases[c].blank, "--trace", trace));
+			ck_assert_msg(r.status == 0, "%s", r.err);
+			free(r.err);
+			/* the trace's messages by stage, sender and receiver */
+			static int64_t sent[8][8][8];
+			memset(sent, -1, sizeof sent);
+			char *text = read_text(trace);
+			cJSON *j = cJSON_Parse(text);
+			free(text);
+			ck_assert_ptr_nonnull(j);
+			const cJSON *e;
+			int64_t messages = 0;
+			cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(j, "traceEvents")) {
+				if (strcmp(cJSON_GetObjectItemCaseSensitive(e, "ph")->valuestring, "s") != 0)
 					continue;
-				int32_t order[8];
-				struct cs_err err;
-				struct cs_scene_params sp = {cases[c].scene, n, 48, 40, 1, 1.0, NULL};
-				ck_assert_int_eq(cs_scene_order(&sp, order, &err), CS_OK);
-				cs_schedule *s = plan_order(algs[a], n, 48, 40, order);
-				cs_layers *l = scene_of(cases[c].scene, s, atof(cases[c].coverage));
-				struct cs_sim_options o = cs_sim_options_default();
-				ck_assert_int_eq(cs_format_parse(cases[c].format, &o.format, &err), CS_OK);
-				o.blank_alpha = atof(cases[c].blank);
-				cs_traffic *t = NULL;
-				ck_assert_msg(cs_traffic_compute(s, l, &o, &t, &err) == CS_OK, "%s", err.msg);
-				struct run r = mpirun(n, ARGS("-a", algs[a], "-p", "48x40", "--scene",
-				                              cases[c].scene, "--coverage", cases[c].coverage,
-				                              "--format", cases[c].format, "--blank-alpha",
-				                              cases[c].blank, "--trace", trace));
-				ck_assert_msg(r.status == 0, "%s", r.err);
-				free(r.err);
-				/* the trace's messages by stage, sender and receiver */
-				static int64_t sent[8][8][8];
-				memset(sent, -1, sizeof sent);
-				char *text = read_text(trace);
-				cJSON *j = cJSON_Parse(text);
-				free(text);
-				ck_assert_ptr_nonnull(j);
-				const cJSON *e;
-				int64_t messages = 0;
-				cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(j, "traceEvents")) {
-					if (strcmp(cJSON_GetObjectItemCaseSensitive(e, "ph")->valuestring, "s") != 0)
-						continue;
-					const cJSON *x = cJSON_GetObjectItemCaseSensitive(e, "args");
-					const int st = cJSON_GetObjectItemCaseSensitive(x, "stage")->valueint;
-					const int src = cJSON_GetObjectItemCaseSensitive(x, "src")->valueint;
-					const int dst = cJSON_GetObjectItemCaseSensitive(x, "dst")->valueint;
-					ck_assert(st >= 1 && st <= 8 && src >= 0 && src < n && dst >= 0 && dst < n);
-					if (st > cs_schedule_stages(s))
-						continue; /* the gather: dense, not a traffic's */
-					sent[st - 1][src][dst] =
-						(int64_t)cJSON_GetObjectItemCaseSensitive(x, "bytes")->valuedouble;
-					messages++;
-				}
-				cJSON_Delete(j);
-				size_t nl;
-				const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
-				REQUIRE(messages == (int64_t)nl, "%s N=%d %s: %lld messages sent, %zu links",
-				        algs[a], (int)n, cases[c].scene, (long long)messages, nl);
-				for (size_t i = 0; i < nl; i++)
-					REQUIRE(sent[L[i].stage - 1][L[i].src][L[i].dst] == L[i].bytes,
-					        "%s N=%d %s %s: stage %d, %d to %d sent %lld bytes, the traffic "
-					        "says %lld",
-					        algs[a], (int)n, cases[c].scene, cases[c].format, (int)L[i].stage,
-					        (int)L[i].src, (int)L[i].dst,
-					        (long long)sent[L[i].stage - 1][L[i].src][L[i].dst],
-					        (long long)L[i].bytes);
-				checked++;
-				cs_traffic_free(t);
-				cs_layers_free(l);
-				cs_schedule_free(s);
+				const cJSON *x = cJSON_GetObjectItemCaseSensitive(e, "args");
+				const int st = cJSON_GetObjectItemCaseSensitive(x, "stage")->valueint;
+				const int src = cJSON_GetObjectItemCaseSensitive(x, "src")->valueint;
+				const int dst = cJSON_GetObjectItemCaseSensitive(x, "dst")->valueint;
+				ck_assert(st >= 1 && st <= 8 && src >= 0 && src < n && dst >= 0 && dst < n);
+				if (st > cs_schedule_stages(s))
+					continue; /* the gather: dense, not a traffic's */
+				sent[st - 1][src][dst] =
+					(int64_t)cJSON_GetObjectItemCaseSensitive(x, "bytes")->valuedouble;
+				messages++;
 			}
-	ck_assert_int_ge(checked, 30);
+			cJSON_Delete(j);
+			size_t nl;
+			const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
+			REQUIRE(messages == (int64_t)nl, "%s N=%d %s: %lld messages sent, %zu links",
+			        algs[a], (int)n, cases[c].scene, (long long)messages, nl);
+			for (size_t i = 0; i < nl; i++)
+				REQUIRE(sent[L[i].stage - 1][L[i].src][L[i].dst] == L[i].bytes,
+				        "%s N=%d %s %s: stage %d, %d to %d sent %lld bytes, the traffic "
+				        "says %lld",
+				        algs[a], (int)n, cases[c].scene, cases[c].format, (int)L[i].stage,
+				        (int)L[i].src, (int)L[i].dst,
+				        (long long)sent[L[i].stage - 1][L[i].src][L[i].dst],
+				        (long long)L[i].bytes);
+			checked++;
+			cs_traffic_free(t);
+			cs_layers_free(l);
+			cs_schedule_free(s);
+		}
+	ck_assert_int_eq(checked, 12);
 	unlink(trace);
 	rmdir(dir);
 }

@@ -141,8 +141,10 @@ START_TEST(windows_do_not_change_it)
 {
 	static const char *algs[] = {"2-3-swap", "radix-k", "direct-send", "binary-swap", "tree"};
 	static const char *scenes[] = {"bricks", "thin", "mixed"};
+	/* sampled runs (valgrind, the sanitizers): N = 8 alone */
+	const int32_t n0 = sweep_stride() > 1 ? 8 : 4, n1 = sweep_stride() > 1 ? 8 : 16;
 	for (size_t a = 0; a < sizeof algs / sizeof *algs; a++)
-		for (int32_t n = 4; n <= 16; n *= 2) {
+		for (int32_t n = n0; n <= n1; n *= 2) {
 			cs_schedule *s = plan_ok(algs[a], n, 96, 80);
 			for (size_t c = 0; c < 3; c++) {
 				cs_layers *l = scene(s, scenes[c], 0.4);
@@ -263,7 +265,9 @@ START_TEST(file_times_as_the_scene)
 {
 	static const char *algs[] = {"2-3-swap", "radix-k", "binary-swap", "234-swap"};
 	static const char *plats[] = {"xt4", "frontier"};
-	for (size_t a = 0; a < 4; a++)
+	/* sampled runs (valgrind, the sanitizers): two algorithms */
+	const size_t nalg = sweep_stride() > 1 ? 2 : 4;
+	for (size_t a = 0; a < nalg; a++)
 		for (int32_t n = 6; n <= 32; n += 13) {
 			if (cs_algorithm_supports(algs[a], n, NULL) != CS_OK)
 				continue;
