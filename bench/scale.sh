@@ -20,7 +20,10 @@
 #             scale-PLATFORM-SIZE.tsv, .png (time over the fastest against
 #             N, by gnuplot), -winners.tsv: per N the winner, the runner-up and
 #             the winner's binding term (PLATFORMS, SIDES and RANKS, lists
-#             separated by spaces, spaces and commas, choose fewer).
+#             separated by spaces, spaces and commas, choose fewer);
+#             SCENE=NAME (bricks, ...) times what each schedule sends for
+#             that scene instead (compare --scene NAME; issue 26):
+#             bench/results/scale-PLATFORM-SIZE-NAME.*
 # Each command runs once, pinned to one core (CORE, default 0), for at most
 # LIMIT seconds (default 600), its wall time and maximum RSS from GNU time.
 # Output: TSV lines on stdout, the commands with them.
@@ -145,7 +148,7 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 	fi
 	for pf in ${PLATFORMS:-frontier bgp}; do
 		for side in ${SIDES:-2048 4096}; do
-			base=bench/results/scale-$pf-$side
+			base=bench/results/scale-$pf-$side${SCENE:+-$SCENE}
 			echo "## ranking on $pf at ${side}^2: $base.tsv, $base.png"
 			# one compare a rank count, so that a count stopped at LIMIT
 			# leaves the others' rows (it is listed as stopped)
@@ -153,7 +156,7 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 			for n in ${list//,/ }; do
 				part=$(mktemp)
 				line=$(run "compare $pf $side N=$n" "$cs" compare -n "$n" -p "${side}x$side" \
-					--platform "$pf" --format tsv -o "$part")
+					--platform "$pf" ${SCENE:+--scene "$SCENE"} --format tsv -o "$part")
 				echo "$line"
 				if [ -s "$part" ]; then
 					if [ -s "$base.tsv" ]; then tail -n +2 "$part" >>"$base.tsv"; else cat "$part" >"$base.tsv"; fi
@@ -170,7 +173,7 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 			gnuplot <<-GP
 				set terminal pngcairo size 1000,600
 				set output '$base.png'
-				set title "$pf, ${side}^2, dense: each algorithm's modeled time over the fastest at each N"
+				set title "$pf, ${side}^2, ${SCENE:-dense}: each algorithm's modeled time over the fastest at each N"
 				set logscale x 2
 				set xlabel 'N (ranks)'
 				set ylabel 'time / fastest'

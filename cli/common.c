@@ -530,7 +530,9 @@ int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
 		struct cs_sim_options so;
 		if (pa->scene && ((rc = scene_sim_options(pa->scene, &so)) ||
 		                  (rc = scene_layers_for(pa->scene, p->ranks, p->width, p->height,
-		                                         p->order, &layers)))) {
+		                                         p->order, &layers)) ||
+		                  (rc = scene_keep(layers)))) {
+			cs_layers_free(layers);
 			cs_platform_free(pf);
 			free(w);
 			return rc;

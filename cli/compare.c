@@ -409,7 +409,7 @@ static int compare(const char *ranks, const char *pixels, const char *algs, cons
 		cs_layers *layers = NULL;
 		struct cs_time_options tn = *to;
 		if (sc && !(rc = scene_order(sc, ns[i], w, h, &order)) &&
-		    !(rc = scene_layers_for(sc, ns[i], w, h, order, &layers))) {
+		    !(rc = scene_layers_for(sc, ns[i], w, h, order, &layers)) && !(rc = scene_keep(layers))) {
 			tn.layers = layers;
 			tn.sim = &so;
 		}

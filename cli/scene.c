@@ -104,6 +104,15 @@ int scene_layers_for(const struct scene_args *a, int32_t n, int64_t w, int64_t h
 	return st == CS_OK ? 0 : fail_err(&err);
 }
 
+/* 1 GiB: at 2048^2 the bricks of N = 16384 ranks fit whole (50 million
+ * active pixels, 0.8 GiB), and ray casting them is 93% of a compare at
+ * N = 64 that renders each brick once a row and twice a timed row. */
+int scene_keep(cs_layers *l)
+{
+	struct cs_err err;
+	return cs_layers_keep(l, SCENE_KEEP_BYTES, &err) == CS_OK ? 0 : fail_err(&err);
+}
+
 int scene_order(const struct scene_args *a, int32_t n, int64_t w, int64_t h, int32_t **order_out)
 {
 	*order_out = NULL;

@@ -50,10 +50,24 @@ const char *cs_scene_summary(size_t i) { return i < NSCENES ? scenes[i].summary 
 
 /* ---- creation ---------------------------------------------------------- */
 
+static void kept_free(cs_layers *l)
+{
+	if (l->kept)
+		for (int32_t r = 0; r < l->n; r++) {
+			free(l->kept[r].run);
+			free(l->kept[r].at);
+			free(l->kept[r].px);
+		}
+	free(l->kept);
+	l->kept = NULL;
+	l->kept_bytes = 0;
+}
+
 void cs_layers_free(cs_layers *l)
 {
 	if (!l)
 		return;
+	kept_free(l);
 	free(l->rect);
 	cs__bricks_free(&l->bricks);
 	free(l->dir_path);
@@ -339,6 +353,122 @@ int32_t cs_layers_ranks(const cs_layers *l) { return l->n; }
 int64_t cs_layers_width(const cs_layers *l) { return l->w; }
 int64_t cs_layers_height(const cs_layers *l) { return l->h; }
 
+/* ---- keeping the bricks' pixels ------------------------------------------ */
+
+enum cs_status cs_layers_keep(cs_layers *l, int64_t bytes, struct cs_err *err)
+{
+	if (bytes < 0)
+		return cs__fail(err, CS_EINVAL, "keep %lld bytes of rendered pixels: negative",
+		                (long long)bytes);
+	if (bytes == 0 || l->kind != SC_BRICKS) {
+		kept_free(l);
+		l->keep_budget = 0;
+		return CS_OK;
+	}
+	if (!l->kept && !(l->kept = calloc((size_t)l->n, sizeof *l->kept)))
+		return cs__fail(err, CS_ENOMEM, "out of memory");
+	l->keep_budget = bytes;
+	return CS_OK;
+}
+
+int64_t cs_layers_kept(const cs_layers *l) { return l->kept_bytes; }
+
+enum { KEPT_RUN_BYTES = 3 * sizeof(int64_t), KEPT_PIXEL_BYTES = 16 };
+
+/* Row y's pixels where rank r's rays may meet its brick, within its
+ * footprint (read_sparse's span). */
+static void kept_span(const cs_layers *l, int32_t r, int64_t y, int64_t *xa, int64_t *xb)
+{
+	const struct cs__rect *rc = &l->rect[r];
+	cs__bricks_row_span(&l->bricks, &l->bricks.brick[r], y, xa, xb);
+	*xa = *xa > rc->x0 ? *xa : rc->x0;
+	*xb = *xb < rc->x1 ? *xb : rc->x1;
+}
+
+/* Render rank r whole into its kept image, if the most it can take (its
+ * rows' spans, every pixel active, a run each other pixel) fits the budget
+ * left; the spans are cheap to find, so a rank that does not fit costs
+ * nothing here and is rendered window by window, as unkept.  False on
+ * out of memory. */
+static bool keep_rank(cs_layers *l, int32_t r)
+{
+	struct cs__kept *k = &l->kept[r];
+	k->done = true; /* tried: kept, or rendered on every read */
+	const struct cs__rect *rc = &l->rect[r];
+	const struct cs__brick *b = &l->bricks.brick[r];
+	int64_t most = 0, most_runs = 0;
+	for (int64_t y = rc->y0; y < rc->y1; y++) {
+		int64_t xa, xb;
+		kept_span(l, r, y, &xa, &xb);
+		if (xb > xa) {
+			most += xb - xa;
+			most_runs += (xb - xa + 1) / 2;
+		}
+	}
+	if (most * KEPT_PIXEL_BYTES + most_runs * (int64_t)KEPT_RUN_BYTES > l->keep_budget - l->kept_bytes)
+		return true;
+	float *px = malloc((size_t)(most > 0 ? most : 1) * 16);
+	int64_t *run = malloc((size_t)(most_runs > 0 ? most_runs : 1) * 2 * sizeof *run);
+	int64_t *at = malloc((size_t)(most_runs > 0 ? most_runs : 1) * sizeof *at);
+	if (!px || !run || !at) {
+		free(px);
+		free(run);
+		free(at);
+		return false;
+	}
+	int64_t npx = 0, nruns = 0;
+	for (int64_t y = rc->y0; y < rc->y1; y++) {
+		int64_t xa, xb;
+		kept_span(l, r, y, &xa, &xb);
+		for (int64_t x = xa; x < xb; x++) {
+			if (!cs__bricks_cast(&l->bricks, b, x, y, px + 4 * npx))
+				continue;
+			const int64_t p = y * l->w + x;
+			if (nruns && run[2 * nruns - 1] == p) {
+				run[2 * nruns - 1] = p + 1;
+			} else {
+				run[2 * nruns] = p;
+				run[2 * nruns + 1] = p + 1;
+				at[nruns++] = npx;
+			}
+			npx++;
+		}
+	}
+	k->nruns = nruns;
+	k->run = run;
+	k->at = at;
+	k->px = px;
+	l->kept_bytes += npx * KEPT_PIXEL_BYTES + nruns * (int64_t)KEPT_RUN_BYTES;
+	return true;
+}
+
+/* read_sparse's pixels and runs from a kept image */
+static bool read_kept(const struct cs__kept *k, int64_t begin, int64_t end, float *rgba,
+                      struct cs_runs *runs)
+{
+	int64_t lo = 0, hi = k->nruns;
+	while (lo < hi) {
+		const int64_t mid = lo + (hi - lo) / 2;
+		if (k->run[2 * mid + 1] <= begin)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	int64_t last = lo;
+	while (last < k->nruns && k->run[2 * last] < end)
+		last++;
+	if (!cs__runs_reserve(runs, runs->n + (size_t)(last - lo)))
+		return false;
+	for (int64_t i = lo; i < last; i++) {
+		const int64_t a = k->run[2 * i] > begin ? k->run[2 * i] : begin;
+		const int64_t e = k->run[2 * i + 1] < end ? k->run[2 * i + 1] : end;
+		memcpy(rgba + 4 * (a - begin), k->px + 4 * (k->at[i] + (a - k->run[2 * i])),
+		       (size_t)(e - a) * 16);
+		cs__runs_append(runs, (uint32_t)(a - begin), (uint32_t)(e - begin));
+	}
+	return true;
+}
+
 /* ---- reading ----------------------------------------------------------- */
 
 static void hash_pixel(enum scene_id kind, uint64_t h, float px[4])
@@ -494,6 +624,14 @@ enum cs_status cs__layers_read_sparse(cs_layers *l, int32_t rank, int64_t begin,
 		return read_npy(l, rank, begin, end, rgba, runs, err);
 	if (l->kind == SC_MEMORY)
 		return read_memory(l, rank, begin, end, rgba, runs, err);
+	if (l->kept) {
+		if (!l->kept[rank].done && !keep_rank(l, rank))
+			return cs__fail(err, CS_ENOMEM, "out of memory");
+		if (l->kept[rank].px)
+			return read_kept(&l->kept[rank], begin, end, rgba, runs)
+			           ? CS_OK
+			           : cs__fail(err, CS_ENOMEM, "out of memory");
+	}
 	const struct cs__rect *rc = &l->rect[rank];
 	int64_t y0 = begin / l->w, y1 = (end - 1) / l->w;
 	if (y0 < rc->y0)

@@ -28,6 +28,21 @@ struct cs_layers {
 	FILE *scratch;
 	/* memory: the caller's images, one pointer per rank (cs_layers_memory) */
 	const float **mem;
+	/* bricks: ranks' rendered pixels kept as first read (cs_layers_keep),
+	 * NULL when not kept */
+	struct cs__kept *kept;
+	int64_t keep_budget, kept_bytes;
+};
+
+/* One rank's rendered image, kept: its active runs [b, e) as pixel
+ * indices of the whole image, in order, and their pixels one run after
+ * another (float32 RGBA). */
+struct cs__kept {
+	bool done;
+	int64_t nruns;
+	int64_t *run;  /* 2 x nruns: begin, end */
+	int64_t *at;   /* per run: where its pixels start in px, in pixels */
+	float *px;
 };
 
 /* Rank r's footprint: the rectangle [x0, x1) x [y0, y1) outside which all

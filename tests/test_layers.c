@@ -1,5 +1,5 @@
 /* Partial images (simulator/layers.c, npy.c, png.c): the scenes' contract
- * and determinism, .npy round trips and refusals, PNG output. */
+ * and determinism, .npy round trips and refusals, PNG output, kept bricks. */
 #include <float.h>
 #include <math.h>
 #include <sys/stat.h>
@@ -474,6 +474,98 @@ START_TEST(npy_float64_and_fortran_as_numpy_writes)
 }
 END_TEST
 
+
+/* Kept bricks (cs_layers_keep) read as rendered: every rank, ranges that
+ * cut its runs, the whole image; a simulation and a traffic the same to
+ * the bit; a budget too small keeps nothing, half of it some ranks and no
+ * more than it; the other scenes keep nothing. */
+static void same_reads(cs_layers *a, cs_layers *b, int32_t n, int64_t P)
+{
+	struct cs_err err;
+	float *va = malloc((size_t)P * 16), *vb = malloc((size_t)P * 16);
+	const int64_t cuts[][2] = {{0, P}, {0, 1}, {P / 3, P / 2}, {P / 2 + 7, P - 5}, {P - 1, P}, {5, 5}};
+	for (int32_t r = 0; r < n; r++)
+		for (size_t c = 0; c < sizeof cuts / sizeof *cuts; c++) {
+			const int64_t b0 = cuts[c][0], b1 = cuts[c][1];
+			ck_assert_int_eq(cs_layers_read(a, r, b0, b1, va, &err), CS_OK);
+			ck_assert_int_eq(cs_layers_read(b, r, b0, b1, vb, &err), CS_OK);
+			ck_assert_msg(memcmp(va, vb, (size_t)(b1 - b0) * 16) == 0, "rank %d [%lld, %lld)", (int)r,
+			              (long long)b0, (long long)b1);
+		}
+	free(va);
+	free(vb);
+}
+
+START_TEST(kept_bricks_read_as_rendered)
+{
+	const int32_t n = 12;
+	const int64_t w = 96, h = 80, P = w * h;
+	cs_schedule *s = plan_ok("radix-k", n, w, h);
+	struct cs_err err;
+	cs_layers *plain = make("bricks", n, w, h, 4, 1.0), *kept = make("bricks", n, w, h, 4, 1.0);
+	ck_assert_int_eq(cs_layers_keep(kept, -1, &err), CS_EINVAL);
+	ck_assert_int_eq(cs_layers_keep(kept, (int64_t)1 << 30, &err), CS_OK);
+	ck_assert_int_eq(cs_layers_kept(kept), 0);
+	same_reads(plain, kept, n, P);
+	const int64_t all = cs_layers_kept(kept);
+	ck_assert_int_gt(all, 0);
+	same_reads(plain, kept, n, P); /* now from what is kept */
+	ck_assert_int_eq(cs_layers_kept(kept), all);
+	/* a simulation and a traffic, windows cutting the runs */
+	struct cs_sim_options o = cs_sim_options_default();
+	o.window = 61;
+	cs_sim_result *ra, *rb;
+	ck_assert_int_eq(cs_simulate(s, plain, &o, &ra, &err), CS_OK);
+	ck_assert_int_eq(cs_simulate(s, kept, &o, &rb, &err), CS_OK);
+	ck_assert_mem_eq(cs_sim_image(ra), cs_sim_image(rb), (size_t)P * 16);
+	cs_sim_result_free(ra);
+	cs_sim_result_free(rb);
+	cs_traffic *ta, *tb;
+	ck_assert_int_eq(cs_traffic_compute(s, plain, &o, &ta, &err), CS_OK);
+	ck_assert_int_eq(cs_traffic_compute(s, kept, &o, &tb, &err), CS_OK);
+	size_t la, lb, ba, bb;
+	const struct cs_link_traffic *xa = cs_traffic_links(ta, &la), *xb = cs_traffic_links(tb, &lb);
+	const struct cs_blend_traffic *ya = cs_traffic_blends(ta, &ba), *yb = cs_traffic_blends(tb, &bb);
+	ck_assert(la == lb && ba == bb);
+	for (size_t i = 0; i < la; i++)
+		ck_assert(xa[i].stage == xb[i].stage && xa[i].src == xb[i].src && xa[i].dst == xb[i].dst &&
+		          xa[i].begin == xb[i].begin && xa[i].runs == xb[i].runs &&
+		          xa[i].pixels == xb[i].pixels && xa[i].bytes == xb[i].bytes);
+	for (size_t i = 0; i < ba; i++)
+		ck_assert(ya[i].rank == yb[i].rank && ya[i].begin == yb[i].begin &&
+		          ya[i].pixels == yb[i].pixels);
+	cs_traffic_free(ta);
+	cs_traffic_free(tb);
+	/* budgets: none fits one byte; half keeps some, within it */
+	const int64_t budgets[] = {1, all / 2};
+	for (size_t i = 0; i < 2; i++) {
+		cs_layers *part = make("bricks", n, w, h, 4, 1.0);
+		ck_assert_int_eq(cs_layers_keep(part, budgets[i], &err), CS_OK);
+		same_reads(plain, part, n, P);
+		same_reads(plain, part, n, P);
+		ck_assert_int_le(cs_layers_kept(part), budgets[i]);
+		if (i == 0)
+			ck_assert_int_eq(cs_layers_kept(part), 0);
+		else
+			ck_assert_int_gt(cs_layers_kept(part), 0);
+		cs_layers_free(part);
+	}
+	/* 0 frees what is kept, and reads go on as rendered */
+	ck_assert_int_eq(cs_layers_keep(kept, 0, &err), CS_OK);
+	ck_assert_int_eq(cs_layers_kept(kept), 0);
+	same_reads(plain, kept, n, P);
+	ck_assert_int_eq(cs_layers_kept(kept), 0);
+	cs_layers *thin = make("thin", n, w, h, 4, 0.5);
+	ck_assert_int_eq(cs_layers_keep(thin, (int64_t)1 << 30, &err), CS_OK);
+	same_reads(thin, thin, n, P);
+	ck_assert_int_eq(cs_layers_kept(thin), 0);
+	cs_layers_free(thin);
+	cs_layers_free(plain);
+	cs_layers_free(kept);
+	cs_schedule_free(s);
+}
+END_TEST
+
 /* The caller's images in memory simulate as the scene they were read from;
  * a bad pixel is named with its image. */
 START_TEST(memory_layers_as_the_scene)
@@ -543,6 +635,7 @@ int main(void)
 	tcase_add_test(tc, png_has_the_image_size);
 	tcase_add_test(tc, npy_float64_and_fortran_as_numpy_writes);
 	tcase_add_test(tc, memory_layers_as_the_scene);
+	tcase_add_test(tc, kept_bricks_read_as_rendered);
 	suite_add_tcase(s, tc);
 	return run_suite(s);
 }

@@ -102,6 +102,19 @@ CS_API enum cs_status cs_layers_memory(int32_t ranks, int64_t width, int64_t hei
                                        const float *const *images, bool clamp, cs_layers **out,
                                        struct cs_err *err);
 CS_API void cs_layers_free(cs_layers *layers);
+/* Keep up to `bytes` of the bricks scene's rendered pixels (a rank's
+ * active pixels at 16 bytes and its runs at 24, whole ranks, in the order
+ * they are first read), so that further passes over the same layers
+ * (timing or simulating several schedules on one scene: compare, sweep,
+ * -a auto) read them instead of casting the rays again.  The kept pixels
+ * are the ones rendering gives, so no result changes; a rank that does not
+ * fit the budget left is rendered on every read, as without keeping.
+ * The other scenes cost a hash a pixel and images in files or memory are
+ * the caller's: for them this keeps nothing.  bytes = 0 frees what is
+ * kept and stops keeping.  CS_EINVAL when bytes < 0. */
+CS_API enum cs_status cs_layers_keep(cs_layers *layers, int64_t bytes, struct cs_err *err);
+/* Bytes kept so far (0 unless cs_layers_keep). */
+CS_API int64_t cs_layers_kept(const cs_layers *layers);
 /* How many of cs_layers_npy's images were converted (float64 or Fortran
  * order); 0 for the built-in scenes. */
 CS_API int32_t cs_layers_npy_converted(const cs_layers *l);

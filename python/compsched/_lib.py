@@ -273,6 +273,8 @@ for _name, _res, _args in [
     ("cs_layers_memory", ctypes.c_int, [i32, i64, i64, P(P(ctypes.c_float)), ctypes.c_bool,
                                         P(vp), ERR]),
     ("cs_layers_free", None, [vp]),
+    ("cs_layers_keep", ctypes.c_int, [vp, i64, ERR]),
+    ("cs_layers_kept", i64, [vp]),
     ("cs_simulate", ctypes.c_int, [vp, vp, P(SimOptions), P(vp), ERR]),
     ("cs_sim_result_free", None, [vp]),
     ("cs_sim_image", P(ctypes.c_float), [vp]),
