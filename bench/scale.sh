@@ -197,7 +197,7 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 				for (i = 1; i <= k; i++) {
 					n = order[i]; tie = 0; ru = ""; rt = ""; u = ""
 					for (j = 1; j <= cnt[n]; j++) {
-						if (t[n, j] == "-") { if (lo[n, j] + 0 < bt[n] + 0) u = u " " alg[n, j] "(" lo[n, j] ")"; continue }
+						if (t[n, j] == "-") { if (lo[n, j] != "-" && lo[n, j] + 0 < bt[n] + 0) u = u " " alg[n, j] "(" lo[n, j] ")"; continue }
 						if (alg[n, j] == ba[n]) continue
 						if (t[n, j] + 0 == bt[n] + 0) { tie++; continue }
 						if (rt == "" || t[n, j] + 0 < rt + 0) { rt = t[n, j]; ru = alg[n, j] }

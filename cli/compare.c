@@ -60,6 +60,7 @@ struct row {
 	 * lower bound on its time, stands in */
 	bool unplanned, untimed;
 	bool pruned; /* untimed because its bound is above another row's time */
+	bool bounded; /* a bound found: not for a schedule too large to plan on images */
 	double bound;
 	char binding[sizeof ((struct cs_time_bound *)0)->binding]; /* the bound's term, in words */
 };
@@ -95,6 +96,9 @@ static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const int32
 	for (int32_t st = 0; st < t->stages; st++)
 		r->max_partners = x.max_partners[st] > r->max_partners ? x.max_partners[st] : r->max_partners;
 	if (pf) {
+		/* on images an unplanned schedule has no traffic, so no bound
+		 * (the dense one does not bound a sparse time: cs_sweep_row) */
+		r->bounded = x.planned || !to->layers;
 		r->bound = x.bound.makespan;
 		snprintf(r->binding, sizeof r->binding, "%s", x.bound.binding);
 	}
@@ -146,7 +150,7 @@ static void print_rows(FILE *f, const struct row *r, size_t nr, int64_t p, doubl
 			/* too large to plan (its size estimated) or to time: its bound */
 			char b[48] = "";
 			if (x->untimed)
-				snprintf(b, sizeof b, "%.6g", x->bound);
+				snprintf(b, sizeof b, x->bounded ? "%.6g" : "-", x->bound);
 			if (tsv && x->unplanned)
 				fprintf(f, "%d\t%s\t-\t-\t-\t-\t%zu\t-\t-%s%s\t0%s%s\n", (int)x->n, x->algorithm,
 				        x->messages, sim ? "\t-\t" : "", b, sim ? "\t" : "", x->binding);
@@ -155,6 +159,10 @@ static void print_rows(FILE *f, const struct row *r, size_t nr, int64_t p, doubl
 				        (int)x->n, x->algorithm, (int)x->stages, x->nsendrecv,
 				        (double)x->psendrecv / (double)p, (double)x->pblend / (double)p,
 				        x->messages, bytes, x->t_comp, b, x->binding);
+			else if (x->unplanned && sim && !x->bounded)
+				fprintf(f, "%6d  %-25s not planned: about %zu messages; no bound on the images "
+				           "(their traffic needs the schedule)\n",
+				        (int)x->n, x->algorithm, x->messages);
 			else if (x->unplanned)
 				fprintf(f, "%6d  %-25s not planned: about %zu messages%s%s%s\n", (int)x->n,
 				        x->algorithm, x->messages, sim ? "; lower bound " : "", b, sim ? " s" : "");

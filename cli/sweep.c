@@ -224,7 +224,10 @@ static int sweep(const char *algs, const char *ranks, const char *pixels, const 
 					for (int k = 0; k < 8; k++)
 						fprintf(o.f, "%c-", sep);
 					fprintf(o.f, "%c%" PRId64 "%c-%c-%c-", sep, row.messages, sep, sep, sep);
-					if (pf)
+					/* on images: no traffic, so no bound (cs_sweep_row) */
+					if (pf && sc)
+						fprintf(o.f, "%c-%c-", sep, sep);
+					else if (pf)
 						fprintf(o.f, "%c-%c%.6g", sep, sep, row.bound.makespan);
 					fputc('\n', o.f);
 				}

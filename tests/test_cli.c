@@ -511,6 +511,18 @@ START_TEST(traffic_file_and_time)
 	ck_assert_ptr_nonnull(strstr(big.out, "not timed: 16773120 messages"));
 	ck_assert_ptr_nonnull(strstr(big.out, "true of any images"));
 	done(&big);
+	/* too large to plan on a scene: no traffic, so no bound (not a 0) */
+	struct run up = run(ARGS("compare", "-a", "direct-send", "-n", "8192", "-p", "64x64",
+	                         "--platform", "frontier", "--scene", "bricks"),
+	                    NULL);
+	struct run us = run(ARGS("sweep", "-a", "direct-send", "-n", "8192", "-p", "64x64",
+	                         "--platform", "frontier", "--scene", "bricks"),
+	                    NULL);
+	ck_assert_msg(up.status == 0 && us.status == 0, "%s %s", up.err, us.err);
+	ck_assert_ptr_nonnull(strstr(up.out, "not planned: about 67100672 messages; no bound on the images"));
+	ck_assert_ptr_nonnull(strstr(us.out, "\t67100672\t-\t-\t-\t-\t-\n"));
+	done(&up);
+	done(&us);
 	/* -a auto on the scene writes a schedule; --explain shows the dense choice too */
 	struct run au = run(ARGS("plan", "-a", "auto", "-n", "12", "-p", "96x64", "--platform",
 	                         "frontier", "--scene", "bricks", "--explain", "-o", missing),
