@@ -23,7 +23,9 @@
 #             separated by spaces, spaces and commas, choose fewer);
 #             SCENE=NAME (bricks, ...) times what each schedule sends for
 #             that scene instead (compare --scene NAME; issue 26):
-#             bench/results/scale-PLATFORM-SIZE-NAME.*
+#             bench/results/scale-PLATFORM-SIZE-NAME.*; SUMMARY_ONLY=1
+#             redraws the plot and the winners from the rows there; ALGS
+#             (a list) compares those algorithms only
 # Each command runs once, pinned to one core (CORE, default 0), for at most
 # LIMIT seconds (default 600), its wall time and maximum RSS from GNU time.
 # Output: TSV lines on stdout, the commands with them.
@@ -151,12 +153,15 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 			base=bench/results/scale-$pf-$side${SCENE:+-$SCENE}
 			echo "## ranking on $pf at ${side}^2: $base.tsv, $base.png"
 			# one compare a rank count, so that a count stopped at LIMIT
-			# leaves the others' rows (it is listed as stopped)
-			rm -f "$base.tsv"
-			for n in ${list//,/ }; do
+			# leaves the others' rows (it is listed as stopped);
+			# SUMMARY_ONLY=1 redraws the plot and the winners from the
+			# rows already there (runs of several RANKS put together)
+			todo=${list//,/ }
+			if [ -n "${SUMMARY_ONLY:-}" ]; then todo=""; else rm -f "$base.tsv"; fi
+			for n in $todo; do
 				part=$(mktemp)
 				line=$(run "compare $pf $side N=$n" "$cs" compare -n "$n" -p "${side}x$side" \
-					--platform "$pf" ${SCENE:+--scene "$SCENE"} --format tsv -o "$part")
+					--platform "$pf" ${SCENE:+--scene "$SCENE"} ${ALGS:+-a "$ALGS"} --format tsv -o "$part")
 				echo "$line"
 				if [ -s "$part" ]; then
 					if [ -s "$base.tsv" ]; then tail -n +2 "$part" >>"$base.tsv"; else cat "$part" >"$base.tsv"; fi
