@@ -434,10 +434,15 @@ static bool keep_rank(cs_layers *l, int32_t r)
 			npx++;
 		}
 	}
+	/* down to what was found, so that the budget is the memory held (the
+	 * spans, with their slack, hold more pixels than the brick covers) */
+	float *px2 = realloc(px, (size_t)(npx > 0 ? npx : 1) * 16);
+	int64_t *run2 = realloc(run, (size_t)(nruns > 0 ? nruns : 1) * 2 * sizeof *run);
+	int64_t *at2 = realloc(at, (size_t)(nruns > 0 ? nruns : 1) * sizeof *at);
 	k->nruns = nruns;
-	k->run = run;
-	k->at = at;
-	k->px = px;
+	k->run = run2 ? run2 : run;
+	k->at = at2 ? at2 : at;
+	k->px = px2 ? px2 : px;
 	l->kept_bytes += npx * KEPT_PIXEL_BYTES + nruns * (int64_t)KEPT_RUN_BYTES;
 	return true;
 }

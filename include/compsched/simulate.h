@@ -105,8 +105,8 @@ CS_API void cs_layers_free(cs_layers *layers);
 /* Keep up to `bytes` of the bricks scene's rendered pixels (a rank's
  * active pixels at 16 bytes and its runs at 24, whole ranks, in the order
  * they are first read), so that further passes over the same layers
- * (timing or simulating several schedules on one scene: compare, sweep,
- * -a auto) read them instead of casting the rays again.  The kept pixels
+ * (timing or simulating several schedules on one scene: compare and
+ * -a auto do) read them instead of casting the rays again.  The kept pixels
  * are the ones rendering gives, so no result changes; a rank that does not
  * fit the budget left is rendered on every read, as without keeping.
  * The other scenes cost a hash a pixel and images in files or memory are
