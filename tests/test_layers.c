@@ -474,10 +474,9 @@ START_TEST(npy_float64_and_fortran_as_numpy_writes)
 }
 END_TEST
 
-
 /* Kept bricks (cs_layers_keep) read as rendered: every rank, ranges that
- * cut its runs, the whole image; a simulation and a traffic the same to
- * the bit; a budget too small keeps nothing, half of it some ranks and no
+ * cut its runs, the whole image; a simulation the same to the bit (the
+ * traffic: test_traffic.c); a budget too small keeps nothing, half of it some ranks and no
  * more than it; the other scenes keep nothing. */
 static void same_reads(cs_layers *a, cs_layers *b, int32_t n, int64_t P)
 {
@@ -511,7 +510,7 @@ START_TEST(kept_bricks_read_as_rendered)
 	ck_assert_int_gt(all, 0);
 	same_reads(plain, kept, n, P); /* now from what is kept */
 	ck_assert_int_eq(cs_layers_kept(kept), all);
-	/* a simulation and a traffic, windows cutting the runs */
+	/* a simulation, windows cutting the runs */
 	struct cs_sim_options o = cs_sim_options_default();
 	o.window = 61;
 	cs_sim_result *ra, *rb;
@@ -520,22 +519,6 @@ START_TEST(kept_bricks_read_as_rendered)
 	ck_assert_mem_eq(cs_sim_image(ra), cs_sim_image(rb), (size_t)P * 16);
 	cs_sim_result_free(ra);
 	cs_sim_result_free(rb);
-	cs_traffic *ta, *tb;
-	ck_assert_int_eq(cs_traffic_compute(s, plain, &o, &ta, &err), CS_OK);
-	ck_assert_int_eq(cs_traffic_compute(s, kept, &o, &tb, &err), CS_OK);
-	size_t la, lb, ba, bb;
-	const struct cs_link_traffic *xa = cs_traffic_links(ta, &la), *xb = cs_traffic_links(tb, &lb);
-	const struct cs_blend_traffic *ya = cs_traffic_blends(ta, &ba), *yb = cs_traffic_blends(tb, &bb);
-	ck_assert(la == lb && ba == bb);
-	for (size_t i = 0; i < la; i++)
-		ck_assert(xa[i].stage == xb[i].stage && xa[i].src == xb[i].src && xa[i].dst == xb[i].dst &&
-		          xa[i].begin == xb[i].begin && xa[i].runs == xb[i].runs &&
-		          xa[i].pixels == xb[i].pixels && xa[i].bytes == xb[i].bytes);
-	for (size_t i = 0; i < ba; i++)
-		ck_assert(ya[i].rank == yb[i].rank && ya[i].begin == yb[i].begin &&
-		          ya[i].pixels == yb[i].pixels);
-	cs_traffic_free(ta);
-	cs_traffic_free(tb);
 	/* budgets: none fits one byte; half keeps some, within it */
 	const int64_t budgets[] = {1, all / 2};
 	for (size_t i = 0; i < 2; i++) {

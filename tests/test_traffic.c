@@ -173,6 +173,32 @@ START_TEST(windows_do_not_change_it)
 }
 END_TEST
 
+/* Bricks kept once rendered (cs_layers_keep, as compare and auto read
+ * them) send what rendered bricks send, read from what is kept. */
+START_TEST(kept_bricks_send_the_same)
+{
+	struct cs_err err;
+	cs_schedule *s = plan_ok("radix-k", 12, 96, 80);
+	cs_layers *plain = scene(s, "bricks", 1.0), *kept = scene(s, "bricks", 1.0);
+	ck_assert_int_eq(cs_layers_keep(kept, (int64_t)1 << 30, &err), CS_OK);
+	struct cs_sim_options o = cs_sim_options_default();
+	o.window = 61;
+	cs_traffic *want = traffic(s, plain, &o), *first = traffic(s, kept, &o);
+	const int64_t held = cs_layers_kept(kept);
+	ck_assert_int_gt(held, 0);
+	cs_traffic *again = traffic(s, kept, &o);
+	ck_assert_int_eq(cs_layers_kept(kept), held);
+	same_traffic(want, first, "kept, first pass");
+	same_traffic(want, again, "kept, second pass");
+	cs_traffic_free(want);
+	cs_traffic_free(first);
+	cs_traffic_free(again);
+	cs_layers_free(plain);
+	cs_layers_free(kept);
+	cs_schedule_free(s);
+}
+END_TEST
+
 static cs_platform *preset(const char *name)
 {
 	struct cs_err err;
@@ -421,6 +447,7 @@ int main(void)
 	tcase_set_timeout(tc, 600);
 	tcase_add_test(tc, dense_is_the_schedules_bytes_plus_headers);
 	tcase_add_test(tc, windows_do_not_change_it);
+	tcase_add_test(tc, kept_bricks_send_the_same);
 	tcase_add_test(tc, blank_images_send_headers_and_blend_nothing);
 	tcase_add_test(tc, file_times_as_the_scene);
 	tcase_add_test(tc, another_schedules_file_is_refused);
