@@ -67,7 +67,9 @@ test('status', exe, env : test_env, timeout : 60, is_parallel : true)
 exe = executable('test_kernel', 'test_kernel.c', dependencies : [internal_dep, check_dep])
 test('kernel', exe, env : test_env, timeout : 600, is_parallel : true)
 
-exe = executable('test_network', 'test_network.c', dependencies : [internal_dep, check_dep])
+# SimGrid's route check calls the library's SimGrid plumbing, built only with it
+exe = executable('test_network', 'test_network.c', dependencies : [internal_dep, check_dep],
+  c_args : simgrid_dep.found() ? ['-DCS_TEST_SIMGRID'] : [])
 test('network', exe, env : test_env, timeout : 900, is_parallel : true)
 # The flow engine against SimGrid (it says it skips in a build without it).
 test('network-simgrid', exe, args : ['simgrid'], env : test_env, timeout : 1200,

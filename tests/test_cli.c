@@ -1250,7 +1250,7 @@ START_TEST(bad_input_table)
 			input = strdup("");
 		} else if (strstr(cells[2], "golden:")) {
 			const char *r2;
-			char *from = backticked(cells[2], &r2), *to = backticked(r2, &r2);
+			char *from = backticked(cells[2], &r2), *to = from ? backticked(r2, &r2) : NULL;
 			ck_assert(from && to);
 			char *at = strstr(gold, from);
 			ck_assert_msg(at != NULL, "'%s' is not in the golden schedule", from);

@@ -1280,6 +1280,7 @@ START_TEST(simgrid_agrees)
 }
 END_TEST
 
+#ifdef CS_TEST_SIMGRID
 /* The routes against SimGrid's own clusters: every ordered pair of nodes
  * of SimGrid's TORUS takes a route as long as network/topology.c's
  * dimension-order route and, where no ring is crossed half way round (a
@@ -1358,6 +1359,7 @@ START_TEST(simgrid_routes)
 	routes_agree("fat-tree 8 2", NULL);
 }
 END_TEST
+#endif
 
 /* A build without SimGrid names what it lacks (run only there). */
 START_TEST(simgrid_unavailable)
@@ -1390,7 +1392,9 @@ int main(int argc, char **argv)
 	TCase *tc = tcase_create("network");
 	tcase_set_timeout(tc, 600);
 	if (sg) {
+#ifdef CS_TEST_SIMGRID
 		tcase_add_test(tc, simgrid_routes);
+#endif
 		tcase_add_test(tc, simgrid_agrees);
 		suite_add_tcase(s, tc);
 		return run_suite(s);
