@@ -22,6 +22,10 @@ static const char *time_help =
 	PLATFORM_HELP
 	"  --lockstep          every rank starts stage i when all have finished i-1\n"
 	"                      (the per-stage table is then of that run)\n"
+	"  --single            time only the run the table is of (free running, or\n"
+	"                      --lockstep's); without it the other is timed too, for\n"
+	"                      the makespan line (on sparse images at thousands of\n"
+	"                      ranks lockstep can take ten times the free run)\n"
 	"  --gather            add the gather of the final pieces to rank 0\n"
 	"  --bpp N             bytes per pixel (16: RGBA float32)\n"
 	"  --report FILE       per stage and rank: start, send and receive end, blend\n"
@@ -132,12 +136,13 @@ static int write_report(const char *path, const cs_timing *t, int32_t n)
 int cmd_time(int argc, char **argv)
 {
 	enum { O_LOCKSTEP = 256, O_GATHER, O_BPP, O_REPORT, O_ORDER, O_FORCE, O_TRACE, O_GANTT,
-	       O_TRAFFIC };
+	       O_TRAFFIC, O_SINGLE };
 	static const struct option opts[] = {
 		PLATFORM_OPTIONS,
 		SCENE_OPTIONS,
 		{"traffic", required_argument, NULL, O_TRAFFIC},
 		{"lockstep", no_argument, NULL, O_LOCKSTEP},
+		{"single", no_argument, NULL, O_SINGLE},
 		{"gather", no_argument, NULL, O_GATHER},
 		{"bpp", required_argument, NULL, O_BPP},
 		{"report", required_argument, NULL, O_REPORT},
@@ -156,7 +161,7 @@ int cmd_time(int argc, char **argv)
 	struct cs_err err;
 	struct platform_args pa = {0};
 	struct cs_time_options to = {0};
-	bool force = false;
+	bool force = false, single = false;
 	int c, rc = 0;
 	optind = 1;
 	opterr = 0;
@@ -167,6 +172,7 @@ int cmd_time(int argc, char **argv)
 		case 'p': pixels = optarg; break;
 		case O_ORDER: order = optarg; break;
 		case O_LOCKSTEP: to.lockstep = true; break;
+		case O_SINGLE: single = true; break;
 		case O_GATHER: to.gather = true; break;
 		case O_REPORT: report = optarg; break;
 		case O_TRACE:
@@ -300,8 +306,8 @@ int cmd_time(int argc, char **argv)
 	lo.lockstep = true;
 	/* the messages' times of the run the trace shows */
 	(to.lockstep ? &lo : &fo)->messages = trace != NULL;
-	if (!rc && (cs_time_schedule(s, p, &fo, &free_run, &err) != CS_OK ||
-	            cs_time_schedule(s, p, &lo, &lock, &err) != CS_OK))
+	if (!rc && (((!single || !to.lockstep) && cs_time_schedule(s, p, &fo, &free_run, &err) != CS_OK) ||
+	            ((!single || to.lockstep) && cs_time_schedule(s, p, &lo, &lock, &err) != CS_OK)))
 		rc = fail_err(&err);
 	if (!rc && cs_cost_create(s, &cost, &err) != CS_OK)
 		rc = fail_err(&err);
@@ -376,27 +382,32 @@ int cmd_time(int argc, char **argv)
 		}
 		printf("times in ms; exchange, blend and slowest are the largest over ranks; util is the\n"
 		       "resource's bytes over its capacity times the stage's span\n");
-		printf("makespan: free running %.6f s, lockstep %.6f s\n", cs_timing_makespan(free_run),
-		       cs_timing_makespan(lock));
+		if (!single)
+			printf("makespan: free running %.6f s, lockstep %.6f s\n",
+			       cs_timing_makespan(free_run), cs_timing_makespan(lock));
+		else
+			printf("makespan: %s %.6f s (--single: the other run not timed)\n",
+			       to.lockstep ? "lockstep" : "free running", cs_timing_makespan(t));
 		struct cs_time_bound bf, bl;
 		if (cs_time_bound(s, p, &fo, &bf, &err) != CS_OK ||
 		    cs_time_bound(s, p, &lo, &bl, &err) != CS_OK) {
 			rc = fail_err(&err);
 			goto done;
 		}
-		print_bound("(free running)", &bf, cs_timing_makespan(free_run));
-		print_bound("(lockstep)", &bl, cs_timing_makespan(lock));
+		print_bound("(free running)", &bf, free_run ? cs_timing_makespan(free_run) : 0);
+		print_bound("(lockstep)", &bl, lock ? cs_timing_makespan(lock) : 0);
 		printf("equation 8 (slowest rank, no contention) %.6f s; equation 10 %.6f s\n",
 		       pr.t_comp_rank, pr.t_comp);
 		printf("with l_sendrecv %g s, B_sendrecv %g B/s (the NIC), B_blend %g B/s, %g bytes/pixel\n",
 		       net.latency, net.bandwidth, net.blend_rate, net.bytes_per_pixel);
+		const cs_timing *e = free_run ? free_run : lock;
+		const char *which = free_run ? "free run" : "lockstep run";
 		if (to.engine == CS_ENGINE_SIMGRID)
-			printf("engine: SimGrid (CM02, explicit routes), %" PRId64 " flows (free run)\n",
-			       cs_timing_flows(free_run));
+			printf("engine: SimGrid (CM02, explicit routes), %" PRId64 " flows (%s)\n",
+			       cs_timing_flows(e), which);
 		else
-			printf("engine: flow, %" PRId64 " flows, %" PRId64
-			       " rate recomputations (free run)\n",
-			       cs_timing_flows(free_run), cs_timing_recomputes(free_run));
+			printf("engine: flow, %" PRId64 " flows, %" PRId64 " rate recomputations (%s)\n",
+			       cs_timing_flows(e), cs_timing_recomputes(e), which);
 		if (fflush(stdout) != 0)
 			rc = write_failed(NULL);
 	}

@@ -547,6 +547,55 @@ START_TEST(traffic_file_and_time)
 }
 END_TEST
 
+/* --single times the table's run alone: everything above the makespan
+ * line as with both runs, the makespan that run's, the other not named. */
+START_TEST(time_single_run)
+{
+	struct run both = run(ARGS("time", "-a", "2-3-swap", "-n", "11", "-p", "128x96", "--platform",
+	                           "xt4"),
+	                      NULL);
+	ck_assert_msg(both.status == 0, "%s", both.err);
+	double fm, lm;
+	const char *m = strstr(both.out, "makespan: ");
+	ck_assert_ptr_nonnull(m);
+	ck_assert_int_eq(sscanf(m, "makespan: free running %lf s, lockstep %lf s", &fm, &lm), 2);
+	ck_assert(fm != lm); /* 2-3 swap at 11: the runs differ, so the test tells them apart */
+	for (int lockstep = 0; lockstep < 2; lockstep++) {
+		struct run full = lockstep ? run(ARGS("time", "-a", "2-3-swap", "-n", "11", "-p", "128x96",
+		                                      "--platform", "xt4", "--lockstep"),
+		                                 NULL)
+		                           : both;
+		struct run one = run(lockstep ? ARGS("time", "-a", "2-3-swap", "-n", "11", "-p", "128x96",
+		                                     "--platform", "xt4", "--lockstep", "--single")
+		                              : ARGS("time", "-a", "2-3-swap", "-n", "11", "-p", "128x96",
+		                                     "--platform", "xt4", "--single"),
+		                     NULL);
+		ck_assert_msg(full.status == 0 && one.status == 0, "%s%s", full.err, one.err);
+		const char *a = strstr(full.out, "makespan: "), *b = strstr(one.out, "makespan: ");
+		ck_assert_ptr_nonnull(b);
+		ck_assert_int_eq(a - full.out, b - one.out);
+		ck_assert(strncmp(full.out, one.out, (size_t)(a - full.out)) == 0);
+		char want[128];
+		snprintf(want, sizeof want, "makespan: %s %.6f s (--single: the other run not timed)\n",
+		         lockstep ? "lockstep" : "free running", lockstep ? lm : fm);
+		ck_assert_msg(strncmp(b, want, strlen(want)) == 0, "%s", b);
+		ck_assert_ptr_nonnull(strstr(b, lockstep ? "(lockstep run)" : "(free run)"));
+		/* both bounds printed, a ratio to the makespan only for the run timed */
+		for (int k = 0; k < 2; k++) {
+			const char *at = strstr(b, k ? "lower bound (lockstep): " : "lower bound (free running): ");
+			ck_assert_ptr_nonnull(at);
+			char *line = strndup(at, strcspn(at, "\n"));
+			ck_assert_msg((strstr(line, " of the makespan)") != NULL) == (k == lockstep), "%s", line);
+			free(line);
+		}
+		if (lockstep)
+			done(&full);
+		done(&one);
+	}
+	done(&both);
+}
+END_TEST
+
 START_TEST(time_and_platform)
 {
 	/* binary swap, N = 8, on equation 8's crossbar: the model's time is
@@ -1591,6 +1640,7 @@ int main(void)
 	tcase_add_test(tc, on_a_platform);
 	tcase_add_test(tc, compare_prunes);
 	tcase_add_test(tc, time_and_platform);
+	tcase_add_test(tc, time_single_run);
 	tcase_add_test(tc, memory_limits);
 	tcase_add_test(tc, every_command_has_help);
 	tcase_add_test(tc, time_trace_and_gantt);
