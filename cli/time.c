@@ -408,6 +408,10 @@ int cmd_time(int argc, char **argv)
 		else
 			printf("engine: flow, %" PRId64 " flows, %" PRId64 " rate recomputations (%s)\n",
 			       cs_timing_flows(e), cs_timing_recomputes(e), which);
+		if (cs_timing_unshared(e) > 0)
+			printf("%" PRId64 " messages of at most unshared_bytes bytes were no flow, each at "
+			       "its route's least equal share (an approximation: docs/network.md)\n",
+			       cs_timing_unshared(e));
 		if (fflush(stdout) != 0)
 			rc = write_failed(NULL);
 	}

@@ -204,6 +204,8 @@ static void add_message(struct acc *A, int32_t stage, int32_t src, int32_t dst, 
 	const size_t k = (size_t)(stage - 1) * (size_t)A->n;
 	const size_t ke = (size_t)(stage - 1) * (size_t)A->nend;
 	A->messages++;
+	if (cs__net_unshared(A->p, bytes))
+		bytes = 0; /* it shares nothing: its latency alone binds */
 	if (A->node[src] == A->node[dst]) {
 		A->lout[k + (size_t)src] += bytes;
 		A->lin[k + (size_t)dst] += bytes;
@@ -308,17 +310,19 @@ static void add_round(struct acc *A, int32_t stage, uint32_t k, const int32_t *o
 	int64_t set[8];
 	for (uint32_t j = 0; j < k; j++) {
 		const double px = (double)(parts[j].end - parts[j].begin);
+		/* the pixels that load the resources (add_message's unshared rule) */
+		const double lpx = cs__net_unshared(A->p, px * A->bpp) ? 0 : px;
 		const int32_t r = owner[j], x = A->node[r];
-		total += px;
+		total += lpx;
 		parts_sent += px > 0;
 		if (A->sc_node_n[x]++ == 0)
 			A->sc_nodes[nn++] = x;
-		A->sc_node_px[x] += px;
+		A->sc_node_px[x] += lpx;
 		const int ns = A->node_sets ? sets_of(A, (int64_t)x * K, set) : 0;
 		for (int i = 0; i < ns; i++) {
 			if (A->sc_set_n[set[i]]++ == 0)
 				A->sc_sets[nsets++] = set[i];
-			A->sc_set_px[set[i]] += px;
+			A->sc_set_px[set[i]] += lpx;
 		}
 		if (px > 0)
 			add_blend(A, stage, r, (double)(parts[j].end - parts[j].begin) * (double)k);
@@ -326,7 +330,8 @@ static void add_round(struct acc *A, int32_t stage, uint32_t k, const int32_t *o
 	A->messages += parts_sent * (int64_t)(k - 1);
 	for (uint32_t j = 0; j < k; j++) {
 		const int32_t r = owner[j], x = A->node[r];
-		const double own = (double)(parts[j].end - parts[j].begin) * A->bpp;
+		const double pb = (double)(parts[j].end - parts[j].begin) * A->bpp;
+		const double own = cs__net_unshared(A->p, pb) ? 0 : pb;
 		const double net_out = (total - A->sc_node_px[x]) * A->bpp;
 		const double loop_out = A->sc_node_px[x] * A->bpp - own;
 		const double net_in = (double)((int64_t)k - A->sc_node_n[x]) * own;

@@ -49,6 +49,10 @@ struct cs_platform {
 	double latency;                   /* per message, NIC and MPI software */
 	double send_overhead, recv_overhead; /* CPU seconds per message */
 	double eager_limit;               /* bytes; larger messages use rendezvous */
+	/* bytes: a message of at most this many (and more than 0) is no flow
+	 * (run.c: its route's least equal share, the others' rates untouched;
+	 * 0: every message shared) */
+	double unshared_bytes;
 	int32_t tx_inflight, rx_inflight; /* K per NIC; 0: unlimited */
 	enum cs_send_order order;         /* PLAIN or STAGGERED */
 	double blend_rate;                /* bytes of input pixels per second per core */
@@ -73,6 +77,14 @@ int64_t cs__net_endpoints(const cs_platform *p, int32_t nranks);
  * blocks (torus_block), a copy whose torus is the job's block (the
  * pointers shared with p: never freed through it). */
 cs_platform cs__net_job_platform(const cs_platform *p, int32_t nranks);
+
+/* A message the model does not share (unshared_bytes): no flow, its bytes
+ * at its route's least equal share, the flows around it keeping theirs;
+ * the lower bound leaves its bytes out of the resources' totals. */
+static inline bool cs__net_unshared(const cs_platform *p, double bytes)
+{
+	return p->unshared_bytes > 0 && bytes > 0 && bytes <= p->unshared_bytes;
+}
 
 /* The loopback bandwidth of a node that holds `ranks` ranks: a
  * loopback_by_ranks entry, linear in R between two, the last one beyond

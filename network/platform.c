@@ -40,6 +40,9 @@ static const struct field {
 	D(send_overhead, 0, false, 1, "CPU seconds to post a send"),
 	D(recv_overhead, 0, false, 1, "CPU seconds to complete a receive"),
 	D(eager_limit, 0, false, 1e18, "largest eager message in bytes (0: all rendezvous)"),
+	D(unshared_bytes, 0, false, 1e18,
+	  "messages of at most this many bytes are no flow: their route's least equal share, "
+	  "the others' rates untouched (0: all shared; an approximation, docs/network.md)"),
 	I(tx_inflight, 0, 1 << 20, "messages a NIC sends at once (0: unlimited)"),
 	I(rx_inflight, 0, 1 << 20, "messages a NIC receives at once (0: unlimited)"),
 	D(blend_rate, 0, true, 1e18, "bytes of input pixels a core blends per second"),

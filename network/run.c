@@ -26,7 +26,21 @@
  *    have landed and its blends are done.
  *
  * Sender and receiver CPU costs per message (send_overhead, recv_overhead)
- * are serial work on the rank's core, queued with its blends. */
+ * are serial work on the rank's core, queued with its blends.
+ *
+ * A message of at most unshared_bytes bytes (a platform's choice, 0 by
+ * default) is no flow: after its latency it lands its bytes at the least
+ * equal share of its route (each resource's capacity over its flows and
+ * it: max-min gives no flow less) and takes nothing from the flows it
+ * crosses.  On
+ * sparse images most messages are a header alone (8 bytes), and each one's
+ * start and end refilled the max-min rates of every flow coupled to it
+ * through a shared link: at N = 16384 on frontier (radix-k, the bricks)
+ * 152 million flow visits for 0.3 ns flows, 77 s, against 0.5 million and
+ * 1.4 s with unshared_bytes = 64 (BENCHMARKS.md, "Messages too small to
+ * share").  What it leaves out is what those bytes would have taken from
+ * the others (at most unshared_bytes over a capacity, per message) and the
+ * changes of its own share while it moves. */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -411,15 +425,24 @@ static void rts_arrived(struct sim *S, int64_t mi)
 	q->rts = mi;
 }
 
+static int message_resources(const struct sim *S, const struct msg *m, int64_t *res);
+
+/* Message mi's bytes have landed: from flow fid, or (fid < 0) unshared. */
 static void flow_done(struct sim *S, int64_t mi, int64_t fid)
 {
 	struct msg *m = &S->m[mi];
 	int nr;
-	const int64_t *res = S->eng.resources(S->eng.self, fid, &nr);
+	int64_t own[CS_NET_MAX_HOPS + 2];
+	const int64_t *res = own;
+	if (fid >= 0)
+		res = S->eng.resources(S->eng.self, fid, &nr);
+	else
+		nr = message_resources(S, m, own);
 	double *acc = S->res_bytes + (size_t)(m->stage - 1) * (size_t)S->nres;
 	for (int i = 0; i < nr; i++)
 		acc[res[i]] += m->bytes;
-	S->eng.release(S->eng.self, fid);
+	if (fid >= 0)
+		S->eng.release(S->eng.self, fid);
 	if (S->t->msgs)
 		S->t->msgs[mi].end = S->now;
 	if (!m->intra) {
@@ -492,11 +515,24 @@ static void start_flow(struct sim *S, int64_t mi)
 		routed_count(S, m, -1);
 	int64_t res[CS_NET_MAX_HOPS + 2];
 	const int nr = message_resources(S, m, res);
-	if (S->eng.add(S->eng.self, S->now, res, nr, m->bytes, INFINITY, mi) < 0)
-		S->oom = true;
+	if (cs__net_unshared(S->p, m->bytes)) {
+		/* its equal share where that is least: no flow gets less in the
+		 * max-min allocation it would have joined */
+		double c = INFINITY;
+		for (int i = 0; i < nr; i++) {
+			const double x = S->capacity[res[i]] /
+			                 (double)(S->eng.flows_on(S->eng.self, res[i]) + 1);
+			c = x < c ? x : c;
+		}
+		ev_push(S, S->now + m->bytes / c, E_UNSHARED, mi);
+		S->t->unshared++;
+	} else {
+		if (S->eng.add(S->eng.self, S->now, res, nr, m->bytes, INFINITY, mi) < 0)
+			S->oom = true;
+		S->t->flows++;
+	}
 	if (S->t->msgs)
 		S->t->msgs[mi].start = S->now;
-	S->t->flows++;
 }
 
 static void enter(struct sim *S, int32_t r)
@@ -616,6 +652,9 @@ void cs__run_loop(struct sim *S, const struct cs__engine *e)
 				break;
 			case E_CPU:
 				cpu_finished(S, (int32_t)ev.a);
+				break;
+			case E_UNSHARED:
+				flow_done(S, ev.a, -1);
 				break;
 			}
 		}
@@ -765,6 +804,11 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 		                "--engine simgrid: routing = ugal picks each message's route by the load "
 		                "when it starts, and SimGrid's routes are fixed per pair of hosts (time "
 		                "with routing = minimal or valiant, or with the flow engine)");
+	if (S.o.engine == CS_ENGINE_SIMGRID && p->unshared_bytes > 0)
+		return cs__fail(err, CS_EINVAL,
+		                "--engine simgrid: unshared_bytes is the flow engine's approximation "
+		                "(SimGrid shares every message; time with unshared_bytes = 0, or with "
+		                "the flow engine)");
 	if (!cs_engine_available(S.o.engine))
 		return cs__fail(err, CS_EDEPENDENCY,
 		                "--engine simgrid: this build has no SimGrid (configure with "
@@ -907,6 +951,7 @@ double cs_timing_makespan(const cs_timing *t) { return t->makespan; }
 int32_t cs_timing_stages(const cs_timing *t) { return t->nstages; }
 int64_t cs_timing_flows(const cs_timing *t) { return t->flows; }
 int64_t cs_timing_recomputes(const cs_timing *t) { return t->recomputes; }
+int64_t cs_timing_unshared(const cs_timing *t) { return t->unshared; }
 
 const struct cs_stage_time *cs_timing_stage(const cs_timing *t, int32_t stage)
 {

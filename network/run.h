@@ -7,7 +7,7 @@
 
 #include "net.h"
 
-enum { E_ENTER, E_POSTED, E_RTS, E_CTS, E_LAT, E_CPU };
+enum { E_ENTER, E_POSTED, E_RTS, E_CTS, E_LAT, E_CPU, E_UNSHARED };
 enum { J_POST, J_RECV, J_BLEND };
 
 struct event {
@@ -49,7 +49,7 @@ struct cs_timing {
 	double makespan;
 	struct cs_stage_time *stages;
 	struct cs_rank_time *ranks; /* nstages x nranks */
-	int64_t flows, recomputes;
+	int64_t flows, recomputes, unshared;
 	struct cs_message_time *msgs; /* nmsgs when asked for (cs_time_options.messages) */
 	int64_t nmsgs;
 	/* for resource names */

@@ -2,7 +2,8 @@
  * traffic is the schedule's bytes plus the stated headers, windows do not
  * change it, blank images send headers only and blend nothing, the file
  * reads back to the same timing to the bit, and a file for another
- * schedule is refused with its line.  (Against compsched-mpi's own byte
+ * schedule is refused with its line; messages under unshared_bytes go
+ * unshared.  (Against compsched-mpi's own byte
  * counters: tests/test_mpi.c, traffic_is_what_mpi_sends.) */
 #include <math.h>
 #include <unistd.h>
@@ -207,16 +208,23 @@ static cs_platform *preset(const char *name)
 	return p;
 }
 
+/* One blank w x h image that all n of img[] point at (the caller frees it). */
+static float *blank(int64_t w, int64_t h, const float **img, int n)
+{
+	float *zero = calloc((size_t)(w * h * 4), sizeof *zero);
+	ck_assert_ptr_nonnull(zero);
+	for (int i = 0; i < n; i++)
+		img[i] = zero;
+	return zero;
+}
+
 /* Blank images: every link its 8-byte count, every record free; timed,
  * each message is its header and latency, no rank blends. */
 START_TEST(blank_images_send_headers_and_blend_nothing)
 {
 	const int64_t w = 64, h = 48;
-	float *zero = calloc((size_t)(w * h * 4), sizeof *zero);
-	ck_assert_ptr_nonnull(zero);
 	const float *img[16];
-	for (int i = 0; i < 16; i++)
-		img[i] = zero;
+	float *zero = blank(w, h, img, 16);
 	cs_platform *p = preset("xt4");
 	static const char *algs[] = {"2-3-swap", "binary-swap", "radix-k", "direct-send"};
 	for (size_t a = 0; a < 4; a++) {
@@ -259,6 +267,108 @@ START_TEST(blank_images_send_headers_and_blend_nothing)
 	}
 	cs_platform_free(p);
 	free(zero);
+}
+END_TEST
+
+static void set_field(cs_platform *p, const char *key, const char *value)
+{
+	struct cs_err err;
+	REQUIRE(cs_platform_set(p, key, value, &err) == CS_OK, "%s=%s: %s", key, value, err.msg);
+}
+
+/* unshared_bytes: a message of at most that many bytes is no flow.  On
+ * blank images every message is its 8-byte header: each lands its bytes at
+ * its route's capacity after its latency (no flow anywhere: the whole
+ * capacity is its equal share) and starts no flow.  On the bricks the flows
+ * fall by exactly the messages at or under the limit, and the makespan
+ * stays within 1e-3 of the exact engine's for the log-depth schedules
+ * (BENCHMARKS.md measures it to N = 1024; what the approximation leaves
+ * out is those bytes' share of the links and how their own share changes
+ * while they move), and at or above the lower bound, free running and in
+ * lockstep, on frontier and bgp.  Direct send, whose receivers take N - 1
+ * messages at once, differs by up to 5% (BENCHMARKS.md), and xt4, whose
+ * one-slot NIC queues make the order of ends decide what follows, by up
+ * to 6%: their error is measured there, not bounded here. */
+START_TEST(small_messages_go_unshared)
+{
+	struct cs_err err;
+	/* blank images on an xt4 whose NICs (1e9 B/s) are its narrowest
+	 * resource and whose loopback is 4e9 */
+	{
+		const int64_t w = 64, h = 48;
+		const float *img[16];
+		float *zero = blank(w, h, img, 16);
+		cs_platform *p = preset("xt4");
+		set_field(p, "injection_bandwidth", "1e9");
+		set_field(p, "ejection_bandwidth", "1e9");
+		set_field(p, "loopback_bandwidth", "4e9");
+		set_field(p, "unshared_bytes", "8");
+		cs_schedule *s = plan_ok("radix-k", 16, w, h);
+		cs_layers *l = NULL;
+		ck_assert_int_eq(cs_layers_memory(16, w, h, img, false, &l, &err), CS_OK);
+		cs_traffic *t = traffic(s, l, NULL);
+		struct cs_time_options o = {.traffic = t, .messages = true};
+		cs_timing *tm = NULL;
+		ck_assert_msg(cs_time_schedule(s, p, &o, &tm, &err) == CS_OK, "%s", err.msg);
+		int64_t nm;
+		const struct cs_message_time *mt = cs_timing_messages(tm, &nm);
+		ck_assert_int_gt(nm, 0);
+		REQUIRE_I(cs_timing_unshared(tm), ==, nm);
+		REQUIRE_I(cs_timing_flows(tm), ==, 0);
+		for (int64_t i = 0; i < nm; i++) {
+			const double rate = mt[i].src / 2 == mt[i].dst / 2 ? 4e9 : 1e9;
+			const double want = 8 / rate, got = mt[i].end - mt[i].start;
+			REQUIRE(fabs(got - want) <= 1e-12 * mt[i].end, "message %lld (%d to %d): %.17g s, not %.17g",
+			        (long long)i, (int)mt[i].src, (int)mt[i].dst, got, want);
+		}
+		cs_timing_free(tm);
+		cs_traffic_free(t);
+		cs_layers_free(l);
+		cs_schedule_free(s);
+		cs_platform_free(p);
+		free(zero);
+	}
+	static const char *algs[] = {"2-3-swap", "radix-k", "binary-swap", "234-swap"};
+	static const char *plats[] = {"frontier", "bgp"};
+	const size_t nalg = sweep_stride() > 1 ? 2 : 4;
+	for (size_t a = 0; a < nalg; a++)
+		for (size_t q = 0; q < 2; q++) {
+			const int32_t n = 128;
+			cs_schedule *s = plan_ok(algs[a], n, 256, 256);
+			cs_layers *l = scene(s, "bricks", 1);
+			cs_traffic *t = traffic(s, l, NULL);
+			size_t nl;
+			const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
+			int64_t small = 0;
+			for (size_t i = 0; i < nl; i++)
+				small += L[i].bytes <= 64;
+			ck_assert_int_gt(small, 0);
+			cs_platform *exact = preset(plats[q]), *approx = preset(plats[q]);
+			set_field(approx, "unshared_bytes", "64");
+			for (int lock = 0; lock < 2; lock++) {
+				struct cs_time_options o = {.traffic = t, .lockstep = lock};
+				cs_timing *x = NULL, *y = NULL;
+				ck_assert_int_eq(cs_time_schedule(s, exact, &o, &x, &err), CS_OK);
+				ck_assert_int_eq(cs_time_schedule(s, approx, &o, &y, &err), CS_OK);
+				REQUIRE_I(cs_timing_unshared(x), ==, 0);
+				REQUIRE_I(cs_timing_unshared(y), ==, small);
+				REQUIRE_I(cs_timing_flows(x) - cs_timing_flows(y), ==, small);
+				const double ex = cs_timing_makespan(x), ap = cs_timing_makespan(y);
+				REQUIRE(fabs(ap - ex) <= 1e-3 * ex, "%s on %s%s: %.9g s unshared, %.9g s exact",
+				        algs[a], plats[q], lock ? " (lockstep)" : "", ap, ex);
+				struct cs_time_bound b;
+				ck_assert_int_eq(cs_time_bound(s, approx, &o, &b, &err), CS_OK);
+				REQUIRE(b.makespan <= ap * (1 + 1e-9), "%s on %s: bound %.9g s above %.9g s",
+				        algs[a], plats[q], b.makespan, ap);
+				cs_timing_free(x);
+				cs_timing_free(y);
+			}
+			cs_platform_free(exact);
+			cs_platform_free(approx);
+			cs_traffic_free(t);
+			cs_layers_free(l);
+			cs_schedule_free(s);
+		}
 }
 END_TEST
 
@@ -450,6 +560,7 @@ int main(void)
 	tcase_add_test(tc, kept_bricks_send_the_same);
 	tcase_add_test(tc, blank_images_send_headers_and_blend_nothing);
 	tcase_add_test(tc, file_times_as_the_scene);
+	tcase_add_test(tc, small_messages_go_unshared);
 	tcase_add_test(tc, another_schedules_file_is_refused);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);

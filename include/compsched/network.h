@@ -236,10 +236,12 @@ struct cs_trace {
  * CS_EINVAL names a message outside the ranks or stages; the caller's
  * arrays are only read. */
 CS_API enum cs_status cs_trace_write(const struct cs_trace *t, FILE *f, struct cs_err *err);
-/* Engine statistics: flows (messages and shared-core blends) and the times
- * the max-min allocation was recomputed. */
+/* Engine statistics: flows (messages and shared-core blends), the times
+ * the max-min allocation was recomputed, and the messages the platform's
+ * unshared_bytes kept out of the sharing (no flow; docs/network.md). */
 CS_API int64_t cs_timing_flows(const cs_timing *t);
 CS_API int64_t cs_timing_recomputes(const cs_timing *t);
+CS_API int64_t cs_timing_unshared(const cs_timing *t);
 /* A resource's name ("link (1,2,0)+x", "nic-out 17", ...) into buf. */
 CS_API void cs_timing_resource_name(const cs_timing *t, int64_t id, char *buf, size_t cap);
 
