@@ -25,7 +25,8 @@
 #             that scene instead (compare --scene NAME; issue 26):
 #             bench/results/scale-PLATFORM-SIZE-NAME.*; SUMMARY_ONLY=1
 #             redraws the plot and the winners from the rows there; ALGS
-#             (a list) compares those algorithms only
+#             (a list) compares those algorithms only; SET=KEY=VALUE
+#             passes --set KEY=VALUE to compare (files -KEY-VALUE)
 # Each command runs once, pinned to one core (CORE, default 0), for at most
 # LIMIT seconds (default 600), its wall time and maximum RSS from GNU time.
 # Output: TSV lines on stdout, the commands with them.
@@ -150,7 +151,7 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 	fi
 	for pf in ${PLATFORMS:-frontier bgp}; do
 		for side in ${SIDES:-2048 4096}; do
-			base=bench/results/scale-$pf-$side${SCENE:+-$SCENE}
+			base=bench/results/scale-$pf-$side${SCENE:+-$SCENE}${SET:+-${SET/=/-}}
 			echo "## ranking on $pf at ${side}^2: $base.tsv, $base.png"
 			# one compare a rank count, so that a count stopped at LIMIT
 			# leaves the others' rows (it is listed as stopped);
@@ -161,7 +162,8 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 			for n in $todo; do
 				part=$(mktemp)
 				line=$(run "compare $pf $side N=$n" "$cs" compare -n "$n" -p "${side}x$side" \
-					--platform "$pf" ${SCENE:+--scene "$SCENE"} ${ALGS:+-a "$ALGS"} --format tsv -o "$part")
+					--platform "$pf" ${SCENE:+--scene "$SCENE"} ${ALGS:+-a "$ALGS"} ${SET:+--set "$SET"} \
+				--format tsv -o "$part")
 				echo "$line"
 				if [ -s "$part" ]; then
 					if [ -s "$base.tsv" ]; then tail -n +2 "$part" >>"$base.tsv"; else cat "$part" >"$base.tsv"; fi
@@ -178,7 +180,7 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 			gnuplot <<-GP
 				set terminal pngcairo size 1000,600
 				set output '$base.png'
-				set title "$pf, ${side}^2, ${SCENE:-dense}: each algorithm's modeled time over the fastest at each N"
+				set title "$pf, ${side}^2, ${SCENE:-dense}${SET:+, $SET}: each algorithm's modeled time over the fastest at each N"
 				set logscale x 2
 				set xlabel 'N (ranks)'
 				set ylabel 'time / fastest'

@@ -53,8 +53,9 @@ for alg in $algs; do
 			read -r tu mu xu < <(run "$limit" "$tmp/t.tsv" -a "$alg" -n "$n" -p 2048x2048 --platform "$plat" --traffic "$tmp/t.tsv")
 			diff=$(awk -v a="$xe" -v b="$xu" 'BEGIN { if (a == "-" || b == "-") print "-"; else printf "%+.1e", (b - a) / a }')
 			read -r nm ns_ <<<"$counts"
-			printf '| %s | %s | %s | %s | %s | %s s, %s MiB, %s s | %s s, %s MiB, %s s | %s |\n' \
-				"$alg" "$plat" "$n" "$nm" "$ns_" "$te" "$me" "$xe" "$tu" "$mu" "$xu" "$diff"
+			cell() { if [ "$1" = stopped ]; then echo "stopped at $timeout s"; else echo "$1 s, $2 MiB, $3 s"; fi; }
+			printf '| %s | %s | %s | %s | %s | %s | %s | %s |\n' "$alg" "$plat" "$n" "$nm" "$ns_" \
+				"$(cell "$te" "$me" "$xe")" "$(cell "$tu" "$mu" "$xu")" "$diff"
 		done
 	done
 done
