@@ -96,9 +96,7 @@ static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const int32
 	for (int32_t st = 0; st < t->stages; st++)
 		r->max_partners = x.max_partners[st] > r->max_partners ? x.max_partners[st] : r->max_partners;
 	if (pf) {
-		/* on images an unplanned schedule has no traffic, so no bound
-		 * (the dense one does not bound a sparse time: cs_sweep_row) */
-		r->bounded = x.planned || !to->layers;
+		r->bounded = x.bounded;
 		r->bound = x.bound.makespan;
 		snprintf(r->binding, sizeof r->binding, "%s", x.bound.binding);
 	}

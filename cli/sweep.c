@@ -224,8 +224,7 @@ static int sweep(const char *algs, const char *ranks, const char *pixels, const 
 					for (int k = 0; k < 8; k++)
 						fprintf(o.f, "%c-", sep);
 					fprintf(o.f, "%c%" PRId64 "%c-%c-%c-", sep, row.messages, sep, sep, sep);
-					/* on images: no traffic, so no bound (cs_sweep_row) */
-					if (pf && sc)
+					if (pf && !row.bounded)
 						fprintf(o.f, "%c-%c-", sep, sep);
 					else if (pf)
 						fprintf(o.f, "%c-%c%.6g", sep, sep, row.bound.makespan);

@@ -185,6 +185,7 @@ static const struct {
 	STRUCT(cs_sweep_row),
 	FIELD(cs_sweep_row, planned),
 	FIELD(cs_sweep_row, timed),
+	FIELD(cs_sweep_row, bounded),
 	FIELD(cs_sweep_row, messages),
 	FIELD(cs_sweep_row, totals),
 	FIELD(cs_sweep_row, max_partners),

@@ -27,7 +27,8 @@ enum cs_status cs_sweep_row(const struct cs_plan_params *params, const struct cs
 	if (z.messages > CS_CHOOSE_MESSAGE_LIMIT) {
 		row->messages = z.messages;
 		/* a scene's traffic needs the schedule: no bound then */
-		return p && !o->layers ? cs_time_bound_plan(params, p, o, &row->bound, err) : CS_OK;
+		row->bounded = p && !o->layers;
+		return row->bounded ? cs_time_bound_plan(params, p, o, &row->bound, err) : CS_OK;
 	}
 	cs_schedule *s;
 	if ((st = cs_plan(params, &s, err)) != CS_OK)
@@ -54,6 +55,7 @@ enum cs_status cs_sweep_row(const struct cs_plan_params *params, const struct cs
 		goto out;
 	if (p && (st = cs_time_bound(s, p, o, &row->bound, err)) != CS_OK)
 		goto out;
+	row->bounded = p != NULL;
 	if (p && time && row->messages <= CS_CHOOSE_TIME_LIMIT) {
 		cs_timing *t;
 		if ((st = cs_time_schedule(s, p, o, &t, err)) != CS_OK)
@@ -71,6 +73,6 @@ out:
 	cs_traffic_free(own);
 	cs_schedule_free(s);
 	if (st != CS_OK)
-		row->planned = row->timed = false;
+		row->planned = row->timed = row->bounded = false;
 	return st;
 }

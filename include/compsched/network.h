@@ -279,13 +279,15 @@ CS_API enum cs_status cs_time_bound_plan(const struct cs_plan_params *params, co
  * estimates at more than CS_CHOOSE_MESSAGE_LIMIT messages is not made
  * (planned false; messages is the estimate).  With a platform (p not
  * NULL): the lower bound (from the schedule, or its records streamed when
- * it was not planned) and, when `time` is set and the schedule has at most
+ * it was not planned; bounded false when there is none: on images, o->
+ * layers, an unplanned schedule has no traffic to bound, and the dense
+ * bound would not bound a sparse time) and, when `time` is set and the schedule has at most
  * CS_CHOOSE_TIME_LIMIT messages, the engine's makespan under o (timed).
  * With cost not NULL a planned row's cost is handed back (the caller frees
  * it; NULL otherwise), for cs_sweep_stats_add(). */
 #define CS_SWEEP_MAX_STAGES 64
 struct cs_sweep_row {
-	bool planned, timed;
+	bool planned, timed, bounded;
 	int64_t messages;                /* the schedule's, or the planner's estimate */
 	struct cs_cost_totals totals;    /* planned rows */
 	int32_t max_partners[CS_SWEEP_MAX_STAGES]; /* stage i + 1's largest partner count */

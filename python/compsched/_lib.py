@@ -175,7 +175,7 @@ class TimeBound(ctypes.Structure):
 
 class SweepRow(ctypes.Structure):
     _c_name_ = "cs_sweep_row"
-    _fields_ = [("planned", ctypes.c_bool), ("timed", ctypes.c_bool),
+    _fields_ = [("planned", ctypes.c_bool), ("timed", ctypes.c_bool), ("bounded", ctypes.c_bool),
                 ("messages", ctypes.c_int64), ("totals", CostTotals),
                 ("max_partners", ctypes.c_int32 * CONSTANTS["CS_SWEEP_MAX_STAGES"]),
                 ("predicted", Prediction), ("t_sim", ctypes.c_double), ("bound", TimeBound)]
