@@ -104,14 +104,13 @@ int scene_layers_for(const struct scene_args *a, int32_t n, int64_t w, int64_t h
 	return st == CS_OK ? 0 : fail_err(&err);
 }
 
-/* 1 GiB: at 2048^2 the bricks of N = 1024, 16384 and 65536 ranks keep
- * 0.11, 0.23 and 0.34 GiB whole (cs_layers_kept after a traffic pass,
- * radix-k in the view order), and ray casting them is 93% of a compare at
- * N = 64 that renders each brick once a row and twice a timed row. */
+/* Ray casting the bricks was 93% of a compare at N = 64 that rendered
+ * each brick once a row and twice a timed row; CS_LAYERS_KEEP_DEFAULT
+ * (simulate.h) says what the budget holds. */
 int scene_keep(cs_layers *l)
 {
 	struct cs_err err;
-	return cs_layers_keep(l, SCENE_KEEP_BYTES, &err) == CS_OK ? 0 : fail_err(&err);
+	return cs_layers_keep(l, CS_LAYERS_KEEP_DEFAULT, &err) == CS_OK ? 0 : fail_err(&err);
 }
 
 int scene_order(const struct scene_args *a, int32_t n, int64_t w, int64_t h, int32_t **order_out)

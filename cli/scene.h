@@ -85,8 +85,7 @@ int scene_layers_for(const struct scene_args *a, int32_t n, int64_t w, int64_t h
 int scene_order(const struct scene_args *a, int32_t n, int64_t w, int64_t h, int32_t **order_out);
 /* Layers that several schedules will read (compare's rows at one N, -a
  * auto's candidates): the bricks kept once rendered, up to
- * SCENE_KEEP_BYTES (cs_layers_keep).  0, or 2. */
-#define SCENE_KEEP_BYTES ((int64_t)1 << 30)
+ * CS_LAYERS_KEEP_DEFAULT (cs_layers_keep).  0, or 2. */
 int scene_keep(cs_layers *l);
 /* "bricks scene, seed 1, rgba32f" or "images DIR, rgba8, blank-alpha 0.01". */
 void scene_describe(const struct scene_args *a, char *buf, size_t size);

@@ -193,6 +193,7 @@ static const struct {
 	FIELD(cs_sweep_row, t_sim),
 	FIELD(cs_sweep_row, bound),
 	CONST(CS_SWEEP_MAX_STAGES),
+	CONST(CS_LAYERS_KEEP_DEFAULT),
 	CONST(CS_OK),
 	CONST(CS_EINVAL),
 	CONST(CS_EUNSUPPORTED),

@@ -113,6 +113,11 @@ CS_API void cs_layers_free(cs_layers *layers);
  * the caller's: for them this keeps nothing.  bytes = 0 frees what is
  * kept and stops keeping.  CS_EINVAL when bytes < 0. */
 CS_API enum cs_status cs_layers_keep(cs_layers *layers, int64_t bytes, struct cs_err *err);
+/* The budget compare, -a auto and Python's choose() keep (1 GiB): the
+ * bricks at 2048^2 keep 0.11, 0.23 and 0.34 GiB whole at N = 1K, 16K and
+ * 64K (cs_layers_kept after a traffic pass of radix-k in the view order;
+ * BENCHMARKS.md, "Rendering a scene once for every schedule"). */
+#define CS_LAYERS_KEEP_DEFAULT ((int64_t)1 << 30)
 /* Bytes kept so far (0 unless cs_layers_keep). */
 CS_API int64_t cs_layers_kept(const cs_layers *layers);
 /* How many of cs_layers_npy's images were converted (float64 or Fortran

@@ -641,8 +641,9 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scen
         try:
             if sparse:
                 # every candidate reads the same bricks: rendered once (as
-                # the CLI's auto does, 1 GiB at most; results unchanged)
-                _check(lib.cs_layers_keep(layers, 1 << 30, ctypes.byref(err)), err)
+                # the CLI's auto does; results unchanged)
+                _check(lib.cs_layers_keep(layers, _C["CS_LAYERS_KEEP_DEFAULT"], ctypes.byref(err)),
+                       err)
             o = _lib.TimeOptions(0.0 if sparse else net.bytes_per_pixel, False, False,
                                  _C["CS_ORDER_PLATFORM"], code, False, None,
                                  layers.value if sparse else None,
