@@ -26,7 +26,8 @@ def fnum(x):
 
 def ms(t):
     return f"{1e3 * t:.2f} ms" if t >= 1e-3 else f"{1e6 * t:.1f} µs"
-scene = sys.argv[2].rsplit('-', 1)[-1].removesuffix('.tsv')
+# the scene's part of bench/scale.sh's name: scale-PLATFORM-SIDE-SCENE[-KEY-VALUE].tsv
+scene = sys.argv[2].rsplit('/', 1)[-1].removesuffix('.tsv').split('-', 3)[-1]
 print(f"| N | dense: fastest | its time | {scene}: fastest | its time | next, over the fastest | dense / sparse time | sparse winner binds at |")
 print("|---|---|---|---|---|---|---|---|")
 for n in sorted(sparse):

@@ -180,7 +180,7 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 			gnuplot <<-GP
 				set terminal pngcairo size 1000,600
 				set output '$base.png'
-				set title "$pf, ${side}^2, ${SCENE:-dense}${SET:+, $SET}: each algorithm's modeled time over the fastest at each N"
+				set title "$pf, ${side}x$side, ${SCENE:-dense}${SET:+, $SET}: modeled time over the fastest at each N" noenhanced
 				set logscale x 2
 				set xlabel 'N (ranks)'
 				set ylabel 'time / fastest'
