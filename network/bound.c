@@ -204,8 +204,11 @@ static void add_message(struct acc *A, int32_t stage, int32_t src, int32_t dst, 
 	const size_t k = (size_t)(stage - 1) * (size_t)A->n;
 	const size_t ke = (size_t)(stage - 1) * (size_t)A->nend;
 	A->messages++;
+	/* an unshared message loads no resource: its latency alone binds (its
+	 * protocol is still its size's) */
+	const bool rdv = bytes > A->p->eager_limit;
 	if (cs__net_unshared(A->p, bytes))
-		bytes = 0; /* it shares nothing: its latency alone binds */
+		bytes = 0;
 	if (A->node[src] == A->node[dst]) {
 		A->lout[k + (size_t)src] += bytes;
 		A->lin[k + (size_t)dst] += bytes;
@@ -219,7 +222,7 @@ static void add_message(struct acc *A, int32_t stage, int32_t src, int32_t dst, 
 	A->in[k + (size_t)dst] += bytes;
 	A->flags[k + (size_t)src] |= F_NET_OUT;
 	A->flags[k + (size_t)dst] |= F_NET_IN;
-	if (bytes > A->p->eager_limit) {
+	if (rdv) {
 		A->flags[k + (size_t)src] |= F_RDV_OUT;
 		A->flags[k + (size_t)dst] |= F_RDV_IN;
 	}

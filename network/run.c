@@ -32,13 +32,12 @@
  * default) is no flow: after its latency it lands its bytes at the least
  * equal share of its route (each resource's capacity over its flows and
  * it: max-min gives no flow less) and takes nothing from the flows it
- * crosses.  On
- * sparse images most messages are a header alone (8 bytes), and each one's
- * start and end refilled the max-min rates of every flow coupled to it
- * through a shared link: at N = 16384 on frontier (radix-k, the bricks)
- * 152 million flow visits for 0.3 ns flows, 77 s, against 0.5 million and
- * 1.4 s with unshared_bytes = 64 (BENCHMARKS.md, "Messages too small to
- * share").  What it leaves out is what those bytes would have taken from
+ * crosses.  On sparse images most messages are a header alone (8 bytes),
+ * and each one's start and end refilled the max-min rates of every flow
+ * coupled to it through a shared link: at N = 16384 on frontier (radix-k,
+ * the bricks) 152 million flow visits for 0.3 ns flows, 77 s, against 0.5
+ * million and 1.4 s with unshared_bytes = 64 (BENCHMARKS.md, "Messages
+ * too small to share").  What it leaves out is what those bytes would have taken from
  * the others (at most unshared_bytes over a capacity, per message) and the
  * changes of its own share while it moves. */
 #include <errno.h>
