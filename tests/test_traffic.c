@@ -286,9 +286,10 @@ static void set_field(cs_platform *p, const char *key, const char *value)
  * out is those bytes' share of the links and how their own share changes
  * while they move), and at or above the lower bound, free running and in
  * lockstep, on frontier and bgp.  Direct send, whose receivers take N - 1
- * messages at once, differs by up to 5% (BENCHMARKS.md), and xt4, whose
+ * messages at once, differs by 4.9% on bgp at this size, and xt4, whose
  * one-slot NIC queues make the order of ends decide what follows, by up
- * to 6%: their error is measured there, not bounded here. */
+ * to 6% (radix-k at N = 256, 1024^2): their error is measured
+ * (BENCHMARKS.md, "Messages too small to share"), not bounded here. */
 START_TEST(small_messages_go_unshared)
 {
 	struct cs_err err;
