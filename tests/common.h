@@ -200,6 +200,21 @@ static inline char *read_text(const char *path)
  * for a sample.  .ci/run sets it for the sanitizer run, where the full
  * sweeps of the normal run would take most of the CI budget to re-check
  * the same code paths; the last N of a sweep is always included. */
+/* A preset platform, and one of its fields set, failing the test on error. */
+static inline cs_platform *preset_ok(const char *name)
+{
+	cs_platform *p = NULL;
+	struct cs_err err;
+	ck_assert_msg(cs_platform_preset(name, &p, &err) == CS_OK, "%s: %s", name, err.msg);
+	return p;
+}
+
+static inline void set_ok(cs_platform *p, const char *key, const char *value)
+{
+	struct cs_err err;
+	ck_assert_msg(cs_platform_set(p, key, value, &err) == CS_OK, "%s=%s: %s", key, value, err.msg);
+}
+
 static inline int32_t sweep_stride(void)
 {
 	const char *v = getenv("CS_SWEEP_STRIDE");

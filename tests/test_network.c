@@ -263,24 +263,10 @@ START_TEST(local_updates_are_max_min)
 }
 END_TEST
 
-static cs_platform *preset(const char *name)
-{
-	struct cs_err err;
-	cs_platform *p;
-	ck_assert_msg(cs_platform_preset(name, &p, &err) == CS_OK, "%s: %s", name, err.msg);
-	return p;
-}
-
-static void set(cs_platform *p, const char *k, const char *v)
-{
-	struct cs_err err;
-	ck_assert_msg(cs_platform_set(p, k, v, &err) == CS_OK, "%s=%s: %s", k, v, err.msg);
-}
-
 START_TEST(routes)
 {
-	cs_platform *p = preset("xt4");
-	set(p, "topology", "torus 4x3x2");
+	cs_platform *p = preset_ok("xt4");
+	set_ok(p, "topology", "torus 4x3x2");
 	int64_t l[CS_NET_MAX_HOPS];
 	const int64_t M = 24;
 	/* (0,0,0) -> (2,1,1): x the + way on a tie (2 of 4), then y, then z */
@@ -298,7 +284,7 @@ START_TEST(routes)
 	ck_assert_int_eq(l[0], 1 * 6 + 1);
 	/* a 4-ary 2-tree (16 nodes): same leaf switch, no links; else up one
 	 * level through port (destination digit 0) and down */
-	set(p, "topology", "fat-tree 4 2");
+	set_ok(p, "topology", "fat-tree 4 2");
 	ck_assert_int_eq(cs__net_route(p, 16, 0, 3, l), 0);
 	ck_assert_int_eq(cs__net_route(p, 16, 1, 6, l), 2);
 	/* up: level 1 switch 0, port 6 % 4 = 2 -> id (0 * 4 + 0) * 4 + 2 */
@@ -307,7 +293,7 @@ START_TEST(routes)
 	 * down half (16 links up) */
 	ck_assert_int_eq(l[1], 16 + 1 * 4 + 2);
 	/* every pair of a 3-level tree: up and down the same number of levels */
-	set(p, "topology", "fat-tree 3 3");
+	set_ok(p, "topology", "fat-tree 3 3");
 	for (int64_t a = 0; a < 27; a++)
 		for (int64_t c = 0; c < 27; c++) {
 			if (a == c)
@@ -320,8 +306,8 @@ START_TEST(routes)
 		}
 	/* dragonfly 3 groups of 2 routers with 2 nodes: at most local, global,
 	 * local */
-	set(p, "topology", "dragonfly 3 2 2");
-	set(p, "global_bandwidth", "1e9");
+	set_ok(p, "topology", "dragonfly 3 2 2");
+	set_ok(p, "global_bandwidth", "1e9");
 	for (int64_t a = 0; a < 12; a++)
 		for (int64_t c = 0; c < 12; c++) {
 			if (a == c)
@@ -363,7 +349,7 @@ static cs_timing *timed(const cs_schedule *s, const cs_platform *p, bool lockste
 
 static void crossbar_equals_eq8(const char *alg, int32_t n, int64_t pixels)
 {
-	cs_platform *p = preset("crossbar");
+	cs_platform *p = preset_ok("crossbar");
 	cs_schedule *s = plan_ok(alg, n, pixels, 1);
 	cs_timing *lock = timed(s, p, true), *run = timed(s, p, false);
 	const struct cs_prediction pr = eq8(s, p);
@@ -415,7 +401,7 @@ END_TEST
  * can finish before equation 8 says: 2-3 swap does.) */
 START_TEST(crossbar_lower_bound)
 {
-	cs_platform *p = preset("crossbar");
+	cs_platform *p = preset_ok("crossbar");
 	const struct cs_net net = cs_platform_equation_net(p, 16);
 	for (size_t a = 0; a < cs_algorithm_count(); a++) {
 		const char *alg = cs_algorithm_name(a);
@@ -539,14 +525,14 @@ START_TEST(nic_shared_by_two_ranks)
 	cs_schedule *s = plan_ok("binary-swap", 4, 1 << 20, 1);
 	double exch[2];
 	for (int shared = 0; shared < 2; shared++) {
-		cs_platform *p = preset("crossbar");
-		set(p, "tx_inflight", "0");
-		set(p, "rx_inflight", "0");
-		set(p, "latency", "0");
+		cs_platform *p = preset_ok("crossbar");
+		set_ok(p, "tx_inflight", "0");
+		set_ok(p, "rx_inflight", "0");
+		set_ok(p, "latency", "0");
 		if (shared) {
-			set(p, "ranks_per_node", "2");
-			set(p, "cores_per_node", "2");
-			set(p, "mapping", "round-robin");
+			set_ok(p, "ranks_per_node", "2");
+			set_ok(p, "cores_per_node", "2");
+			set_ok(p, "mapping", "round-robin");
 		}
 		cs_timing *t = timed(s, p, true);
 		exch[shared] = cs_timing_stage(t, 1)->exchange;
@@ -579,19 +565,19 @@ START_TEST(nics_per_node)
 	};
 	for (size_t c = 0; c < sizeof cases / sizeof *cases; c++) {
 		cs_schedule *s = plan_ok("binary-swap", cases[c].n, 1 << 20, 1);
-		cs_platform *p = preset("crossbar");
-		set(p, "tx_inflight", "0");
-		set(p, "rx_inflight", "0");
-		set(p, "latency", "0");
+		cs_platform *p = preset_ok("crossbar");
+		set_ok(p, "tx_inflight", "0");
+		set_ok(p, "rx_inflight", "0");
+		set_ok(p, "latency", "0");
 		char v[16];
 		snprintf(v, sizeof v, "%d", (int)cases[c].rpn);
-		set(p, "ranks_per_node", v);
-		set(p, "cores_per_node", v);
+		set_ok(p, "ranks_per_node", v);
+		set_ok(p, "cores_per_node", v);
 		snprintf(v, sizeof v, "%d", (int)cases[c].nics);
-		set(p, "nics_per_node", v);
+		set_ok(p, "nics_per_node", v);
 		if (cases[c].binding)
-			set(p, "nic_binding", cases[c].binding);
-		set(p, "mapping", "round-robin");
+			set_ok(p, "nic_binding", cases[c].binding);
+		set_ok(p, "mapping", "round-robin");
 		cs_timing *t = timed(s, p, true);
 		/* stage 1 moves half of each rank's image to its partner */
 		const double lone = (double)(1 << 19) * 16 / 1.6e9;
@@ -610,7 +596,7 @@ START_TEST(nics_per_node)
 	}
 	/* bad NIC fields are refused, the platform unchanged */
 	struct cs_err err;
-	cs_platform *p = preset("xt4"); /* 2 ranks a node */
+	cs_platform *p = preset_ok("xt4"); /* 2 ranks a node */
 	static const struct {
 		const char *key, *value, *want;
 	} bad[] = {
@@ -623,8 +609,8 @@ START_TEST(nics_per_node)
 		{"nic_binding", "", "nic_binding: empty"},
 		{"ranks_per_node", "1", "nics_per_node: 2 NICs for 1 ranks per node"},
 	};
-	set(p, "nics_per_node", "2");
-	set(p, "nic_binding", "1 0");
+	set_ok(p, "nics_per_node", "2");
+	set_ok(p, "nic_binding", "1 0");
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
 		ck_assert_int_eq(cs_platform_set(p, bad[i].key, bad[i].value, &err), CS_EINVAL);
 		ck_assert_msg(strstr(err.msg, bad[i].want), "%s: %s", bad[i].want, err.msg);
@@ -655,9 +641,9 @@ END_TEST
  * minimal route when it is not. */
 START_TEST(dragonfly_routing)
 {
-	cs_platform *p = preset("dragonfly");
-	set(p, "topology", "dragonfly 5 2 4"); /* 5 groups of 2 routers of 4 NICs */
-	set(p, "ranks_per_node", "1");
+	cs_platform *p = preset_ok("dragonfly");
+	set_ok(p, "topology", "dragonfly 5 2 4"); /* 5 groups of 2 routers of 4 NICs */
+	set_ok(p, "ranks_per_node", "1");
 	int64_t l[CS_NET_MAX_HOPS], g[CS_NET_MAX_HOPS];
 	const int64_t E = 5 * 2 * 4;
 	for (int64_t a = 0; a < E; a++)
@@ -677,14 +663,14 @@ START_TEST(dragonfly_routing)
 	 * swap's last stage at N = 16, ranks 8 apart): minimal, the 8 flows
 	 * share the one global link 0 -> 1; UGAL spreads them over the other
 	 * groups, each route taking two global links; Valiant too */
-	set(p, "global_bandwidth", "1e9");
-	set(p, "latency", "0");
-	set(p, "link_latency", "0");
+	set_ok(p, "global_bandwidth", "1e9");
+	set_ok(p, "latency", "0");
+	set_ok(p, "link_latency", "0");
 	cs_schedule *s = plan_ok("binary-swap", 16, 1 << 20, 1);
 	double t[3];
 	static const char *const routing[] = {"minimal", "valiant", "ugal"};
 	for (int k = 0; k < 3; k++) {
-		set(p, "routing", routing[k]);
+		set_ok(p, "routing", routing[k]);
 		cs_timing *x = timed(s, p, true);
 		t[k] = cs_timing_stage(x, 4)->exchange;
 		cs_timing_free(x);
@@ -696,10 +682,10 @@ START_TEST(dragonfly_routing)
 	/* one message alone: UGAL keeps the minimal route (what it costs) */
 	cs_schedule_free(s);
 	s = plan_ok("binary-swap", 2, 1 << 20, 1);
-	set(p, "topology", "dragonfly 5 1 1"); /* ranks 0 and 1 in groups 0 and 1 */
+	set_ok(p, "topology", "dragonfly 5 1 1"); /* ranks 0 and 1 in groups 0 and 1 */
 	double one[2];
 	for (int k = 0; k < 2; k++) {
-		set(p, "routing", k ? "ugal" : "minimal");
+		set_ok(p, "routing", k ? "ugal" : "minimal");
 		cs_timing *x = timed(s, p, true);
 		one[k] = cs_timing_makespan(x);
 		cs_timing_free(x);
@@ -717,7 +703,7 @@ START_TEST(dragonfly_routing)
 	}
 	cs_schedule_free(s);
 	cs_platform_free(p);
-	p = preset("xt4");
+	p = preset_ok("xt4");
 	ck_assert_int_eq(cs_platform_set(p, "routing", "ugal", &err), CS_EINVAL);
 	ck_assert_msg(strstr(err.msg, "routing: ugal is a dragonfly's"), "%s", err.msg);
 	ck_assert_int_eq(cs_platform_set(p, "routing", "random", &err), CS_EINVAL);
@@ -731,7 +717,7 @@ END_TEST
  * hold it, in the most cubic box, its own torus. */
 START_TEST(torus_blocks)
 {
-	cs_platform *p = preset("bgp"); /* 40x32x32 of 8x8x8 blocks, 4 ranks a node */
+	cs_platform *p = preset_ok("bgp"); /* 40x32x32 of 8x8x8 blocks, 4 ranks a node */
 	static const struct {
 		int32_t ranks, x, y, z;
 	} cases[] = {
@@ -776,7 +762,7 @@ START_TEST(bounds)
 	struct cs_err err;
 	double tightest = 0;
 	for (size_t pi = 0; pi < sizeof platforms / sizeof *platforms; pi++) {
-		cs_platform *p = preset(platforms[pi]);
+		cs_platform *p = preset_ok(platforms[pi]);
 		for (size_t ai = 0; ai < cs_algorithm_count(); ai++)
 			for (size_t ni = 0; ni < sizeof ns / sizeof *ns; ni++) {
 				/* sampled, the last N always (a stride past the table's
@@ -819,7 +805,7 @@ START_TEST(bounds)
 	 * direct send at N = 100 on Blue Gene/P's torus, one link carrying the
 	 * bytes of the ranks behind it at its rate (0.966 today) */
 	{
-		cs_platform *bg = preset("bgp");
+		cs_platform *bg = preset_ok("bgp");
 		cs_schedule *s = plan_ok("direct-send", 100, 256, 256);
 		cs_timing *t;
 		struct cs_time_bound b;
@@ -835,7 +821,7 @@ START_TEST(bounds)
 	REQUIRE(tightest <= 1 + 1e-9, "the tightest bound is %.3f of the engine's time", tightest);
 	/* streamed, direct send's N^2 messages come as one round: N = 65536
 	 * without its 4.3e9 messages' schedule, in a moment */
-	cs_platform *p = preset("frontier");
+	cs_platform *p = preset_ok("frontier");
 	struct cs_plan_params pp = {.algorithm = "direct-send", .ranks = 65536, .width = 2048,
 	                            .height = 2048};
 	struct cs_time_bound b;
@@ -864,7 +850,7 @@ START_TEST(one_round_bounds)
 	static const int32_t ns[] = {257, 1024};
 	struct cs_err err;
 	for (size_t pi = 0; pi < 2; pi++) {
-		cs_platform *p = preset(platforms[pi]);
+		cs_platform *p = preset_ok(platforms[pi]);
 		for (size_t ni = 0; ni < 2; ni += (size_t)sweep_stride())
 			for (int alg = 0; alg < 2; alg++) {
 				int32_t k[1] = {ns[ni]};
@@ -907,7 +893,7 @@ START_TEST(auto_pruning_keeps_the_choice)
 	const struct cs_net net = cs_net_default();
 	size_t pruned = 0;
 	for (size_t pi = 0; pi < sizeof platforms / sizeof *platforms; pi++) {
-		cs_platform *p = preset(platforms[pi]);
+		cs_platform *p = preset_ok(platforms[pi]);
 		for (size_t ni = 0; ni < sizeof ns / sizeof *ns; ni += (size_t)sweep_stride()) {
 			struct cs_plan_params pp = {.ranks = ns[ni], .width = 512, .height = 512};
 			cs_schedule *sa, *sb;
@@ -955,11 +941,11 @@ START_TEST(cores_shared_by_ranks)
 	cs_schedule *s = plan_ok("binary-swap", 4, 1 << 16, 1);
 	double t[2];
 	for (int k = 0; k < 2; k++) {
-		cs_platform *p = preset("crossbar");
-		set(p, "ranks_per_node", "4");
-		set(p, "cores_per_node", k ? "2" : "4");
-		set(p, "loopback_bandwidth", "1e18");
-		set(p, "loopback_latency", "0");
+		cs_platform *p = preset_ok("crossbar");
+		set_ok(p, "ranks_per_node", "4");
+		set_ok(p, "cores_per_node", k ? "2" : "4");
+		set_ok(p, "loopback_bandwidth", "1e18");
+		set_ok(p, "loopback_latency", "0");
 		cs_timing *x = timed(s, p, false);
 		t[k] = cs_timing_makespan(x);
 		cs_timing_free(x);
@@ -977,7 +963,7 @@ END_TEST
 
 START_TEST(deterministic)
 {
-	cs_platform *p = preset("xt4");
+	cs_platform *p = preset_ok("xt4");
 	cs_schedule *s = plan_ok("2-3-swap", 100, 1024, 1024);
 	cs_timing *a = timed(s, p, false), *b = timed(s, p, false);
 	ck_assert(cs_timing_makespan(a) == cs_timing_makespan(b));
@@ -997,9 +983,9 @@ START_TEST(plain_order_converges)
 	 * equation 8's time; the plain order makes every sender start on rank
 	 * 0, and with one message received at a time the senders queue. */
 	cs_schedule *s = plan_ok("direct-send", 16, 16000, 1);
-	cs_platform *p = preset("crossbar");
+	cs_platform *p = preset_ok("crossbar");
 	cs_timing *stag = timed(s, p, false);
-	set(p, "send_order", "plain");
+	set_ok(p, "send_order", "plain");
 	cs_timing *plain = timed(s, p, false);
 	REQUIRE_CLOSE(cs_timing_makespan(stag), eq8(s, p).t_comp_rank, 1e-9);
 	REQUIRE(cs_timing_makespan(plain) > 1.5 * cs_timing_makespan(stag), "plain %g, staggered %g",
@@ -1016,9 +1002,9 @@ START_TEST(rendezvous)
 	/* One message above the eager limit costs two more latencies (the
 	 * request and the answer) than below it */
 	cs_schedule *s = plan_ok("binary-swap", 2, 1000, 1);
-	cs_platform *p = preset("crossbar");
+	cs_platform *p = preset_ok("crossbar");
 	cs_timing *eager = timed(s, p, false);
-	set(p, "eager_limit", "100");
+	set_ok(p, "eager_limit", "100");
 	cs_timing *rndv = timed(s, p, false);
 	REQUIRE_CLOSE(cs_timing_makespan(rndv) - cs_timing_makespan(eager), 2 * 7e-6, 1e-9);
 	cs_timing_free(eager);
@@ -1046,13 +1032,13 @@ START_TEST(loopback_by_ranks)
 	};
 	const int64_t P = 3 * 4 * 1024;
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-		cs_platform *p = preset("crossbar");
-		set(p, "ranks_per_node", "8");
-		set(p, "cores_per_node", "8");
-		set(p, "loopback_bandwidth", "2e9");
-		set(p, "loopback_latency", "0");
-		set(p, "blend_rate", "1e18");
-		set(p, "loopback_by_ranks", cases[i].table);
+		cs_platform *p = preset_ok("crossbar");
+		set_ok(p, "ranks_per_node", "8");
+		set_ok(p, "cores_per_node", "8");
+		set_ok(p, "loopback_bandwidth", "2e9");
+		set_ok(p, "loopback_latency", "0");
+		set_ok(p, "blend_rate", "1e18");
+		set_ok(p, "loopback_by_ranks", cases[i].table);
 		cs_schedule *s = plan_ok("direct-send", cases[i].n, P, 1);
 		cs_timing *t = timed(s, p, false);
 		const double bytes = (double)cases[i].n * (cases[i].n - 1) * (double)(P / cases[i].n) * 16;
@@ -1071,7 +1057,7 @@ START_TEST(platforms)
 	/* the field list (compsched platform --fields, the manual page) names
 	 * every key the parser takes and no other: a listed key with a bad
 	 * value is refused for its value, an unlisted one as unknown */
-	p = preset("frontier");
+	p = preset_ok("frontier");
 	struct cs_platform_field pf_field;
 	size_t nf = 0;
 	for (; cs_platform_field(nf, &pf_field); nf++) {
@@ -1087,7 +1073,7 @@ START_TEST(platforms)
 	cs_platform_free(p);
 	/* every preset writes a text that parses back to the same text */
 	for (size_t i = 0; i < cs_platform_preset_count(); i++) {
-		p = preset(cs_platform_preset_name(i));
+		p = preset_ok(cs_platform_preset_name(i));
 		char *a = NULL, *b = NULL;
 		size_t na, nb;
 		FILE *f = open_memstream(&a, &na);
@@ -1123,7 +1109,7 @@ START_TEST(platforms)
 		{"loopback_by_ranks", "2:1e9x", "loopback_by_ranks: entry 1: the bandwidth"},
 		{"loopback_by_ranks", "2:", "loopback_by_ranks: entry 1: the bandwidth"},
 	};
-	p = preset("xt4");
+	p = preset_ok("xt4");
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
 		ck_assert_int_eq(cs_platform_set(p, bad[i].key, bad[i].value, &err), CS_EINVAL);
 		ck_assert_msg(strstr(err.msg, bad[i].want), "%s: %s", bad[i].want, err.msg);
@@ -1162,7 +1148,7 @@ START_TEST(platforms)
 	close(fd);
 	char v[64];
 	snprintf(v, sizeof v, "file:%s", path);
-	set(p, "mapping", v);
+	set_ok(p, "mapping", v);
 	s = plan_ok("binary-swap", 4, 64, 64);
 	ck_assert_int_eq(cs_time_schedule(s, p, NULL, &t, &err), CS_EINVAL);
 	ck_assert_msg(strstr(err.msg, "rank 2: slot 1 repeated"), "%s", err.msg);
@@ -1188,14 +1174,14 @@ END_TEST
 /* A preset with some fields set ("key=value" each), for agree(). */
 static cs_platform *preset_with(const char *name, const char *const *sets)
 {
-	cs_platform *p = preset(name);
+	cs_platform *p = preset_ok(name);
 	for (size_t i = 0; sets && sets[i]; i++) {
 		char kv[128];
 		snprintf(kv, sizeof kv, "%s", sets[i]);
 		char *eq = strchr(kv, '=');
 		ck_assert_ptr_nonnull(eq);
 		*eq = 0;
-		set(p, kv, eq + 1);
+		set_ok(p, kv, eq + 1);
 	}
 	return p;
 }
@@ -1298,9 +1284,9 @@ static void torus_step(const int32_t *d, int64_t link, int64_t *from, int64_t *t
 
 static void routes_agree(const char *topology, const int32_t *dims)
 {
-	cs_platform *p = preset("xt4");
-	set(p, "topology", topology);
-	set(p, "ranks_per_node", "1");
+	cs_platform *p = preset_ok("xt4");
+	set_ok(p, "topology", topology);
+	set_ok(p, "ranks_per_node", "1");
 	const int64_t M = cs_platform_nodes(p, 1);
 	const int maxhops = 32;
 	int32_t *hops = calloc((size_t)(M * M), sizeof *hops);

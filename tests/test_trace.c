@@ -8,14 +8,6 @@
 
 #include "common.h"
 
-static cs_platform *preset(const char *name)
-{
-	cs_platform *p;
-	struct cs_err err;
-	ck_assert_msg(cs_platform_preset(name, &p, &err) == CS_OK, "%s", err.msg);
-	return p;
-}
-
 static cs_timing *timed(const cs_schedule *s, const cs_platform *p, bool lockstep, bool gather,
                         bool messages)
 {
@@ -66,7 +58,7 @@ enum { T_STAGE = 1, T_SEND, T_RECV, T_BLEND };
 static void check_case(const char *alg, int32_t n, const char *platform, bool lockstep,
                        bool gather)
 {
-	cs_platform *p = preset(platform);
+	cs_platform *p = preset_ok(platform);
 	cs_schedule *s = plan_ok(alg, n, 96, 64);
 	cs_timing *t = timed(s, p, lockstep, gather, true);
 	cs_timing *plain = timed(s, p, lockstep, gather, false);
@@ -216,7 +208,7 @@ START_TEST(simgrid_messages)
 {
 	if (!cs_engine_available(CS_ENGINE_SIMGRID))
 		return;
-	cs_platform *p = preset("xt4");
+	cs_platform *p = preset_ok("xt4");
 	cs_schedule *s = plan_ok("2-3-swap", 7, 96, 64);
 	struct cs_time_options o = {.engine = CS_ENGINE_SIMGRID, .messages = true};
 	cs_timing *t;

@@ -200,14 +200,6 @@ START_TEST(kept_bricks_send_the_same)
 }
 END_TEST
 
-static cs_platform *preset(const char *name)
-{
-	struct cs_err err;
-	cs_platform *p = NULL;
-	REQUIRE(cs_platform_preset(name, &p, &err) == CS_OK, "%s: %s", name, err.msg);
-	return p;
-}
-
 /* One blank w x h image that all n of img[] point at (the caller frees it). */
 static float *blank(int64_t w, int64_t h, const float **img, int n)
 {
@@ -225,7 +217,7 @@ START_TEST(blank_images_send_headers_and_blend_nothing)
 	const int64_t w = 64, h = 48;
 	const float *img[16];
 	float *zero = blank(w, h, img, 16);
-	cs_platform *p = preset("xt4");
+	cs_platform *p = preset_ok("xt4");
 	static const char *algs[] = {"2-3-swap", "binary-swap", "radix-k", "direct-send"};
 	for (size_t a = 0; a < 4; a++) {
 		cs_schedule *s = plan_ok(algs[a], 16, w, h);
@@ -270,19 +262,13 @@ START_TEST(blank_images_send_headers_and_blend_nothing)
 }
 END_TEST
 
-static void set_field(cs_platform *p, const char *key, const char *value)
-{
-	struct cs_err err;
-	REQUIRE(cs_platform_set(p, key, value, &err) == CS_OK, "%s=%s: %s", key, value, err.msg);
-}
-
 /* unshared_bytes: a message of at most that many bytes is no flow.  On
  * blank images every message is its 8-byte header: each lands its bytes at
  * its route's capacity after its latency (no flow anywhere: the whole
  * capacity is its equal share) and starts no flow.  On the bricks the flows
  * fall by exactly the messages at or under the limit, and the makespan
  * stays within 1e-3 of the exact engine's for the log-depth schedules
- * (BENCHMARKS.md measures it to N = 1024; what the approximation leaves
+ * (BENCHMARKS.md measures it to N = 16384; what the approximation leaves
  * out is those bytes' share of the links and how their own share changes
  * while they move), and at or above the lower bound, free running and in
  * lockstep, on frontier and bgp.  Direct send, whose receivers take N - 1
@@ -299,11 +285,11 @@ START_TEST(small_messages_go_unshared)
 		const int64_t w = 64, h = 48;
 		const float *img[16];
 		float *zero = blank(w, h, img, 16);
-		cs_platform *p = preset("xt4");
-		set_field(p, "injection_bandwidth", "1e9");
-		set_field(p, "ejection_bandwidth", "1e9");
-		set_field(p, "loopback_bandwidth", "4e9");
-		set_field(p, "unshared_bytes", "8");
+		cs_platform *p = preset_ok("xt4");
+		set_ok(p, "injection_bandwidth", "1e9");
+		set_ok(p, "ejection_bandwidth", "1e9");
+		set_ok(p, "loopback_bandwidth", "4e9");
+		set_ok(p, "unshared_bytes", "8");
 		cs_schedule *s = plan_ok("radix-k", 16, w, h);
 		cs_layers *l = NULL;
 		ck_assert_int_eq(cs_layers_memory(16, w, h, img, false, &l, &err), CS_OK);
@@ -344,8 +330,8 @@ START_TEST(small_messages_go_unshared)
 			for (size_t i = 0; i < nl; i++)
 				small += L[i].bytes <= 64;
 			ck_assert_int_gt(small, 0);
-			cs_platform *exact = preset(plats[q]), *approx = preset(plats[q]);
-			set_field(approx, "unshared_bytes", "64");
+			cs_platform *exact = preset_ok(plats[q]), *approx = preset_ok(plats[q]);
+			set_ok(approx, "unshared_bytes", "64");
 			for (int lock = 0; lock < 2; lock++) {
 				struct cs_time_options o = {.traffic = t, .lockstep = lock};
 				cs_timing *x = NULL, *y = NULL;
@@ -420,7 +406,7 @@ START_TEST(file_times_as_the_scene)
 			ck_assert_msg(cs_traffic_read(s, path, &back, &err) == CS_OK, "%s", err.msg);
 			same_traffic(t, back, "read back");
 			for (size_t q = 0; q < 2; q++) {
-				cs_platform *p = preset(plats[q]);
+				cs_platform *p = preset_ok(plats[q]);
 				for (int lock = 0; lock < 2; lock++) {
 					struct cs_time_options o1 = {.traffic = t, .lockstep = lock};
 					struct cs_time_options o2 = {.traffic = back, .lockstep = lock};
@@ -503,7 +489,7 @@ START_TEST(another_schedules_file_is_refused)
 	}
 	/* a timing refuses a traffic of another schedule too */
 	cs_schedule *o = plan_ok("radix-k", 7, 64, 64);
-	cs_platform *p = preset("xt4");
+	cs_platform *p = preset_ok("xt4");
 	struct cs_time_options to = {.traffic = t};
 	cs_timing *tm = NULL;
 	ck_assert_int_eq(cs_time_schedule(o, p, &to, &tm, &err), CS_EINVAL);
