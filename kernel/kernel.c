@@ -996,3 +996,56 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 
 	return tree_fold(f, sources, k, b, e, out, out_runs, opaque, sc, cnt);
 }
+
+static int cmp_run_begin(const void *a, const void *b)
+{
+	const uint32_t x = ((const struct cs_run *)a)->b, y = ((const struct cs_run *)b)->b;
+	return (x > y) - (x < y);
+}
+
+enum cs_status cs__blend_runs(const struct cs_source *sources, size_t k, uint32_t b, uint32_t e,
+                              struct cs_runs *out_runs, struct cs_runs *tmp,
+                              struct cs_blend_count *cnt)
+{
+	if (b >= e || k == 0)
+		return CS_OK;
+	/* every source's runs within [b, e): the pixels entering the record */
+	tmp->n = 0;
+	int64_t in = 0;
+	for (size_t j = 0; j < k; j++) {
+		const struct cs_run *r = sources[j].runs;
+		const size_t nr = sources[j].nruns;
+		size_t i = cs__runs_seek(r, nr, b), last = i;
+		while (last < nr && r[last].b < e)
+			last++;
+		if (!cs__runs_reserve(tmp, tmp->n + (last - i)))
+			return CS_ENOMEM;
+		for (; i < last; i++) {
+			const uint32_t rb = r[i].b > b ? r[i].b : b, re = r[i].e < e ? r[i].e : e;
+			tmp->v[tmp->n++] = (struct cs_run){rb, re};
+			in += re - rb;
+		}
+	}
+	if (tmp->n == 0)
+		return CS_OK;
+	/* one source's runs are sorted already; several interleave */
+	if (k > 1)
+		qsort(tmp->v, tmp->n, sizeof *tmp->v, cmp_run_begin);
+	if (!cs__runs_reserve(out_runs, out_runs->n + tmp->n))
+		return CS_ENOMEM;
+	int64_t uni = 0;
+	struct cs_run cur = tmp->v[0];
+	for (size_t i = 1; i <= tmp->n; i++) {
+		if (i < tmp->n && tmp->v[i].b <= cur.e) {
+			cur.e = tmp->v[i].e > cur.e ? tmp->v[i].e : cur.e;
+			continue;
+		}
+		cs__runs_append(out_runs, cur.b, cur.e);
+		uni += cur.e - cur.b;
+		if (i < tmp->n)
+			cur = tmp->v[i];
+	}
+	cnt->in_pixels += in;
+	cnt->over_ops += in - uni;
+	return CS_OK;
+}

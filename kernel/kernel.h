@@ -169,4 +169,16 @@ CS_PRIVATE enum cs_status cs__blend(enum cs_format f, const struct cs_source *so
                          uint32_t e, uint8_t *out, struct cs_runs *out_runs, float opaque,
                          struct cs_blend_scratch *scratch, struct cs_blend_count *count);
 
+/* What cs__blend appends to *out_runs and adds to *count, without the
+ * pixels: with no opaque cut (opaque >= 1) its result's runs are the union
+ * of the sources' runs within [b, e), merged where they touch, every source
+ * pixel there enters it once, and each over joins two of them (the
+ * overlaps).  With a cut the tree stops reading sources behind saturated
+ * chunks, so the counts depend on the pixels: use cs__blend.  tmp is the
+ * caller's scratch.  The traffic pass (cs_traffic_compute) needs only
+ * these.  Returns CS_ENOMEM or CS_OK. */
+enum cs_status cs__blend_runs(const struct cs_source *sources, size_t k, uint32_t b, uint32_t e,
+                              struct cs_runs *out_runs, struct cs_runs *tmp,
+                              struct cs_blend_count *count);
+
 #endif /* COMPSCHED_KERNEL_H */

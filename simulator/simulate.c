@@ -169,6 +169,11 @@ struct sim {
 	/* counting a traffic (cs_traffic_compute): no composite, no reference */
 	cs_traffic *tr;
 	uint64_t win; /* the window's index */
+	/* and without the pixels: the traffic's counts are the runs' alone
+	 * unless an opaque cut makes them depend on alpha (cs__blend_runs),
+	 * so the pools, messages and blends then carry runs only */
+	bool runs_only;
+	struct cs_runs blend_runs; /* cs__blend_runs' scratch */
 };
 
 static void pool_free(struct pool *p)
@@ -197,6 +202,7 @@ static void sim_free(struct sim *m)
 	cs__blend_scratch_free(&m->blend);
 	free(m->layer);
 	cs__runs_free(&m->layer_runs);
+	cs__runs_free(&m->blend_runs);
 	cs__meter_free(&m->meter);
 	free(m->seq[0]);
 	free(m->seq[1]);
@@ -216,10 +222,15 @@ static bool pool_put(struct sim *m, struct pool *p, uint64_t gen, int32_t r,
 	for (size_t i = 0; i < nruns; i++)
 		px += runs[i].e - runs[i].b;
 	if (!cs__runs_reserve(&p->runs, p->runs.n + nruns) ||
-	    !cs__bytes_reserve(&p->data, p->data.n + px * m->bpp))
+	    (!m->runs_only && !cs__bytes_reserve(&p->data, p->data.n + px * m->bpp)))
 		return false;
 	m->hold[r] = (struct hold){p->runs.n, nruns, p->data.n};
 	m->hold_gen[r] = gen;
+	if (m->runs_only) {
+		memcpy(p->runs.v + p->runs.n, runs, nruns * sizeof *runs);
+		p->runs.n += nruns;
+		return true;
+	}
 	for (size_t i = 0; i < nruns; i++) {
 		const size_t len = (size_t)(runs[i].e - runs[i].b) * m->bpp;
 		memcpy(p->data.v + p->data.n, dense + (size_t)runs[i].b * m->bpp, len);
@@ -232,6 +243,8 @@ static bool pool_put(struct sim *m, struct pool *p, uint64_t gen, int32_t r,
 /* The packed offsets of pool p's runs (poff), once its ranks are in. */
 static bool pool_index(struct sim *m, struct pool *p)
 {
+	if (m->runs_only)
+		return true;
 	if (p->poff_cap < p->runs.n) {
 		size_t c = p->runs.n * 2 + 64;
 		size_t *q = realloc(p->poff, c * sizeof *q);
@@ -263,7 +276,9 @@ static struct cs_source own_source(const struct sim *m, int32_t r, uint32_t x)
 	if (from >= h->nruns)
 		return (struct cs_source){NULL, 0, NULL, true};
 	return (struct cs_source){p->runs.v + h->run_off + from, h->nruns - from,
-	                          p->data.v + p->poff[h->run_off + from] * m->bpp, true};
+	                          m->runs_only ? NULL
+	                                       : p->data.v + p->poff[h->run_off + from] * m->bpp,
+	                          true};
 }
 
 /* Drop pixels with alpha < eps from a run list (the blank threshold). */
@@ -369,7 +384,7 @@ static enum cs_status load_window(struct sim *m, int64_t w0, int64_t w1, struct 
 			continue;
 		/* in the storage format, through the scratch */
 		const uint8_t *px = (const uint8_t *)layer;
-		if (m->fmt != CS_RGBA32F) {
+		if (m->fmt != CS_RGBA32F && !m->runs_only) {
 			for (size_t k = 0; k < nruns; k++)
 				cs__encode(m->fmt, m->scratch + (size_t)runs[k].b * m->bpp,
 				           layer + 4 * (size_t)runs[k].b, runs[k].e - runs[k].b);
@@ -411,11 +426,14 @@ static int64_t pack_own(struct sim *m, int32_t r, uint32_t b, uint32_t e)
 		j++;
 	}
 	if (!cs__runs_reserve(&m->wire_runs, m->wire_runs.n + (j - i)) ||
-	    !cs__bytes_reserve(&m->wire_data, m->wire_data.n + (size_t)active * m->bpp))
+	    (!m->runs_only &&
+	     !cs__bytes_reserve(&m->wire_data, m->wire_data.n + (size_t)active * m->bpp)))
 		return -1;
 	for (; i < j; i++) {
 		uint32_t rb = runs[i].b > b ? runs[i].b : b, re = runs[i].e < e ? runs[i].e : e;
 		m->wire_runs.v[m->wire_runs.n++] = (struct cs_run){rb, re};
+		if (m->runs_only)
+			continue;
 		const uint8_t *from = p->data.v + (p->poff[h->run_off + i] + (rb - runs[i].b)) * m->bpp;
 		memcpy(m->wire_data.v + m->wire_data.n, from, (size_t)(re - rb) * m->bpp);
 		m->wire_data.n += (size_t)(re - rb) * m->bpp;
@@ -542,11 +560,16 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 				const struct slot *last = &m->slot[x->mi[l]];
 				m->src[k] = (struct cs_source){m->wire_runs.v + first->run_off,
 				                               last->run_off + last->nruns - first->run_off,
-				                               m->wire_data.v + first->data_off, true};
+				                               m->runs_only ? NULL
+				                                            : m->wire_data.v + first->data_off,
+				                               true};
 			}
 			struct cs_blend_count cnt = {0, 0};
-			enum cs_status st = cs__blend(m->fmt, m->src, bl->nsources, lb, le, m->scratch,
-			                              &m->out_runs, m->opaque, &m->blend, &cnt);
+			enum cs_status st =
+				m->runs_only ? cs__blend_runs(m->src, bl->nsources, lb, le, &m->out_runs,
+				                              &m->blend_runs, &cnt)
+				             : cs__blend(m->fmt, m->src, bl->nsources, lb, le, m->scratch,
+				                         &m->out_runs, m->opaque, &m->blend, &cnt);
 			if (st)
 				return cs__fail(err, st, "out of memory blending");
 			rk[rank].blend_pixels += cnt.in_pixels;
@@ -572,7 +595,7 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 		if (!cs__runs_reserve(&np->runs, np->runs.n + h.nruns))
 			return cs__fail(err, CS_ENOMEM, "out of memory");
 		size_t px = 0;
-		for (size_t k = 0; k < h.nruns; k++)
+		for (size_t k = 0; k < h.nruns && !m->runs_only; k++)
 			px += p->runs.v[h.run_off + k].e - p->runs.v[h.run_off + k].b;
 		if (!cs__bytes_reserve(&np->data, np->data.n + px * m->bpp))
 			return cs__fail(err, CS_ENOMEM, "out of memory");
@@ -580,8 +603,10 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 		m->hold_gen[r] = m->gen + 1;
 		memcpy(np->runs.v + np->runs.n, p->runs.v + h.run_off, h.nruns * sizeof *np->runs.v);
 		np->runs.n += h.nruns;
-		memcpy(np->data.v + np->data.n, p->data.v + h.data_off, px * m->bpp);
-		np->data.n += px * m->bpp;
+		if (px) {
+			memcpy(np->data.v + np->data.n, p->data.v + h.data_off, px * m->bpp);
+			np->data.n += px * m->bpp;
+		}
 		m->cand[nnext++] = r;
 	}
 	memcpy(m->active, m->cand, (size_t)nnext * sizeof *m->active);
@@ -727,6 +752,7 @@ static enum cs_status run(const cs_schedule *s, cs_layers *layers, const struct 
 	if (m.opt.window < 0 || m.opt.memory_budget < 0)
 		return cs__fail(err, CS_EINVAL, "window and memory budget must not be negative");
 	m.opaque = cs__opaque_cut(m.opt.opaque_alpha);
+	m.runs_only = tr && m.opaque >= 1.0f;
 
 	cs_sim_result *r = calloc(1, sizeof *r);
 	if (!r)

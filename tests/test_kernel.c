@@ -343,6 +343,72 @@ START_TEST(blend_matches_the_per_pixel_fold)
 }
 END_TEST
 
+/* The traffic pass's blend of runs alone (cs__blend_runs) against the
+ * blend without the cut: the same runs and counts, for a record whole and
+ * split in two (the second half merging into the first's last run where
+ * they touch, as the blend's do).  No source covers the range, so the
+ * sources' runs interleave. */
+static void check_blend_runs(size_t k)
+{
+	enum { LEN = 1300 };
+	struct cs_runs runs[MAXK] = {0}, packed_runs[MAXK] = {0};
+	struct cs_bytes packed[MAXK] = {0};
+	float *dense[MAXK];
+	struct cs_source src[MAXK];
+	const size_t own = k / 2;
+	for (size_t j = 0; j < k; j++) {
+		dense[j] = calloc(4 * LEN, sizeof(float));
+		random_source(LEN, &runs[j], dense[j], false);
+		if (j == own) {
+			src[j] = (struct cs_source){runs[j].v, runs[j].n, (const uint8_t *)dense[j], false};
+		} else {
+			ck_assert_int_ge(cs__pack(16, runs[j].v, runs[j].n, (const uint8_t *)dense[j], 10,
+			                          LEN - 10, &packed_runs[j], &packed[j]), 0);
+			src[j] = (struct cs_source){packed_runs[j].v, packed_runs[j].n, packed[j].v, true};
+		}
+	}
+	uint8_t *outbuf = calloc(LEN, 16);
+	struct cs_runs out = {0}, ro = {0}, tmp = {0};
+	struct cs_blend_scratch sc = {0};
+	struct cs_blend_count cnt = {0, 0}, rc = {0, 0};
+	ck_assert_int_eq(cs__blend(CS_RGBA32F, src, k, 10, LEN - 10, outbuf, &out, 2.0f, &sc, &cnt),
+	                 CS_OK);
+	ck_assert_int_eq(cs__blend_runs(src, k, 10, LEN - 10, &ro, &tmp, &rc), CS_OK);
+	REQUIRE(ro.n == out.n && (out.n == 0 || memcmp(ro.v, out.v, out.n * sizeof *out.v) == 0),
+	        "k=%zu: %zu runs alone, %zu blended", k, ro.n, out.n);
+	REQUIRE(rc.in_pixels == cnt.in_pixels && rc.over_ops == cnt.over_ops,
+	        "k=%zu: runs alone %lld in, %lld ops; blended %lld, %lld", k, (long long)rc.in_pixels,
+	        (long long)rc.over_ops, (long long)cnt.in_pixels, (long long)cnt.over_ops);
+	ro.n = 0;
+	rc = (struct cs_blend_count){0, 0};
+	const uint32_t cut = 10 + (uint32_t)(next() % (LEN - 20));
+	ck_assert_int_eq(cs__blend_runs(src, k, 10, cut, &ro, &tmp, &rc), CS_OK);
+	ck_assert_int_eq(cs__blend_runs(src, k, cut, LEN - 10, &ro, &tmp, &rc), CS_OK);
+	REQUIRE(ro.n == out.n && (out.n == 0 || memcmp(ro.v, out.v, out.n * sizeof *out.v) == 0),
+	        "k=%zu split at %u: %zu runs alone, %zu blended", k, cut, ro.n, out.n);
+	REQUIRE_I(rc.in_pixels, ==, cnt.in_pixels);
+	REQUIRE_I(rc.over_ops, ==, cnt.over_ops);
+	cs__runs_free(&out);
+	cs__runs_free(&ro);
+	cs__runs_free(&tmp);
+	cs__blend_scratch_free(&sc);
+	free(outbuf);
+	for (size_t j = 0; j < k; j++) {
+		free(dense[j]);
+		cs__runs_free(&runs[j]);
+		cs__runs_free(&packed_runs[j]);
+		cs__bytes_free(&packed[j]);
+	}
+}
+
+START_TEST(blend_runs_match_the_blend)
+{
+	for (int rep = 0; rep < 20; rep++)
+		for (size_t k = 1; k <= MAXK; k++)
+			check_blend_runs(k);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("step");
@@ -355,6 +421,7 @@ int main(void)
 	tcase_add_test(tc, over_is_the_premultiplied_operator);
 	tcase_add_test(tc, pack_clips_runs_and_copies_pixels);
 	tcase_add_test(tc, blend_matches_the_per_pixel_fold);
+	tcase_add_test(tc, blend_runs_match_the_blend);
 	suite_add_tcase(s, tc);
 	return run_suite(s);
 }

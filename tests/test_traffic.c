@@ -200,6 +200,80 @@ START_TEST(kept_bricks_send_the_same)
 }
 END_TEST
 
+/* The pass counts runs alone (cs__blend_runs: no pixels pooled, packed or
+ * blended) unless --opaque-alpha makes the counts depend on alpha: either
+ * way its pixels per stage, per sender and per blending rank are the ones
+ * cs_simulate moves and blends with every pixel's value. */
+START_TEST(pixels_are_what_simulate_moves)
+{
+	static const char *algs[] = {"2-3-swap", "radix-k", "direct-send", "telescoping-binary-swap",
+	                             "234-swap", "tree", "reduced-binary-swap"};
+	static const char *scenes[] = {"bricks", "thin", "mixed"};
+	static const int32_t ns[] = {7, 16, 33};
+	const size_t nn = sweep_stride() > 1 ? 1 : 3;
+	struct cs_err err;
+	for (size_t a = 0; a < sizeof algs / sizeof *algs; a++)
+		for (size_t ni = 0; ni < nn; ni++) {
+			cs_schedule *s = plan_ok(algs[a], ns[ni], 96, 80);
+			const int32_t n = cs_schedule_ranks(s);
+			for (size_t c = 0; c < 3; c++) {
+				cs_layers *l = scene(s, scenes[c], 0.4);
+				for (int pass = 0; pass < 3; pass++) {
+					struct cs_sim_options o = cs_sim_options_default();
+					o.window = pass == 1 ? 61 : 0;
+					o.format = pass == 1 ? CS_RGBA16F : CS_RGBA32F;
+					o.opaque_alpha = pass == 2 ? 0.2 : 0;
+					cs_traffic *t = traffic(s, l, &o);
+					cs_sim_result *r = NULL;
+					REQUIRE(cs_simulate(s, l, &o, &r, &err) == CS_OK, "%s", err.msg);
+					size_t nl, nb;
+					const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
+					const struct cs_blend_traffic *B = cs_traffic_blends(t, &nb);
+					int64_t *sent = calloc((size_t)n, sizeof *sent);
+					int64_t *blent = calloc((size_t)n, sizeof *blent);
+					size_t li = 0, bi = 0;
+					for (int32_t st = 1; st <= cs_schedule_stages(s); st++) {
+						memset(sent, 0, (size_t)n * sizeof *sent);
+						memset(blent, 0, (size_t)n * sizeof *blent);
+						int64_t px = 0, bp = 0;
+						for (; li < nl && L[li].stage == st; li++) {
+							px += L[li].pixels;
+							sent[L[li].src] += L[li].pixels;
+						}
+						for (; bi < nb && B[bi].stage == st; bi++) {
+							bp += B[bi].pixels;
+							blent[B[bi].rank] += B[bi].pixels;
+						}
+						const struct cs_sim_stage *ss = cs_sim_stage_stats(r, st);
+						REQUIRE(px == ss->sent_pixels && bp == ss->blend_pixels,
+						        "%s N=%d %s pass %d stage %d: traffic %lld sent, %lld blended; "
+						        "simulate %lld, %lld",
+						        algs[a], (int)n, scenes[c], pass, (int)st, (long long)px,
+						        (long long)bp, (long long)ss->sent_pixels,
+						        (long long)ss->blend_pixels);
+						const struct cs_sim_rank *rk = cs_sim_rank_stats(r, st);
+						for (int32_t q = 0; q < n; q++)
+							REQUIRE(sent[q] == rk[q].sent_pixels && blent[q] == rk[q].blend_pixels,
+							        "%s N=%d %s pass %d stage %d rank %d: %lld sent, %lld "
+							        "blended; simulate %lld, %lld",
+							        algs[a], (int)n, scenes[c], pass, (int)st, (int)q,
+							        (long long)sent[q], (long long)blent[q],
+							        (long long)rk[q].sent_pixels, (long long)rk[q].blend_pixels);
+					}
+					REQUIRE_I((int64_t)li, ==, (int64_t)nl);
+					REQUIRE_I((int64_t)bi, ==, (int64_t)nb);
+					free(sent);
+					free(blent);
+					cs_sim_result_free(r);
+					cs_traffic_free(t);
+				}
+				cs_layers_free(l);
+			}
+			cs_schedule_free(s);
+		}
+}
+END_TEST
+
 /* One blank w x h image that all n of img[] point at (the caller frees it). */
 static float *blank(int64_t w, int64_t h, const float **img, int n)
 {
@@ -545,6 +619,7 @@ int main(void)
 	tcase_add_test(tc, dense_is_the_schedules_bytes_plus_headers);
 	tcase_add_test(tc, windows_do_not_change_it);
 	tcase_add_test(tc, kept_bricks_send_the_same);
+	tcase_add_test(tc, pixels_are_what_simulate_moves);
 	tcase_add_test(tc, blank_images_send_headers_and_blend_nothing);
 	tcase_add_test(tc, file_times_as_the_scene);
 	tcase_add_test(tc, small_messages_go_unshared);

@@ -8,9 +8,11 @@
  * the definition the MPI compositor sends by), and per blend record the
  * pixels that entered it.  cs_traffic_compute() finds them by the
  * simulator's pass over the images (in windows, as cs_simulate() does,
- * without the composite or the float64 reference), so the numbers are
- * those compsched-mpi's byte counters show for the same schedule, images,
- * format and thresholds.
+ * without the composite or the float64 reference, and carrying the active
+ * pixels' runs alone where their values cannot change the counts: every
+ * case but an opaque cut, opaque_alpha > 0), so the numbers are those
+ * compsched-mpi's byte counters show for the same schedule, images, format
+ * and thresholds.
  *
  * Links are in the network model's order: by stage, sender, then receiver
  * in the sender's program; blend records by stage and their place in
