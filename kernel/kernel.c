@@ -417,9 +417,18 @@ static void over_stored(enum cs_format f, uint8_t *out, const uint8_t *front, co
 	}
 }
 
-static bool same_place(const struct cs_source *s, const uint8_t *out)
+/* Whether a source is the output buffer itself (a dense source blended in
+ * place), so its pixels need no copy; out holds offset x at out + (x -
+ * origin) x bpp. */
+static bool same_place(const struct cs_source *s, const uint8_t *out, uint32_t origin)
 {
-	return !s->packed && s->data == out;
+	return !s->packed && s->data == out && origin == 0;
+}
+
+/* Where offset x goes in out. */
+static inline uint8_t *out_at(uint8_t *out, uint32_t origin, uint32_t x, size_t bpp)
+{
+	return out + (size_t)(x - origin) * bpp;
 }
 
 /* Two sources straight into out: the common case (binary swap, most of
@@ -436,7 +445,7 @@ static bool reserve_within(struct cs_runs *r, size_t bound, uint32_t b, uint32_t
 }
 
 static enum cs_status blend2(enum cs_format f, const struct cs_source *src, uint32_t b, uint32_t e,
-                             uint8_t *out, struct cs_runs *out_runs, float opaque,
+                             uint8_t *out, uint32_t origin, struct cs_runs *out_runs, float opaque,
                              struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
 {
 	size_t bpp = cs_format_bytes(f);
@@ -455,7 +464,7 @@ static enum cs_status blend2(enum cs_format f, const struct cs_source *src, uint
 		uint32_t y;
 		if (a_on && b_on) {
 			y = A.re < B.re ? A.re : B.re;
-			over_stored(f, out + (size_t)x * bpp, walk_at(&A, x, bpp), walk_at(&B, x, bpp),
+			over_stored(f, out_at(out, origin, x, bpp), walk_at(&A, x, bpp), walk_at(&B, x, bpp),
 			            y - x, opaque, sc->tmp);
 			cnt->in_pixels += 2 * (int64_t)(y - x);
 			cnt->over_ops += y - x;
@@ -463,8 +472,8 @@ static enum cs_status blend2(enum cs_format f, const struct cs_source *src, uint
 			const struct cs_walk *on = a_on ? &A : &B;
 			uint32_t other = a_on ? B.rb : A.rb;
 			y = on->re < other ? on->re : other;
-			if (!same_place(on->s, out))
-				memcpy(out + (size_t)x * bpp, walk_at(on, x, bpp), (size_t)(y - x) * bpp);
+			if (!same_place(on->s, out, origin))
+				memcpy(out_at(out, origin, x, bpp), walk_at(on, x, bpp), (size_t)(y - x) * bpp);
 			cnt->in_pixels += y - x;
 		}
 		cs__runs_append(out_runs, x, y);
@@ -572,6 +581,7 @@ struct fold {
 	enum cs_format f;
 	size_t bpp;
 	uint32_t b, e, t0, t1; /* the record, the tile */
+	uint32_t origin;       /* out's first offset */
 	float opaque;
 	struct cs_blend_scratch *sc;
 	struct cs_blend_count *cnt;
@@ -860,11 +870,11 @@ static enum cs_status emit(struct fold *F, const struct node *n, uint8_t *out, s
 	if (!reserve_within(out_runs, n->buf >= 0 ? n->n : CS_TILE, F->t0, F->t1))
 		return CS_ENOMEM;
 	for (; c.rb != UINT32_MAX; cursor_next(&c, F)) {
-		uint8_t *o = out + (size_t)c.rb * F->bpp;
+		uint8_t *o = out_at(out, F->origin, c.rb, F->bpp);
 		if (n->buf >= 0) {
 			cs__encode(F->f, o, tile_at(F, n->buf, c.rb), c.re - c.rb);
 		} else {
-			if (!same_place(c.w.s, out))
+			if (!same_place(c.w.s, out, F->origin))
 				memcpy(o, walk_at(&c.w, c.rb, F->bpp), (size_t)(c.re - c.rb) * F->bpp);
 			F->cnt->in_pixels += c.re - c.rb;
 		}
@@ -924,13 +934,14 @@ static struct node fold_span(struct fold *F, size_t j0, size_t len, size_t lo, s
 }
 
 static enum cs_status tree_fold(enum cs_format f, const struct cs_source *sources, size_t k,
-                                uint32_t b, uint32_t e, uint8_t *out, struct cs_runs *out_runs,
-                                float opaque, struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
+                                uint32_t b, uint32_t e, uint8_t *out, uint32_t origin,
+                                struct cs_runs *out_runs, float opaque,
+                                struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
 {
 	if (!cs__blend_scratch_reserve(sc, k))
 		return CS_ENOMEM;
-	struct fold F = {.f = f, .bpp = cs_format_bytes(f), .b = b, .e = e, .opaque = opaque,
-	                 .sc = sc, .cnt = cnt};
+	struct fold F = {.f = f, .bpp = cs_format_bytes(f), .b = b, .e = e, .origin = origin,
+	                 .opaque = opaque, .sc = sc, .cnt = cnt};
 	for (size_t j = 0; j < k; j++)
 		walk_start(&sc->walks[j], &sources[j], b, e);
 	for (uint32_t t0 = b, t1; t0 < e; t0 = t1) {
@@ -970,6 +981,14 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
                          uint32_t e, uint8_t *out, struct cs_runs *out_runs, float opaque,
                          struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
 {
+	return cs__blend_at(f, sources, k, b, e, out, 0, out_runs, opaque, sc, cnt);
+}
+
+enum cs_status cs__blend_at(enum cs_format f, const struct cs_source *sources, size_t k,
+                            uint32_t b, uint32_t e, uint8_t *out, uint32_t origin,
+                            struct cs_runs *out_runs, float opaque,
+                            struct cs_blend_scratch *sc, struct cs_blend_count *cnt)
+{
 	size_t bpp = cs_format_bytes(f);
 	if (!cs__blend_scratch_reserve(sc, 0))
 		return CS_ENOMEM;
@@ -983,8 +1002,8 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 		if (!reserve_within(out_runs, sources[0].nruns + 1, b, e))
 			return CS_ENOMEM;
 		for (; A.rb != UINT32_MAX; walk_next(&A, b, e)) {
-			if (!same_place(A.s, out))
-				memcpy(out + (size_t)A.rb * bpp, walk_at(&A, A.rb, bpp),
+			if (!same_place(A.s, out, origin))
+				memcpy(out_at(out, origin, A.rb, bpp), walk_at(&A, A.rb, bpp),
 				       (size_t)(A.re - A.rb) * bpp);
 			cnt->in_pixels += A.re - A.rb;
 			cs__runs_append(out_runs, A.rb, A.re);
@@ -992,9 +1011,9 @@ enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size
 		return CS_OK;
 	}
 	if (k == 2)
-		return blend2(f, sources, b, e, out, out_runs, opaque, sc, cnt);
+		return blend2(f, sources, b, e, out, origin, out_runs, opaque, sc, cnt);
 
-	return tree_fold(f, sources, k, b, e, out, out_runs, opaque, sc, cnt);
+	return tree_fold(f, sources, k, b, e, out, origin, out_runs, opaque, sc, cnt);
 }
 
 static int cmp_run_begin(const void *a, const void *b)

@@ -168,6 +168,13 @@ static inline size_t cs__blend_scratch_size(const struct cs_blend_scratch *s)
 CS_PRIVATE enum cs_status cs__blend(enum cs_format f, const struct cs_source *sources, size_t k, uint32_t b,
                          uint32_t e, uint8_t *out, struct cs_runs *out_runs, float opaque,
                          struct cs_blend_scratch *scratch, struct cs_blend_count *count);
+/* cs__blend into a buffer that starts at offset origin (<= b): offset x's
+ * pixel at out + (x - origin) x bpp, so a record can be written where its
+ * result will be kept (the simulator's pools) rather than copied there. */
+enum cs_status cs__blend_at(enum cs_format f, const struct cs_source *sources, size_t k,
+                            uint32_t b, uint32_t e, uint8_t *out, uint32_t origin,
+                            struct cs_runs *out_runs, float opaque,
+                            struct cs_blend_scratch *scratch, struct cs_blend_count *count);
 
 /* What cs__blend appends to *out_runs and adds to *count, without the
  * pixels: with no opaque cut (opaque >= 1) its result's runs are the union

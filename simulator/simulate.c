@@ -109,6 +109,10 @@ static size_t find_msg(const struct stage_ix *x, int32_t dst, int32_t src, int64
 
 /* ---- the run ----------------------------------------------------------- */
 
+/* A message of the stage: its runs in wire_runs, its pixels where its
+ * sender holds them (data_off, a byte offset in the current pool: a
+ * stage reads the pool before it and writes the next, so the sender's data
+ * stays put while its receivers blend it, and nothing is copied). */
 struct slot {
 	uint64_t stamp;
 	size_t run_off, nruns, data_off;
@@ -147,8 +151,7 @@ struct sim {
 	uint64_t *rank_stamp;      /* per rank: taken into the stage's candidates */
 	uint8_t *scratch;          /* W x bpp: one rank's records' output, dense */
 	struct cs_runs out_runs;   /* their runs */
-	struct cs_runs wire_runs;  /* the stage's packed messages */
-	struct cs_bytes wire_data;
+	struct cs_runs wire_runs;  /* the stage's messages' runs */
 	struct slot *slot;         /* per message of the stage */
 	struct cs_source *src;     /* per blend source */
 	struct cs_blend_scratch blend;
@@ -196,7 +199,6 @@ static void sim_free(struct sim *m)
 	free(m->scratch);
 	cs__runs_free(&m->out_runs);
 	cs__runs_free(&m->wire_runs);
-	cs__bytes_free(&m->wire_data);
 	free(m->slot);
 	free(m->src);
 	cs__blend_scratch_free(&m->blend);
@@ -238,6 +240,44 @@ static bool pool_put(struct sim *m, struct pool *p, uint64_t gen, int32_t r,
 		p->runs.v[p->runs.n++] = runs[i];
 	}
 	return true;
+}
+
+/* Rank r's result, its pixels already packed in p's data from data_off
+ * (run_stage blends them there): its runs into p; false when out of
+ * memory. */
+static bool pool_adopt(struct sim *m, struct pool *p, uint64_t gen, int32_t r,
+                       const struct cs_run *runs, size_t nruns, size_t data_off)
+{
+	if (!cs__runs_reserve(&p->runs, p->runs.n + nruns))
+		return false;
+	m->hold[r] = (struct hold){p->runs.n, nruns, data_off};
+	m->hold_gen[r] = gen;
+	memcpy(p->runs.v + p->runs.n, runs, nruns * sizeof *runs);
+	p->runs.n += nruns;
+	return true;
+}
+
+/* A record's result blended at `at` (offset lb there) packed down to its
+ * active pixels, which then follow the rank's earlier records' in the
+ * pool: the runs it appended to out_runs from n0 on, and the part of run
+ * n0 - 1 past prev_e where its first run joined the one before.  Nothing
+ * moves where the result is one run from lb (every pixel active).  Its
+ * bytes. */
+static size_t pack_result(const struct sim *m, uint8_t *at, uint32_t lb, size_t n0,
+                          uint32_t prev_e)
+{
+	const struct cs_runs *o = &m->out_runs;
+	size_t packed = 0;
+	for (size_t i = n0 ? n0 - 1 : 0; i < o->n; i++) {
+		const uint32_t pb = i < n0 ? prev_e : o->v[i].b, pe = o->v[i].e;
+		if (pe <= pb)
+			continue;
+		if (pb - lb != packed)
+			memmove(at + packed * m->bpp, at + (size_t)(pb - lb) * m->bpp,
+			        (size_t)(pe - pb) * m->bpp);
+		packed += pe - pb;
+	}
+	return packed * m->bpp;
 }
 
 /* The packed offsets of pool p's runs (poff), once its ranks are in. */
@@ -411,32 +451,37 @@ static enum cs_status load_window(struct sim *m, int64_t w0, int64_t w1, struct 
 	return CS_OK;
 }
 
-/* Pack the active pixels of rank r's data within [b, e) (window offsets)
- * as a message: runs and pixels appended to the wire. */
-static int64_t pack_own(struct sim *m, int32_t r, uint32_t b, uint32_t e)
+/* The active pixels of rank r's data within [b, e) (window offsets) as a
+ * message: its runs, clipped, appended to wire_runs; *data_off the byte
+ * offset in the current pool of its first pixel (the pixels of the runs
+ * follow one another there, as a packed source's must, and the messages
+ * from one sender to one receiver that meet a record, consecutive ranges,
+ * are one span of it).  Returns the active pixel count, -1 when out of
+ * memory. */
+static int64_t pack_own(struct sim *m, int32_t r, uint32_t b, uint32_t e, size_t *data_off)
 {
 	const struct hold *h = &m->hold[r];
 	const struct pool *p = m->cur;
 	const struct cs_run *runs = p->runs.v + h->run_off;
 	size_t i = cs__runs_seek(runs, h->nruns, b), j = i;
-	int64_t active = 0;
-	while (j < h->nruns && runs[j].b < e) {
-		uint32_t rb = runs[j].b > b ? runs[j].b : b, re = runs[j].e < e ? runs[j].e : e;
-		active += re - rb;
+	if (m->runs_only)
+		*data_off = 0;
+	else if (i < h->nruns) /* the pixel at b, or its next run's first */
+		*data_off = (p->poff[h->run_off + i] + (runs[i].b < b ? b - runs[i].b : 0)) * m->bpp;
+	else if (h->nruns) /* past r's last pixel */
+		*data_off = (p->poff[h->run_off + h->nruns - 1] + runs[h->nruns - 1].e -
+		             runs[h->nruns - 1].b) * m->bpp;
+	else
+		*data_off = h->data_off;
+	while (j < h->nruns && runs[j].b < e)
 		j++;
-	}
-	if (!cs__runs_reserve(&m->wire_runs, m->wire_runs.n + (j - i)) ||
-	    (!m->runs_only &&
-	     !cs__bytes_reserve(&m->wire_data, m->wire_data.n + (size_t)active * m->bpp)))
+	if (!cs__runs_reserve(&m->wire_runs, m->wire_runs.n + (j - i)))
 		return -1;
+	int64_t active = 0;
 	for (; i < j; i++) {
 		uint32_t rb = runs[i].b > b ? runs[i].b : b, re = runs[i].e < e ? runs[i].e : e;
 		m->wire_runs.v[m->wire_runs.n++] = (struct cs_run){rb, re};
-		if (m->runs_only)
-			continue;
-		const uint8_t *from = p->data.v + (p->poff[h->run_off + i] + (rb - runs[i].b)) * m->bpp;
-		memcpy(m->wire_data.v + m->wire_data.n, from, (size_t)(re - rb) * m->bpp);
-		m->wire_data.n += (size_t)(re - rb) * m->bpp;
+		active += re - rb;
 	}
 	return active;
 }
@@ -468,7 +513,6 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 	/* The exchange: the messages of the ranks that hold something, each
 	 * reading its sender's pre-stage data; their receivers will blend. */
 	m->wire_runs.n = 0;
-	m->wire_data.n = 0;
 	int32_t ncand = 0;
 	for (int32_t a = 0; a < m->nactive; a++) {
 		const int32_t src = m->active[a];
@@ -482,8 +526,8 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 			struct slot *sl = &m->slot[mpos];
 			sl->stamp = stamp;
 			sl->run_off = m->wire_runs.n;
-			sl->data_off = m->wire_data.n;
-			const int64_t active = pack_own(m, src, (uint32_t)(b - w0), (uint32_t)(e - w0));
+			const int64_t active =
+				pack_own(m, src, (uint32_t)(b - w0), (uint32_t)(e - w0), &sl->data_off);
 			if (active < 0)
 				return cs__fail(err, CS_ENOMEM, "out of memory packing messages");
 			sl->nruns = m->wire_runs.n - sl->run_off;
@@ -526,6 +570,7 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 		const int32_t rank = m->cand[c];
 		const struct cs_rank_stage rp = cs_schedule_rank(m->s, stage, rank);
 		m->out_runs.n = 0;
+		const size_t data0 = np->data.n; /* the rank's result, from here */
 		for (size_t ri = first_record(x, rp, w0); ri < rp.nblends; ri++) {
 			const struct cs_blend *bl = &x->b[rp.blends[ri]];
 			if (bl->begin >= w1)
@@ -550,26 +595,48 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 					m->src[k] = (struct cs_source){NULL, 0, NULL, true};
 					continue;
 				}
-				/* the messages after it from q to rank meeting [b, e): packed
-				 * one after another, so one span */
+				/* the messages after it from q to rank meeting [b, e): their
+				 * ranges follow one another (the validator's coverage), so
+				 * their runs do in wire_runs and their pixels in q's data:
+				 * one span */
 				size_t l = f;
 				while (l + 1 < x->nm && m->slot[x->mi[l + 1]].stamp == stamp &&
 				       x->m[x->mi[l + 1]].dst == rank && x->m[x->mi[l + 1]].src == q &&
-				       x->m[x->mi[l + 1]].begin < e)
+				       x->m[x->mi[l + 1]].begin < e) {
+					if (x->m[x->mi[l + 1]].begin != x->m[x->mi[l]].end)
+						return cs__fail(err, CS_EINVALID,
+						                "stage %d: the messages from rank %d to rank %d leave "
+						                "pixels %lld to %lld of a record out",
+						                (int)stage, (int)q, (int)rank,
+						                (long long)x->m[x->mi[l]].end,
+						                (long long)x->m[x->mi[l + 1]].begin);
 					l++;
+				}
 				const struct slot *last = &m->slot[x->mi[l]];
 				m->src[k] = (struct cs_source){m->wire_runs.v + first->run_off,
 				                               last->run_off + last->nruns - first->run_off,
 				                               m->runs_only ? NULL
-				                                            : m->wire_data.v + first->data_off,
+				                                            : m->cur->data.v + first->data_off,
 				                               true};
 			}
 			struct cs_blend_count cnt = {0, 0};
-			enum cs_status st =
-				m->runs_only ? cs__blend_runs(m->src, bl->nsources, lb, le, &m->out_runs,
-				                              &m->blend_runs, &cnt)
-				             : cs__blend(m->fmt, m->src, bl->nsources, lb, le, m->scratch,
-				                         &m->out_runs, m->opaque, &m->blend, &cnt);
+			enum cs_status st;
+			if (m->runs_only) {
+				st = cs__blend_runs(m->src, bl->nsources, lb, le, &m->out_runs, &m->blend_runs,
+				                    &cnt);
+			} else if (!cs__bytes_reserve(&np->data, np->data.n + (size_t)(le - lb) * m->bpp)) {
+				st = CS_ENOMEM;
+			} else {
+				/* into the next pool where the result stays, from lb: a
+				 * dense result is then never copied */
+				const size_t n0 = m->out_runs.n;
+				const uint32_t prev_e = n0 ? m->out_runs.v[n0 - 1].e : 0;
+				uint8_t *at = np->data.v + np->data.n;
+				st = cs__blend_at(m->fmt, m->src, bl->nsources, lb, le, at, lb, &m->out_runs,
+				                  m->opaque, &m->blend, &cnt);
+				if (!st)
+					np->data.n += pack_result(m, at, lb, n0, prev_e);
+			}
 			if (st)
 				return cs__fail(err, st, "out of memory blending");
 			rk[rank].blend_pixels += cnt.in_pixels;
@@ -580,7 +647,7 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 			ss->over_ops += cnt.over_ops;
 		}
 		if (m->out_runs.n) {
-			if (!pool_put(m, np, m->gen + 1, rank, m->out_runs.v, m->out_runs.n, m->scratch))
+			if (!pool_adopt(m, np, m->gen + 1, rank, m->out_runs.v, m->out_runs.n, data0))
 				return cs__fail(err, CS_ENOMEM, "out of memory blending");
 			m->cand[nnext++] = rank; /* the next active ranks, in cand's front */
 		}

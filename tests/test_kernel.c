@@ -379,6 +379,24 @@ static void check_blend_runs(size_t k)
 	REQUIRE(rc.in_pixels == cnt.in_pixels && rc.over_ops == cnt.over_ops,
 	        "k=%zu: runs alone %lld in, %lld ops; blended %lld, %lld", k, (long long)rc.in_pixels,
 	        (long long)rc.over_ops, (long long)cnt.in_pixels, (long long)cnt.over_ops);
+	/* and written from an origin (where the simulator keeps it): the same
+	 * runs and pixels */
+	{
+		uint8_t *at = calloc(LEN - 10, 16);
+		struct cs_runs ao = {0};
+		struct cs_blend_count ac = {0, 0};
+		ck_assert_int_eq(cs__blend_at(CS_RGBA32F, src, k, 10, LEN - 10, at, 10, &ao, 2.0f, &sc,
+		                              &ac), CS_OK);
+		REQUIRE(ao.n == out.n && (out.n == 0 || memcmp(ao.v, out.v, out.n * sizeof *out.v) == 0) &&
+		            ac.in_pixels == cnt.in_pixels && ac.over_ops == cnt.over_ops,
+		        "k=%zu: from an origin, %zu runs, %zu without", k, ao.n, out.n);
+		for (size_t i = 0; i < out.n; i++)
+			REQUIRE(memcmp(at + (size_t)(out.v[i].b - 10) * 16, outbuf + (size_t)out.v[i].b * 16,
+			               (size_t)(out.v[i].e - out.v[i].b) * 16) == 0,
+			        "k=%zu: run %zu's pixels differ from an origin", k, i);
+		cs__runs_free(&ao);
+		free(at);
+	}
 	ro.n = 0;
 	rc = (struct cs_blend_count){0, 0};
 	const uint32_t cut = 10 + (uint32_t)(next() % (LEN - 20));
