@@ -149,7 +149,7 @@ struct sim {
 	int32_t *active, nactive;  /* the ranks holding something in the window */
 	int32_t *cand;             /* ranks that blend in a stage */
 	uint64_t *rank_stamp;      /* per rank: taken into the stage's candidates */
-	uint8_t *scratch;          /* W x bpp: one rank's records' output, dense */
+	uint8_t *scratch;          /* W x bpp: a layer in the storage format */
 	struct cs_runs out_runs;   /* their runs */
 	struct cs_runs wire_runs;  /* the stage's messages' runs */
 	struct slot *slot;         /* per message of the stage */
@@ -855,10 +855,10 @@ static enum cs_status run(const cs_schedule *s, cs_layers *layers, const struct 
 	}
 
 	/* Windows.  A window's buffers are its pixels' (the layer as read, the
-	 * reference, the output scratch, the sequential composites; a blend's
+	 * reference, the encoding scratch, the sequential composites; a blend's
 	 * scratch is a few tiles, whatever the window) and its active pixels'
-	 * (held twice, as a stage reads and
-	 * writes, and once on the wire).  With the footprints known, windows
+	 * (held twice, as a stage reads one pool and writes the other; its
+	 * messages are views of the first).  With the footprints known, windows
 	 * are bands of whole rows as large as the budget allows for the pixels
 	 * the footprints may hold (an upper bound: a footprint is a bounding
 	 * rectangle); without (images from files or memory, --dense), every
