@@ -1242,6 +1242,81 @@ static void agree_with(const char *alg, int32_t n, const char *platform, const c
 	cs_platform_free(p);
 }
 
+/* The names in the first column of docs/network.md's table after the line
+ * `head` (backticked, several to a cell: "`a`, `b`"), into names[]; their
+ * count. */
+static size_t doc_table(const char *text, const char *head, char names[][48], size_t max)
+{
+	const char *t = strstr(text, head);
+	REQUIRE(t != NULL, "docs/network.md has no table headed '%s'", head);
+	t = strchr(t, '\n') + 1;
+	t = strchr(t, '\n') + 1; /* past |---| */
+	size_t n = 0;
+	while (*t == '|') {
+		const char *end = strchr(t + 1, '|');
+		for (const char *c = t + 1; c < end; c++) {
+			if (*c != '`')
+				continue;
+			const char *close = strchr(c + 1, '`');
+			REQUIRE(n < max && close - c - 1 < 48, "table '%s': too many names", head);
+			memcpy(names[n], c + 1, (size_t)(close - c - 1));
+			names[n][close - c - 1] = '\0';
+			n++;
+			c = close;
+		}
+		t = strchr(t, '\n');
+		if (!t)
+			break;
+		t++;
+	}
+	return n;
+}
+
+static bool listed(char names[][48], size_t n, const char *key)
+{
+	for (size_t i = 0; i < n; i++)
+		if (strcmp(names[i], key) == 0)
+			return true;
+	return false;
+}
+
+/* docs/network.md's tables of the text form's fields and of the presets
+ * name exactly the library's (cs_platform_field, cs_platform_preset_name). */
+START_TEST(docs_list_every_field_and_preset)
+{
+	char path[1024];
+	snprintf(path, sizeof path, "%s/docs/network.md", source_dir());
+	FILE *f = fopen(path, "r");
+	REQUIRE(f != NULL, "%s: cannot open", path);
+	static char text[1 << 18];
+	const size_t len = fread(text, 1, sizeof text - 1, f);
+	fclose(f);
+	text[len] = '\0';
+	static char names[128][48];
+	size_t n = doc_table(text, "| field | meaning | default |", names, 128);
+	for (size_t i = 0; i < cs_platform_field_count(); i++) {
+		struct cs_platform_field pf;
+		ck_assert(cs_platform_field(i, &pf));
+		REQUIRE(listed(names, n, pf.key), "docs/network.md's field table leaves out '%s'", pf.key);
+	}
+	for (size_t i = 0; i < n; i++) {
+		bool known = false;
+		for (size_t j = 0; j < cs_platform_field_count() && !known; j++) {
+			struct cs_platform_field pf;
+			ck_assert(cs_platform_field(j, &pf));
+			known = strcmp(pf.key, names[i]) == 0;
+		}
+		REQUIRE(known, "docs/network.md's field table lists '%s', no field of the text form",
+		        names[i]);
+	}
+	n = doc_table(text, "| preset | machine |", names, 128);
+	REQUIRE_I(n, ==, cs_platform_preset_count());
+	for (size_t i = 0; i < cs_platform_preset_count(); i++)
+		REQUIRE(listed(names, n, cs_platform_preset_name(i)),
+		        "docs/network.md's preset table leaves out '%s'", cs_platform_preset_name(i));
+}
+END_TEST
+
 START_TEST(simgrid_agrees)
 {
 	static const int32_t ns[] = {1, 2, 3, 5, 7, 8, 12, 16, 24, 31, 32, 48, 61, 64};
@@ -1408,6 +1483,7 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, plain_order_converges);
 	tcase_add_test(tc, rendezvous);
 	tcase_add_test(tc, platforms);
+	tcase_add_test(tc, docs_list_every_field_and_preset);
 	tcase_add_test(tc, loopback_by_ranks);
 	suite_add_tcase(s, tc);
 	SRunner *sr = srunner_create(s);

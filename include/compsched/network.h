@@ -43,8 +43,9 @@ extern "C" {
 
 typedef struct cs_platform cs_platform;
 
-/* The presets: "xt4", "fat-tree", "dragonfly", "crossbar", "here"; every
- * value is cited in network/presets.c.  Index 0..count-1. */
+/* The presets: "xt4", "fat-tree", "dragonfly", "crossbar", "frontier",
+ * "aurora", "bgp", "here"; every value is cited in network/presets.c.
+ * Index 0..count-1. */
 CS_API size_t cs_platform_preset_count(void);
 CS_API const char *cs_platform_preset_name(size_t i);
 CS_API const char *cs_platform_preset_summary(size_t i);
