@@ -12,7 +12,11 @@
 #  choose     -a auto and compare at N = 65536 on frontier;
 #  traffic    `compsched traffic` (the traffic pass) against `compsched
 #             simulate` of the same schedule and scene (bricks, 2048^2) at
-#             N = 1024 and 65536, 2-3 swap and radix-k;
+#             N = 1024 and 65536, 2-3 swap and radix-k (OLD_BUILD's
+#             beside each when given);
+#  dense      `compsched simulate` where every pixel is active (the full
+#             scene, N = 1024, 1024^2), 2-3 swap, binary swap and radix-k,
+#             with OLD_BUILD's beside when given;
 #  ranking    REPRODUCTION.md's "What changes with scale": compare of every
 #             algorithm on frontier and bgp, N = 2^10..2^16 and each one's
 #             neighbours (N - 1, N + 1), at 2048^2 and 4096^2, dense, timed
@@ -30,7 +34,7 @@
 # Each command runs once, pinned to one core (CORE, default 0), for at most
 # LIMIT seconds (default 600), its wall time and maximum RSS from GNU time.
 # Output: TSV lines on stdout, the commands with them.
-# Usage: bench/scale.sh [engine|engine65|simulator|choose|traffic|ranking|all] [BUILD_DIR] [OLD_BUILD_DIR]
+# Usage: bench/scale.sh [engine|engine65|simulator|choose|traffic|dense|ranking|all] [BUILD_DIR] [OLD_BUILD_DIR]
 #   BUILD_DIR default build-bench (a release build, made if missing)
 # Needs GNU time (apt-get install time).
 set -euo pipefail
@@ -136,7 +140,25 @@ if [ "$what" = traffic ] || [ "$what" = all ]; then
 		for n in 1024 65536; do
 			run "$alg N=$n traffic" "$cs" traffic -a "$alg" -n "$n" -p "$px" --scene bricks -o /dev/null
 			run "$alg N=$n simulate" "$cs" simulate -a "$alg" -n "$n" -p "$px" --scene bricks
+			if [ -n "$old" ]; then
+				run "$alg N=$n traffic before" "$old/cli/compsched" traffic -a "$alg" -n "$n" -p "$px" \
+					--scene bricks -o /dev/null
+				run "$alg N=$n simulate before" "$old/cli/compsched" simulate -a "$alg" -n "$n" -p "$px" \
+					--scene bricks
+			fi
 		done
+	done
+fi
+
+if [ "$what" = dense ] || [ "$what" = all ]; then
+	echo "## the simulator where every pixel is active: full scene, 1024x1024"
+	printf 'run\twall_s\tpeak_MiB\ttime line\tcommand\n'
+	for alg in 2-3-swap binary-swap radix-k; do
+		run "$alg N=1024 full" "$cs" simulate -a "$alg" -n 1024 -p 1024x1024 --scene full
+		if [ -n "$old" ]; then
+			run "$alg N=1024 full before" "$old/cli/compsched" simulate -a "$alg" -n 1024 -p 1024x1024 \
+				--scene full
+		fi
 	done
 fi
 

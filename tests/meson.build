@@ -75,7 +75,9 @@ test('network', exe, env : test_env, timeout : 900, is_parallel : true)
 test('network-simgrid', exe, args : ['simgrid'], env : test_env, timeout : 1200,
   is_parallel : true, suite : 'simgrid')
 
-exe = executable('test_trace', 'test_trace.c', dependencies : test_deps)
+# with SimGrid built, its trace test runs (and fails if the engine is missing)
+exe = executable('test_trace', 'test_trace.c', dependencies : test_deps,
+  c_args : simgrid_dep.found() ? ['-DCS_TEST_SIMGRID'] : [])
 test('trace', exe, env : test_env, timeout : 600, is_parallel : true)
 
 exe = executable('test_traffic', 'test_traffic.c', dependencies : test_deps)

@@ -202,12 +202,14 @@ START_TEST(every_algorithm)
 }
 END_TEST
 
-/* The same under SimGrid, when the build has it: its messages' times are
- * its own, and the trace holds them the same way. */
+/* The same under SimGrid (built only when the build has it, and then the
+ * engine must load): its messages' times are its own, and the trace holds
+ * them the same way. */
+#ifdef CS_TEST_SIMGRID
 START_TEST(simgrid_messages)
 {
-	if (!cs_engine_available(CS_ENGINE_SIMGRID))
-		return;
+	ck_assert_msg(cs_engine_available(CS_ENGINE_SIMGRID),
+	              "the build has SimGrid but its engine does not load (CS_SIMGRID_MODULE)");
 	cs_platform *p = preset_ok("xt4");
 	cs_schedule *s = plan_ok("2-3-swap", 7, 96, 64);
 	struct cs_time_options o = {.engine = CS_ENGINE_SIMGRID, .messages = true};
@@ -227,6 +229,7 @@ START_TEST(simgrid_messages)
 	cs_platform_free(p);
 }
 END_TEST
+#endif
 
 int main(void)
 {
@@ -234,7 +237,9 @@ int main(void)
 	TCase *tc = tcase_create("trace");
 	tcase_set_timeout(tc, 600);
 	tcase_add_test(tc, every_algorithm);
+#ifdef CS_TEST_SIMGRID
 	tcase_add_test(tc, simgrid_messages);
+#endif
 	suite_add_tcase(su, tc);
 	return run_suite(su);
 }
