@@ -4,10 +4,13 @@
  * window [w0, w1) of pixels (every range intersected with it) is itself a
  * schedule.  For each window the ranks' partial images are read (only
  * their active runs), composited serially in float64 as the reference, and
- * then run through every stage: first each message copies the active spans
- * of its sender's pre-stage data into a packed buffer (the wire), then each
- * blend record folds its sources (cs__blend, the per-rank step an MPI
- * executor shares).
+ * then run through every stage: first each message finds the active spans
+ * of its sender's pre-stage data (their runs; its pixels stay where the
+ * sender holds them, as the pool a stage reads is not written until the
+ * next), then each blend record folds its sources (cs__blend_at, the
+ * per-rank step an MPI executor shares) straight into the pool the stage
+ * writes.  Counting a traffic (cs_traffic_compute) moves the runs alone
+ * (cs__blend_runs) unless an opaque cut makes the counts depend on alpha.
  *
  * A rank holds its data packed (its active runs and their pixels, one
  * after another, in a pool a stage reads and another it writes), and a
@@ -22,9 +25,9 @@
  *
  * Messages are indexed in (dst, src, begin) order, so the messages one
  * rank receives from one partner sit side by side: a blend source that
- * several messages cover (the validator allows it) is one contiguous
- * packed span; a message whose sender holds nothing in the window is an
- * empty source. */
+ * several messages cover (the validator allows it, their ranges
+ * consecutive) is one contiguous span of runs and of the sender's pixels;
+ * a message whose sender holds nothing in the window is an empty source. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
