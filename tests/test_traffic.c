@@ -210,7 +210,10 @@ START_TEST(pixels_are_what_simulate_moves)
 	                             "234-swap", "tree", "reduced-binary-swap"};
 	static const char *scenes[] = {"bricks", "thin", "mixed"};
 	static const int32_t ns[] = {7, 16, 33};
-	const size_t nn = sweep_stride() > 1 ? 1 : 3;
+	/* sampled runs (valgrind, the sanitizers): N = 7, without the windowed
+	 * half-float pass */
+	const bool sampled = sweep_stride() > 1;
+	const size_t nn = sampled ? 1 : 3;
 	struct cs_err err;
 	for (size_t a = 0; a < sizeof algs / sizeof *algs; a++)
 		for (size_t ni = 0; ni < nn; ni++) {
@@ -218,7 +221,7 @@ START_TEST(pixels_are_what_simulate_moves)
 			const int32_t n = cs_schedule_ranks(s);
 			for (size_t c = 0; c < 3; c++) {
 				cs_layers *l = scene(s, scenes[c], 0.4);
-				for (int pass = 0; pass < 3; pass++) {
+				for (int pass = 0; pass < 3; pass += sampled ? 2 : 1) {
 					struct cs_sim_options o = cs_sim_options_default();
 					o.window = pass == 1 ? 61 : 0;
 					o.format = pass == 1 ? CS_RGBA16F : CS_RGBA32F;
