@@ -152,7 +152,7 @@ struct sim {
 	int32_t *active, nactive;  /* the ranks holding something in the window */
 	int32_t *cand;             /* ranks that blend in a stage */
 	uint64_t *rank_stamp;      /* per rank: taken into the stage's candidates */
-	uint8_t *scratch;          /* W x bpp: a layer in the storage format */
+	uint8_t *scratch;          /* W x bpp: a layer in the storage format, a sparse result */
 	struct cs_runs out_runs;   /* their runs */
 	struct cs_runs wire_runs;  /* the stage's messages' runs */
 	struct slot *slot;         /* per message of the stage */
@@ -260,27 +260,46 @@ static bool pool_adopt(struct sim *m, struct pool *p, uint64_t gen, int32_t r,
 	return true;
 }
 
-/* A record's result blended at `at` (offset lb there) packed down to its
- * active pixels, which then follow the rank's earlier records' in the
- * pool: the runs it appended to out_runs from n0 on, and the part of run
- * n0 - 1 past prev_e where its first run joined the one before.  Nothing
- * moves where the result is one run from lb (every pixel active).  Its
- * bytes. */
-static size_t pack_result(const struct sim *m, uint8_t *at, uint32_t lb, size_t n0,
-                          uint32_t prev_e)
+/* Whether one of a record's sources holds every pixel of [b, e) (one
+ * run over it): then its result is dense. */
+static bool record_dense(const struct cs_source *src, size_t k, uint32_t b, uint32_t e)
+{
+	for (size_t j = 0; j < k; j++) {
+		const size_t i = cs__runs_seek(src[j].runs, src[j].nruns, b);
+		if (i < src[j].nruns && src[j].runs[i].b <= b && src[j].runs[i].e >= e)
+			return true;
+	}
+	return false;
+}
+
+/* A record's result, blended at `from` (offset origin there), appended to
+ * the next pool's data after the rank's earlier records': the runs it
+ * appended to out_runs from n0 on, and the part of run n0 - 1 past prev_e
+ * where its first run joined the one before.  from may be the pool's own
+ * end (a dense result blended in place, which then does not move). */
+static bool pack_result(struct sim *m, struct pool *np, const uint8_t *from, uint32_t origin,
+                        size_t n0, uint32_t prev_e)
 {
 	const struct cs_runs *o = &m->out_runs;
-	size_t packed = 0;
+	size_t px = 0;
+	for (size_t i = n0 ? n0 - 1 : 0; i < o->n; i++) {
+		const uint32_t pb = i < n0 ? prev_e : o->v[i].b, pe = o->v[i].e;
+		px += pe > pb ? pe - pb : 0;
+	}
+	/* in place, the room is reserved already: no move of `from` */
+	if (!cs__bytes_reserve(&np->data, np->data.n + px * m->bpp))
+		return false;
 	for (size_t i = n0 ? n0 - 1 : 0; i < o->n; i++) {
 		const uint32_t pb = i < n0 ? prev_e : o->v[i].b, pe = o->v[i].e;
 		if (pe <= pb)
 			continue;
-		if (pb - lb != packed)
-			memmove(at + packed * m->bpp, at + (size_t)(pb - lb) * m->bpp,
-			        (size_t)(pe - pb) * m->bpp);
-		packed += pe - pb;
+		uint8_t *to = np->data.v + np->data.n;
+		const uint8_t *at = from + (size_t)(pb - origin) * m->bpp;
+		if (to != at)
+			memmove(to, at, (size_t)(pe - pb) * m->bpp);
+		np->data.n += (size_t)(pe - pb) * m->bpp;
 	}
-	return packed * m->bpp;
+	return true;
 }
 
 /* The packed offsets of pool p's runs (poff), once its ranks are in. */
@@ -627,18 +646,27 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 			if (m->runs_only) {
 				st = cs__blend_runs(m->src, bl->nsources, lb, le, &m->out_runs, &m->blend_runs,
 				                    &cnt);
-			} else if (!cs__bytes_reserve(&np->data, np->data.n + (size_t)(le - lb) * m->bpp)) {
-				st = CS_ENOMEM;
 			} else {
-				/* into the next pool where the result stays, from lb: a
-				 * dense result is then never copied */
+				/* A dense result is blended where it stays, in the next pool
+				 * from lb, and never copied; a sparse one into the scratch
+				 * (warm in cache, where the pool's end is not: blending
+				 * there put 2-3 swap at N = 27, 512x384, bricks from 2 to
+				 * 3 ms) and its active pixels then packed into the pool. */
 				const size_t n0 = m->out_runs.n;
 				const uint32_t prev_e = n0 ? m->out_runs.v[n0 - 1].e : 0;
-				uint8_t *at = np->data.v + np->data.n;
-				st = cs__blend_at(m->fmt, m->src, bl->nsources, lb, le, at, lb, &m->out_runs,
-				                  m->opaque, &m->blend, &cnt);
-				if (!st)
-					np->data.n += pack_result(m, at, lb, n0, prev_e);
+				const bool dense = record_dense(m->src, bl->nsources, lb, le);
+				uint8_t *out = m->scratch;
+				uint32_t origin = 0;
+				if (dense) {
+					if (!cs__bytes_reserve(&np->data, np->data.n + (size_t)(le - lb) * m->bpp))
+						return cs__fail(err, CS_ENOMEM, "out of memory blending");
+					out = np->data.v + np->data.n;
+					origin = lb;
+				}
+				st = cs__blend_at(m->fmt, m->src, bl->nsources, lb, le, out, origin,
+				                  &m->out_runs, m->opaque, &m->blend, &cnt);
+				if (!st && !pack_result(m, np, out, origin, n0, prev_e))
+					st = CS_ENOMEM;
 			}
 			if (st)
 				return cs__fail(err, st, "out of memory blending");
