@@ -37,9 +37,9 @@
  * coupled to it through a shared link: at N = 16384 on frontier (radix-k,
  * the bricks) 152 million flow visits for 0.3 ns flows, 77 s, against 0.5
  * million and 1.4 s with unshared_bytes = 64 (BENCHMARKS.md, "Messages
- * too small to share").  What it leaves out is what those bytes would have taken from
- * the others (at most unshared_bytes over a capacity, per message) and the
- * changes of its own share while it moves. */
+ * too small to share").  What it leaves out is what those bytes would have
+ * taken from the others (at most unshared_bytes over a capacity, per
+ * message) and the changes of its own share while it moves. */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>

@@ -218,36 +218,9 @@ static void sim_free(struct sim *m)
 	free(m->reads);
 }
 
-/* Append rank r's runs `runs` (of pixels at dense, indexed by offset) to
- * pool p as its data, of generation gen; false when out of memory. */
-static bool pool_put(struct sim *m, struct pool *p, uint64_t gen, int32_t r,
-                     const struct cs_run *runs, size_t nruns, const uint8_t *dense)
-{
-	size_t px = 0;
-	for (size_t i = 0; i < nruns; i++)
-		px += runs[i].e - runs[i].b;
-	if (!cs__runs_reserve(&p->runs, p->runs.n + nruns) ||
-	    (!m->runs_only && !cs__bytes_reserve(&p->data, p->data.n + px * m->bpp)))
-		return false;
-	m->hold[r] = (struct hold){p->runs.n, nruns, p->data.n};
-	m->hold_gen[r] = gen;
-	if (m->runs_only) {
-		memcpy(p->runs.v + p->runs.n, runs, nruns * sizeof *runs);
-		p->runs.n += nruns;
-		return true;
-	}
-	for (size_t i = 0; i < nruns; i++) {
-		const size_t len = (size_t)(runs[i].e - runs[i].b) * m->bpp;
-		memcpy(p->data.v + p->data.n, dense + (size_t)runs[i].b * m->bpp, len);
-		p->data.n += len;
-		p->runs.v[p->runs.n++] = runs[i];
-	}
-	return true;
-}
-
-/* Rank r's result, its pixels already packed in p's data from data_off
- * (run_stage blends them there): its runs into p; false when out of
- * memory. */
+/* Rank r's data in pool p, its pixels already packed in p's data from
+ * data_off (or none, counting runs alone): its runs into p; false when out
+ * of memory. */
 static bool pool_adopt(struct sim *m, struct pool *p, uint64_t gen, int32_t r,
                        const struct cs_run *runs, size_t nruns, size_t data_off)
 {
@@ -258,6 +231,27 @@ static bool pool_adopt(struct sim *m, struct pool *p, uint64_t gen, int32_t r,
 	memcpy(p->runs.v + p->runs.n, runs, nruns * sizeof *runs);
 	p->runs.n += nruns;
 	return true;
+}
+
+/* Append rank r's runs `runs` (of pixels at dense, indexed by offset) to
+ * pool p as its data, of generation gen; false when out of memory. */
+static bool pool_put(struct sim *m, struct pool *p, uint64_t gen, int32_t r,
+                     const struct cs_run *runs, size_t nruns, const uint8_t *dense)
+{
+	const size_t data_off = p->data.n;
+	if (!m->runs_only) {
+		size_t px = 0;
+		for (size_t i = 0; i < nruns; i++)
+			px += runs[i].e - runs[i].b;
+		if (!cs__bytes_reserve(&p->data, p->data.n + px * m->bpp))
+			return false;
+		for (size_t i = 0; i < nruns; i++) {
+			const size_t len = (size_t)(runs[i].e - runs[i].b) * m->bpp;
+			memcpy(p->data.v + p->data.n, dense + (size_t)runs[i].b * m->bpp, len);
+			p->data.n += len;
+		}
+	}
+	return pool_adopt(m, p, gen, r, runs, nruns, data_off);
 }
 
 /* Whether one of a record's sources holds every pixel of [b, e) (one
@@ -690,21 +684,18 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 			continue;
 		const struct hold h = m->hold[r];
 		const struct pool *p = m->cur;
-		if (!cs__runs_reserve(&np->runs, np->runs.n + h.nruns))
-			return cs__fail(err, CS_ENOMEM, "out of memory");
+		const size_t data_off = np->data.n;
 		size_t px = 0;
 		for (size_t k = 0; k < h.nruns && !m->runs_only; k++)
 			px += p->runs.v[h.run_off + k].e - p->runs.v[h.run_off + k].b;
-		if (!cs__bytes_reserve(&np->data, np->data.n + px * m->bpp))
-			return cs__fail(err, CS_ENOMEM, "out of memory");
-		m->hold[r] = (struct hold){np->runs.n, h.nruns, np->data.n};
-		m->hold_gen[r] = m->gen + 1;
-		memcpy(np->runs.v + np->runs.n, p->runs.v + h.run_off, h.nruns * sizeof *np->runs.v);
-		np->runs.n += h.nruns;
 		if (px) {
+			if (!cs__bytes_reserve(&np->data, np->data.n + px * m->bpp))
+				return cs__fail(err, CS_ENOMEM, "out of memory");
 			memcpy(np->data.v + np->data.n, p->data.v + h.data_off, px * m->bpp);
 			np->data.n += px * m->bpp;
 		}
+		if (!pool_adopt(m, np, m->gen + 1, r, p->runs.v + h.run_off, h.nruns, data_off))
+			return cs__fail(err, CS_ENOMEM, "out of memory");
 		m->cand[nnext++] = r;
 	}
 	memcpy(m->active, m->cand, (size_t)nnext * sizeof *m->active);

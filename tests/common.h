@@ -196,10 +196,6 @@ static inline char *read_text(const char *path)
 	return buf;
 }
 
-/* The step of the every-N sweeps: 1 (every N), unless CS_SWEEP_STRIDE asks
- * for a sample.  .ci/run sets it for the sanitizer run, where the full
- * sweeps of the normal run would take most of the CI budget to re-check
- * the same code paths; the last N of a sweep is always included. */
 /* A preset platform, and one of its fields set, failing the test on error. */
 static inline cs_platform *preset_ok(const char *name)
 {
@@ -215,6 +211,10 @@ static inline void set_ok(cs_platform *p, const char *key, const char *value)
 	ck_assert_msg(cs_platform_set(p, key, value, &err) == CS_OK, "%s=%s: %s", key, value, err.msg);
 }
 
+/* The step of the every-N sweeps: 1 (every N), unless CS_SWEEP_STRIDE asks
+ * for a sample.  .ci/run sets it for the sanitizer run, where the full
+ * sweeps of the normal run would take most of the CI budget to re-check
+ * the same code paths; the last N of a sweep is always included. */
 static inline int32_t sweep_stride(void)
 {
 	const char *v = getenv("CS_SWEEP_STRIDE");
