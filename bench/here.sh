@@ -16,6 +16,8 @@
 # SCENE (and COVERAGE) run both on that scene instead of the full one:
 # compsched-mpi sends its runs of active pixels, and `compsched time
 # --scene` times each message at those bytes (issue 26, item 3).
+# SET=KEY=VALUE passes --set KEY=VALUE to both model runs (the preset with
+# one field changed, e.g. SET=loopback_per_rank=no for the model before it).
 # ROUNDS runs of the whole table, then per row the range and median of the
 # measured times, the simulated ones and simulated / median (BENCHMARKS.md's
 # table), and the count of rows within 30%.
@@ -55,12 +57,14 @@ dir=${1:-build-bench}
 px=1024x768
 scene=()
 [ -n "${SCENE:-}" ] && scene=(--scene "$SCENE" --coverage "${COVERAGE:-1}")
+model=()
+[ -n "${SET:-}" ] && model=(--set "$SET")
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 here_header
 printf 'round\tN\talgorithm\tmeasured_s\there_s\tratio\tcalibrated_s\tratio\n'
 simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
-	"$dir/cli/compsched" time -a "$1" -n "$2" -p $px --platform here "${scene[@]}" "${@:3}" |
+	"$dir/cli/compsched" time -a "$1" -n "$2" -p $px --platform here "${scene[@]}" "${model[@]}" "${@:3}" |
 		sed -n 's/^makespan: free running \([0-9.e+-]*\) s.*/\1/p'
 }
 for round in $(seq 1 "${ROUNDS:-3}"); do

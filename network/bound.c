@@ -13,6 +13,8 @@
  *    out of it, whatever the route (a dragonfly group's global links, the
  *    links between the two halves of a torus ring in each dimension, a fat
  *    tree subtree's uplinks);
+ *  - with loopback_per_rank, a rank's copies: its bytes sent and received
+ *    inside its node at its part of the loopback;
  *  - a rank's stages follow one another, and in each it posts its sends
  *    when it enters (free running: its receives may have landed before),
  *    so a stage lasts at least a latency (three for a rendezvous) and its
@@ -550,6 +552,12 @@ static double resources(const struct acc *A, int32_t s0, int32_t s1, char *what,
 		const int32_t c = A->n_ranks[m] < p->cores_per_node ? A->n_ranks[m] : p->cores_per_node;
 		TAKE(cpu / c, "cpu %lld: %.4g core-seconds of blends on %d cores", (long long)m, cpu, (int)c);
 	}
+	/* loopback_per_rank: a rank's copies in and out of shared memory */
+	for (int32_t r = 0; p->loopback_per_rank && r < A->n; r++) {
+		const double rc = cs__net_rank_copy(p, A->n_ranks[A->node[r]]);
+		const double lb = SUM(A->lout, A->n, r) + SUM(A->lin, A->n, r);
+		TAKE(lb / rc, "rank %d's copies: %.4g B at %.4g B/s", (int)r, lb, rc);
+	}
 	for (int64_t l = 0; A->l_bytes && l < A->nlinks; l++) {
 		const double lb = SUM(A->l_bytes, A->nlinks, l);
 		if (lb > 0) {
@@ -583,7 +591,8 @@ static double rank_stage(const struct acc *A, int32_t st, int32_t r, bool lock)
 	const size_t k = (size_t)st * (size_t)A->n + (size_t)r;
 	const uint8_t fl = A->flags[k];
 	const double lat = p->latency, llat = p->loopback_latency;
-	const double loop = cs__net_loopback(p, A->n_ranks[A->node[r]]);
+	const int32_t on_node = A->n_ranks[A->node[r]];
+	const double loop = cs__net_loopback(p, on_node), rc = cs__net_rank_copy(p, on_node);
 	double t = A->cpu[k];
 	if (A->exact)
 		t += (double)A->mout[k] * p->send_overhead + (double)A->min[k] * p->recv_overhead;
@@ -595,6 +604,12 @@ static double rank_stage(const struct acc *A, int32_t st, int32_t r, bool lock)
 		t = fmax(t, lat * (fl & F_RDV_IN ? 3 : 1) + A->in[k] / p->ejection_bandwidth);
 	if (lock && (fl & F_LOOP_IN))
 		t = fmax(t, llat + A->lin[k] / loop);
+	/* its own copies: of its sends, and in lockstep of its receives too
+	 * (free running they may have landed in an earlier stage) */
+	if (p->loopback_per_rank && (fl & F_LOOP_OUT))
+		t = fmax(t, llat + A->lout[k] / rc);
+	if (p->loopback_per_rank && lock && (fl & (F_LOOP_OUT | F_LOOP_IN)))
+		t = fmax(t, llat + (A->lout[k] + A->lin[k]) / rc);
 	return t;
 }
 

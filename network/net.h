@@ -46,6 +46,10 @@ struct cs_platform {
 	int32_t lbr_ranks[CS_NET_MAX_LBR];
 	double lbr_bandwidth[CS_NET_MAX_LBR];
 	int32_t nlbr;
+	/* loopback_per_rank: a rank's messages inside its node (sent and
+	 * received) also share its part of the loopback, 2 x the loopback's
+	 * rate / the node's ranks (cs__net_rank_copy) */
+	bool loopback_per_rank;
 	double latency;                   /* per message, NIC and MPI software */
 	double send_overhead, recv_overhead; /* CPU seconds per message */
 	double eager_limit;               /* bytes; larger messages use rendezvous */
@@ -90,11 +94,18 @@ static inline bool cs__net_unshared(const cs_platform *p, double bytes)
  * loopback_by_ranks entry, linear in R between two, the last one beyond
  * the table, loopback_bandwidth below its first entry or without one. */
 double cs__net_loopback(const cs_platform *p, int64_t ranks);
+/* With loopback_per_rank, the rate a rank's sends and receives inside a
+ * node of `ranks` ranks share: each byte through shared memory is copied
+ * twice (into the segment by its sender, out by its receiver), so the
+ * node's `ranks` ranks together copy 2 x cs__net_loopback(); each its
+ * equal part of that.  INFINITY without loopback_per_rank. */
+double cs__net_rank_copy(const cs_platform *p, int64_t ranks);
 
 /* Resources, for E endpoints and M nodes: nic-out of each endpoint [0, E),
  * nic-in [E, 2E), the loopback of each node [2E, 2E + M), its cores
- * [2E + M, 2E + 2M), then the topology's links.  With one NIC a node, E =
- * M and the four kinds are node-indexed blocks of M. */
+ * [2E + M, 2E + 2M), with loopback_per_rank each rank's copies [2E + 2M,
+ * 2E + 2M + N) (else none), then the topology's links.  With one NIC a
+ * node, E = M and the four kinds are node-indexed blocks of M. */
 struct cs__net_layout {
 	int64_t endpoints, nodes, link0;
 };
@@ -106,6 +117,7 @@ static inline int64_t cs__res_nic_out(const struct cs__net_layout *l, int64_t e)
 static inline int64_t cs__res_nic_in(const struct cs__net_layout *l, int64_t e) { return l->endpoints + e; }
 static inline int64_t cs__res_loop(const struct cs__net_layout *l, int64_t n) { return 2 * l->endpoints + n; }
 static inline int64_t cs__res_cpu(const struct cs__net_layout *l, int64_t n) { return 2 * l->endpoints + l->nodes + n; }
+static inline int64_t cs__res_rank(const struct cs__net_layout *l, int64_t r) { return 2 * l->endpoints + 2 * l->nodes + r; }
 /* Links of the topology over its endpoints, their capacities and names. */
 int64_t cs__net_links(const cs_platform *p, int64_t nendpoints);
 double cs__net_link_capacity(const cs_platform *p, int64_t nendpoints, int64_t link);
@@ -198,14 +210,17 @@ struct cs__engine cs__fn_engine(cs_flownet *f);
 struct cs__sg_machine {
 	/* hosts: h < endpoints is NIC endpoint h (messages between nodes
 	 * leave and arrive there); endpoints + n is node n (its cores, and
-	 * its loopback's messages) */
-	int64_t endpoints, nodes, nres;
+	 * its loopback's messages); with loopback_per_rank (ranks > 0)
+	 * endpoints + nodes + r is rank r, where its messages inside its node
+	 * leave and arrive (through its copies, the loopback, its peer's) */
+	int64_t endpoints, nodes, ranks, nres;
 	const double *capacity;     /* nres, as for cs__fn_new, laid out as cs__net_layout */
 	int32_t cores_per_node;
 	const int64_t *pair_off;    /* hosts + 1: host a's destinations */
 	const int64_t *pair_dst;
 	/* The resources of a message from host a to host b (a node's
-	 * loopback when a == b is a node) into res; returns their count. */
+	 * loopback when a == b is a node; when both are ranks, their copies
+	 * and their node's loopback) into res; returns their count. */
 	int (*route)(void *ctx, int64_t a, int64_t b, int64_t *res);
 	void *ctx;
 };

@@ -68,6 +68,9 @@ static const struct text_field {
 	 "which NIC each of a node's ranks sends and receives on"},
 	{"loopback_by_ranks", "R:B R:B ... (R >= 2, increasing, at most 64 entries)", "none",
 	 "the loopback's bytes/s when the node holds R ranks, linear between entries"},
+	{"loopback_per_rank", "yes or no", "no",
+	 "a rank's messages inside its node also share its part of the loopback, 2 x its rate / "
+	 "the node's ranks (a shared-memory transport's copies)"},
 	{"send_order", "plain or staggered", "plain",
 	 "a rank's sends in rank order, or rank+1, rank+2, ..."},
 	{"routing", "minimal, valiant or ugal", "minimal",
@@ -464,6 +467,13 @@ double cs__net_loopback(const cs_platform *p, int64_t ranks)
 	return p->lbr_bandwidth[n - 1];
 }
 
+double cs__net_rank_copy(const cs_platform *p, int64_t ranks)
+{
+	if (!p->loopback_per_rank)
+		return INFINITY;
+	return 2 * cs__net_loopback(p, ranks) / (double)(ranks > 1 ? ranks : 1);
+}
+
 static enum cs_status set_field(cs_platform *p, const char *key, const char *v, const char *at,
                                 struct cs_err *err)
 {
@@ -494,6 +504,13 @@ static enum cs_status set_field(cs_platform *p, const char *key, const char *v, 
 		else
 			return cs__fail(err, CS_EINVAL, "%srouting: '%s': expected minimal, valiant or ugal",
 			                at, v);
+		return CS_OK;
+	}
+	if (strcmp(key, "loopback_per_rank") == 0) {
+		if (strcmp(v, "yes") == 0 || strcmp(v, "no") == 0)
+			p->loopback_per_rank = v[0] == 'y';
+		else
+			return cs__fail(err, CS_EINVAL, "%sloopback_per_rank: '%s': expected yes or no", at, v);
 		return CS_OK;
 	}
 	if (strcmp(key, "send_order") == 0) {
@@ -774,6 +791,7 @@ enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *e
 		}
 		fprintf(f, "\n");
 	}
+	fprintf(f, "loopback_per_rank = %s\n", p->loopback_per_rank ? "yes" : "no");
 	if (p->bind) {
 		fprintf(f, "nic_binding =");
 		for (int32_t i = 0; i < p->nbind; i++)

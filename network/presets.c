@@ -334,7 +334,20 @@ static const struct preset {
 	  * (medians; the runs spread by up to 2.2 times, at R = 3).  Beyond R =
 	  * 8 the last entry holds (not measured).  The network fields are not
 	  * used by a one-node machine and repeat the loopback's.  vader's eager
-	  * limit is 4 KiB (btl_vader_eager_limit, `ompi_info --all`). */
+	  * limit is 4 KiB (btl_vader_eager_limit, `ompi_info --all`).
+	  *
+	  * loopback_per_rank: a message through the shared segment is copied
+	  * in by its sender and out by its receiver, each on its own turn of
+	  * the cores, so a rank's messages share its part of the node's
+	  * copying (2 x the loopback / R), not the whole loopback.  Without it
+	  * the rank with the largest footprint of a sparse stage took the
+	  * whole node's rate, and `here` gave 0.27 to 0.46 of compsched-mpi's
+	  * measured time on the bricks scene (BENCHMARKS.md, the here platform
+	  * on sparse images, 2026-12-22).  The part is derived from
+	  * loopback_by_ranks, not fitted: calibrate's B_sendrecv at R (a
+	  * ping-pong of two ranks while the others wait) measures it directly,
+	  * 3.06e9 B/s at R = 8 that day, against 2 x 1.09e10 / 8 = 2.7e9 from
+	  * the same day's B_exchange. */
 	 "name = here\n"
 	 "topology = crossbar\n"
 	 "ranks_per_node = 1048576\n"
@@ -347,6 +360,7 @@ static const struct preset {
 	 "loopback_bandwidth = 1.96e10\n"
 	 "loopback_latency = 4.18e-7\n"
 	 "loopback_by_ranks = 2:1.9e10 3:1.61e10 4:1.26e10 5:7.14e9 6:8.24e9 7:6.31e9 8:6.99e9\n"
+	 "loopback_per_rank = yes\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"
 	 "eager_limit = 4096\n"

@@ -16,7 +16,10 @@
  *    its latency (latency + hops x link_latency) and then moves its bytes
  *    as a flow through the sender's NIC, the route's links and the
  *    receiver's NIC, at the max-min fair rate (flow.c); messages between
- *    ranks of one node skip the NIC and cross the node's loopback;
+ *    ranks of one node skip the NIC and cross the node's loopback (with
+ *    loopback_per_rank also the sender's and the receiver's copies: the
+ *    copies into and out of shared memory are the two ranks' own work,
+ *    BENCHMARKS.md, "The here platform on sparse images");
  *  - a blend record runs when its last remote source has landed, one at a
  *    time per rank, in the order they became ready (begin order among
  *    records ready together); blending costs len x sources x bytes per
@@ -493,7 +496,11 @@ static int message_resources(const struct sim *S, const struct msg *m, int64_t *
 {
 	if (m->intra) {
 		res[0] = cs__res_loop(&S->lay, S->node[m->src]);
-		return 1;
+		if (!S->p->loopback_per_rank)
+			return 1;
+		res[1] = cs__res_rank(&S->lay, m->src);
+		res[2] = cs__res_rank(&S->lay, m->dst);
+		return 3;
 	}
 	if (m->via < 0)
 		return cs__run_nic_resources(S, S->nic[m->src], S->nic[m->dst], res);
@@ -825,7 +832,7 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 		sim_free(&S);
 		return st;
 	}
-	S.link0 = 2 * S.nendpoints + 2 * S.nnodes;
+	S.link0 = 2 * S.nendpoints + 2 * S.nnodes + (p->loopback_per_rank ? S.n : 0);
 	S.lay = (struct cs__net_layout){S.nendpoints, S.nnodes, S.link0};
 	S.nres = S.link0 + cs__net_links(p, S.nendpoints);
 	double *capacity = S.capacity = malloc((size_t)S.nres * sizeof *capacity);
@@ -854,8 +861,14 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 		S.shared_cpu[i] = per_node[i] > p->cores_per_node;
 		capacity[cs__res_loop(&S.lay, i)] = cs__net_loopback(p, per_node[i]);
 	}
+	if (p->loopback_per_rank)
+		for (int32_t r = 0; r < S.n; r++)
+			capacity[cs__res_rank(&S.lay, r)] = cs__net_rank_copy(p, per_node[S.node[r]]);
 	free(per_node);
-	S.fn = cs__fn_new(S.nres, capacity, cs__net_max_path(p));
+	/* a message inside a node crosses its loopback and, with
+	 * loopback_per_rank, its two ranks' copies */
+	const int maxpath = cs__net_max_path(p);
+	S.fn = cs__fn_new(S.nres, capacity, maxpath < 3 && p->loopback_per_rank ? 3 : maxpath);
 	t->nranks = S.n;
 	t->nstages = S.ns;
 	t->gather = S.o.gather;
@@ -977,9 +990,11 @@ void cs_timing_resource_name(const cs_timing *t, int64_t id, char *buf, size_t c
 		snprintf(buf, cap, "-");
 	else if (id < 2 * E)
 		snprintf(buf, cap, "%s %lld", id < E ? "nic-out" : "nic-in", (long long)(id % E));
-	else if (id < t->lay.link0)
+	else if (id < 2 * E + 2 * M)
 		snprintf(buf, cap, "%s %lld", id - 2 * E < M ? "loopback" : "cpu",
 		         (long long)((id - 2 * E) % M));
+	else if (id < t->lay.link0)
+		snprintf(buf, cap, "rank %lld's copies", (long long)(id - 2 * E - 2 * M));
 	else
 		cs__net_link_name(t->platform, E, id - t->lay.link0, buf, cap);
 }

@@ -12,6 +12,13 @@
 static int sg_route(void *ctx, int64_t a, int64_t b, int64_t *res)
 {
 	const struct sim *S = ctx;
+	if (a >= S->nendpoints + S->nnodes) {
+		const int64_t r = a - S->nendpoints - S->nnodes, d = b - S->nendpoints - S->nnodes;
+		res[0] = cs__res_loop(&S->lay, S->node[r]);
+		res[1] = cs__res_rank(&S->lay, r);
+		res[2] = cs__res_rank(&S->lay, d);
+		return 3;
+	}
 	if (a >= S->nendpoints) {
 		res[0] = cs__res_loop(&S->lay, a - S->nendpoints);
 		return 1;
@@ -68,7 +75,8 @@ static enum cs_status sg_child(struct sim *S, const struct cs__sg_machine *mc, i
  * per-rank records, the resource loads and where each rank stopped. */
 enum cs_status cs__run_simgrid(struct sim *S, struct cs_err *err)
 {
-	const int64_t H = S->nendpoints + S->nnodes; /* the hosts, as cs__sg_machine has them */
+	/* the hosts, as cs__sg_machine has them */
+	const int64_t R = S->p->loopback_per_rank ? S->n : 0, H = S->nendpoints + S->nnodes + R;
 	int64_t *pr = malloc((size_t)(S->nm ? S->nm : 1) * 2 * sizeof *pr);
 	int64_t *off = calloc((size_t)H + 1, sizeof *off);
 	if (!pr || !off) {
@@ -77,11 +85,13 @@ enum cs_status cs__run_simgrid(struct sim *S, struct cs_err *err)
 		return cs__fail(err, CS_ENOMEM, "out of memory writing the SimGrid platform");
 	}
 	/* the host pairs that exchange messages, each once, by source: NIC to
-	 * NIC between nodes, a node to itself inside one */
+	 * NIC between nodes, a node to itself inside one (rank to rank with
+	 * loopback_per_rank) */
+	const int64_t rank0 = S->nendpoints + S->nnodes;
 	for (int64_t i = 0; i < S->nm; i++) {
 		const struct msg *m = &S->m[i];
-		pr[2 * i] = m->intra ? S->nendpoints + S->node[m->src] : S->nic[m->src];
-		pr[2 * i + 1] = m->intra ? S->nendpoints + S->node[m->dst] : S->nic[m->dst];
+		pr[2 * i] = !m->intra ? S->nic[m->src] : R ? rank0 + m->src : S->nendpoints + S->node[m->src];
+		pr[2 * i + 1] = !m->intra ? S->nic[m->dst] : R ? rank0 + m->dst : S->nendpoints + S->node[m->dst];
 	}
 	if (S->nm > 1)
 		qsort(pr, (size_t)S->nm, 2 * sizeof *pr, by_node_pair);
@@ -99,7 +109,8 @@ enum cs_status cs__run_simgrid(struct sim *S, struct cs_err *err)
 	for (int64_t a = 0; a < H; a++)
 		off[a + 1] += off[a];
 	struct cs__sg_machine mc = {
-		.endpoints = S->nendpoints, .nodes = S->nnodes, .nres = S->nres, .capacity = S->capacity,
+		.endpoints = S->nendpoints, .nodes = S->nnodes, .ranks = R, .nres = S->nres,
+		.capacity = S->capacity,
 		.cores_per_node = S->p->cores_per_node, .pair_off = off, .pair_dst = pr,
 		.route = sg_route, .ctx = S,
 	};

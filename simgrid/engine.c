@@ -9,7 +9,9 @@
  * node, then the topology's links) at that resource's capacity, and in a
  * Full zone an explicit route for each pair of hosts that exchanges
  * messages: nic-out, the topology's deterministic route, nic-in (a node to
- * itself: its loopback).  Choices, each measured here:
+ * itself: its loopback; with loopback_per_rank one host a rank too, and a
+ * rank to a rank of its node: the sender's copies, the loopback, the
+ * receiver's copies).  Choices, each measured here:
  *  - every link has zero latency: SimGrid's CM02/LV08 weight a flow's
  *    share by its route latency (a 1-hop and a 3-hop flow on one link split
  *    3:1), which max-min fairness of messages does not; the rank programs
@@ -87,7 +89,7 @@ static void *arr_push(struct arr *a)
 
 /* SimGrid is once per process, so is this. */
 static struct {
-	int64_t endpoints, nodes; /* the hosts: endpoints, then nodes (cs__sg_machine) */
+	int64_t endpoints, nodes, ranks; /* the hosts: endpoints, nodes, ranks (cs__sg_machine) */
 	struct arr flows; /* struct sg_flow */
 	struct arr freel; /* int64_t: free flow ids */
 	struct arr done;  /* int64_t: ended, not yet popped (FIFO from head) */
@@ -121,6 +123,10 @@ static void flow_actor(int argc, char **argv)
 	const int64_t E = G.endpoints, M = G.nodes, r0 = f.res[0];
 	if (r0 >= 2 * E + M) {
 		sg_actor_execute(f.amount * FLOPS_PER_CORE); /* a blend, on its node's host */
+	} else if (r0 >= 2 * E && f.nres == 3) {
+		/* loopback_per_rank: rank to rank, through their copies */
+		const int64_t rh = E + M - (2 * E + 2 * M);
+		sg_host_sendto(G.host[rh + f.res[1]], G.host[rh + f.res[2]], f.amount);
 	} else if (r0 >= 2 * E) {
 		sg_host_sendto(G.host[E + r0 - 2 * E], G.host[E + r0 - 2 * E], f.amount);
 	} else {
@@ -154,7 +160,9 @@ static int64_t eng_add(void *self, double now, const int64_t *res, int nres, dou
 	}
 	/* the actor runs where the flow starts: its NIC's host, or its node's */
 	const int64_t E = G.endpoints, M = G.nodes, r0 = res[0];
-	const int64_t a = r0 < E ? r0 : r0 < 2 * E + M ? E + r0 - 2 * E : E + r0 - 2 * E - M;
+	int64_t a = r0 < E ? r0 : r0 < 2 * E + M ? E + r0 - 2 * E : E + r0 - 2 * E - M;
+	if (r0 >= 2 * E && r0 < 2 * E + M && nres == 3)
+		a = E + M + res[1] - (2 * E + 2 * M); /* its sender's rank host */
 	sg_actor_t act = sg_actor_init("flow", G.host[a]);
 	sg_actor_set_data(act, (void *)(intptr_t)id);
 	sg_actor_start_(act, flow_actor, 0, NULL);
@@ -241,9 +249,9 @@ static bool write_machine(FILE *f, const void *ctx)
 	           "<!DOCTYPE platform SYSTEM \"https://simgrid.org/simgrid.dtd\">\n"
 	           "<platform version=\"4.1\">\n<zone id=\"machine\" routing=\"Full\">\n");
 	const int64_t E = m->endpoints, M = m->nodes;
-	for (int64_t h = 0; h < E + M; h++)
+	for (int64_t h = 0; h < E + M + m->ranks; h++)
 		fprintf(f, "<host id=\"h%lld\" speed=\"%.17gf\" core=\"%d\"/>\n", (long long)h,
-		        FLOPS_PER_CORE, h < E ? 1 : (int)m->cores_per_node);
+		        FLOPS_PER_CORE, h >= E && h < E + M ? (int)m->cores_per_node : 1);
 	for (int64_t r = 0; r < m->nres; r++) {
 		if (r >= 2 * E + M && r < 2 * E + 2 * M)
 			continue; /* the cores are the hosts' */
@@ -251,7 +259,7 @@ static bool write_machine(FILE *f, const void *ctx)
 		        m->capacity[r]);
 	}
 	int64_t res[STRIDE];
-	for (int64_t a = 0; a < E + M; a++)
+	for (int64_t a = 0; a < E + M + m->ranks; a++)
 		for (int64_t i = m->pair_off[a]; i < m->pair_off[a + 1]; i++) {
 			const int64_t b = m->pair_dst[i];
 			const int n = m->route(m->ctx, a, b, res);
@@ -387,9 +395,10 @@ cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const str
 		return st;
 	G.endpoints = m->endpoints;
 	G.nodes = m->nodes;
+	G.ranks = m->ranks;
 	G.flows.elem = sizeof(struct sg_flow);
 	G.freel.elem = G.done.elem = sizeof(int64_t);
-	G.host = hosts("h", m->endpoints + m->nodes);
+	G.host = hosts("h", m->endpoints + m->nodes + m->ranks);
 	if (!G.host)
 		return fail(err, CS_ENOMEM, "out of memory", "");
 	G.body = body;

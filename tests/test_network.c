@@ -1050,6 +1050,54 @@ START_TEST(loopback_by_ranks)
 }
 END_TEST
 
+START_TEST(loopback_per_rank)
+{
+	/* Four ranks on one node of a 2e9 B/s loopback, messages and blends
+	 * otherwise free; with loopback_per_rank a rank's messages inside the
+	 * node also share its part, 2 x 2e9 / 4 = 1e9 B/s (docs/network.md).
+	 * The tree at N = 4 sends 1 -> 0 and 3 -> 2 in stage 1, 2 -> 0 alone
+	 * in stage 2, each message the whole image: two messages at once take
+	 * half the loopback each, as much as their ranks' part, so stage 1 is
+	 * the same either way; the lone one of stage 2 had the whole loopback
+	 * and now has its ranks' part, half of it: twice as long.  Direct send is
+	 * symmetric (each rank 3 out, 3 in): the ranks' parts bind where the
+	 * loopback did, and nothing changes. */
+	const int64_t P = 4096;
+	const double b = (double)P * 16;
+	for (int per_rank = 0; per_rank < 2; per_rank++) {
+		cs_platform *p = preset_ok("crossbar");
+		set_ok(p, "ranks_per_node", "4");
+		set_ok(p, "cores_per_node", "4");
+		set_ok(p, "loopback_bandwidth", "2e9");
+		set_ok(p, "loopback_latency", "0");
+		set_ok(p, "blend_rate", "1e18");
+		set_ok(p, "loopback_per_rank", per_rank ? "yes" : "no");
+		cs_schedule *s = plan_ok("tree", 4, P, 1);
+		for (int lock = 0; lock < 2; lock++) {
+			cs_timing *t = timed(s, p, lock);
+			REQUIRE_CLOSE(cs_timing_stage(t, 1)->exchange, b / 1e9, 1e-12);
+			REQUIRE_CLOSE(cs_timing_stage(t, 2)->exchange, per_rank ? b / 1e9 : b / 2e9, 1e-12);
+			/* the bound holds and, with the ranks' parts, is their copies */
+			struct cs_err err;
+			struct cs_time_options o = {.lockstep = lock};
+			struct cs_time_bound bd;
+			REQUIRE(cs_time_bound(s, p, &o, &bd, &err) == CS_OK, "%s", err.msg);
+			ck_assert(bd.makespan <= cs_timing_makespan(t) * (1 + 1e-12));
+			if (per_rank && !lock)
+				REQUIRE(strstr(bd.binding, "rank 0's copies") != NULL, "binding: %s", bd.binding);
+			cs_timing_free(t);
+		}
+		cs_schedule_free(s);
+		s = plan_ok("direct-send", 4, P, 1);
+		cs_timing *t = timed(s, p, false);
+		REQUIRE_CLOSE(cs_timing_stage(t, 1)->exchange, 12 * (b / 4) / 2e9, 1e-12);
+		cs_timing_free(t);
+		cs_schedule_free(s);
+		cs_platform_free(p);
+	}
+}
+END_TEST
+
 START_TEST(platforms)
 {
 	struct cs_err err;
@@ -1102,6 +1150,7 @@ START_TEST(platforms)
 		{"mapping", "random:x", "mapping: 'random:x'"},
 		{"send_order", "random", "send_order: 'random'"},
 		{"colour", "blue", "'colour': unknown field"},
+		{"loopback_per_rank", "maybe", "loopback_per_rank: 'maybe': expected yes or no"},
 		{"loopback_by_ranks", "1:1e9", "loopback_by_ranks: entry 1: expected RANKS:BYTES_PER_S"},
 		{"loopback_by_ranks", "2:1e9 x", "loopback_by_ranks: entry 2: expected RANKS"},
 		{"loopback_by_ranks", "4:1e9 2:1e9", "loopback_by_ranks: entry 2: 2 ranks after 4"},
@@ -1485,6 +1534,7 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, platforms);
 	tcase_add_test(tc, docs_list_every_field_and_preset);
 	tcase_add_test(tc, loopback_by_ranks);
+	tcase_add_test(tc, loopback_per_rank);
 	suite_add_tcase(s, tc);
 	SRunner *sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);

@@ -42,6 +42,19 @@ static bool in_sample(const char *alg, int32_t n)
 	return true;
 }
 
+/* The preset as the table was written from it: `here` has since taken
+ * loopback_per_rank = yes (a model change, not the engine's: its rank
+ * copies are test_network's loopback_per_rank), so the engine is checked
+ * on here without it. */
+static cs_platform *golden_preset(const char *name)
+{
+	struct cs_err err;
+	cs_platform *p;
+	REQUIRE(cs_platform_preset(name, &p, &err) == CS_OK, "%s", err.msg);
+	REQUIRE(cs_platform_set(p, "loopback_per_rank", "no", &err) == CS_OK, "%s", err.msg);
+	return p;
+}
+
 /* The makespan of a case with one field of the preset set to `value`. */
 static double makespan_with(const struct gcase *c, const char *key, double value)
 {
@@ -49,8 +62,7 @@ static double makespan_with(const struct gcase *c, const char *key, double value
 	cs_schedule *s;
 	struct cs_plan_params pp = {.algorithm = c->alg, .ranks = c->n, .width = 512, .height = 512};
 	REQUIRE(cs_plan(&pp, &s, &err) == CS_OK, "%s", err.msg);
-	cs_platform *p;
-	REQUIRE(cs_platform_preset(c->preset, &p, &err) == CS_OK, "%s", err.msg);
+	cs_platform *p = golden_preset(c->preset);
 	char v[40];
 	snprintf(v, sizeof v, "%.17g", value);
 	REQUIRE(cs_platform_set(p, key, v, &err) == CS_OK, "%s", err.msg);
@@ -74,8 +86,7 @@ static double sensitivity(const struct gcase *c, double makespan)
 	static const char *const keys[] = {"injection_bandwidth", "ejection_bandwidth",
 	                                   "link_bandwidth"};
 	struct cs_err err;
-	cs_platform *p;
-	REQUIRE(cs_platform_preset(c->preset, &p, &err) == CS_OK, "%s", err.msg);
+	cs_platform *p = golden_preset(c->preset);
 	double d = 0;
 	for (size_t k = 0; k < sizeof keys / sizeof *keys; k++) {
 		/* the preset's value, read back from its text form */
@@ -107,8 +118,7 @@ static bool line_of(const struct gcase *c, char *buf, size_t cap)
 	struct cs_plan_params pp = {.algorithm = c->alg, .ranks = c->n, .width = 512, .height = 512};
 	if (cs_plan(&pp, &s, &err) != CS_OK)
 		return false;
-	cs_platform *p;
-	REQUIRE(cs_platform_preset(c->preset, &p, &err) == CS_OK, "%s", err.msg);
+	cs_platform *p = golden_preset(c->preset);
 	struct cs_time_options o = {.lockstep = c->lockstep, .gather = c->gather};
 	cs_timing *t;
 	REQUIRE(cs_time_schedule(s, p, &o, &t, &err) == CS_OK, "%s %s N=%d: %s", c->preset, c->alg,
