@@ -341,13 +341,15 @@ static const struct preset {
 	  * the cores, so a rank's messages share its part of the node's
 	  * copying (2 x the loopback / R), not the whole loopback.  Without it
 	  * the rank with the largest footprint of a sparse stage took the
-	  * whole node's rate, and `here` gave 0.27 to 0.46 of compsched-mpi's
-	  * measured time on the bricks scene (BENCHMARKS.md, the here platform
-	  * on sparse images, 2026-12-22).  The part is derived from
+	  * whole node's rate, and `here` calibrated in the same round gave
+	  * 0.29 to 0.53 of compsched-mpi's measured time on the bricks scene,
+	  * 0.40 to 0.84 with it (BENCHMARKS.md, the here platform on sparse
+	  * images, 2026-12-22).  The part is derived from
 	  * loopback_by_ranks, not fitted: calibrate's B_sendrecv at R (a
 	  * ping-pong of two ranks while the others wait) measures it directly,
-	  * 3.06e9 B/s at R = 8 that day, against 2 x 1.09e10 / 8 = 2.7e9 from
-	  * the same day's B_exchange. */
+	  * 2.58e9 and 2.66e9 B/s at R = 8 in two runs that day, against 2 x
+	  * 1.05e10 / 8 and 2 x 1.12e10 / 8 = 2.6e9 and 2.8e9 from the same
+	  * runs' B_exchange. */
 	 "name = here\n"
 	 "topology = crossbar\n"
 	 "ranks_per_node = 1048576\n"
