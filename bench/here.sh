@@ -9,15 +9,17 @@
 #  - on `here` with the fields that preset took from calibrate measured
 #    again in the same round, just before the row's measurement: latency,
 #    loopback_latency and blend_rate from calibrate on 2 ranks (once per
-#    round), loopback_by_ranks' entry N from calibrate on N ranks (once
-#    per round and N).  This machine is a shared VM whose rates drift
+#    round), loopback_by_ranks' and loopback_latency_by_ranks' entries N
+#    from calibrate on N ranks (its B_exchange and l_exchange; once per
+#    round and N).  This machine is a shared VM whose rates drift
 #    between sessions and runs (BENCHMARKS.md); the second column compares
 #    the model with the machine as it is when measured.
 # SCENE (and COVERAGE) run both on that scene instead of the full one:
 # compsched-mpi sends its runs of active pixels, and `compsched time
 # --scene` times each message at those bytes (issue 26, item 3).
-# SET=KEY=VALUE passes --set KEY=VALUE to both model runs (the preset with
-# one field changed, e.g. SET=loopback_per_rank=no for the model before it).
+# SET="KEY=VALUE ..." passes --set KEY=VALUE to both model runs, after the
+# same-round calibration's (the model with fields changed: SET="
+# loopback_per_rank=no loopback_latency_by_ranks=" is the one before both).
 # ROUNDS runs of the whole table, then per row the range and median of the
 # measured times, the simulated ones and simulated / median (BENCHMARKS.md's
 # table), and the count of rows within 30%.
@@ -58,26 +60,27 @@ px=1024x768
 scene=()
 [ -n "${SCENE:-}" ] && scene=(--scene "$SCENE" --coverage "${COVERAGE:-1}")
 model=()
-[ -n "${SET:-}" ] && model=(--set "$SET")
+for kv in ${SET:-}; do model+=(--set "$kv"); done
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 here_header
 printf 'round\tN\talgorithm\tmeasured_s\there_s\tratio\tcalibrated_s\tratio\n'
 simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
-	"$dir/cli/compsched" time -a "$1" -n "$2" -p $px --platform here "${scene[@]}" "${model[@]}" "${@:3}" |
+	"$dir/cli/compsched" time -a "$1" -n "$2" -p $px --platform here "${scene[@]}" "${@:3}" "${model[@]}" |
 		sed -n 's/^makespan: free running \([0-9.e+-]*\) s.*/\1/p'
 }
 for round in $(seq 1 "${ROUNDS:-3}"); do
-	read -r lat _ blend _ _ < <(here_calibrate "$dir" 2 $px)
+	read -r lat _ blend _ _ _ < <(here_calibrate "$dir" 2 $px)
 	for n in ${NS:-4 6 7 8}; do
-		read -r _ _ _ xchg _ < <(here_calibrate "$dir" "$n" $px)
+		read -r _ _ _ xchg _ xlat < <(here_calibrate "$dir" "$n" $px)
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
 			"${scene[@]}" --repeat "${REPEAT:-5}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
 			$2 ~ /^[0-9.]+$/ {print $1, $2}' |
 		while read -r alg measured; do
 			sim=$(simulate "$alg" "$n")
 			cal=$(simulate "$alg" "$n" --set "latency=$lat" --set "loopback_latency=$lat" \
-				--set "blend_rate=$blend" --set "loopback_by_ranks=$n:$xchg")
+				--set "blend_rate=$blend" --set "loopback_by_ranks=$n:$xchg" \
+				--set "loopback_latency_by_ranks=$n:$xlat")
 			awk -v r="$round" -v n="$n" -v a="$alg" -v m="$measured" -v s="$sim" -v c="$cal" \
 				'BEGIN {printf "%d\t%d\t%s\t%.6f\t%.6f\t%.2f\t%.6f\t%.2f\n", r, n, a, m, s, s / m, c, c / m}'
 		done

@@ -590,8 +590,8 @@ static double rank_stage(const struct acc *A, int32_t st, int32_t r, bool lock)
 	const cs_platform *p = A->p;
 	const size_t k = (size_t)st * (size_t)A->n + (size_t)r;
 	const uint8_t fl = A->flags[k];
-	const double lat = p->latency, llat = p->loopback_latency;
 	const int32_t on_node = A->n_ranks[A->node[r]];
+	const double lat = p->latency, llat = cs__net_loopback_latency(p, on_node);
 	const double loop = cs__net_loopback(p, on_node), rc = cs__net_rank_copy(p, on_node);
 	double t = A->cpu[k];
 	if (A->exact)

@@ -20,6 +20,14 @@ enum cs_routing { CS_ROUTE_MINIMAL, CS_ROUTE_VALIANT, CS_ROUTE_UGAL };
 
 #define CS_NET_MAX_LBR 64
 
+/* A value by a node's rank count: entries at R increasing, linear in R
+ * between two, the last beyond the table; none below the first. */
+struct cs__by_ranks {
+	int32_t ranks[CS_NET_MAX_LBR];
+	double value[CS_NET_MAX_LBR];
+	int32_t n;
+};
+
 struct cs_platform {
 	char name[64];
 	enum cs_topo topo;
@@ -41,11 +49,10 @@ struct cs_platform {
 	double link_bandwidth, link_latency; /* per direction; seconds per hop */
 	double injection_bandwidth, ejection_bandwidth;
 	double loopback_bandwidth, loopback_latency; /* messages inside a node */
-	/* loopback_by_ranks: the loopback's rate when the node holds R ranks
-	 * (R increasing; cs__net_loopback) */
-	int32_t lbr_ranks[CS_NET_MAX_LBR];
-	double lbr_bandwidth[CS_NET_MAX_LBR];
-	int32_t nlbr;
+	/* loopback_by_ranks, loopback_latency_by_ranks: the loopback's rate
+	 * and latency when the node holds R ranks (cs__net_loopback,
+	 * cs__net_loopback_latency) */
+	struct cs__by_ranks lbr, lbl;
 	/* loopback_per_rank: a rank's messages inside its node (sent and
 	 * received) also share its part of the loopback, 2 x the loopback's
 	 * rate / the node's ranks (cs__net_rank_copy) */
@@ -94,6 +101,9 @@ static inline bool cs__net_unshared(const cs_platform *p, double bytes)
  * loopback_by_ranks entry, linear in R between two, the last one beyond
  * the table, loopback_bandwidth below its first entry or without one. */
 double cs__net_loopback(const cs_platform *p, int64_t ranks);
+/* A message's latency inside a node of `ranks` ranks: loopback_latency_by_ranks'
+ * entry, else loopback_latency. */
+double cs__net_loopback_latency(const cs_platform *p, int64_t ranks);
 /* With loopback_per_rank, the rate a rank's sends and receives inside a
  * node of `ranks` ranks share: each byte through shared memory is copied
  * twice (into the segment by its sender, out by its receiver), so the

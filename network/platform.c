@@ -68,6 +68,8 @@ static const struct text_field {
 	 "which NIC each of a node's ranks sends and receives on"},
 	{"loopback_by_ranks", "R:B R:B ... (R >= 2, increasing, at most 64 entries)", "none",
 	 "the loopback's bytes/s when the node holds R ranks, linear between entries"},
+	{"loopback_latency_by_ranks", "R:S R:S ... (R >= 2, increasing, at most 64 entries)", "none",
+	 "a message's latency inside a node that holds R ranks, linear between entries"},
 	{"loopback_per_rank", "yes or no", "no",
 	 "a rank's messages inside its node also share its part of the loopback, 2 x its rate / "
 	 "the node's ranks (a shared-memory transport's copies)"},
@@ -324,48 +326,46 @@ static enum cs_status set_mapping(cs_platform *p, const char *v, const char *at,
 	                "%smapping: '%s': expected linear, round-robin, random:SEED or file:PATH", at, v);
 }
 
-/* "R:B R:B ..." (spaces or commas between entries), R increasing, each
- * R >= 2 (one rank sends nothing through its loopback); empty clears. */
-static enum cs_status set_loopback_by_ranks(cs_platform *p, const char *v, const char *at,
-                                            struct cs_err *err)
+/* "R:V R:V ..." (spaces or commas between entries), R increasing, each
+ * R >= 2 (one rank sends nothing through its loopback), V in (lo, 1e18]
+ * (lo excluded: a rate) or [0, 1] (a latency); empty clears. */
+static enum cs_status set_by_ranks(struct cs__by_ranks *t, const char *key, bool rate,
+                                   const char *v, const char *at, struct cs_err *err)
 {
-	int32_t rk[CS_NET_MAX_LBR];
-	double bw[CS_NET_MAX_LBR];
-	int32_t n = 0;
+	struct cs__by_ranks x = {.n = 0};
+	const char *unit = rate ? "BYTES_PER_S" : "SECONDS";
 	for (const char *s = v;;) {
 		while (*s == ' ' || *s == '\t' || *s == ',')
 			s++;
 		if (!*s)
 			break;
+		const int32_t n = x.n;
 		if (n == CS_NET_MAX_LBR)
-			return cs__fail(err, CS_EINVAL, "%sloopback_by_ranks: more than %d entries", at,
-			                CS_NET_MAX_LBR);
+			return cs__fail(err, CS_EINVAL, "%s%s: more than %d entries", at, key, CS_NET_MAX_LBR);
 		char *end;
 		errno = 0;
 		long r = strtol(s, &end, 10);
 		if (errno || end == s || *end != ':' || r < 2 || r > (1 << 20))
 			return cs__fail(err, CS_EINVAL,
-			                "%sloopback_by_ranks: entry %d: expected RANKS:BYTES_PER_S with "
-			                "RANKS an integer in 2..%d", at, (int)n + 1, 1 << 20);
-		if (n > 0 && r <= rk[n - 1])
+			                "%s%s: entry %d: expected RANKS:%s with RANKS an integer in 2..%d", at,
+			                key, (int)n + 1, unit, 1 << 20);
+		if (n > 0 && r <= x.ranks[n - 1])
 			return cs__fail(err, CS_EINVAL,
-			                "%sloopback_by_ranks: entry %d: %ld ranks after %d (increasing, "
-			                "one entry per rank count)", at, (int)n + 1, r, (int)rk[n - 1]);
+			                "%s%s: entry %d: %ld ranks after %d (increasing, one entry per rank "
+			                "count)", at, key, (int)n + 1, r, (int)x.ranks[n - 1]);
 		const char *b = end + 1;
 		errno = 0;
-		double x = strtod(b, &end);
+		double y = strtod(b, &end);
 		if (errno || end == b || (*end && *end != ' ' && *end != '\t' && *end != ',') ||
-		    !isfinite(x) || !(x > 0) || x > 1e18)
-			return cs__fail(err, CS_EINVAL,
-			                "%sloopback_by_ranks: entry %d: the bandwidth is not a number > 0 "
-			                "and <= 1e+18", at, (int)n + 1);
-		rk[n] = (int32_t)r;
-		bw[n++] = x;
+		    !isfinite(y) || (rate ? !(y > 0) || y > 1e18 : !(y >= 0) || y > 1))
+			return cs__fail(err, CS_EINVAL, "%s%s: entry %d: %s", at, key, (int)n + 1,
+			                rate ? "the bandwidth is not a number > 0 and <= 1e+18"
+			                     : "the latency is not a number of seconds in 0..1");
+		x.ranks[n] = (int32_t)r;
+		x.value[x.n++] = y;
 		s = end;
 	}
-	memcpy(p->lbr_ranks, rk, (size_t)n * sizeof *rk);
-	memcpy(p->lbr_bandwidth, bw, (size_t)n * sizeof *bw);
-	p->nlbr = n;
+	*t = x;
 	return CS_OK;
 }
 
@@ -453,18 +453,27 @@ static enum cs_status check_nics(const cs_platform *p, const char *origin, struc
 	return CS_OK;
 }
 
+static double by_ranks(const struct cs__by_ranks *t, int64_t ranks, double below)
+{
+	const int32_t n = t->n;
+	if (n == 0 || ranks < t->ranks[0])
+		return below;
+	for (int32_t i = 0; i + 1 < n; i++)
+		if (ranks < t->ranks[i + 1]) {
+			const double f = (double)(ranks - t->ranks[i]) / (double)(t->ranks[i + 1] - t->ranks[i]);
+			return t->value[i] + f * (t->value[i + 1] - t->value[i]);
+		}
+	return t->value[n - 1];
+}
+
 double cs__net_loopback(const cs_platform *p, int64_t ranks)
 {
-	const int32_t n = p->nlbr;
-	if (n == 0 || ranks < p->lbr_ranks[0])
-		return p->loopback_bandwidth;
-	for (int32_t i = 0; i + 1 < n; i++)
-		if (ranks < p->lbr_ranks[i + 1]) {
-			const double f = (double)(ranks - p->lbr_ranks[i]) /
-			                 (double)(p->lbr_ranks[i + 1] - p->lbr_ranks[i]);
-			return p->lbr_bandwidth[i] + f * (p->lbr_bandwidth[i + 1] - p->lbr_bandwidth[i]);
-		}
-	return p->lbr_bandwidth[n - 1];
+	return by_ranks(&p->lbr, ranks, p->loopback_bandwidth);
+}
+
+double cs__net_loopback_latency(const cs_platform *p, int64_t ranks)
+{
+	return by_ranks(&p->lbl, ranks, p->loopback_latency);
 }
 
 double cs__net_rank_copy(const cs_platform *p, int64_t ranks)
@@ -489,7 +498,9 @@ static enum cs_status set_field(cs_platform *p, const char *key, const char *v, 
 	if (strcmp(key, "mapping") == 0)
 		return set_mapping(p, v, at, err);
 	if (strcmp(key, "loopback_by_ranks") == 0)
-		return set_loopback_by_ranks(p, v, at, err);
+		return set_by_ranks(&p->lbr, key, true, v, at, err);
+	if (strcmp(key, "loopback_latency_by_ranks") == 0)
+		return set_by_ranks(&p->lbl, key, false, v, at, err);
 	if (strcmp(key, "nic_binding") == 0)
 		return set_binding(p, v, at, err);
 	if (strcmp(key, "torus_block") == 0)
@@ -782,12 +793,18 @@ enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *e
 			fprintf(f, "%s = %s\n", fd->key, num);
 		}
 	}
-	if (p->nlbr > 0) {
-		fprintf(f, "loopback_by_ranks =");
-		for (int32_t i = 0; i < p->nlbr; i++) {
+	const struct {
+		const char *key;
+		const struct cs__by_ranks *t;
+	} tables[] = {{"loopback_by_ranks", &p->lbr}, {"loopback_latency_by_ranks", &p->lbl}};
+	for (size_t k = 0; k < sizeof tables / sizeof *tables; k++) {
+		if (tables[k].t->n == 0)
+			continue;
+		fprintf(f, "%s =", tables[k].key);
+		for (int32_t i = 0; i < tables[k].t->n; i++) {
 			char num[40];
-			shortest(num, sizeof num, p->lbr_bandwidth[i]);
-			fprintf(f, " %d:%s", (int)p->lbr_ranks[i], num);
+			shortest(num, sizeof num, tables[k].t->value[i]);
+			fprintf(f, " %d:%s", (int)tables[k].t->ranks[i], num);
 		}
 		fprintf(f, "\n");
 	}

@@ -349,7 +349,15 @@ static const struct preset {
 	  * ping-pong of two ranks while the others wait) measures it directly,
 	  * 2.58e9 and 2.66e9 B/s at R = 8 in two runs that day, against 2 x
 	  * 1.05e10 / 8 and 2 x 1.12e10 / 8 = 2.6e9 and 2.8e9 from the same
-	  * runs' B_exchange. */
+	  * runs' B_exchange.
+	  *
+	  * loopback_latency_by_ranks: a round of all R ranks exchanging 8
+	  * bytes in pairs at once (calibrate's l_exchange, 500 rounds), the
+	  * medians of `ROUNDS=3 bench/here_calibrate.sh` on 2026-12-22 (the
+	  * runs in bench/results/here_calibrate-2026-12-22.tsv; the rates above
+	  * are 2026-12-16's).  A message waits for its receiver's turn on a
+	  * core: 0.52 us at R = 2, 18.5 us at R = 8, where the ping-pong of two
+	  * ranks alone (loopback_latency) is 0.42 us at every R. */
 	 "name = here\n"
 	 "topology = crossbar\n"
 	 "ranks_per_node = 1048576\n"
@@ -363,6 +371,7 @@ static const struct preset {
 	 "loopback_latency = 4.18e-7\n"
 	 "loopback_by_ranks = 2:1.9e10 3:1.61e10 4:1.26e10 5:7.14e9 6:8.24e9 7:6.31e9 8:6.99e9\n"
 	 "loopback_per_rank = yes\n"
+	 "loopback_latency_by_ranks = 2:5.15e-7 3:5.37e-6 4:6.26e-6 5:1.18e-5 6:1.3e-5 7:1.79e-5 8:1.85e-5\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"
 	 "eager_limit = 4096\n"

@@ -96,7 +96,7 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 			                  .via = -1, .bytes = bytes, .qnext = -1, .rtsnext = -1};
 			m->rendezvous = m->bytes > S->p->eager_limit;
 			if (intra) {
-				m->latency = S->p->loopback_latency;
+				m->latency = S->loop_latency[S->node[m->src]];
 			} else {
 				int64_t links[CS_NET_MAX_HOPS];
 				int h = cs__net_route(S->p, S->nendpoints, S->nic[m->src], S->nic[m->dst], links);

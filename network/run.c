@@ -716,6 +716,7 @@ static void sim_free(struct sim *S)
 	free(S->node);
 	free(S->nic);
 	free(S->shared_cpu);
+	free(S->loop_latency);
 	free(S->routed);
 	free(S->capacity);
 	cs__fn_free(S->fn);
@@ -838,10 +839,11 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 	double *capacity = S.capacity = malloc((size_t)S.nres * sizeof *capacity);
 	int64_t *per_node = calloc((size_t)S.nnodes, sizeof *per_node);
 	S.shared_cpu = calloc((size_t)S.nnodes, sizeof *S.shared_cpu);
+	S.loop_latency = calloc((size_t)S.nnodes, sizeof *S.loop_latency);
 	S.routed = calloc((size_t)(S.nres - S.link0 + 1), sizeof *S.routed);
 	cs_timing *t = calloc(1, sizeof *t);
 	S.t = t;
-	if (!capacity || !per_node || !S.shared_cpu || !S.routed || !t) {
+	if (!capacity || !per_node || !S.shared_cpu || !S.loop_latency || !S.routed || !t) {
 		free(per_node);
 		free(t);
 		sim_free(&S);
@@ -859,6 +861,7 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 		per_node[S.node[r]]++;
 	for (int64_t i = 0; i < S.nnodes; i++) {
 		S.shared_cpu[i] = per_node[i] > p->cores_per_node;
+		S.loop_latency[i] = cs__net_loopback_latency(p, per_node[i]);
 		capacity[cs__res_loop(&S.lay, i)] = cs__net_loopback(p, per_node[i]);
 	}
 	if (p->loopback_per_rank)

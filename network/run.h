@@ -68,6 +68,7 @@ struct sim {
 	int64_t nnodes, nendpoints, nres, link0;
 	struct cs__net_layout lay;
 	bool *shared_cpu; /* by node */
+	double *loop_latency; /* by node: a message's latency inside it */
 	int32_t *routed;  /* by link: adaptive messages routed over it whose flows have not started */
 	cs_flownet *fn;
 	struct cs__engine eng; /* what times the flows: fn's, or SimGrid's */

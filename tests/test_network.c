@@ -1020,15 +1020,21 @@ START_TEST(loopback_by_ranks)
 	 * N (N - 1) messages of P / N pixels sharing the node's loopback,
 	 * whose rate is the table's at the node's rank count (docs/network.md):
 	 * an entry, linear between two, the last beyond, loopback_bandwidth
-	 * below the first. */
+	 * below the first.  loopback_latency_by_ranks the same way, and the
+	 * messages all start after that latency (loopback_latency below the
+	 * first entry). */
 	static const struct {
 		int32_t n;
-		const char *table;
-		double rate;
+		const char *table, *lat_table;
+		double rate, lat;
 	} cases[] = {
-		{2, "2:1e9 4:4e8", 1e9},  {4, "2:1e9 4:4e8", 4e8}, {3, "2:1e9 4:4e8", 7e8},
-		{6, "2:1e9 4:4e8", 4e8},  {2, "4:4e8", 2e9},        {3, "", 2e9},
-		{3, "2:1e9,3:5e8", 5e8},
+		{2, "2:1e9 4:4e8", "2:1e-5 4:4e-5", 1e9, 1e-5},
+		{4, "2:1e9 4:4e8", "2:1e-5 4:4e-5", 4e8, 4e-5},
+		{3, "2:1e9 4:4e8", "2:1e-5 4:4e-5", 7e8, 2.5e-5},
+		{6, "2:1e9 4:4e8", "2:1e-5 4:4e-5", 4e8, 4e-5},
+		{2, "4:4e8", "4:4e-5", 2e9, 2e-6},
+		{3, "", "", 2e9, 2e-6},
+		{3, "2:1e9,3:5e8", "2:1e-5,3:5e-5", 5e8, 5e-5},
 	};
 	const int64_t P = 3 * 4 * 1024;
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
@@ -1043,6 +1049,11 @@ START_TEST(loopback_by_ranks)
 		cs_timing *t = timed(s, p, false);
 		const double bytes = (double)cases[i].n * (cases[i].n - 1) * (double)(P / cases[i].n) * 16;
 		REQUIRE_CLOSE(cs_timing_stage(t, 1)->exchange, bytes / cases[i].rate, 1e-9);
+		cs_timing_free(t);
+		set_ok(p, "loopback_latency", "2e-6");
+		set_ok(p, "loopback_latency_by_ranks", cases[i].lat_table);
+		t = timed(s, p, false);
+		REQUIRE_CLOSE(cs_timing_stage(t, 1)->exchange, cases[i].lat + bytes / cases[i].rate, 1e-9);
 		cs_timing_free(t);
 		cs_schedule_free(s);
 		cs_platform_free(p);
@@ -1151,6 +1162,10 @@ START_TEST(platforms)
 		{"send_order", "random", "send_order: 'random'"},
 		{"colour", "blue", "'colour': unknown field"},
 		{"loopback_per_rank", "maybe", "loopback_per_rank: 'maybe': expected yes or no"},
+		{"loopback_latency_by_ranks", "2:2", "loopback_latency_by_ranks: entry 1: the latency"},
+		{"loopback_latency_by_ranks", "2:-1e-6", "loopback_latency_by_ranks: entry 1: the latency"},
+		{"loopback_latency_by_ranks", "1:1e-6", "loopback_latency_by_ranks: entry 1: expected RANKS:SECONDS"},
+		{"loopback_latency_by_ranks", "4:1e-6 3:1e-6", "loopback_latency_by_ranks: entry 2: 3 ranks after 4"},
 		{"loopback_by_ranks", "1:1e9", "loopback_by_ranks: entry 1: expected RANKS:BYTES_PER_S"},
 		{"loopback_by_ranks", "2:1e9 x", "loopback_by_ranks: entry 2: expected RANKS"},
 		{"loopback_by_ranks", "4:1e9 2:1e9", "loopback_by_ranks: entry 2: 2 ranks after 4"},

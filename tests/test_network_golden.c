@@ -43,15 +43,17 @@ static bool in_sample(const char *alg, int32_t n)
 }
 
 /* The preset as the table was written from it: `here` has since taken
- * loopback_per_rank = yes (a model change, not the engine's: its rank
- * copies are test_network's loopback_per_rank), so the engine is checked
- * on here without it. */
+ * loopback_per_rank = yes and a loopback_latency_by_ranks table (model
+ * changes, not the engine's: test_network's loopback_per_rank and
+ * loopback_by_ranks check them), so the engine is checked on here
+ * without them. */
 static cs_platform *golden_preset(const char *name)
 {
 	struct cs_err err;
 	cs_platform *p;
 	REQUIRE(cs_platform_preset(name, &p, &err) == CS_OK, "%s", err.msg);
 	REQUIRE(cs_platform_set(p, "loopback_per_rank", "no", &err) == CS_OK, "%s", err.msg);
+	REQUIRE(cs_platform_set(p, "loopback_latency_by_ranks", "", &err) == CS_OK, "%s", err.msg);
 	return p;
 }
 

@@ -35,8 +35,8 @@ int alltoall_share(int bytes)
  * each way, every pair at the same time (an odd last rank waits, as a rank
  * without a partner in a stage does); all to all, every rank sends
  * bytes / (N - 1) to each other rank at once, destinations staggered
- * (rank + k), as a one-round direct send does.  20 rounds after 2 to warm
- * up; bytes received by all ranks per second of the slowest rank.  With
+ * (rank + k), as a one-round direct send does.  `rounds` rounds after 2
+ * to warm up; bytes received by all ranks per second of the slowest rank.  With
  * -p, `bytes` is half the image, so that a rank's two buffers are an
  * image's size, as its data is in the composite (the rate depends on how
  * much memory the copies touch, through the caches).  0 with one rank; -1
@@ -48,9 +48,9 @@ static _Noreturn void exchange_failed(const char *what)
 	exit(1);
 }
 
-double exchange_rate(int bytes, bool all_to_all)
+double exchange_rate(int bytes, bool all_to_all, int rounds)
 {
-	const int warm = 2, rounds = 20;
+	const int warm = 2;
 	if (nranks < 2)
 		return 0;
 	/* the partners of a round and the bytes each way with each */

@@ -95,7 +95,7 @@ int get_job(const struct args *a, const char *alg, const struct cs_net *net, str
 /* calibrate.c */
 void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net);
 int alltoall_share(int bytes);
-double exchange_rate(int bytes, bool all_to_all);
+double exchange_rate(int bytes, bool all_to_all, int rounds);
 
 /* run.c */
 float *render(cs_layers *l, struct cs_mpi_image *out);

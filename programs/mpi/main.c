@@ -84,7 +84,9 @@ static const char *help =
 	"exchanging 4 MiB (with -p, half the image) at once: B_exchange, the\n"
 	"aggregate rate a platform's loopback_by_ranks takes (docs/network.md); then\n"
 	"every rank sending the same bytes split among all others at once, as direct\n"
-	"send does: B_alltoall (not taken by a platform; the model uses the pairs').\n"
+	"send does: B_alltoall (not taken by a platform; the model uses the pairs');\n"
+	"then the pairs' exchange of 8 bytes (a blank message's header), a round's\n"
+	"time: l_exchange, the latency a platform's loopback_latency_by_ranks takes.\n"
 	"bench: each algorithm of LIST (default 2-3-swap,binary-swap,radix-k,direct-send)\n"
 	"and MPI_Reduce_scatter with a non-commutative over operator, same images, with\n"
 	"the calibrated model's prediction beside each.\n";
@@ -309,8 +311,14 @@ int main(int argc, char **argv)
 				printf("as options: --latency %.3g --bandwidth %.3g --blend-rate %.3g\n",
 				       net.latency, net.bandwidth, net.blend_rate);
 			}
-			const double x = exchange_rate(xbytes, false), y = x < 0 ? x : exchange_rate(xbytes, true);
-			if (x < 0 || y < 0) {
+			const double x = exchange_rate(xbytes, false, 20),
+			             y = x < 0 ? x : exchange_rate(xbytes, true, 20);
+			/* a round of the pairs' exchange of a header alone (8 bytes,
+			 * a blank message): the latency of a message when every rank
+			 * of the node is in the exchange, which grows as the ranks
+			 * outnumber the cores (each waits its turn on one) */
+			const double z = y < 0 ? y : exchange_rate(8, false, 500);
+			if (x < 0 || y < 0 || z < 0) {
 				rc = 1;
 				if (me == 0)
 					fprintf(stderr, "compsched-mpi calibrate: the exchange failed\n");
@@ -321,6 +329,10 @@ int main(int argc, char **argv)
 				printf("B_alltoall %.3g B/s (%d ranks, %d bytes to each of the %d others at once, "
 				       "aggregate)\n",
 				       y, nranks, alltoall_share(xbytes), nranks - 1);
+				const double round = (double)(nranks / 2 * 2) * 8 / z;
+				printf("l_exchange %.3g s (%d ranks in pairs, 8 bytes each way at once, a round: a "
+				       "platform's loopback_latency_by_ranks entry %d:%.3g)\n",
+				       round, nranks, nranks, round);
 			}
 		} else if (a.mode) {
 			rc = bench_mode(&a, &o);
