@@ -356,7 +356,7 @@ static const struct preset {
 	  * medians of `ROUNDS=3 bench/here_calibrate.sh` on 2026-12-22 (the
 	  * runs in bench/results/here_calibrate-2026-12-22.tsv; the rates above
 	  * are 2026-12-16's).  A message waits for its receiver's turn on a
-	  * core: 0.52 us at R = 2, 18.5 us at R = 8, where the ping-pong of two
+	  * core: 0.51 us at R = 2, 18.1 us at R = 8, where the ping-pong of two
 	  * ranks alone (loopback_latency) is 0.42 us at every R. */
 	 "name = here\n"
 	 "topology = crossbar\n"
@@ -371,7 +371,7 @@ static const struct preset {
 	 "loopback_latency = 4.18e-7\n"
 	 "loopback_by_ranks = 2:1.9e10 3:1.61e10 4:1.26e10 5:7.14e9 6:8.24e9 7:6.31e9 8:6.99e9\n"
 	 "loopback_per_rank = yes\n"
-	 "loopback_latency_by_ranks = 2:5.15e-7 3:5.37e-6 4:6.26e-6 5:1.18e-5 6:1.3e-5 7:1.79e-5 8:1.85e-5\n"
+	 "loopback_latency_by_ranks = 2:5.1e-7 3:5.43e-6 4:5.71e-6 5:1.22e-5 6:1.27e-5 7:1.71e-5 8:1.81e-5\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"
 	 "eager_limit = 4096\n"
