@@ -312,6 +312,11 @@ START_TEST(calibrate_and_bench_run)
 	const char *y = strstr(text, "B_alltoall ");
 	ck_assert_msg(y && strstr(y, "(3 ranks, 12288 bytes to each of the 2 others at once"), "%s", text);
 	ck_assert_msg(strtod(y + 11, NULL) > 0, "%s", text);
+	/* and a round of the pairs' 8-byte exchange: the latency entry */
+	const char *z = strstr(text, "l_exchange ");
+	ck_assert_msg(z && strstr(z, "(3 ranks in pairs, 8 bytes each way at once"), "%s", text);
+	ck_assert_msg(strtod(z + 11, NULL) > 0, "%s", text);
+	ck_assert_msg(strstr(z, "loopback_latency_by_ranks entry 3:"), "%s", text);
 	free(text);
 	unlink(out);
 	r = mpirun(2, ARGS("calibrate", "-p", "0x48"));
