@@ -89,7 +89,7 @@ static void *arr_push(struct arr *a)
 
 /* SimGrid is once per process, so is this. */
 static struct {
-	int64_t endpoints, nodes, ranks; /* the hosts: endpoints, nodes, ranks (cs__sg_machine) */
+	int64_t endpoints, nodes; /* the hosts: endpoints, nodes, ranks (cs__sg_machine) */
 	struct arr flows; /* struct sg_flow */
 	struct arr freel; /* int64_t: free flow ids */
 	struct arr done;  /* int64_t: ended, not yet popped (FIFO from head) */
@@ -113,6 +113,13 @@ static void flow_ended(int64_t id)
 	sg_sem_release(G.wake);
 }
 
+/* The host of the rank whose copies are resource `res` (loopback_per_rank:
+ * hosts E + M + r, resources 2E + 2M + r, cs__net_layout). */
+static int64_t rank_host(int64_t res)
+{
+	return G.endpoints + G.nodes + res - (2 * G.endpoints + 2 * G.nodes);
+}
+
 static void flow_actor(int argc, char **argv)
 {
 	(void)argc;
@@ -125,8 +132,7 @@ static void flow_actor(int argc, char **argv)
 		sg_actor_execute(f.amount * FLOPS_PER_CORE); /* a blend, on its node's host */
 	} else if (r0 >= 2 * E && f.nres == 3) {
 		/* loopback_per_rank: rank to rank, through their copies */
-		const int64_t rh = E + M - (2 * E + 2 * M);
-		sg_host_sendto(G.host[rh + f.res[1]], G.host[rh + f.res[2]], f.amount);
+		sg_host_sendto(G.host[rank_host(f.res[1])], G.host[rank_host(f.res[2])], f.amount);
 	} else if (r0 >= 2 * E) {
 		sg_host_sendto(G.host[E + r0 - 2 * E], G.host[E + r0 - 2 * E], f.amount);
 	} else {
@@ -162,7 +168,7 @@ static int64_t eng_add(void *self, double now, const int64_t *res, int nres, dou
 	const int64_t E = G.endpoints, M = G.nodes, r0 = res[0];
 	int64_t a = r0 < E ? r0 : r0 < 2 * E + M ? E + r0 - 2 * E : E + r0 - 2 * E - M;
 	if (r0 >= 2 * E && r0 < 2 * E + M && nres == 3)
-		a = E + M + res[1] - (2 * E + 2 * M); /* its sender's rank host */
+		a = rank_host(res[1]); /* its sender's */
 	sg_actor_t act = sg_actor_init("flow", G.host[a]);
 	sg_actor_set_data(act, (void *)(intptr_t)id);
 	sg_actor_start_(act, flow_actor, 0, NULL);
@@ -395,7 +401,6 @@ cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const str
 		return st;
 	G.endpoints = m->endpoints;
 	G.nodes = m->nodes;
-	G.ranks = m->ranks;
 	G.flows.elem = sizeof(struct sg_flow);
 	G.freel.elem = G.done.elem = sizeof(int64_t);
 	G.host = hosts("h", m->endpoints + m->nodes + m->ranks);

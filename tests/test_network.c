@@ -1014,6 +1014,19 @@ START_TEST(rendezvous)
 }
 END_TEST
 
+/* A node of `ranks` ranks on as many cores, its loopback 2e9 B/s with no
+ * latency, blends free: messages inside it alone take time. */
+static cs_platform *one_node(const char *ranks)
+{
+	cs_platform *p = preset_ok("crossbar");
+	set_ok(p, "ranks_per_node", ranks);
+	set_ok(p, "cores_per_node", ranks);
+	set_ok(p, "loopback_bandwidth", "2e9");
+	set_ok(p, "loopback_latency", "0");
+	set_ok(p, "blend_rate", "1e18");
+	return p;
+}
+
 START_TEST(loopback_by_ranks)
 {
 	/* Direct send with every rank on one node and blends free: stage 1 is
@@ -1038,12 +1051,7 @@ START_TEST(loopback_by_ranks)
 	};
 	const int64_t P = 3 * 4 * 1024;
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-		cs_platform *p = preset_ok("crossbar");
-		set_ok(p, "ranks_per_node", "8");
-		set_ok(p, "cores_per_node", "8");
-		set_ok(p, "loopback_bandwidth", "2e9");
-		set_ok(p, "loopback_latency", "0");
-		set_ok(p, "blend_rate", "1e18");
+		cs_platform *p = one_node("8");
 		set_ok(p, "loopback_by_ranks", cases[i].table);
 		cs_schedule *s = plan_ok("direct-send", cases[i].n, P, 1);
 		cs_timing *t = timed(s, p, false);
@@ -1076,12 +1084,7 @@ START_TEST(loopback_per_rank)
 	const int64_t P = 4096;
 	const double b = (double)P * 16;
 	for (int per_rank = 0; per_rank < 2; per_rank++) {
-		cs_platform *p = preset_ok("crossbar");
-		set_ok(p, "ranks_per_node", "4");
-		set_ok(p, "cores_per_node", "4");
-		set_ok(p, "loopback_bandwidth", "2e9");
-		set_ok(p, "loopback_latency", "0");
-		set_ok(p, "blend_rate", "1e18");
+		cs_platform *p = one_node("4");
 		set_ok(p, "loopback_per_rank", per_rank ? "yes" : "no");
 		cs_schedule *s = plan_ok("tree", 4, P, 1);
 		for (int lock = 0; lock < 2; lock++) {
