@@ -70,7 +70,7 @@ simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
 		sed -n 's/^makespan: free running \([0-9.e+-]*\) s.*/\1/p'
 }
 for round in $(seq 1 "${ROUNDS:-3}"); do
-	read -r lat _ blend _ _ _ < <(here_calibrate "$dir" 2 $px)
+	read -r lat _ blend _ _ _ copy < <(here_calibrate "$dir" 2 $px)
 	for n in ${NS:-4 6 7 8}; do
 		read -r _ _ _ xchg _ xlat < <(here_calibrate "$dir" "$n" $px)
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
@@ -79,7 +79,7 @@ for round in $(seq 1 "${ROUNDS:-3}"); do
 		while read -r alg measured; do
 			sim=$(simulate "$alg" "$n")
 			cal=$(simulate "$alg" "$n" --set "latency=$lat" --set "loopback_latency=$lat" \
-				--set "blend_rate=$blend" --set "loopback_by_ranks=$n:$xchg" \
+				--set "blend_rate=$blend" --set "copy_rate=$copy" --set "loopback_by_ranks=$n:$xchg" \
 				--set "loopback_latency_by_ranks=$n:$xlat")
 			awk -v r="$round" -v n="$n" -v a="$alg" -v m="$measured" -v s="$sim" -v c="$cal" \
 				'BEGIN {printf "%d\t%d\t%s\t%.6f\t%.6f\t%.2f\t%.6f\t%.2f\n", r, n, a, m, s, s / m, c, c / m}'

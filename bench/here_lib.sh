@@ -12,13 +12,15 @@ here_header() {
 }
 
 # here_calibrate DIR R PIXELS: `compsched-mpi calibrate` on R ranks, as
-# "latency bandwidth blend exchange alltoall exchange_latency" (the last
-# three are calibrate's B_exchange, in pairs, B_alltoall and l_exchange, a
-# round of the pairs' 8-byte exchange; empty below 2 ranks)
+# "latency bandwidth blend exchange alltoall exchange_latency copy" (the
+# exchange figures are calibrate's B_exchange, in pairs, B_alltoall and
+# l_exchange, a round of the pairs' 8-byte exchange, empty below 2 ranks;
+# copy is B_copy, one core's memcpy)
 here_calibrate() {
 	mpirun --oversubscribe -np "$2" "$1/programs/mpi/compsched-mpi" calibrate -p "$3" | awk '
 		/^l_sendrecv/ {l = $2} /^B_sendrecv/ {b = $2} /^B_blend/ {x = $2} /^B_exchange/ {e = $2}
-		/^B_alltoall/ {y = $2} /^l_exchange/ {z = $2} END {print l, b, x, e, y, z}'
+		/^B_alltoall/ {y = $2} /^l_exchange/ {z = $2} /^B_copy/ {c = $2}
+		END {print l, b, x, e, y, z, c}'
 }
 
 # median(a, n): of a[1..n], which it sorts; to prepend to an awk program

@@ -65,6 +65,29 @@ static inline int64_t cs__wire_bytes(int64_t runs, int64_t pixels, size_t bpp)
 	return CS_WIRE_COUNT_BYTES + cs__run_bytes(runs, pixels, bpp);
 }
 
+/* A message whose pixels lie in at most this many runs of its sender's
+ * held data, and which no record of its sender's stage writes into while
+ * it is in flight, is sent from where its pixels are (a datatype of the
+ * header and the spans); any other is packed first, one copy of all its
+ * bytes on the sender's core: the first of the three copies a
+ * shared-memory transport without a single-copy mechanism makes (pack,
+ * into the shared segment, out of it).  Beyond this many runs a datatype
+ * of many small blocks costs Open MPI's convertor more than the copy.
+ * compsched-mpi decides so (mpi/compositor.c) and the network model
+ * charges the copy where it does (network/run.c, the platform's
+ * copy_rate). */
+#define CS_IN_PLACE_RUNS 16
+static inline bool cs__wire_packed(int64_t runs, bool in_place)
+{
+	return !in_place || runs > CS_IN_PLACE_RUNS;
+}
+/* Whether the ranges [b0, e0) and [b1, e1) share a pixel: a message that
+ * meets one of its sender's records of the stage is not in place. */
+static inline bool cs__ranges_meet(int64_t b0, int64_t e0, int64_t b1, int64_t e1)
+{
+	return b0 < e1 && b1 < e0;
+}
+
 struct cs_runs {
 	struct cs_run *v;
 	size_t n, cap;

@@ -55,13 +55,6 @@ struct link {
 	int64_t bytes;
 };
 
-/* A message whose pixels lie in at most this many runs of the held buffer
- * is sent from there, where they are (a datatype of the header and the
- * spans), not packed: the pack is one copy of every byte of the three a
- * shared-memory transport makes without a single-copy mechanism (pack,
- * into the shared segment, out of it).  Beyond it a datatype of many
- * small blocks costs Open MPI's convertor more than the copy. */
-#define IN_PLACE_RUNS 16
 
 struct record {
 	int64_t begin, end;
@@ -275,7 +268,7 @@ static bool copy_stage(const cs_schedule *s, int32_t i, int me, struct stage *t)
 		bool clear = true;
 		for (size_t x = t->sl[k].first; clear && x < t->sl[k].first + t->sl[k].count; x++)
 			for (size_t q = 0; clear && q < t->nrec; q++)
-				clear = t->out[x].end <= t->rec[q].begin || t->rec[q].end <= t->out[x].begin;
+				clear = !cs__ranges_meet(t->out[x].begin, t->out[x].end, t->rec[q].begin, t->rec[q].end);
 		t->sl[k].in_place = clear;
 	}
 	return true;
@@ -688,13 +681,13 @@ static size_t pack(cs_mpi *c, const struct stage *t, const struct link *L, uint8
 static int send_in_place(cs_mpi *c, const struct stage *t, const struct link *L, uint8_t *hdr,
                          int32_t stage, MPI_Request *req, size_t *bytes, int64_t *active)
 {
-	MPI_Aint disp[IN_PLACE_RUNS + 1];
-	int len[IN_PLACE_RUNS + 1];
+	MPI_Aint disp[CS_IN_PLACE_RUNS + 1];
+	int len[CS_IN_PLACE_RUNS + 1];
 	size_t nr = 0;
 	*active = 0;
 	uint8_t *run_out = hdr + CS_WIRE_COUNT_BYTES;
 	struct cs_run r;
-	/* the caller counted at most IN_PLACE_RUNS */
+	/* the caller counted at most CS_IN_PLACE_RUNS */
 	for (struct walk w = walk_start(L); walk_next(c, t, L, &w, &r); nr++) {
 		memcpy(run_out, &r, sizeof r);
 		run_out += sizeof r;
@@ -804,8 +797,9 @@ static enum cs_status run_stage(cs_mpi *c, int32_t stage, struct cs_err *err)
 	for (size_t i = 0; i < t->nsl; i++) {
 		int64_t active;
 		int rc;
-		const size_t nr = t->sl[i].in_place ? count_runs(c, t, &t->sl[i], IN_PLACE_RUNS) : SIZE_MAX;
-		if (nr <= IN_PLACE_RUNS) {
+		const bool in_place = t->sl[i].in_place;
+		const size_t nr = in_place ? count_runs(c, t, &t->sl[i], CS_IN_PLACE_RUNS) : 0;
+		if (!cs__wire_packed((int64_t)nr, in_place)) {
 			size_t bytes;
 			t->sl[i].at = MPI_Wtime();
 			rc = send_in_place(c, t, &t->sl[i], c->sbuf[i].buf, stage, &c->req[t->nrl + i], &bytes,

@@ -67,6 +67,9 @@ struct cs_platform {
 	int32_t tx_inflight, rx_inflight; /* K per NIC; 0: unlimited */
 	enum cs_send_order order;         /* PLAIN or STAGGERED */
 	double blend_rate;                /* bytes of input pixels per second per core */
+	/* bytes a core copies per second packing a message that is not sent in
+	 * place (kernel.h's cs__wire_packed); 0: packing not charged */
+	double copy_rate;
 	enum cs_mapping mapping;
 	uint64_t seed;
 	char map_path[256];

@@ -46,6 +46,9 @@ static const struct field {
 	I(tx_inflight, 0, 1 << 20, "messages a NIC sends at once (0: unlimited)"),
 	I(rx_inflight, 0, 1 << 20, "messages a NIC receives at once (0: unlimited)"),
 	D(blend_rate, 0, true, 1e18, "bytes of input pixels a core blends per second"),
+	D(copy_rate, 0, false, 1e18,
+	  "bytes a core copies per second packing a message that is not sent in place (more than "
+	  "16 runs, or a range its sender blends into in the stage; 0: packing costs nothing)"),
 	{"oversubscription", F_DOUBLE, offsetof(struct cs_platform, ft_oversubscription), 1, false, 1e6,
 	 "fat tree: leaf uplinks carry link_bandwidth / this"},
 	{"global_bandwidth", F_DOUBLE, offsetof(struct cs_platform, df_global_bandwidth), 0, true,

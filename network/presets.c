@@ -101,6 +101,7 @@ static const struct preset {
 	 "send_order = plain\n"
 	 /* measured here: calibrate's blend of two dense sources (`here`) */
 	 "blend_rate = 2.94e10\n"
+	 "copy_rate = 2.87e10\n"
 	 "mapping = linear\n"},
 	{"dragonfly", "a Slingshot-class dragonfly: 17 groups of 16 routers, 8 nodes a router",
 	 /* HPE Cray EX / Slingshot: Rosetta switches of 64 ports at 200 Gb/s
@@ -194,6 +195,7 @@ static const struct preset {
 	  * machine's EPYC core (`here`), a stand-in for a Trento core; 8 ranks
 	  * on 56 cores blend without sharing one */
 	 "blend_rate = 2.94e10\n"
+	 "copy_rate = 2.87e10\n"
 	 "mapping = linear\n"},
 	{"aurora", "ALCF Aurora (HPE Cray EX): Slingshot-11 dragonfly of 166 groups, 8 NICs and 12 ranks a node",
 	 /* Ibeid et al., "Scaling MPI Applications on Aurora", arXiv
@@ -357,7 +359,13 @@ static const struct preset {
 	  * runs in bench/results/here_calibrate-2026-12-22.tsv; the rates above
 	  * are 2026-12-16's).  A message waits for its receiver's turn on a
 	  * core: 0.51 us at R = 2, 18.1 us at R = 8, where the ping-pong of two
-	  * ranks alone (loopback_latency) is 0.42 us at every R. */
+	  * ranks alone (loopback_latency) is 0.42 us at every R.
+	  *
+	  * copy_rate: one core's memcpy of 2^20 rgba32f pixels (calibrate's
+	  * B_copy at R = 2, best of 7), the median of five runs on 2026-12-22,
+	  * 2.87e10 B/s (2.71e10 to 2.91e10; three runs an hour earlier gave
+	  * 3.60e10 to 3.79e10): compsched-mpi packs a message of more than 16
+	  * runs at about this rate before it posts it (kernel.h). */
 	 "name = here\n"
 	 "topology = crossbar\n"
 	 "ranks_per_node = 1048576\n"
@@ -379,6 +387,7 @@ static const struct preset {
 	 "rx_inflight = 0\n"
 	 "send_order = plain\n"
 	 "blend_rate = 2.94e10\n"
+	 "copy_rate = 2.87e10\n"
 	 "mapping = linear\n"},
 };
 

@@ -6,12 +6,26 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "kernel.h"
 #include "run.h"
 
 struct pair {
 	int32_t src, dst;
-	int64_t pixels;
+	int64_t begin, end;
 };
+
+/* Whether any of rank r's records of stage st writes into [b, e) while
+ * the rank's messages are in flight (such a message is packed, kernel.h). */
+static bool meets_records(const cs_schedule *s, int32_t st, int32_t r, int64_t b, int64_t e)
+{
+	size_t nb;
+	const struct cs_blend *bl = cs_schedule_blends(s, st, &nb);
+	const struct cs_rank_stage rs = cs_schedule_rank(s, st, r);
+	for (size_t k = 0; k < rs.nblends; k++)
+		if (cs__ranges_meet(b, e, bl[rs.blends[k]].begin, bl[rs.blends[k]].end))
+			return true;
+	return false;
+}
 
 enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 {
@@ -62,7 +76,7 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 			const struct cs_rank_stage r0 = cs_schedule_rank(S->s, st, 0);
 			for (size_t i = 0; i < nm; i++) {
 				const struct cs_message *x = &mm[r0.sends[i]];
-				pr[np++] = (struct pair){x->src, x->dst, x->end - x->begin};
+				pr[np++] = (struct pair){x->src, x->dst, x->begin, x->end};
 			}
 		} else {
 			/* the schedule's final pieces by rank; rank 0 keeps its own */
@@ -70,14 +84,20 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 				size_t nr;
 				const size_t *at = cs__schedule_final_of(S->s, r, &nr);
 				for (size_t i = 0; i < nr; i++)
-					pr[np++] = (struct pair){r, 0, fin[at[i]].end - fin[at[i]].begin};
+					pr[np++] = (struct pair){r, 0, fin[at[i]].begin, fin[at[i]].end};
 			}
 		}
 		for (size_t i = 0; i < np;) {
 			size_t j = i;
-			int64_t px = 0;
-			for (; j < np && pr[j].src == pr[i].src && pr[j].dst == pr[i].dst; j++)
-				px += pr[j].pixels;
+			int64_t px = 0, runs = 0;
+			bool in_place = true;
+			for (; j < np && pr[j].src == pr[i].src && pr[j].dst == pr[i].dst; j++) {
+				px += pr[j].end - pr[j].begin;
+				/* dense, a range is a run, merged with the one it continues */
+				runs += j == i || pr[j].begin != pr[j - 1].end;
+				in_place = in_place && (S->p->copy_rate == 0 || st > stages ||
+				                        !meets_records(S->s, st, pr[j].src, pr[j].begin, pr[j].end));
+			}
 			struct msg *m = &S->m[S->nm++];
 			const bool intra = S->node[pr[i].src] == S->node[pr[i].dst];
 			double bytes = (double)px * S->bpp;
@@ -91,9 +111,15 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 					                "stage %d's message from %d to %d", tl, (int)st, (int)a, (int)b);
 				}
 				bytes = (double)L->bytes;
+				runs = L->runs;
 			}
 			*m = (struct msg){.src = pr[i].src, .dst = pr[i].dst, .stage = st, .intra = intra,
 			                  .via = -1, .bytes = bytes, .qnext = -1, .rtsnext = -1};
+			/* the stages' messages as compsched-mpi sends them: packed on
+			 * the sender's core first unless in place (the gather sends
+			 * its pieces where they are) */
+			if (S->p->copy_rate > 0 && st <= stages && cs__wire_packed(runs, in_place))
+				m->pack = bytes;
 			m->rendezvous = m->bytes > S->p->eager_limit;
 			if (intra) {
 				m->latency = S->loop_latency[S->node[m->src]];

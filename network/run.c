@@ -29,7 +29,9 @@
  *    have landed and its blends are done.
  *
  * Sender and receiver CPU costs per message (send_overhead, recv_overhead)
- * are serial work on the rank's core, queued with its blends.
+ * are serial work on the rank's core, queued with its blends; so is the
+ * copy that packs a message compsched-mpi does not send in place (its
+ * bytes / copy_rate before it is posted; kernel.h's cs__wire_packed).
  *
  * A message of at most unshared_bytes bytes (a platform's choice, 0 by
  * default) is no flow: after its latency it lands its bytes at the least
@@ -118,7 +120,8 @@ static double job_work(const struct sim *S, const struct job *j)
 {
 	switch (j->kind) {
 	case J_POST:
-		return S->p->send_overhead;
+		/* posting, and packing first where it is not sent in place */
+		return S->p->send_overhead + (S->m[j->id].pack > 0 ? S->m[j->id].pack / S->p->copy_rate : 0);
 	case J_RECV:
 		return S->p->recv_overhead;
 	default: {
@@ -572,7 +575,7 @@ static void enter(struct sim *S, int32_t r)
 			landed(S, S->in_idx[i]);
 	/* then the sends, in the send order */
 	for (int64_t i = S->out_off[k]; i < S->out_off[k + 1]; i++) {
-		if (S->p->send_overhead > 0)
+		if (S->p->send_overhead > 0 || S->m[S->out_idx[i]].pack > 0)
 			job_push(S, r, J_POST, S->out_idx[i]);
 		else
 			posted(S, S->out_idx[i]);

@@ -24,6 +24,7 @@ struct msg {
 	int32_t via;     /* the intermediate group it was routed through, -1: the topology's route */
 	double bytes, latency; /* latency: of its route (the minimal one for an adaptive message's
 	                        * rendezvous requests) */
+	double pack;     /* bytes its sender copies before posting it (0: sent in place) */
 	int64_t qnext;   /* NIC queue (tx or rx wait) link, -1 */
 	int64_t rtsnext; /* receiver's pending requests, -1 */
 };

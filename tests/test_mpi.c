@@ -317,6 +317,10 @@ START_TEST(calibrate_and_bench_run)
 	ck_assert_msg(z && strstr(z, "(3 ranks in pairs, 8 bytes each way at once"), "%s", text);
 	ck_assert_msg(strtod(z + 11, NULL) > 0, "%s", text);
 	ck_assert_msg(strstr(z, "loopback_latency_by_ranks entry 3:"), "%s", text);
+	/* and one core's copy: the copy_rate */
+	const char *c = strstr(text, "B_copy ");
+	ck_assert_msg(c && strstr(c, "a platform's copy_rate"), "%s", text);
+	ck_assert_msg(strtod(c + 7, NULL) > 0, "%s", text);
 	free(text);
 	unlink(out);
 	r = mpirun(2, ARGS("calibrate", "-p", "0x48"));

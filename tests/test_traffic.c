@@ -339,6 +339,68 @@ START_TEST(blank_images_send_headers_and_blend_nothing)
 }
 END_TEST
 
+/* copy_rate: a message of more than 16 runs (kernel.h) is packed on
+ * its sender's core before it is posted, its bytes / copy_rate; one of a
+ * few runs goes in place and is posted at once.  Binary swap of two ranks
+ * on here (a core each, so the copy is not shared): rank 0's image has
+ * every other pixel active (its sent half 256 runs), rank 1's every pixel
+ * (one run). */
+START_TEST(packed_messages_cost_their_copy)
+{
+	const int64_t w = 64, h = 16, np = w * h;
+	float *a = calloc((size_t)np * 4, sizeof *a), *b = malloc((size_t)np * 4 * sizeof *b);
+	ck_assert(a && b);
+	for (int64_t i = 0; i < np; i++)
+		for (int c = 0; c < 4; c++) {
+			a[4 * i + c] = i % 2 == 0 ? 0.25f : 0.0f;
+			b[4 * i + c] = 0.5f;
+		}
+	const float *img[2] = {a, b};
+	cs_schedule *s = plan_ok("binary-swap", 2, w, h);
+	struct cs_err err;
+	cs_layers *l = NULL;
+	ck_assert_int_eq(cs_layers_memory(2, w, h, img, false, &l, &err), CS_OK);
+	cs_traffic *t = traffic(s, l, NULL);
+	size_t nl;
+	const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
+	REQUIRE_I((int64_t)nl, ==, 2);
+	for (size_t i = 0; i < nl; i++)
+		REQUIRE_I(L[i].runs, ==, L[i].src == 0 ? 256 : 1);
+	cs_platform *p = preset_ok("here");
+	set_ok(p, "copy_rate", "0");
+	struct cs_time_options o = {.traffic = t, .messages = true};
+	cs_timing *free_copy = NULL, *tm = NULL;
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &free_copy, &err), CS_OK);
+	const double rate = 1e9;
+	set_ok(p, "copy_rate", "1e9");
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &tm, &err), CS_OK);
+	int64_t nm, nm0;
+	const struct cs_message_time *m = cs_timing_messages(tm, &nm);
+	const struct cs_message_time *m0 = cs_timing_messages(free_copy, &nm0);
+	REQUIRE_I(nm, ==, nm0);
+	for (int64_t i = 0; i < nm; i++) {
+		REQUIRE(m0[i].posted == 0, "message %lld posted at %g without the copy", (long long)i,
+		        m0[i].posted);
+		if (m[i].stage > 1)
+			continue; /* the gather sends its pieces where they lie */
+		const struct cs_link_traffic *x = L[0].src == m[i].src ? &L[0] : &L[1];
+		const double want = x->runs > 16 ? (double)x->bytes / rate : 0; /* kernel.h: CS_IN_PLACE_RUNS */
+		REQUIRE(m[i].posted == want, "message %d -> %d posted at %.17g, want %.17g",
+		        (int)m[i].src, (int)m[i].dst, m[i].posted, want);
+	}
+	REQUIRE(cs_timing_makespan(tm) > cs_timing_makespan(free_copy), "%g against %g",
+	        cs_timing_makespan(tm), cs_timing_makespan(free_copy));
+	cs_timing_free(tm);
+	cs_timing_free(free_copy);
+	cs_platform_free(p);
+	cs_traffic_free(t);
+	cs_layers_free(l);
+	cs_schedule_free(s);
+	free(a);
+	free(b);
+}
+END_TEST
+
 /* unshared_bytes: a message of at most that many bytes is no flow.  On
  * blank images every message is its 8-byte header: each lands its bytes at
  * its route's capacity after its latency (no flow anywhere: the whole
@@ -626,6 +688,7 @@ int main(void)
 	tcase_add_test(tc, blank_images_send_headers_and_blend_nothing);
 	tcase_add_test(tc, file_times_as_the_scene);
 	tcase_add_test(tc, small_messages_go_unshared);
+	tcase_add_test(tc, packed_messages_cost_their_copy);
 	tcase_add_test(tc, another_schedules_file_is_refused);
 	suite_add_tcase(suite, tc);
 	return run_suite(suite);

@@ -22,6 +22,39 @@ void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net)
 		die(&err);
 }
 
+/* Bytes one core copies per second, as the compositor packs a message
+ * that is not sent in place (kernel.h's cs__wire_packed): rank 0 copies
+ * 2^20 pixels of the format (the blend micro-benchmark's size), best of
+ * 7, while the others wait; every rank gets rank 0's figure, 0 when out of
+ * memory.  A platform's copy_rate. */
+double copy_rate(size_t bpp)
+{
+	const size_t n = ((size_t)1 << 20) * bpp;
+	double rate = 0;
+	if (me == 0) {
+		char *a = malloc(n), *b = malloc(n);
+		if (a && b) {
+			memset(a, 1, n);
+			memset(b, 0, n);
+			double best = INFINITY;
+			for (int rep = 0; rep < 7; rep++) {
+				const double t0 = MPI_Wtime();
+				memcpy(b, a, n);
+				/* the copy must happen: its result is read */
+				if (b[n - 1] != 1)
+					break;
+				const double t = MPI_Wtime() - t0;
+				best = t < best ? t : best;
+			}
+			rate = isfinite(best) && best > 0 ? (double)n / best : 0;
+		}
+		free(a);
+		free(b);
+	}
+	MPI_Bcast(&rate, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+	return rate;
+}
+
 /* The bytes a rank sends each other rank in calibrate's all-to-all: its
  * `bytes` split among the others, at least one. */
 int alltoall_share(int bytes)

@@ -96,6 +96,7 @@ int get_job(const struct args *a, const char *alg, const struct cs_net *net, str
 void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net);
 int alltoall_share(int bytes);
 double exchange_rate(int bytes, bool all_to_all, int rounds);
+double copy_rate(size_t bpp);
 
 /* run.c */
 float *render(cs_layers *l, struct cs_mpi_image *out);

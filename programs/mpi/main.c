@@ -311,6 +311,9 @@ int main(int argc, char **argv)
 				printf("as options: --latency %.3g --bandwidth %.3g --blend-rate %.3g\n",
 				       net.latency, net.bandwidth, net.blend_rate);
 			}
+			const double cp = copy_rate(cs_format_bytes(o.format));
+			if (me == 0)
+				printf("B_copy %.3g B/s (one core copying 2^20 pixels: a platform's copy_rate)\n", cp);
 			const double x = exchange_rate(xbytes, false, 20),
 			             y = x < 0 ? x : exchange_rate(xbytes, true, 20);
 			/* a round of the pairs' exchange of a header alone (8 bytes,
