@@ -72,7 +72,7 @@ simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
 for round in $(seq 1 "${ROUNDS:-3}"); do
 	read -r lat _ blend _ _ _ copy < <(here_calibrate "$dir" 2 $px)
 	for n in ${NS:-4 6 7 8}; do
-		read -r _ _ _ xchg _ xlat < <(here_calibrate "$dir" "$n" $px)
+		read -r _ _ _ xchg _ xlat _ < <(here_calibrate "$dir" "$n" $px)
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
 			"${scene[@]}" --repeat "${REPEAT:-5}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
 			$2 ~ /^[0-9.]+$/ {print $1, $2}' |
