@@ -2,13 +2,16 @@
 # The `here` platform against compsched-mpi (issue 12, item 7): for N = 4,
 # 6, 7, 8 and each algorithm of compsched-mpi's bench, the measured
 # compositing time (the slowest rank's exchange and blend, no gather, best
-# of REPEAT, 1024x768 rgba32f, the ranks oversubscribed on this machine's
-# cores) beside `compsched time`'s free-running makespan (the same
-# quantity) twice:
+# of REPEAT, default 20, 1024x768 rgba32f, the ranks oversubscribed on this
+# machine's cores) beside `compsched time`'s free-running makespan (the
+# same quantity) twice.  (Best of 5 is not this machine's time: on the
+# bricks at N = 7 and 8 it gave up to 2.3 times the least best of 50, most
+# for the algorithm run after 2-3 swap, where best of 20 came within 23%
+# of it; bench/results/here-repeat-2026-12-22.txt.)  The model:
 #  - on `--platform here` as shipped (network/presets.c, calibrated once);
 #  - on `here` with the fields that preset took from calibrate measured
 #    again in the same round, just before the row's measurement: latency,
-#    loopback_latency and blend_rate from calibrate on 2 ranks (once per
+#    loopback_latency, blend_rate and copy_rate from calibrate on 2 ranks (once per
 #    round), loopback_by_ranks' and loopback_latency_by_ranks' entries N
 #    from calibrate on N ranks (its B_exchange and l_exchange; once per
 #    round and N).  This machine is a shared VM whose rates drift
@@ -74,7 +77,7 @@ for round in $(seq 1 "${ROUNDS:-3}"); do
 	for n in ${NS:-4 6 7 8}; do
 		read -r _ _ _ xchg _ xlat _ < <(here_calibrate "$dir" "$n" $px)
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
-			"${scene[@]}" --repeat "${REPEAT:-5}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
+			"${scene[@]}" --repeat "${REPEAT:-20}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
 			$2 ~ /^[0-9.]+$/ {print $1, $2}' |
 		while read -r alg measured; do
 			sim=$(simulate "$alg" "$n")
