@@ -91,7 +91,7 @@ int main(int argc, char **argv)
 	struct rusage ru;
 	getrusage(RUSAGE_SELF, &ru);
 	printf("%s%s %s%s N=%s%s P=%s%s: engine %.2f s, wall %.2f s, %lld flows, %lld recomputations, "
-	       "last makespan %.6f s, peak RSS %.0f MiB\n",
+	       "last makespan %.9f s, peak RSS %.0f MiB\n",
 	       o.engine == CS_ENGINE_SIMGRID ? "SimGrid " : "", a[3], a[0],
 	       strcmp(a[0], "radix-k") == 0 ? (rule == CS_K_RULE_ICET ? " (icet)" : " (minigraphics)") : "",
 	       sweep ? "1.." : "", a[1],

@@ -5,7 +5,12 @@
 #             preset with 256 groups, written by this script) for 2-3 swap,
 #             binary swap and radix-k, free running, 2048^2;
 #  engine65   every log-depth algorithm at N = 65536 and 65535 on
-#             frontier, free and lockstep;
+#             frontier, free and lockstep (UNSHARED=B: on frontier with
+#             unshared_bytes = B, docs/network.md's approximation);
+#  lockcheck  the same algorithms in lockstep at N = 4095, 4096, 8191,
+#             8192, 16383 and 16384 on frontier, exact and with
+#             unshared_bytes = UNSHARED (default 8192): the approximation's
+#             error where the exact engine finishes;
 #  simulator  `compsched simulate` of 2-3 swap and radix-k on the bricks
 #             scene at 2048^2, N = 1K to 64K: wall time and peak RSS, with
 #             OLD_BUILD's compsched beside it when given (the before);
@@ -34,7 +39,7 @@
 # Each command runs once, pinned to one core (CORE, default 0), for at most
 # LIMIT seconds (default 600), its wall time and maximum RSS from GNU time.
 # Output: TSV lines on stdout, the commands with them.
-# Usage: bench/scale.sh [engine|engine65|simulator|choose|traffic|dense|ranking|all] [BUILD_DIR] [OLD_BUILD_DIR]
+# Usage: bench/scale.sh [engine|engine65|lockcheck|simulator|choose|traffic|dense|ranking|all] [BUILD_DIR] [OLD_BUILD_DIR]
 #   BUILD_DIR default build-bench (a release build, made if missing)
 # Needs GNU time (apt-get install time).
 set -euo pipefail
@@ -90,24 +95,52 @@ if [ "$what" = engine ] || [ "$what" = all ]; then
 	rm -f "$big"
 fi
 
+# unshared_platform B: frontier with unshared_bytes = B, as a file (its path)
+unshared_platform() {
+	local f
+	f=$(mktemp --suffix=.platform)
+	"$cs" platform frontier | sed "s/^unshared_bytes = .*/unshared_bytes = $1/" >"$f"
+	grep -q "^unshared_bytes = $1\$" "$f"
+	echo "$f"
+}
+
 if [ "$what" = engine65 ] || [ "$what" = all ]; then
-	echo "## engine: every log-depth algorithm at 65536 and 65535 on frontier, free and lockstep"
+	plat=frontier
+	[ -n "${UNSHARED:-}" ] && plat=$(unshared_platform "$UNSHARED")
+	echo "## engine: every log-depth algorithm at 65536 and 65535 on frontier${UNSHARED:+ (unshared_bytes = $UNSHARED)}, free and lockstep"
 	for alg in 2-3-swap binary-swap reduced-binary-swap padded-binary-swap telescoping-binary-swap \
 		234-swap tree radix-k; do
 		for n in 65536 65535; do
 			# radix-k at 65535 factors as 5 x 3 x 17 x 257: 18 million
 			# messages, bounded only (compsched time says so)
 			if [ "$alg" = radix-k ] && [ "$n" = 65535 ]; then
-				run "$alg N=$n frontier bound" "$cs" time -a "$alg" -n "$n" -p "$px" --platform frontier
+				run "$alg N=$n frontier bound" "$cs" time -a "$alg" -n "$n" -p "$px" --platform "$plat"
 				continue
 			fi
 			for mode in free lockstep; do
 				flag=()
 				[ "$mode" = lockstep ] && flag=(--lockstep)
-				run "$alg N=$n frontier $mode" "$bn" "${flag[@]}" "$alg" "$n" "$npx" frontier
+				run "$alg N=$n frontier $mode" "$bn" "${flag[@]}" "$alg" "$n" "$npx" "$plat"
 			done
 		done
 	done
+	[ "$plat" = frontier ] || rm -f "$plat"
+fi
+
+if [ "$what" = lockcheck ] || [ "$what" = all ]; then
+	u=${UNSHARED:-8192}
+	plat=$(unshared_platform "$u")
+	echo "## engine: lockstep on frontier, exact and with unshared_bytes = $u"
+	for alg in 2-3-swap binary-swap reduced-binary-swap padded-binary-swap telescoping-binary-swap \
+		234-swap tree radix-k; do
+		for n in 4095 4096 8191 8192 16383 16384; do
+			cs_ok=$("$cs" plan -a "$alg" -n "$n" -p 64 -o /dev/null 2>&1 && echo yes || echo no)
+			[ "$cs_ok" = yes ] || continue
+			run "$alg N=$n lockstep exact" "$bn" --lockstep "$alg" "$n" "$npx" frontier
+			run "$alg N=$n lockstep unshared=$u" "$bn" --lockstep "$alg" "$n" "$npx" "$plat"
+		done
+	done
+	rm -f "$plat"
 fi
 
 if [ "$what" = simulator ] || [ "$what" = all ]; then
