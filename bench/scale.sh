@@ -8,7 +8,8 @@
 #             frontier, free and lockstep (UNSHARED=B: on frontier with
 #             unshared_bytes = B, docs/network.md's approximation);
 #  lockcheck  the same algorithms in lockstep at N = 4095, 4096, 8191,
-#             8192, 16383 and 16384 on frontier, exact and with
+#             8192, 16383 and 16384 (radix-k not at 8191 and 16383, its one
+#             wide round's N^2 messages) on frontier, exact and with
 #             unshared_bytes = UNSHARED (default 8192): the approximation's
 #             error where the exact engine finishes;
 #  simulator  `compsched simulate` of 2-3 swap and radix-k on the bricks
@@ -136,6 +137,11 @@ if [ "$what" = lockcheck ] || [ "$what" = all ]; then
 		for n in 4095 4096 8191 8192 16383 16384; do
 			cs_ok=$("$cs" plan -a "$alg" -n "$n" -p 64 -o /dev/null 2>&1 && echo yes || echo no)
 			[ "$cs_ok" = yes ] || continue
+			# radix-k at the prime 8191 is one 8191-way round (67 million
+			# messages, 18 GiB), at 16383 a 127-way one: not these runs
+			if [ "$alg" = radix-k ] && { [ "$n" = 8191 ] || [ "$n" = 16383 ]; }; then
+				continue
+			fi
 			run "$alg N=$n lockstep exact" "$bn" --lockstep "$alg" "$n" "$npx" frontier
 			run "$alg N=$n lockstep unshared=$u" "$bn" --lockstep "$alg" "$n" "$npx" "$plat"
 		done
