@@ -93,8 +93,9 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 			bool in_place = true;
 			for (; j < np && pr[j].src == pr[i].src && pr[j].dst == pr[i].dst; j++) {
 				px += pr[j].end - pr[j].begin;
-				/* dense, a range is a run, merged with the one it continues */
-				runs += j == i || pr[j].begin != pr[j - 1].end;
+				/* dense, each range is a run (as the traffic of a dense
+				 * scene counts them, test_traffic) */
+				runs++;
 				in_place = in_place && (S->p->copy_rate == 0 || st > stages ||
 				                        !meets_records(S->s, st, pr[j].src, pr[j].begin, pr[j].end));
 			}

@@ -573,9 +573,13 @@ static void enter(struct sim *S, int32_t r)
 	for (int64_t i = S->in_off[k]; i < S->in_off[k + 1]; i++)
 		if (S->m[S->in_idx[i]].arrived)
 			landed(S, S->in_idx[i]);
-	/* then the sends, in the send order */
+	/* then the sends, in the send order: once one waits for the core (its
+	 * post or its pack), those after it wait their turn behind it, as a
+	 * rank posts its sends one after another */
+	bool queued = false;
 	for (int64_t i = S->out_off[k]; i < S->out_off[k + 1]; i++) {
-		if (S->p->send_overhead > 0 || S->m[S->out_idx[i]].pack > 0)
+		queued = queued || S->p->send_overhead > 0 || S->m[S->out_idx[i]].pack > 0;
+		if (queued)
 			job_push(S, r, J_POST, S->out_idx[i]);
 		else
 			posted(S, S->out_idx[i]);
