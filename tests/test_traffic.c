@@ -344,7 +344,7 @@ END_TEST
  * few runs goes in place and is posted at once.  Binary swap of two ranks
  * on here (a core each, so the copy is not shared): rank 0's image has
  * every other pixel active (its sent half 256 runs), rank 1's every pixel
- * (one run). */
+ * (one run); then a message in place behind a packed one waits for it. */
 START_TEST(packed_messages_cost_their_copy)
 {
 	const int64_t w = 64, h = 16, np = w * h;
@@ -392,6 +392,36 @@ START_TEST(packed_messages_cost_their_copy)
 	        cs_timing_makespan(tm), cs_timing_makespan(free_copy));
 	cs_timing_free(tm);
 	cs_timing_free(free_copy);
+	cs_traffic_free(t);
+	cs_layers_free(l);
+	cs_schedule_free(s);
+	/* A rank posts its sends one after another: direct send of three
+	 * ranks, rank 0's first message (to rank 1) packed, its second (to
+	 * rank 2) in place, posted once the first is, at the end of its copy
+	 * (four cores: the copy has one to itself) */
+	const int64_t third = np / 3;
+	for (int64_t i = 0; i < np; i++)
+		for (int c = 0; c < 4; c++)
+			a[4 * i + c] = i < third || i >= 2 * third || i % 2 == 0 ? 0.25f : 0.0f;
+	const float *img3[3] = {a, b, b};
+	s = plan_ok("direct-send", 3, w, h);
+	ck_assert_int_eq(cs_layers_memory(3, w, h, img3, false, &l, &err), CS_OK);
+	t = traffic(s, l, NULL);
+	L = cs_traffic_links(t, &nl);
+	REQUIRE(L[0].src == 0 && L[0].dst == 1 && L[0].runs > 16 && L[1].src == 0 && L[1].dst == 2 &&
+	            L[1].runs == 1,
+	        "links 0 and 1: %d -> %d, %lld runs; %d -> %d, %lld runs", (int)L[0].src, (int)L[0].dst,
+	        (long long)L[0].runs, (int)L[1].src, (int)L[1].dst, (long long)L[1].runs);
+	set_ok(p, "cores_per_node", "4");
+	o.traffic = t;
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &tm, &err), CS_OK);
+	m = cs_timing_messages(tm, &nm);
+	for (int64_t i = 0; i < nm; i++)
+		if (m[i].stage == 1 && m[i].src == 0)
+			REQUIRE(m[i].posted == (double)L[0].bytes / rate,
+			        "message 0 -> %d posted at %.17g, the copy ends at %.17g", (int)m[i].dst,
+			        m[i].posted, (double)L[0].bytes / rate);
+	cs_timing_free(tm);
 	cs_platform_free(p);
 	cs_traffic_free(t);
 	cs_layers_free(l);
