@@ -101,7 +101,6 @@ static const struct preset {
 	 "send_order = plain\n"
 	 /* measured here: calibrate's blend of two dense sources (`here`) */
 	 "blend_rate = 2.94e10\n"
-	 "copy_rate = 2.87e10\n"
 	 "mapping = linear\n"},
 	{"dragonfly", "a Slingshot-class dragonfly: 17 groups of 16 routers, 8 nodes a router",
 	 /* HPE Cray EX / Slingshot: Rosetta switches of 64 ports at 200 Gb/s
@@ -195,7 +194,6 @@ static const struct preset {
 	  * machine's EPYC core (`here`), a stand-in for a Trento core; 8 ranks
 	  * on 56 cores blend without sharing one */
 	 "blend_rate = 2.94e10\n"
-	 "copy_rate = 2.87e10\n"
 	 "mapping = linear\n"},
 	{"aurora", "ALCF Aurora (HPE Cray EX): Slingshot-11 dragonfly of 166 groups, 8 NICs and 12 ranks a node",
 	 /* Ibeid et al., "Scaling MPI Applications on Aurora", arXiv
