@@ -86,7 +86,9 @@ static const char *help =
 	"every rank sending the same bytes split among all others at once, as direct\n"
 	"send does: B_alltoall (not taken by a platform; the model uses the pairs');\n"
 	"then the pairs' exchange of 8 bytes (a blank message's header), a round's\n"
-	"time: l_exchange, the latency a platform's loopback_latency_by_ranks takes.\n"
+	"time: l_exchange, the latency a platform's loopback_latency_by_ranks takes;\n"
+	"and rank 0 copying 2^20 pixels: B_copy, a platform's copy_rate (the pack of a\n"
+	"message not sent in place).\n"
 	"bench: each algorithm of LIST (default 2-3-swap,binary-swap,radix-k,direct-send)\n"
 	"and MPI_Reduce_scatter with a non-commutative over operator, same images, with\n"
 	"the calibrated model's prediction beside each.\n";
