@@ -135,8 +135,7 @@ if [ "$what" = lockcheck ] || [ "$what" = all ]; then
 	for alg in 2-3-swap binary-swap reduced-binary-swap padded-binary-swap telescoping-binary-swap \
 		234-swap tree radix-k; do
 		for n in 4095 4096 8191 8192 16383 16384; do
-			cs_ok=$("$cs" plan -a "$alg" -n "$n" -p 64 -o /dev/null 2>&1 && echo yes || echo no)
-			[ "$cs_ok" = yes ] || continue
+			"$cs" plan -a "$alg" -n "$n" -p 64 -o /dev/null >/dev/null 2>&1 || continue
 			# radix-k at the prime 8191 is one 8191-way round (67 million
 			# messages, 18 GiB), at 16383 a 127-way one: not these runs
 			if [ "$alg" = radix-k ] && { [ "$n" = 8191 ] || [ "$n" = 16383 ]; }; then

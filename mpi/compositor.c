@@ -55,7 +55,6 @@ struct link {
 	int64_t bytes;
 };
 
-
 struct record {
 	int64_t begin, end;
 	size_t first, count; /* into the stage's source ranks */

@@ -87,6 +87,10 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 					pr[np++] = (struct pair){r, 0, fin[at[i]].begin, fin[at[i]].end};
 			}
 		}
+		/* the stages' messages as compsched-mpi sends them: packed on the
+		 * sender's core first unless in place (the gather sends its pieces
+		 * where they are), when the platform charges the copy */
+		const bool packs = S->p->copy_rate > 0 && st <= stages;
 		for (size_t i = 0; i < np;) {
 			size_t j = i;
 			int64_t px = 0, runs = 0;
@@ -96,8 +100,8 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 				/* dense, each range is a run (as the traffic of a dense
 				 * scene counts them, test_traffic) */
 				runs++;
-				in_place = in_place && (S->p->copy_rate == 0 || st > stages ||
-				                        !meets_records(S->s, st, pr[j].src, pr[j].begin, pr[j].end));
+				in_place = in_place &&
+				           (!packs || !meets_records(S->s, st, pr[j].src, pr[j].begin, pr[j].end));
 			}
 			struct msg *m = &S->m[S->nm++];
 			const bool intra = S->node[pr[i].src] == S->node[pr[i].dst];
@@ -116,10 +120,7 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 			}
 			*m = (struct msg){.src = pr[i].src, .dst = pr[i].dst, .stage = st, .intra = intra,
 			                  .via = -1, .bytes = bytes, .qnext = -1, .rtsnext = -1};
-			/* the stages' messages as compsched-mpi sends them: packed on
-			 * the sender's core first unless in place (the gather sends
-			 * its pieces where they are) */
-			if (S->p->copy_rate > 0 && st <= stages && cs__wire_packed(runs, in_place))
+			if (packs && cs__wire_packed(runs, in_place))
 				m->pack = bytes;
 			m->rendezvous = m->bytes > S->p->eager_limit;
 			if (intra) {
