@@ -12,11 +12,12 @@
 #  - on `here` with the fields that preset took from calibrate measured
 #    again in the same round, just before the row's measurement: latency,
 #    loopback_latency, blend_rate and copy_rate from calibrate on 2 ranks (once per
-#    round), loopback_by_ranks' and loopback_latency_by_ranks' entries N
-#    from calibrate on N ranks (its B_exchange and l_exchange; once per
-#    round and N).  This machine is a shared VM whose rates drift
-#    between sessions and runs (BENCHMARKS.md); the second column compares
-#    the model with the machine as it is when measured.
+#    round), loopback_by_ranks', loopback_alltoall_by_ranks' and
+#    loopback_latency_by_ranks' entries N from calibrate on N ranks (its
+#    B_exchange, B_alltoall and l_exchange; once per round and N).  This
+#    machine is a shared VM whose rates drift between sessions and runs
+#    (BENCHMARKS.md); the second column compares the model with the
+#    machine as it is when measured.
 # SCENE (and COVERAGE) run both on that scene instead of the full one:
 # compsched-mpi sends its runs of active pixels, and `compsched time
 # --scene` times each message at those bytes (issue 26, item 3).
@@ -75,7 +76,7 @@ simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
 for round in $(seq 1 "${ROUNDS:-3}"); do
 	read -r lat _ blend _ _ _ copy < <(here_calibrate "$dir" 2 $px)
 	for n in ${NS:-4 6 7 8}; do
-		read -r _ _ _ xchg _ xlat _ < <(here_calibrate "$dir" "$n" $px)
+		read -r _ _ _ xchg a2a xlat _ < <(here_calibrate "$dir" "$n" $px)
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
 			"${scene[@]}" --repeat "${REPEAT:-20}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
 			$2 ~ /^[0-9.]+$/ {print $1, $2}' |
@@ -83,7 +84,7 @@ for round in $(seq 1 "${ROUNDS:-3}"); do
 			sim=$(simulate "$alg" "$n")
 			cal=$(simulate "$alg" "$n" --set "latency=$lat" --set "loopback_latency=$lat" \
 				--set "blend_rate=$blend" --set "copy_rate=$copy" --set "loopback_by_ranks=$n:$xchg" \
-				--set "loopback_latency_by_ranks=$n:$xlat")
+				--set "loopback_alltoall_by_ranks=$n:$a2a" --set "loopback_latency_by_ranks=$n:$xlat")
 			awk -v r="$round" -v n="$n" -v a="$alg" -v m="$measured" -v s="$sim" -v c="$cal" \
 				'BEGIN {printf "%d\t%d\t%s\t%.6f\t%.6f\t%.2f\t%.6f\t%.2f\n", r, n, a, m, s, s / m, c, c / m}'
 		done

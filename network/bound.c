@@ -546,7 +546,7 @@ static double resources(const struct acc *A, int32_t s0, int32_t s1, char *what,
 	for (int64_t m = 0; m < A->nnodes; m++) {
 		if (A->n_ranks[m] == 0)
 			continue;
-		const double loop = cs__net_loopback(p, A->n_ranks[m]);
+		const double loop = cs__net_loopback_peak(p, A->n_ranks[m], false);
 		const double lb = SUM(A->n_loop, A->nnodes, m), cpu = SUM(A->n_cpu, A->nnodes, m);
 		TAKE(lb / loop, "loopback %lld: %.4g B at %.4g B/s", (long long)m, lb, loop);
 		const int32_t c = A->n_ranks[m] < p->cores_per_node ? A->n_ranks[m] : p->cores_per_node;
@@ -554,7 +554,7 @@ static double resources(const struct acc *A, int32_t s0, int32_t s1, char *what,
 	}
 	/* loopback_per_rank: a rank's copies in and out of shared memory */
 	for (int32_t r = 0; p->loopback_per_rank && r < A->n; r++) {
-		const double rc = cs__net_rank_copy(p, A->n_ranks[A->node[r]]);
+		const double rc = cs__net_loopback_peak(p, A->n_ranks[A->node[r]], true);
 		const double lb = SUM(A->lout, A->n, r) + SUM(A->lin, A->n, r);
 		TAKE(lb / rc, "rank %d's copies: %.4g B at %.4g B/s", (int)r, lb, rc);
 	}
@@ -592,7 +592,8 @@ static double rank_stage(const struct acc *A, int32_t st, int32_t r, bool lock)
 	const uint8_t fl = A->flags[k];
 	const int32_t on_node = A->n_ranks[A->node[r]];
 	const double lat = p->latency, llat = cs__net_loopback_latency(p, on_node);
-	const double loop = cs__net_loopback(p, on_node), rc = cs__net_rank_copy(p, on_node);
+	const double loop = cs__net_loopback_peak(p, on_node, false);
+	const double rc = cs__net_loopback_peak(p, on_node, true);
 	double t = A->cpu[k];
 	if (A->exact)
 		t += (double)A->mout[k] * p->send_overhead + (double)A->min[k] * p->recv_overhead;

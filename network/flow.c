@@ -32,7 +32,13 @@
  * ends gives the next completion.  Neither heap's order depends on when a
  * key was set (ties go to the lower id), which is what lets the share heap
  * keep stale keys below the true ones and the ends be set once at the end
- * of an update, with the rates and the event order unchanged to the bit. */
+ * of an update, with the rates and the event order unchanged to the bit.
+ *
+ * A resource with a load rule (cs__fn_set_rule: a loopback whose rate
+ * grows with the messages in flight) changes its capacity whenever a flow
+ * joins or leaves it; the update then takes in all its flows, as for a
+ * flow that left, whether or not any was bottlenecked there, since a
+ * capacity that fell can wrong flows bottlenecked elsewhere. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -167,6 +173,8 @@ struct cs_flownet {
 	double *maxin; /* by resource: the highest rate of the update's flows on it */
 	int64_t recomputes;
 	double whole;              /* see cs__fn_set_whole */
+	struct cs__load_rule *rule; /* by resource, NULL until one is set */
+	bool *ruled;
 	int64_t wholes, refills;
 };
 
@@ -254,6 +262,8 @@ void cs__fn_free(cs_flownet *f)
 	free(f->nbott);
 	free(f->bshare);
 	free(f->maxin);
+	free(f->rule);
+	free(f->ruled);
 	free(f);
 }
 
@@ -299,6 +309,29 @@ static void mark_dirty(cs_flownet *f, int64_t r)
 	f->dirty[f->ndirty++] = r;
 }
 
+bool cs__fn_set_rule(cs_flownet *f, int64_t res, const struct cs__load_rule *rule)
+{
+	if (!f->rule) {
+		f->rule = malloc((size_t)f->nres * sizeof *f->rule);
+		f->ruled = calloc((size_t)f->nres, sizeof *f->ruled);
+		if (!f->rule || !f->ruled)
+			return false;
+	}
+	f->rule[res] = *rule;
+	f->ruled[res] = true;
+	f->capacity[res] = cs__load_capacity(rule, f->on[res].n);
+	return true;
+}
+
+/* A flow joined or left resource r: its capacity by its rule. */
+static inline void reload(cs_flownet *f, int64_t r)
+{
+	if (f->ruled && f->ruled[r]) {
+		f->capacity[r] = cs__load_capacity(&f->rule[r], f->on[r].n);
+		mark_dirty(f, r);
+	}
+}
+
 int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, double amount,
                    double cap, int64_t tag)
 {
@@ -329,6 +362,7 @@ int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, doub
 		fr[i] = res[i];
 		fi[i] = l->n;
 		l->f[l->n++] = id;
+		reload(f, res[i]);
 	}
 	if (nres > 0) {
 		f->fresh[f->nfresh++] = id;
@@ -368,6 +402,7 @@ static void detach(cs_flownet *f, int64_t id)
 				}
 		}
 		mark_dirty(f, fr[i]);
+		reload(f, fr[i]);
 	}
 	heap_remove(&f->ends, id);
 }
@@ -778,7 +813,7 @@ bool cs__fn_update(cs_flownet *f, double now)
 	 * elsewhere keeps its bottleneck).  A new flow comes in alone; where it
 	 * takes a share from others, the edge check below brings them in. */
 	for (int64_t i = 0; i < f->ndirty; i++)
-		if (f->nbott[f->dirty[i]] > 0)
+		if (f->nbott[f->dirty[i]] > 0 || (f->ruled && f->ruled[f->dirty[i]]))
 			take_res(f, f->dirty[i], true, &nr);
 	f->ndirty = 0;
 	f->dmark++;

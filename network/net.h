@@ -53,6 +53,9 @@ struct cs_platform {
 	 * and latency when the node holds R ranks (cs__net_loopback,
 	 * cs__net_loopback_latency) */
 	struct cs__by_ranks lbr, lbl;
+	/* loopback_alltoall_by_ranks: the loopback's rate at R ranks when
+	 * every rank has messages in flight to all the others (cs__net_loopback_load) */
+	struct cs__by_ranks lba;
 	/* loopback_per_rank: a rank's messages inside its node (sent and
 	 * received) also share its part of the loopback, 2 x the loopback's
 	 * rate / the node's ranks (cs__net_rank_copy) */
@@ -113,6 +116,35 @@ double cs__net_loopback_latency(const cs_platform *p, int64_t ranks);
  * node's `ranks` ranks together copy 2 x cs__net_loopback(); each its
  * equal part of that.  INFINITY without loopback_per_rank. */
 double cs__net_rank_copy(const cs_platform *p, int64_t ranks);
+
+/* A resource whose capacity depends on how many flows cross it: c_lo at
+ * n_lo flows or fewer, c_hi at n_hi or more, linear in between. */
+struct cs__load_rule {
+	double n_lo, n_hi, c_lo, c_hi;
+};
+/* (inline: simgrid/engine.c links nothing of the library) */
+static inline double cs__load_capacity(const struct cs__load_rule *r, int64_t n)
+{
+	const double x = (double)n;
+	if (x <= r->n_lo)
+		return r->c_lo;
+	if (x >= r->n_hi)
+		return r->c_hi;
+	return r->c_lo + (x - r->n_lo) / (r->n_hi - r->n_lo) * (r->c_hi - r->c_lo);
+}
+/* With loopback_alltoall_by_ranks, the load rule of a node's loopback of
+ * `ranks` ranks (rank_part false) or of one of its ranks' copies (true,
+ * with loopback_per_rank): loopback_by_ranks' rate when the node's ranks
+ * exchange in pairs (R flows on the loopback, 2 on a rank's copies),
+ * loopback_alltoall_by_ranks' when each sends to all the others at once
+ * (R (R - 1) and 2 (R - 1)), as calibrate measures the two (B_exchange,
+ * B_alltoall).  False where the capacity is fixed: no table, fewer than
+ * 3 ranks (one partner is all there is) or below the table's first entry. */
+bool cs__net_loopback_load(const cs_platform *p, int64_t ranks, bool rank_part,
+                           struct cs__load_rule *rule);
+/* The most the loopback (rank_part false) or a rank's copies (true) can
+ * move at any load: the rate a lower bound takes. */
+double cs__net_loopback_peak(const cs_platform *p, int64_t ranks, bool rank_part);
 
 /* Resources, for E endpoints and M nodes: nic-out of each endpoint [0, E),
  * nic-in [E, 2E), the loopback of each node [2E, 2E + M), its cores
@@ -185,6 +217,9 @@ double cs__fn_rate(const cs_flownet *f, int64_t id);
 void cs__fn_set_whole(cs_flownet *f, double fraction);
 void cs__fn_counts(const cs_flownet *f, int64_t *wholes, int64_t *refills);
 int64_t cs__fn_flows_on(const cs_flownet *f, int64_t res);
+/* From now on resource `res`'s capacity follows `rule` by the flows on it
+ * (copied); false when out of memory. */
+bool cs__fn_set_rule(cs_flownet *f, int64_t res, const struct cs__load_rule *rule);
 const int64_t *cs__fn_resources(const cs_flownet *f, int64_t id, int *n);
 void cs__fn_release(cs_flownet *f, int64_t id);
 
@@ -228,6 +263,10 @@ struct cs__sg_machine {
 	 * leave and arrive (through its copies, the loopback, its peer's) */
 	int64_t endpoints, nodes, ranks, nres;
 	const double *capacity;     /* nres, as for cs__fn_new, laid out as cs__net_layout */
+	/* nres or NULL: where ruled[r], r's capacity follows rule[r] by the
+	 * flows on it (cs__fn_set_rule); capacity[r] is its capacity with none */
+	const struct cs__load_rule *rule;
+	const bool *ruled;
 	int32_t cores_per_node;
 	const int64_t *pair_off;    /* hosts + 1: host a's destinations */
 	const int64_t *pair_dst;

@@ -71,6 +71,9 @@ static const struct text_field {
 	 "which NIC each of a node's ranks sends and receives on"},
 	{"loopback_by_ranks", "R:B R:B ... (R >= 2, increasing, at most 64 entries)", "none",
 	 "the loopback's bytes/s when the node holds R ranks, linear between entries"},
+	{"loopback_alltoall_by_ranks", "R:B R:B ... (R >= 2, increasing, at most 64 entries)", "none",
+	 "the loopback's bytes/s when each of the node's R ranks sends to all the others at once; "
+	 "linear between loopback_by_ranks' rate at R flows and this at R (R - 1)"},
 	{"loopback_latency_by_ranks", "R:S R:S ... (R >= 2, increasing, at most 64 entries)", "none",
 	 "a message's latency inside a node that holds R ranks, linear between entries"},
 	{"loopback_per_rank", "yes or no", "no",
@@ -486,6 +489,31 @@ double cs__net_rank_copy(const cs_platform *p, int64_t ranks)
 	return 2 * cs__net_loopback(p, ranks) / (double)(ranks > 1 ? ranks : 1);
 }
 
+double cs__net_loopback_peak(const cs_platform *p, int64_t ranks, bool rank_part)
+{
+	const double fixed = rank_part ? cs__net_rank_copy(p, ranks) : cs__net_loopback(p, ranks);
+	struct cs__load_rule r;
+	if (!cs__net_loopback_load(p, ranks, rank_part, &r))
+		return fixed;
+	return r.c_hi > fixed ? r.c_hi : fixed;
+}
+
+bool cs__net_loopback_load(const cs_platform *p, int64_t ranks, bool rank_part,
+                           struct cs__load_rule *rule)
+{
+	if (p->lba.n == 0 || ranks < p->lba.ranks[0] || ranks < 3 || (rank_part && !p->loopback_per_rank))
+		return false;
+	const double lo = cs__net_loopback(p, ranks), hi = by_ranks(&p->lba, ranks, lo);
+	const double part = rank_part ? 2 / (double)ranks : 1;
+	/* a node's flows: R in pairs, R (R - 1) all to all; a rank's own (its
+	 * sends and receives): 2 and 2 (R - 1) */
+	const double per = rank_part ? 2 : (double)ranks;
+	*rule = (struct cs__load_rule){.n_lo = per, .n_hi = per * (double)(ranks - 1),
+	                               .c_lo = lo * part, .c_hi = hi * part};
+	return true;
+}
+
+
 static enum cs_status set_field(cs_platform *p, const char *key, const char *v, const char *at,
                                 struct cs_err *err)
 {
@@ -502,6 +530,8 @@ static enum cs_status set_field(cs_platform *p, const char *key, const char *v, 
 		return set_mapping(p, v, at, err);
 	if (strcmp(key, "loopback_by_ranks") == 0)
 		return set_by_ranks(&p->lbr, key, true, v, at, err);
+	if (strcmp(key, "loopback_alltoall_by_ranks") == 0)
+		return set_by_ranks(&p->lba, key, true, v, at, err);
 	if (strcmp(key, "loopback_latency_by_ranks") == 0)
 		return set_by_ranks(&p->lbl, key, false, v, at, err);
 	if (strcmp(key, "nic_binding") == 0)
@@ -799,7 +829,9 @@ enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *e
 	const struct {
 		const char *key;
 		const struct cs__by_ranks *t;
-	} tables[] = {{"loopback_by_ranks", &p->lbr}, {"loopback_latency_by_ranks", &p->lbl}};
+	} tables[] = {{"loopback_by_ranks", &p->lbr},
+	              {"loopback_alltoall_by_ranks", &p->lba},
+	              {"loopback_latency_by_ranks", &p->lbl}};
 	for (size_t k = 0; k < sizeof tables / sizeof *tables; k++) {
 		if (tables[k].t->n == 0)
 			continue;

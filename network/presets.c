@@ -359,6 +359,20 @@ static const struct preset {
 	  * core: 0.51 us at R = 2, 18.1 us at R = 8, where the ping-pong of two
 	  * ranks alone (loopback_latency) is 0.42 us at every R.
 	  *
+	  * loopback_alltoall_by_ranks: the loopback when every rank sends to
+	  * all the others at once (calibrate's B_alltoall, a one-round direct
+	  * send's pattern) moves a different amount from pairs: the medians of
+	  * B_alltoall / B_exchange per round of `ROUNDS=5
+	  * bench/here_calibrate.sh` on 2026-12-16 (e79ca59; the runs in
+	  * bench/results/here_calibrate.tsv, BENCHMARKS.md "Later, and by
+	  * pattern"): 0.831, 1.008, 1.372, 1.289, 1.238, 1.298 at R = 3..8,
+	  * each times loopback_by_ranks' entry (those runs' own exchange
+	  * medians are not the entries above, so the ratio, taken within each
+	  * round, is what carries over).  From 5 ranks on all to all moves
+	  * more (with every rank a partner of every other, any two ranks that
+	  * share the cores have work); at 3 less (in pairs the odd rank waits
+	  * and the pair has both cores).
+	  *
 	  * copy_rate: one core's memcpy of 2^20 rgba32f pixels (calibrate's
 	  * B_copy at R = 2, best of 7), the median of five runs on 2026-12-22,
 	  * 2.87e10 B/s (2.71e10 to 2.91e10; three runs an hour earlier gave
@@ -376,6 +390,7 @@ static const struct preset {
 	 "loopback_bandwidth = 1.96e10\n"
 	 "loopback_latency = 4.18e-7\n"
 	 "loopback_by_ranks = 2:1.9e10 3:1.61e10 4:1.26e10 5:7.14e9 6:8.24e9 7:6.31e9 8:6.99e9\n"
+	 "loopback_alltoall_by_ranks = 3:1.338e10 4:1.27e10 5:9.796e9 6:1.062e10 7:7.812e9 8:9.073e9\n"
 	 "loopback_per_rank = yes\n"
 	 "loopback_latency_by_ranks = 2:5.1e-7 3:5.43e-6 4:5.71e-6 5:1.22e-5 6:1.27e-5 7:1.71e-5 8:1.81e-5\n"
 	 "send_overhead = 0\n"

@@ -19,7 +19,9 @@
  *    ranks of one node skip the NIC and cross the node's loopback (with
  *    loopback_per_rank also the sender's and the receiver's copies: the
  *    copies into and out of shared memory are the two ranks' own work,
- *    BENCHMARKS.md, "The here platform on sparse images");
+ *    BENCHMARKS.md, "The here platform on sparse images"; with
+ *    loopback_alltoall_by_ranks their capacity follows the messages in
+ *    flight on them, net.h's cs__net_loopback_load);
  *  - a blend record runs when its last remote source has landed, one at a
  *    time per rank, in the order they became ready (begin order among
  *    records ready together); blending costs len x sources x bytes per
@@ -529,8 +531,10 @@ static void start_flow(struct sim *S, int64_t mi)
 		 * max-min allocation it would have joined */
 		double c = INFINITY;
 		for (int i = 0; i < nr; i++) {
-			const double x = S->capacity[res[i]] /
-			                 (double)(S->eng.flows_on(S->eng.self, res[i]) + 1);
+			const int64_t k = S->eng.flows_on(S->eng.self, res[i]) + 1;
+			const double cap = S->ruled && S->ruled[res[i]] ? cs__load_capacity(&S->rule[res[i]], k)
+			                                                : S->capacity[res[i]];
+			const double x = cap / (double)k;
 			c = x < c ? x : c;
 		}
 		ev_push(S, S->now + m->bytes / c, E_UNSHARED, mi);
@@ -726,6 +730,7 @@ static void sim_free(struct sim *S)
 	free(S->loop_latency);
 	free(S->routed);
 	free(S->capacity);
+	free(S->rule);
 	cs__fn_free(S->fn);
 	free(S->m);
 	free(S->out_off);
@@ -874,11 +879,29 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 	if (p->loopback_per_rank)
 		for (int32_t r = 0; r < S.n; r++)
 			capacity[cs__res_rank(&S.lay, r)] = cs__net_rank_copy(p, per_node[S.node[r]]);
-	free(per_node);
 	/* a message inside a node crosses its loopback and, with
 	 * loopback_per_rank, its two ranks' copies */
 	const int maxpath = cs__net_max_path(p);
 	S.fn = cs__fn_new(S.nres, capacity, maxpath < 3 && p->loopback_per_rank ? 3 : maxpath);
+	/* loopback_alltoall_by_ranks: loopbacks and copies whose rate follows
+	 * the messages in flight (both engines take the rules) */
+	bool ok = S.fn != NULL;
+	if (ok && p->lba.n > 0) {
+		S.rule = malloc((size_t)S.nres * sizeof *S.rule);
+		S.ruled = calloc((size_t)S.nres, sizeof *S.ruled);
+		ok = S.rule && S.ruled;
+		for (int64_t i = 0; ok && i < S.nnodes; i++) {
+			const int64_t r = cs__res_loop(&S.lay, i);
+			if ((S.ruled[r] = cs__net_loopback_load(p, per_node[i], false, &S.rule[r])))
+				ok = cs__fn_set_rule(S.fn, r, &S.rule[r]);
+		}
+		for (int32_t k = 0; ok && p->loopback_per_rank && k < S.n; k++) {
+			const int64_t r = cs__res_rank(&S.lay, k);
+			if ((S.ruled[r] = cs__net_loopback_load(p, per_node[S.node[k]], true, &S.rule[r])))
+				ok = cs__fn_set_rule(S.fn, r, &S.rule[r]);
+		}
+	}
+	free(per_node);
 	t->nranks = S.n;
 	t->nstages = S.ns;
 	t->gather = S.o.gather;
@@ -894,7 +917,7 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 	S.rxq_tail = malloc((size_t)S.nendpoints * sizeof *S.rxq_tail);
 	S.rs = calloc((size_t)S.n, sizeof *S.rs);
 	S.done_count = calloc((size_t)(S.ns ? S.ns : 1), sizeof *S.done_count);
-	if (!S.fn || !t->stages || !t->ranks || !t->platform || !S.res_bytes || !S.tx_busy ||
+	if (!ok || !t->stages || !t->ranks || !t->platform || !S.res_bytes || !S.tx_busy ||
 	    !S.rx_busy || !S.txq_head || !S.txq_tail || !S.rxq_head || !S.rxq_tail || !S.rs ||
 	    !S.done_count) {
 		sim_free(&S);

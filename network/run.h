@@ -74,6 +74,10 @@ struct sim {
 	cs_flownet *fn;
 	struct cs__engine eng; /* what times the flows: fn's, or SimGrid's */
 	double *capacity;      /* nres */
+	/* nres, with loopback_alltoall_by_ranks (else NULL): the capacity of
+	 * resource r follows rule[r] by its flows where ruled[r] */
+	struct cs__load_rule *rule;
+	bool *ruled;
 	/* messages, by stage then source then send order */
 	struct msg *m;
 	int64_t nm;

@@ -110,7 +110,7 @@ enum cs_status cs__run_simgrid(struct sim *S, struct cs_err *err)
 		off[a + 1] += off[a];
 	struct cs__sg_machine mc = {
 		.endpoints = S->nendpoints, .nodes = S->nnodes, .ranks = R, .nres = S->nres,
-		.capacity = S->capacity,
+		.capacity = S->capacity, .rule = S->rule, .ruled = S->ruled,
 		.cores_per_node = S->p->cores_per_node, .pair_off = off, .pair_dst = pr,
 		.route = sg_route, .ctx = S,
 	};

@@ -25,6 +25,9 @@
  *  - network/model CM02 with no cross traffic (SimGrid adds 5% of a flow on
  *    its reverse route by default) and no TCP window: bandwidth-factor and
  *    latency-factor are 1, so a lone flow takes bytes / bandwidth.
+ * A link with a load rule (loopback_alltoall_by_ranks) is given its new
+ * bandwidth (sg_link_set_bandwidth) each time a flow joins or leaves it,
+ * at that simulated instant, as the flow engine changes its capacity.
  * A flow is an actor running sg_host_sendto() (messages) or
  * sg_actor_execute() (blends on shared cores); the rank programs run in
  * one driver actor, which sleeps on a semaphore until the next event of
@@ -97,10 +100,33 @@ static struct {
 	int64_t running;
 	sg_sem_t wake;
 	sg_host_t *host;
+	/* load rules (cs__sg_machine): by resource, its flows and its link */
+	const struct cs__load_rule *rule;
+	const bool *ruled;
+	int64_t *nflows;
+	sg_link_t *link;
 	bool oom;
 	void (*body)(void *ctx, const struct cs__engine *e);
 	void *ctx;
 } G;
+
+/* A flow joins (+1) or leaves (-1) its resources: the bandwidth of those
+ * with a load rule. */
+static void reload(const struct sg_flow *f, int d)
+{
+	for (int i = 0; G.ruled && i < f->nres; i++) {
+		const int64_t r = f->res[i];
+		if (!G.ruled[r])
+			continue;
+		G.nflows[r] += d;
+		if (!G.link[r]) {
+			char name[32];
+			snprintf(name, sizeof name, "r%lld", (long long)r);
+			G.link[r] = sg_link_by_name(name);
+		}
+		sg_link_set_bandwidth(G.link[r], cs__load_capacity(&G.rule[r], G.nflows[r]));
+	}
+}
 
 static void flow_ended(int64_t id)
 {
@@ -139,6 +165,7 @@ static void flow_actor(int argc, char **argv)
 		/* nic-out of r0 to nic-in (E + b) of b */
 		sg_host_sendto(G.host[r0], G.host[f.res[f.nres - 1] - E], f.amount);
 	}
+	reload(&f, -1);
 	flow_ended(id);
 }
 
@@ -164,6 +191,7 @@ static int64_t eng_add(void *self, double now, const int64_t *res, int nres, dou
 		flow_ended(id);
 		return id;
 	}
+	reload(f, +1);
 	/* the actor runs where the flow starts: its NIC's host, or its node's */
 	const int64_t E = G.endpoints, M = G.nodes, r0 = res[0];
 	int64_t a = r0 < E ? r0 : r0 < 2 * E + M ? E + r0 - 2 * E : E + r0 - 2 * E - M;
@@ -406,6 +434,14 @@ cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const str
 	G.host = hosts("h", m->endpoints + m->nodes + m->ranks);
 	if (!G.host)
 		return fail(err, CS_ENOMEM, "out of memory", "");
+	if (m->ruled) {
+		G.rule = m->rule;
+		G.ruled = m->ruled;
+		G.nflows = calloc((size_t)m->nres, sizeof *G.nflows);
+		G.link = calloc((size_t)m->nres, sizeof *G.link);
+		if (!G.nflows || !G.link)
+			return fail(err, CS_ENOMEM, "out of memory", "");
+	}
 	G.body = body;
 	G.ctx = ctx;
 	sg_actor_create("ranks", G.host[0], driver, 0, NULL);

@@ -106,15 +106,25 @@ START_TEST(max_min_by_hand)
 END_TEST
 
 /* Max-min rates from scratch by progressive filling over every flow: the
- * definition the engine's local updates must reproduce. */
+ * definition the engine's local updates must reproduce.  A resource with a
+ * load rule (rule non-NULL, ruled[r]) has its capacity at the flows on it. */
 static void max_min_scratch(int nres, const double *cap, int nfl, const int64_t (*path)[4],
-                            const int *len, const double *fcap, double *rate)
+                            const int *len, const double *fcap, const struct cs__load_rule *rule,
+                            const bool *ruled, double *rate)
 {
 	bool *frozen = calloc((size_t)nfl, 1);
 	double *rem = malloc((size_t)nres * sizeof *rem);
 	int *cnt = malloc((size_t)nres * sizeof *cnt);
 	ck_assert(frozen && rem && cnt);
 	memcpy(rem, cap, (size_t)nres * sizeof *rem);
+	for (int r = 0; rule && r < nres; r++) {
+		int64_t on = 0;
+		for (int i = 0; i < nfl; i++)
+			for (int k = 0; k < len[i]; k++)
+				on += path[i][k] == r;
+		if (ruled[r])
+			rem[r] = cs__load_capacity(&rule[r], on);
+	}
 	for (int left = nfl; left > 0;) {
 		for (int r = 0; r < nres; r++)
 			cnt[r] = 0;
@@ -166,9 +176,14 @@ START_TEST(local_updates_are_max_min)
 	enum { MAXRES = 40, NFL = 400 };
 	/* the same machines twice: with the whole component taken in once an
 	 * update holds most flows (the engine's default), and never, so that
-	 * the local repair's checks and refillings are all exercised too */
-	for (int mode = 0; mode < 2; mode++) {
+	 * the local repair's checks and refillings are all exercised too; then
+	 * both again with a third of the resources under load rules (a
+	 * capacity that rises or falls with the flows on it, as
+	 * loopback_alltoall_by_ranks makes a loopback's) */
+	for (int mode = 0; mode < 4; mode++) {
 		seed = 12345;
+		struct cs__load_rule rule[MAXRES];
+		bool ruled[MAXRES] = {false};
 		int64_t wholes = 0, fillings = 0, recomputes = 0;
 		for (int trial = 0; trial < 90; trial++) {
 			/* 6 resources: every flow meets every other; 40: chains */
@@ -178,8 +193,21 @@ START_TEST(local_updates_are_max_min)
 				cap[r] = 1.0 + (double)(RND() % 4); /* equal capacities make ties */
 			cs_flownet *f = cs__fn_new(NRES, cap, 4);
 			ck_assert_ptr_nonnull(f);
-			if (mode == 1)
+			if (mode % 2 == 1)
 				cs__fn_set_whole(f, 2);
+			for (int r = 0; r < NRES; r++) {
+				ruled[r] = mode >= 2 && r % 2 == 0;
+				if (!ruled[r])
+					continue;
+				/* from 1-2 flows to 3-5, to between a quarter and four times
+				 * the capacity (steep enough that a capacity which falls
+				 * where no flow is bottlenecked wrongs the others) */
+				const double to = cap[r] * (0.25 + 0.75 * (double)(RND() % 6));
+				rule[r] = (struct cs__load_rule){.n_lo = 1 + (double)(RND() % 2),
+				                                 .n_hi = 3 + (double)(RND() % 3),
+				                                 .c_lo = cap[r], .c_hi = to};
+				ck_assert(cs__fn_set_rule(f, r, &rule[r]));
+			}
 			int64_t path[NFL][4], id[NFL];
 			int len[NFL];
 			double fcap[NFL], rate[NFL], want[NFL];
@@ -223,7 +251,8 @@ START_TEST(local_updates_are_max_min)
 						mc[m] = fcap[i];
 						m++;
 					}
-				max_min_scratch(NRES, cap, (int)m, (const int64_t(*)[4])mp, ml, mc, want);
+				max_min_scratch(NRES, cap, (int)m, (const int64_t(*)[4])mp, ml, mc,
+				                mode >= 2 ? rule : NULL, ruled, want);
 				for (int64_t i = 0; i < m; i++) {
 					rate[i] = cs__fn_rate(f, id[map[i]]);
 					REQUIRE(close_rel(rate[i], want[i], 1e-9),
@@ -251,7 +280,7 @@ START_TEST(local_updates_are_max_min)
 			recomputes += cs__fn_recomputes(f);
 			cs__fn_free(f);
 		}
-		if (mode == 0) {
+		if (mode % 2 == 0) {
 			REQUIRE(wholes > 0, "no update took its whole component in");
 		} else {
 			ck_assert_int_eq(wholes, 0);
@@ -1069,6 +1098,54 @@ START_TEST(loopback_by_ranks)
 }
 END_TEST
 
+START_TEST(loopback_alltoall_by_ranks)
+{
+	/* Four ranks on one node, loopback_by_ranks 4e8 B/s at 4 ranks and
+	 * loopback_alltoall_by_ranks 6e8, blends free.  Direct send's one stage
+	 * is all to all, 12 flows (R (R - 1)): the loopback at 6e8.  Binary
+	 * swap's stages are pairs, 4 flows (R): 4e8.  The tree's stage 1 has two
+	 * (below R): 4e8 too.  With loopback_per_rank a rank's part follows its
+	 * own flows, 2 (pairs) to 6 (2 (R - 1)): direct send's 6 a rank share
+	 * 2 x 6e8 / 4 as the 12 share the loopback, the same time. */
+	const int64_t P = 4096;
+	for (int per_rank = 0; per_rank < 2; per_rank++) {
+		cs_platform *p = one_node("4");
+		set_ok(p, "loopback_by_ranks", "4:4e8");
+		set_ok(p, "loopback_per_rank", per_rank ? "yes" : "no");
+		static const struct {
+			const char *alg;
+			int32_t stage;
+			double bytes, rate;
+		} cases[] = {
+			{"direct-send", 1, 12 * 1024 * 16, 6e8},
+			{"binary-swap", 1, 4 * 2048 * 16, 4e8},
+			{"binary-swap", 2, 4 * 1024 * 16, 4e8},
+			{"tree", 1, 2 * 4096 * 16, 4e8},
+		};
+		for (int with = 0; with < 2; with++) {
+			set_ok(p, "loopback_alltoall_by_ranks", with ? "4:6e8" : "");
+			for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+				cs_schedule *s = plan_ok(cases[i].alg, 4, P, 1);
+				for (int lock = 0; lock < 2; lock++) {
+					cs_timing *t = timed(s, p, lock);
+					const double rate = with ? cases[i].rate : 4e8;
+					REQUIRE_CLOSE(cs_timing_stage(t, cases[i].stage)->exchange,
+					              cases[i].bytes / rate, 1e-12);
+					struct cs_err err;
+					struct cs_time_options o = {.lockstep = lock};
+					struct cs_time_bound bd;
+					REQUIRE(cs_time_bound(s, p, &o, &bd, &err) == CS_OK, "%s", err.msg);
+					ck_assert(bd.makespan <= cs_timing_makespan(t) * (1 + 1e-12));
+					cs_timing_free(t);
+				}
+				cs_schedule_free(s);
+			}
+		}
+		cs_platform_free(p);
+	}
+}
+END_TEST
+
 START_TEST(loopback_per_rank)
 {
 	/* Four ranks on one node of a 2e9 B/s loopback, messages and blends
@@ -1553,6 +1630,7 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, docs_list_every_field_and_preset);
 	tcase_add_test(tc, loopback_by_ranks);
 	tcase_add_test(tc, loopback_per_rank);
+	tcase_add_test(tc, loopback_alltoall_by_ranks);
 	suite_add_tcase(s, tc);
 	SRunner *sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);

@@ -84,7 +84,7 @@ static const char *help =
 	"exchanging 4 MiB (with -p, half the image) at once: B_exchange, the\n"
 	"aggregate rate a platform's loopback_by_ranks takes (docs/network.md); then\n"
 	"every rank sending the same bytes split among all others at once, as direct\n"
-	"send does: B_alltoall (not taken by a platform; the model uses the pairs');\n"
+	"send does: B_alltoall, a platform's loopback_alltoall_by_ranks;\n"
 	"then the pairs' exchange of 8 bytes (a blank message's header), a round's\n"
 	"time: l_exchange, the latency a platform's loopback_latency_by_ranks takes;\n"
 	"and rank 0 copying 2^20 pixels: B_copy, a platform's copy_rate (the pack of a\n"
