@@ -311,12 +311,12 @@ static void mark_dirty(cs_flownet *f, int64_t r)
 
 bool cs__fn_set_rule(cs_flownet *f, int64_t res, const struct cs__load_rule *rule)
 {
-	if (!f->rule) {
+	if (!f->rule)
 		f->rule = malloc((size_t)f->nres * sizeof *f->rule);
+	if (!f->ruled)
 		f->ruled = calloc((size_t)f->nres, sizeof *f->ruled);
-		if (!f->rule || !f->ruled)
-			return false;
-	}
+	if (!f->rule || !f->ruled)
+		return false;
 	f->rule[res] = *rule;
 	f->ruled[res] = true;
 	f->capacity[res] = cs__load_capacity(rule, f->on[res].n);

@@ -513,7 +513,6 @@ bool cs__net_loopback_load(const cs_platform *p, int64_t ranks, bool rank_part,
 	return true;
 }
 
-
 static enum cs_status set_field(cs_platform *p, const char *key, const char *v, const char *at,
                                 struct cs_err *err)
 {
