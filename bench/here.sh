@@ -14,7 +14,9 @@
 #    loopback_latency, blend_rate and copy_rate from calibrate on 2 ranks (once per
 #    round), loopback_by_ranks', loopback_alltoall_by_ranks' and
 #    loopback_latency_by_ranks' entries N from calibrate on N ranks (its
-#    B_exchange, B_alltoall and l_exchange; once per round and N).  This
+#    B_exchange, B_alltoall and l_exchange; once per round and N), each
+#    figure the median of CALIBRATIONS calibrate runs (default 3; one
+#    run's rates spread by up to 2.2 times).  This
 #    machine is a shared VM whose rates drift between sessions and runs
 #    (BENCHMARKS.md); the second column compares the model with the
 #    machine as it is when measured.
@@ -74,9 +76,9 @@ simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
 		sed -n 's/^makespan: free running \([0-9.e+-]*\) s.*/\1/p'
 }
 for round in $(seq 1 "${ROUNDS:-3}"); do
-	read -r lat _ blend _ _ _ copy < <(here_calibrate "$dir" 2 $px)
+	read -r lat _ blend _ _ _ copy < <(here_calibrate_median "$dir" 2 $px "${CALIBRATIONS:-3}")
 	for n in ${NS:-4 6 7 8}; do
-		read -r _ _ _ xchg a2a xlat _ < <(here_calibrate "$dir" "$n" $px)
+		read -r _ _ _ xchg a2a xlat _ < <(here_calibrate_median "$dir" "$n" $px "${CALIBRATIONS:-3}")
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
 			"${scene[@]}" --repeat "${REPEAT:-20}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
 			$2 ~ /^[0-9.]+$/ {print $1, $2}' |

@@ -23,6 +23,17 @@ here_calibrate() {
 		END {print l, b, x, e, y, z, c}'
 }
 
+# here_calibrate_median DIR R PIXELS K: K runs of here_calibrate (default
+# 1), each figure the median of its K values (one calibrate run's rates
+# spread by up to 2.2 times on this VM, BENCHMARKS.md)
+here_calibrate_median() {
+	local k=${4:-1} i
+	for i in $(seq 1 "$k"); do here_calibrate "$1" "$2" "$3"; done | awk "$HERE_MEDIAN_AWK"'
+		{ n++; for (f = 1; f <= NF; f++) v[f, n] = $f; nf = NF }
+		END { for (f = 1; f <= nf; f++) { for (i = 1; i <= n; i++) a[i] = v[f, i]
+			printf "%s%s", median(a, n), f < nf ? " " : "\n" } }'
+}
+
 # median(a, n): of a[1..n], which it sorts; to prepend to an awk program
 HERE_MEDIAN_AWK='
 	function median(a, n,   i, j, t) {
