@@ -731,6 +731,7 @@ static void sim_free(struct sim *S)
 	free(S->routed);
 	free(S->capacity);
 	free(S->rule);
+	free(S->ruled);
 	cs__fn_free(S->fn);
 	free(S->m);
 	free(S->out_off);
