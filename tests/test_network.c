@@ -177,7 +177,7 @@ START_TEST(local_updates_are_max_min)
 	/* the same machines twice: with the whole component taken in once an
 	 * update holds most flows (the engine's default), and never, so that
 	 * the local repair's checks and refillings are all exercised too; then
-	 * both again with a third of the resources under load rules (a
+	 * both again with half the resources under load rules (a
 	 * capacity that rises or falls with the flows on it, as
 	 * loopback_alltoall_by_ranks makes a loopback's) */
 	for (int mode = 0; mode < 4; mode++) {
