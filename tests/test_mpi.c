@@ -312,6 +312,7 @@ START_TEST(calibrate_and_bench_run)
 	const char *y = strstr(text, "B_alltoall ");
 	ck_assert_msg(y && strstr(y, "(3 ranks, 12288 bytes to each of the 2 others at once"), "%s", text);
 	ck_assert_msg(strtod(y + 11, NULL) > 0, "%s", text);
+	ck_assert_msg(strstr(y, "loopback_alltoall_by_ranks entry 3:"), "%s", text);
 	/* and a round of the pairs' 8-byte exchange: the latency entry */
 	const char *z = strstr(text, "l_exchange ");
 	ck_assert_msg(z && strstr(z, "(3 ranks in pairs, 8 bytes each way at once"), "%s", text);

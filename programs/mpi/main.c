@@ -332,8 +332,8 @@ int main(int argc, char **argv)
 				       "aggregate: a platform's loopback_by_ranks entry %d:%.3g)\n",
 				       x, nranks, xbytes, nranks, x);
 				printf("B_alltoall %.3g B/s (%d ranks, %d bytes to each of the %d others at once, "
-				       "aggregate)\n",
-				       y, nranks, alltoall_share(xbytes), nranks - 1);
+				       "aggregate: a platform's loopback_alltoall_by_ranks entry %d:%.3g)\n",
+				       y, nranks, alltoall_share(xbytes), nranks - 1, nranks, y);
 				const double round = (double)(nranks / 2 * 2) * 8 / z;
 				printf("l_exchange %.3g s (%d ranks in pairs, 8 bytes each way at once, a round: a "
 				       "platform's loopback_latency_by_ranks entry %d:%.3g)\n",
