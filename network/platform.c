@@ -482,11 +482,17 @@ double cs__net_loopback_latency(const cs_platform *p, int64_t ranks)
 	return by_ranks(&p->lbl, ranks, p->loopback_latency);
 }
 
+/* A rank's part of a node's loopback `rate`: each byte is copied twice. */
+static double copy_part(double rate, int64_t ranks)
+{
+	return 2 * rate / (double)(ranks > 1 ? ranks : 1);
+}
+
 double cs__net_rank_copy(const cs_platform *p, int64_t ranks)
 {
 	if (!p->loopback_per_rank)
 		return INFINITY;
-	return 2 * cs__net_loopback(p, ranks) / (double)(ranks > 1 ? ranks : 1);
+	return copy_part(cs__net_loopback(p, ranks), ranks);
 }
 
 double cs__net_loopback_peak(const cs_platform *p, int64_t ranks, bool rank_part)
@@ -504,12 +510,13 @@ bool cs__net_loopback_load(const cs_platform *p, int64_t ranks, bool rank_part,
 	if (p->lba.n == 0 || ranks < p->lba.ranks[0] || ranks < 3 || (rank_part && !p->loopback_per_rank))
 		return false;
 	const double lo = cs__net_loopback(p, ranks), hi = by_ranks(&p->lba, ranks, lo);
-	const double part = rank_part ? 2 / (double)ranks : 1;
 	/* a node's flows: R in pairs, R (R - 1) all to all; a rank's own (its
-	 * sends and receives): 2 and 2 (R - 1) */
+	 * sends and receives): 2 and 2 (R - 1); c_lo is then the capacity the
+	 * resource has without the table (cs__net_loopback, cs__net_rank_copy) */
 	const double per = rank_part ? 2 : (double)ranks;
 	*rule = (struct cs__load_rule){.n_lo = per, .n_hi = per * (double)(ranks - 1),
-	                               .c_lo = lo * part, .c_hi = hi * part};
+	                               .c_lo = rank_part ? copy_part(lo, ranks) : lo,
+	                               .c_hi = rank_part ? copy_part(hi, ranks) : hi};
 	return true;
 }
 
