@@ -9,6 +9,12 @@
 #include "hash.h"
 #include "kernel.h"
 
+/* fmin and fmax without their NaN rules, which keep gcc from inlining
+ * them (perf: 17% of a prime N's traffic pass in libm's); every value
+ * here is a number or an infinity. */
+static inline double min2(double a, double b) { return a < b ? a : b; }
+static inline double max2(double a, double b) { return a > b ? a : b; }
+
 void cs__bricks_free(struct cs__bricks *l)
 {
 	free(l->brick);
@@ -59,7 +65,7 @@ void cs__bricks_camera(struct cs__bricks *l)
 	l->scale = sqrt(3.0) / side; /* world units per pixel */
 	for (int i = 0; i < 3; i++)
 		l->origin[i] = 0.5 - d[i] * 1.0; /* rays start one unit in front of the centre */
-	l->dt = sqrt(3.0) / 128.0;
+	l->dt = sqrt(3.0) / CS__BRICKS_STEPS;
 }
 
 static void ray_of(const struct cs__bricks *l, int64_t x, int64_t y, double o[3])
@@ -228,10 +234,10 @@ struct cs__rect cs__bricks_footprint(const struct cs__bricks *l, const struct cs
 	double px[8], py[8];
 	corners(l, b, px, py);
 	for (int k = 0; k < 8; k++) {
-		xmin = fmin(xmin, px[k]);
-		xmax = fmax(xmax, px[k]);
-		ymin = fmin(ymin, py[k]);
-		ymax = fmax(ymax, py[k]);
+		xmin = min2(xmin, px[k]);
+		xmax = max2(xmax, px[k]);
+		ymin = min2(ymin, py[k]);
+		ymax = max2(ymax, py[k]);
 	}
 	struct cs__rect r = {(int64_t)floor(xmin) - 1, (int64_t)floor(ymin) - 1, (int64_t)ceil(xmax) + 2,
 	                 (int64_t)ceil(ymax) + 2};
@@ -264,13 +270,13 @@ void cs__bricks_row_span(const struct cs__bricks *l, const struct cs__brick *b, 
 				continue;
 			double x;
 			if (y0 == y1) {
-				lo = fmin(lo, fmin(px[i], px[j]));
-				hi = fmax(hi, fmax(px[i], px[j]));
+				lo = min2(lo, min2(px[i], px[j]));
+				hi = max2(hi, max2(px[i], px[j]));
 				continue;
 			}
 			x = px[i] + (px[j] - px[i]) * (yc - y0) / (y1 - y0);
-			lo = fmin(lo, x);
-			hi = fmax(hi, x);
+			lo = min2(lo, x);
+			hi = max2(hi, x);
 		}
 	if (!(lo <= hi)) {
 		*xa = *xb = 0;
@@ -280,6 +286,144 @@ void cs__bricks_row_span(const struct cs__bricks *l, const struct cs__brick *b, 
 	 * hull is where ray centres hit the box up to rounding */
 	*xa = (int64_t)floor(lo) - 2;
 	*xb = (int64_t)ceil(hi) + 3;
+}
+
+/* Why by samples rather than by pixels: a ray's samples sit at t = k dt
+ * on one grid for every brick (cs__bricks_cast), so along row y the k-th
+ * sample point is O + x S + k D, linear in the pixel x (S the pixel step,
+ * D the sample step).  For each k the brick's slab tests bound x to one
+ * interval; the pixels outside all of them take no sample.  A cube
+ * brick's row meets a few k and the intervals cover its span; a slab's
+ * intervals are a fraction of a pixel each, so its row is a few casts
+ * rather than thousands.  The bounds are widened (EPS_X pixels, EPS_W
+ * world units) far beyond the casts' rounding, so the set is a superset
+ * and cs__bricks_cast() alone decides each pixel: images are unchanged
+ * to the bit. */
+#define EPS_X 1e-6
+#define EPS_W 1e-9
+
+/* The k with alpha + beta k <= 0, intersected into [*klo, *khi]. */
+static void clip_k(double alpha, double beta, double *klo, double *khi)
+{
+	if (beta > 0) {
+		const double k = -alpha / beta;
+		*khi = k < *khi ? k : *khi;
+	} else if (beta < 0) {
+		const double k = -alpha / beta;
+		*klo = k > *klo ? k : *klo;
+	} else if (alpha > 0) {
+		*khi = -INFINITY;
+	}
+}
+
+int64_t cs__bricks_row_hits(const struct cs__bricks *l, const struct cs__brick *b, int64_t y, int64_t xa,
+                            int64_t xb, int64_t *iv)
+{
+	xa = xa < 0 ? 0 : xa;
+	if (xb <= xa)
+		return 0;
+	/* the brick's extent along the view: o lies in the plane through
+	 * origin normal to dir (ray_of), so a point's t is (p - origin) . dir */
+	double tmin = INFINITY, tmax = -INFINITY;
+	for (int c = 0; c < 8; c++) {
+		double t = 0;
+		for (int i = 0; i < 3; i++)
+			t += ((c >> i & 1 ? b->hi[i] : b->lo[i]) - l->origin[i]) * l->dir[i];
+		tmin = t < tmin ? t : tmin;
+		tmax = t > tmax ? t : tmax;
+	}
+	int64_t k0 = (int64_t)floor(tmin / l->dt) - 1, k1 = (int64_t)ceil(tmax / l->dt) + 1;
+	k0 = k0 < 0 ? 0 : k0; /* cs__bricks_cast samples t >= 0 only */
+	if (k1 < k0)
+		return 0;
+	if (k1 - k0 + 1 > CS__BRICKS_HITS_MAX) {
+		/* not a brick of the unit cube: the whole span, still a superset */
+		iv[0] = xa;
+		iv[1] = xb;
+		return 1;
+	}
+	/* Per axis the k-th sample's coordinate o + x s + k d lies in [lo, hi]
+	 * for x in [L + k m, H + k m] (L, H: (lo - o) / s and (hi - o) / s in
+	 * order; m = -d / s); an axis the row does not move along (s = 0)
+	 * bounds k alone.  The constraints are linear in k, so the k that can
+	 * meet the row's span at all are one range, found first (one of slack
+	 * each end; each k is then tested as if the range were not there). */
+	const double sy = ((double)l->h / 2 - ((double)y + 0.5)) * l->scale;
+	const double sx0 = (0.5 - (double)l->w / 2) * l->scale;
+	const double xlo = (double)xa, xhi = (double)(xb - 1);
+	double L[3], H[3], m[3];
+	int moving = 0;
+	double klo = (double)k0, khi = (double)k1, flo = -INFINITY, fhi = INFINITY;
+	for (int i = 0; i < 3; i++) {
+		const double o = l->origin[i] + sx0 * l->u[i] + sy * l->v[i], s = l->scale * l->u[i];
+		const double blo = b->lo[i] - EPS_W - o, bhi = b->hi[i] + EPS_W - o, d = l->dt * l->dir[i];
+		if (s == 0) {
+			/* exact, not widened: EPS_W is already far beyond rounding */
+			clip_k(blo, -d, &flo, &fhi); /* blo - k d <= 0 */
+			clip_k(-bhi, d, &flo, &fhi); /* bhi - k d >= 0 */
+			continue;
+		}
+		const double a = blo / s, e = bhi / s;
+		L[moving] = a < e ? a : e;
+		H[moving] = a < e ? e : a;
+		m[moving++] = -d / s;
+	}
+	for (int i = 0; i < moving; i++) {
+		clip_k(L[i] - xhi, m[i], &klo, &khi);
+		clip_k(xlo - H[i], -m[i], &klo, &khi);
+		for (int j = 0; j < moving; j++)
+			if (j != i)
+				clip_k(L[i] - H[j], m[i] - m[j], &klo, &khi);
+	}
+	if (!(klo <= khi + 2) || !(flo <= fhi))
+		return 0;
+	int64_t ka = klo - 1 > (double)k0 ? (int64_t)floor(klo) - 1 : k0;
+	int64_t kb = khi + 1 < (double)k1 ? (int64_t)ceil(khi) + 1 : k1;
+	if (flo > (double)ka)
+		ka = (int64_t)ceil(flo);
+	if (fhi < (double)kb)
+		kb = (int64_t)floor(fhi);
+	int64_t n = 0;
+	for (int64_t k = ka; k <= kb; k++) {
+		const double kk = (double)k;
+		double lo = xlo, hi = xhi;
+		for (int i = 0; i < moving; i++) {
+			const double p = L[i] + kk * m[i], q = H[i] + kk * m[i];
+			lo = p > lo ? p : lo;
+			hi = q < hi ? q : hi;
+		}
+		if (!(lo <= hi + 2 * EPS_X))
+			continue;
+		/* ceil and floor of values above -1 (lo >= xa >= 0) */
+		const double va = lo - EPS_X, vb = hi + EPS_X;
+		const int64_t ta = (int64_t)va, pa = ta + (va > (double)ta);
+		const int64_t pb = (int64_t)vb + 1;
+		if (pb <= pa)
+			continue;
+		/* insertion by start: a slab's intervals come in order of k, or
+		 * its reverse */
+		int64_t j = n++;
+		while (j > 0 && iv[2 * (j - 1)] > pa) {
+			iv[2 * j] = iv[2 * (j - 1)];
+			iv[2 * j + 1] = iv[2 * (j - 1) + 1];
+			j--;
+		}
+		iv[2 * j] = pa;
+		iv[2 * j + 1] = pb;
+	}
+	/* merged where they touch or overlap */
+	int64_t nm = 0;
+	for (int64_t i = 0; i < n; i++) {
+		if (nm > 0 && iv[2 * i] <= iv[2 * nm - 1]) {
+			if (iv[2 * i + 1] > iv[2 * nm - 1])
+				iv[2 * nm - 1] = iv[2 * i + 1];
+			continue;
+		}
+		iv[2 * nm] = iv[2 * i];
+		iv[2 * nm + 1] = iv[2 * i + 1];
+		nm++;
+	}
+	return nm;
 }
 
 /* One ray through one brick, front to back; false when it leaves the
@@ -301,8 +445,8 @@ bool cs__bricks_cast(const struct cs__bricks *l, const struct cs__brick *b, int6
 			ta = tb;
 			tb = t;
 		}
-		t0 = fmax(t0, ta);
-		t1 = fmin(t1, tb);
+		t0 = max2(t0, ta);
+		t1 = min2(t1, tb);
 	}
 	if (!(t0 < t1))
 		return false;

@@ -10,6 +10,13 @@
 #include <stdint.h>
 
 #define CS__BRICKS_GRID 64
+/* Samples across the unit cube's diagonal: the rays' step is sqrt(3) / this
+ * (cs__bricks_camera). */
+#define CS__BRICKS_STEPS 128
+/* The most pixel intervals cs__bricks_row_hits() returns: one a sample
+ * along the view (the unit cube is at most sqrt(3) deep along any ray, so
+ * a brick in it meets at most CS__BRICKS_STEPS + 1 of them), with slack. */
+#define CS__BRICKS_HITS_MAX (CS__BRICKS_STEPS + 6)
 
 /* [x0, x1) x [y0, y1) */
 struct cs__rect {
@@ -45,5 +52,13 @@ bool cs__bricks_cast(const struct cs__bricks *l, const struct cs__brick *b, int6
  * slack; outside it cs__bricks_cast() finds nothing. */
 void cs__bricks_row_span(const struct cs__bricks *l, const struct cs__brick *b, int64_t y, int64_t *xa,
                          int64_t *xb);
+/* The pixels of row y within [xa, xb) where a ray may take a sample inside
+ * the brick: n disjoint intervals [iv[2i], iv[2i + 1]) in increasing order,
+ * n returned (at most CS__BRICKS_HITS_MAX; iv holds twice that).  A
+ * superset: outside them cs__bricks_cast() takes no sample and leaves the
+ * pixel blank.  A brick thinner than the rays' step (the slabs a prime N
+ * cuts) meets a few pixels a row of a footprint that spans the image. */
+int64_t cs__bricks_row_hits(const struct cs__bricks *l, const struct cs__brick *b, int64_t y, int64_t xa,
+                            int64_t xb, int64_t *iv);
 
 #endif

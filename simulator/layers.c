@@ -375,18 +375,21 @@ int64_t cs_layers_kept(const cs_layers *l) { return l->kept_bytes; }
 
 enum { KEPT_RUN_BYTES = 3 * sizeof(int64_t), KEPT_PIXEL_BYTES = 16 };
 
-/* Row y's pixels where rank r's rays may meet its brick, within its
- * footprint (read_sparse's span). */
-static void kept_span(const cs_layers *l, int32_t r, int64_t y, int64_t *xa, int64_t *xb)
+/* Row y's pixels where rank r's rays may take a sample of its brick,
+ * within its footprint: n intervals in iv (2 CS__BRICKS_HITS_MAX), n
+ * returned; outside them every pixel is blank. */
+static int64_t row_hits(const cs_layers *l, int32_t r, int64_t y, int64_t *iv)
 {
 	const struct cs__rect *rc = &l->rect[r];
-	cs__bricks_row_span(&l->bricks, &l->bricks.brick[r], y, xa, xb);
-	*xa = *xa > rc->x0 ? *xa : rc->x0;
-	*xb = *xb < rc->x1 ? *xb : rc->x1;
+	int64_t xa, xb;
+	cs__bricks_row_span(&l->bricks, &l->bricks.brick[r], y, &xa, &xb);
+	xa = xa > rc->x0 ? xa : rc->x0;
+	xb = xb < rc->x1 ? xb : rc->x1;
+	return cs__bricks_row_hits(&l->bricks, &l->bricks.brick[r], y, xa, xb, iv);
 }
 
 /* Render rank r whole into its kept image, if the most it can take (its
- * rows' spans, every pixel active, a run each other pixel) fits the budget
+ * rows' hits, every pixel active, a run each other pixel) fits the budget
  * left; the spans are cheap to find, so a rank that does not fit costs
  * nothing here and is rendered window by window, as unkept.  False on
  * out of memory. */
@@ -396,15 +399,12 @@ static bool keep_rank(cs_layers *l, int32_t r)
 	k->done = true; /* tried: kept, or rendered on every read */
 	const struct cs__rect *rc = &l->rect[r];
 	const struct cs__brick *b = &l->bricks.brick[r];
-	int64_t most = 0, most_runs = 0;
-	for (int64_t y = rc->y0; y < rc->y1; y++) {
-		int64_t xa, xb;
-		kept_span(l, r, y, &xa, &xb);
-		if (xb > xa) {
-			most += xb - xa;
-			most_runs += (xb - xa + 1) / 2;
+	int64_t most = 0, most_runs = 0, iv[2 * CS__BRICKS_HITS_MAX];
+	for (int64_t y = rc->y0; y < rc->y1; y++)
+		for (int64_t i = 0, n = row_hits(l, r, y, iv); i < n; i++) {
+			most += iv[2 * i + 1] - iv[2 * i];
+			most_runs += (iv[2 * i + 1] - iv[2 * i] + 1) / 2;
 		}
-	}
 	if (most * KEPT_PIXEL_BYTES + most_runs * (int64_t)KEPT_RUN_BYTES > l->keep_budget - l->kept_bytes)
 		return true;
 	float *px = malloc((size_t)(most > 0 ? most : 1) * 16);
@@ -418,24 +418,24 @@ static bool keep_rank(cs_layers *l, int32_t r)
 	}
 	int64_t npx = 0, nruns = 0;
 	for (int64_t y = rc->y0; y < rc->y1; y++) {
-		int64_t xa, xb;
-		kept_span(l, r, y, &xa, &xb);
-		for (int64_t x = xa; x < xb; x++) {
-			if (!cs__bricks_cast(&l->bricks, b, x, y, px + 4 * npx))
-				continue;
-			const int64_t p = y * l->w + x;
-			if (nruns && run[2 * nruns - 1] == p) {
-				run[2 * nruns - 1] = p + 1;
-			} else {
-				run[2 * nruns] = p;
-				run[2 * nruns + 1] = p + 1;
-				at[nruns++] = npx;
+		const int64_t n = row_hits(l, r, y, iv);
+		for (int64_t i = 0; i < n; i++)
+			for (int64_t x = iv[2 * i]; x < iv[2 * i + 1]; x++) {
+				if (!cs__bricks_cast(&l->bricks, b, x, y, px + 4 * npx))
+					continue;
+				const int64_t p = y * l->w + x;
+				if (nruns && run[2 * nruns - 1] == p) {
+					run[2 * nruns - 1] = p + 1;
+				} else {
+					run[2 * nruns] = p;
+					run[2 * nruns + 1] = p + 1;
+					at[nruns++] = npx;
+				}
+				npx++;
 			}
-			npx++;
-		}
 	}
 	/* down to what was found, so that the budget is the memory held (the
-	 * spans, with their slack, hold more pixels than the brick covers) */
+	 * hits, with their slack, hold more pixels than the brick covers) */
 	float *px2 = realloc(px, (size_t)(npx > 0 ? npx : 1) * 16);
 	int64_t *run2 = realloc(run, (size_t)(nruns > 0 ? nruns : 1) * 2 * sizeof *run);
 	int64_t *at2 = realloc(at, (size_t)(nruns > 0 ? nruns : 1) * sizeof *at);
@@ -652,16 +652,19 @@ enum cs_status cs__layers_read_sparse(cs_layers *l, int32_t rank, int64_t begin,
 		if (!cs__runs_reserve(runs, runs->n + (size_t)(b - a + 1) / 2 + 1))
 			return cs__fail(err, CS_ENOMEM, "out of memory");
 		if (l->kind == SC_BRICKS) {
-			/* only where the projected brick crosses the row: its
-			 * footprint rectangle is twice the area or more */
-			int64_t xa, xb;
-			cs__bricks_row_span(&l->bricks, &l->bricks.brick[rank], y, &xa, &xb);
-			const int64_t pa = y * l->w + (xa > rc->x0 ? xa : rc->x0);
-			const int64_t pb = y * l->w + (xb < rc->x1 ? xb : rc->x1);
-			for (int64_t p = pa > a ? pa : a; p < (pb < b ? pb : b); p++)
-				if (cs__bricks_cast(&l->bricks, &l->bricks.brick[rank], p % l->w, y,
-				                    rgba + 4 * (p - begin)))
-					cs__runs_append(runs, (uint32_t)(p - begin), (uint32_t)(p - begin + 1));
+			/* only where the rays may take a sample of the brick: its
+			 * footprint rectangle is twice its area or more, and a slab
+			 * thinner than the rays' step a few pixels a row */
+			int64_t iv[2 * CS__BRICKS_HITS_MAX];
+			const int64_t n = row_hits(l, rank, y, iv);
+			for (int64_t i = 0; i < n; i++) {
+				const int64_t pa = y * l->w + iv[2 * i], pb = y * l->w + iv[2 * i + 1];
+				for (int64_t p = pa > a ? pa : a; p < (pb < b ? pb : b); p++)
+					if (cs__bricks_cast(&l->bricks, &l->bricks.brick[rank], p % l->w, y,
+					                    rgba + 4 * (p - begin)))
+						cs__runs_append(runs, (uint32_t)(p - begin),
+						                (uint32_t)(p - begin + 1));
+			}
 			continue;
 		}
 		for (int64_t p = a; p < b; p++) {

@@ -67,6 +67,9 @@ test('status', exe, env : test_env, timeout : 60, is_parallel : true)
 exe = executable('test_kernel', 'test_kernel.c', dependencies : [internal_dep, check_dep])
 test('kernel', exe, env : test_env, timeout : 600, is_parallel : true)
 
+exe = executable('test_bricks', 'test_bricks.c', dependencies : [internal_dep, check_dep])
+test('bricks', exe, env : test_env, timeout : 600, is_parallel : true)
+
 # SimGrid's route check calls the library's SimGrid plumbing, built only with it
 exe = executable('test_network', 'test_network.c', dependencies : [internal_dep, check_dep],
   c_args : simgrid_dep.found() ? ['-DCS_TEST_SIMGRID'] : [])
