@@ -390,7 +390,7 @@ static int64_t row_hits(const cs_layers *l, int32_t r, int64_t y, int64_t *iv)
 
 /* Render rank r whole into its kept image, if the most it can take (its
  * rows' hits, every pixel active, a run each other pixel) fits the budget
- * left; the spans are cheap to find, so a rank that does not fit costs
+ * left; the hits are cheap to find, so a rank that does not fit costs
  * nothing here and is rendered window by window, as unkept.  False on
  * out of memory. */
 static bool keep_rank(cs_layers *l, int32_t r)
