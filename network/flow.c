@@ -54,33 +54,49 @@ struct flow {
 
 enum { FN_NONE = -1, FN_CAPPED = -2 };
 
-/* An indexed binary min-heap over ids with keys in key[id]. */
+/* An indexed min-heap over ids, each entry its key beside its id, so that
+ * a sift compares entries side by side rather than keys scattered by id
+ * (the sifts were a fifth of the engine's time at N = 131072, most of it
+ * waiting on those loads). */
+struct hent {
+	double key;
+	int64_t id;
+};
 struct heap {
-	int64_t *v, n;
+	struct hent *v;
+	int64_t n;
 	int64_t *pos; /* by id; -1 when absent */
-	double *key;  /* by id */
 };
 
 static void heap_swap(struct heap *h, int64_t i, int64_t j)
 {
-	int64_t a = h->v[i], b = h->v[j];
+	const struct hent a = h->v[i], b = h->v[j];
 	h->v[i] = b;
 	h->v[j] = a;
-	h->pos[b] = i;
-	h->pos[a] = j;
+	h->pos[b.id] = i;
+	h->pos[a.id] = j;
 }
 
 /* Ties go to the lower id, so that equal keys pop in a fixed order. */
-static bool heap_less(const struct heap *h, int64_t a, int64_t b)
+static bool heap_less(struct hent a, struct hent b)
 {
-	return h->key[a] < h->key[b] || (h->key[a] == h->key[b] && a < b);
+	return a.key < b.key || (a.key == b.key && a.id < b.id);
 }
+
+/* The key of an id in the heap. */
+static inline double heap_key(const struct heap *h, int64_t id) { return h->v[h->pos[id]].key; }
+
+/* Four children a node: half the levels of a binary heap, and a node's
+ * children side by side in v (the share heap's sift-downs were a fifth of
+ * the engine's time at N = 131072).  The order of pops does not depend on
+ * the arity: (key, id) is a total order. */
+#define HEAP_ARITY 4
 
 static void heap_up(struct heap *h, int64_t i)
 {
 	while (i > 0) {
-		int64_t p = (i - 1) / 2;
-		if (!heap_less(h, h->v[i], h->v[p]))
+		int64_t p = (i - 1) / HEAP_ARITY;
+		if (!heap_less(h->v[i], h->v[p]))
 			break;
 		heap_swap(h, i, p);
 		i = p;
@@ -90,11 +106,12 @@ static void heap_up(struct heap *h, int64_t i)
 static void heap_down(struct heap *h, int64_t i)
 {
 	for (;;) {
-		int64_t l = 2 * i + 1, r = l + 1, m = i;
-		if (l < h->n && heap_less(h, h->v[l], h->v[m]))
-			m = l;
-		if (r < h->n && heap_less(h, h->v[r], h->v[m]))
-			m = r;
+		const int64_t c = HEAP_ARITY * i + 1;
+		int64_t m = i;
+		const int64_t end = c + HEAP_ARITY < h->n ? c + HEAP_ARITY : h->n;
+		for (int64_t j = c; j < end; j++)
+			if (heap_less(h->v[j], h->v[m]))
+				m = j;
 		if (m == i)
 			return;
 		heap_swap(h, i, m);
@@ -104,12 +121,12 @@ static void heap_down(struct heap *h, int64_t i)
 
 static void heap_set(struct heap *h, int64_t id, double k)
 {
-	h->key[id] = k;
 	if (h->pos[id] < 0) {
-		h->v[h->n] = id;
+		h->v[h->n] = (struct hent){k, id};
 		h->pos[id] = h->n++;
 		heap_up(h, h->pos[id]);
 	} else {
+		h->v[h->pos[id]].key = k;
 		heap_up(h, h->pos[id]);
 		heap_down(h, h->pos[id]);
 	}
@@ -190,7 +207,6 @@ cs_flownet *cs__fn_new(int64_t nres, const double *capacity, int maxpath)
 	f->capacity = malloc((size_t)nres * sizeof *f->capacity);
 	f->on = calloc((size_t)nres, sizeof *f->on);
 	f->share.pos = malloc((size_t)nres * sizeof *f->share.pos);
-	f->share.key = malloc((size_t)nres * sizeof *f->share.key);
 	f->share.v = malloc((size_t)nres * sizeof *f->share.v);
 	f->rem = malloc((size_t)nres * sizeof *f->rem);
 	f->load = calloc((size_t)nres, sizeof *f->load);
@@ -208,7 +224,7 @@ cs_flownet *cs__fn_new(int64_t nres, const double *capacity, int maxpath)
 	f->nbott = calloc((size_t)nres, sizeof *f->nbott);
 	f->bshare = calloc((size_t)nres, sizeof *f->bshare);
 	f->maxin = calloc((size_t)nres, sizeof *f->maxin);
-	if (!f->nbott || !f->bshare || !f->maxin || !f->capacity || !f->on || !f->share.pos || !f->share.key || !f->share.v || !f->rem ||
+	if (!f->nbott || !f->bshare || !f->maxin || !f->capacity || !f->on || !f->share.pos || !f->share.v || !f->rem ||
 	    !f->cnt || !f->cnt0 || !f->load || !f->compsum || !f->xstamp || !f->expand || !f->rstamp || !f->dstamp || !f->dirty || !f->qres || !f->ubsum || !f->idle) {
 		cs__fn_free(f);
 		return NULL;
@@ -235,10 +251,8 @@ void cs__fn_free(cs_flownet *f)
 	free(f->freelist);
 	free(f->ends.v);
 	free(f->ends.pos);
-	free(f->ends.key);
 	free(f->share.v);
 	free(f->share.pos);
-	free(f->share.key);
 	free(f->rem);
 	free(f->load);
 	free(f->compsum);
@@ -284,7 +298,6 @@ static bool grow_flows(cs_flownet *f)
 	RE(f->freelist, n);
 	RE(f->ends.v, n);
 	RE(f->ends.pos, n);
-	RE(f->ends.key, n);
 	RE(f->fstamp, n);
 	RE(f->endstamp, n);
 	RE(f->qfl, n);
@@ -411,8 +424,8 @@ bool cs__fn_pop(cs_flownet *f, double t, int64_t *tag, int64_t *id)
 {
 	if (f->ends.n == 0)
 		return false;
-	int64_t top = f->ends.v[0];
-	if (f->ends.key[top] > t)
+	const int64_t top = f->ends.v[0].id;
+	if (f->ends.v[0].key > t)
 		return false;
 	detach(f, top);
 	*tag = f->fl[top].tag;
@@ -433,7 +446,7 @@ void cs__fn_release(cs_flownet *f, int64_t id)
 
 double cs__fn_next(const cs_flownet *f)
 {
-	return f->ends.n ? f->ends.key[f->ends.v[0]] : INFINITY;
+	return f->ends.n ? f->ends.v[0].key : INFINITY;
 }
 
 int64_t cs__fn_recomputes(const cs_flownet *f) { return f->recomputes; }
@@ -509,7 +522,7 @@ static void freeze(cs_flownet *f, int64_t id, double rate, double now, int64_t s
 			 * comes up (fill_top); rounding may lower one, which goes
 			 * in at once */
 			const double k = fair_share(f, r);
-			if (f->share.pos[r] < 0 || k < f->share.key[r])
+			if (f->share.pos[r] < 0 || k < heap_key(&f->share, r))
 				heap_set(&f->share, r, k);
 		}
 	}
@@ -523,11 +536,11 @@ static int64_t fill_top(cs_flownet *f)
 {
 	struct heap *h = &f->share;
 	while (h->n) {
-		const int64_t r = h->v[0];
+		const int64_t r = h->v[0].id;
 		const double k = fair_share(f, r);
-		if (!(k > h->key[r]))
+		if (!(k > h->v[0].key))
 			return r;
-		h->key[r] = k;
+		h->v[0].key = k;
 		heap_down(h, 0);
 	}
 	return -1;
@@ -903,12 +916,11 @@ restart:
 		f->idle[r] = f->cnt[r] > 0 && f->ubsum[r] < f->rem[r] * (1 - 1e-9);
 		f->idle_any = f->idle_any || f->idle[r];
 		if (f->cnt[r] > 0 && !f->idle[r]) {
-			h->key[r] = fair_share(f, r);
-			h->v[h->n] = r;
+			h->v[h->n] = (struct hent){fair_share(f, r), r};
 			h->pos[r] = h->n++;
 		}
 	}
-	for (int64_t i = h->n / 2; i-- > 0;)
+	for (int64_t i = (h->n + HEAP_ARITY - 2) / HEAP_ARITY; i-- > 0;)
 		heap_down(h, i);
 	int64_t ci = 0;
 	double level = 0; /* the share the last flows froze at */
@@ -916,7 +928,7 @@ restart:
 		while (ci < f->ncapped && f->frozen[f->capped[ci].id])
 			ci++;
 		const int64_t top = fill_top(f);
-		double s = top >= 0 ? h->key[top] : INFINITY;
+		double s = top >= 0 ? h->v[0].key : INFINITY;
 		if (ci < f->ncapped && f->capped[ci].cap <= s) {
 			level = f->capped[ci].cap;
 			freeze(f, f->capped[ci].id, f->capped[ci].cap, now, -1);
@@ -924,7 +936,7 @@ restart:
 		}
 		if (h->n == 0)
 			break;
-		int64_t r = h->v[0];
+		int64_t r = h->v[0].id;
 		/* a share rounded to nothing would stall its flows for ever */
 		double rate = s > 0 ? s : f->capacity[r] * 1e-15;
 		if (f->cnt0[r] < f->on[r].n && !edge_holds(f, r, rate)) {
@@ -936,7 +948,7 @@ restart:
 			 * which would fail the same way (one filling for them all,
 			 * not one each) */
 			for (int64_t i = 0; i < h->n; i++)
-				h->pos[h->v[i]] = -1;
+				h->pos[h->v[i].id] = -1;
 			h->n = 0;
 			for (int64_t i = 0; i < nr; i++) {
 				const int64_t q = f->qres[i];
@@ -975,7 +987,7 @@ restart:
 	}
 	if (again) {
 		for (int64_t i = 0; i < h->n; i++)
-			h->pos[h->v[i]] = -1;
+			h->pos[h->v[i].id] = -1;
 		h->n = 0;
 		grow(f, &nr, &nf);
 		goto restart;

@@ -61,6 +61,12 @@ static bool ev_less(const struct event *a, const struct event *b)
 	return a->t < b->t || (a->t == b->t && a->seq < b->seq);
 }
 
+/* A four-ary heap: half the levels of a binary one and a node's children
+ * in two cache lines, where the binary heap's sift-down was a sixth of the
+ * engine's time at N = 131072 (radix-k on a 256-group dragonfly).  The
+ * pops' order is the same for any arity: (t, seq) is a total order. */
+#define EV_ARITY 4
+
 static void ev_push(struct sim *S, double t, int kind, int64_t a)
 {
 	if (!cs__vec_push(&S->events)) {
@@ -71,7 +77,7 @@ static void ev_push(struct sim *S, double t, int kind, int64_t a)
 	int64_t i = (int64_t)S->events.len - 1;
 	ev[i] = (struct event){t, S->seq++, kind, a};
 	while (i > 0) {
-		int64_t p = (i - 1) / 2;
+		int64_t p = (i - 1) / EV_ARITY;
 		if (!ev_less(&ev[i], &ev[p]))
 			break;
 		struct event x = ev[i];
@@ -93,11 +99,11 @@ static struct event ev_pop(struct sim *S)
 	struct event top = ev[0];
 	ev[0] = ev[n];
 	for (int64_t i = 0;;) {
-		int64_t l = 2 * i + 1, r = l + 1, m = i;
-		if (l < n && ev_less(&ev[l], &ev[m]))
-			m = l;
-		if (r < n && ev_less(&ev[r], &ev[m]))
-			m = r;
+		const int64_t c = EV_ARITY * i + 1, end = c + EV_ARITY < n ? c + EV_ARITY : n;
+		int64_t m = i;
+		for (int64_t j = c; j < end; j++)
+			if (ev_less(&ev[j], &ev[m]))
+				m = j;
 		if (m == i)
 			break;
 		struct event x = ev[i];
