@@ -446,7 +446,20 @@ cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const str
 	G.ctx = ctx;
 	sg_actor_create("ranks", G.host[0], driver, 0, NULL);
 	simgrid_run();
-	if (G.oom)
+	/* SimGrid cannot be started twice in a process, but the arrays are
+	 * this run's: freed here, not left to the process's exit */
+	const bool oom = G.oom;
+	free(G.flows.data);
+	free(G.freel.data);
+	free(G.done.data);
+	free(G.host);
+	free(G.nflows);
+	free(G.link);
+	G.flows = G.freel = G.done = (struct arr){0};
+	G.host = NULL;
+	G.nflows = NULL;
+	G.link = NULL;
+	if (oom)
 		return fail(err, CS_ENOMEM, "out of memory timing the schedule", "");
 	return CS_OK;
 }
