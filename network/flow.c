@@ -160,7 +160,8 @@ struct cs_flownet {
 	 * `stride` resources and its index in each resource's list */
 	struct flow *fl;
 	int64_t nfl, capfl, stride;
-	int64_t *fres, *fidx;
+	int32_t *fres, *fidx; /* 32 bits: half the bytes the fillings' passes read */
+	int64_t *resbuf;      /* cs__fn_resources' answer */
 	int64_t *freelist, nfree;
 	int64_t nlive; /* flows on resources */
 	struct heap ends;   /* flows by predicted end */
@@ -197,6 +198,8 @@ struct cs_flownet {
 
 cs_flownet *cs__fn_new(int64_t nres, const double *capacity, int maxpath)
 {
+	if (nres > INT32_MAX)
+		return NULL;
 	cs_flownet *f = calloc(1, sizeof *f);
 	if (!f)
 		return NULL;
@@ -204,6 +207,7 @@ cs_flownet *cs__fn_new(int64_t nres, const double *capacity, int maxpath)
 	/* a flow's slot holds its longest path: a fixed CS_NET_MAX_HOPS would
 	 * take 4 KiB a flow, 4 GiB for direct send at N = 1024 */
 	f->stride = maxpath > 0 ? maxpath : 1;
+	f->resbuf = malloc((size_t)f->stride * sizeof *f->resbuf);
 	f->capacity = malloc((size_t)nres * sizeof *f->capacity);
 	f->on = calloc((size_t)nres, sizeof *f->on);
 	f->share.pos = malloc((size_t)nres * sizeof *f->share.pos);
@@ -224,7 +228,7 @@ cs_flownet *cs__fn_new(int64_t nres, const double *capacity, int maxpath)
 	f->nbott = calloc((size_t)nres, sizeof *f->nbott);
 	f->bshare = calloc((size_t)nres, sizeof *f->bshare);
 	f->maxin = calloc((size_t)nres, sizeof *f->maxin);
-	if (!f->nbott || !f->bshare || !f->maxin || !f->capacity || !f->on || !f->share.pos || !f->share.v || !f->rem ||
+	if (!f->nbott || !f->resbuf || !f->bshare || !f->maxin || !f->capacity || !f->on || !f->share.pos || !f->share.v || !f->rem ||
 	    !f->cnt || !f->cnt0 || !f->load || !f->compsum || !f->xstamp || !f->expand || !f->rstamp || !f->dstamp || !f->dirty || !f->qres || !f->ubsum || !f->idle) {
 		cs__fn_free(f);
 		return NULL;
@@ -248,6 +252,7 @@ void cs__fn_free(cs_flownet *f)
 	free(f->fl);
 	free(f->fres);
 	free(f->fidx);
+	free(f->resbuf);
 	free(f->freelist);
 	free(f->ends.v);
 	free(f->ends.pos);
@@ -361,9 +366,11 @@ int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, doub
 	struct flow *w = &f->fl[id];
 	*w = (struct flow){.rem = amount, .t0 = now, .rate = 0, .cap = cap, .tag = tag,
 	                   .bott = FN_NONE, .nres = nres};
-	int64_t *fr = f->fres + id * f->stride, *fi = f->fidx + id * f->stride;
+	int32_t *fr = f->fres + id * f->stride, *fi = f->fidx + id * f->stride;
 	for (int i = 0; i < nres; i++) {
 		struct reslist *l = &f->on[res[i]];
+		if (l->n == INT32_MAX)
+			return -1;
 		if (l->n == l->cap) {
 			int64_t c = l->cap ? 2 * l->cap : 4;
 			int64_t *q = realloc(l->f, (size_t)c * sizeof *q);
@@ -372,8 +379,8 @@ int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, doub
 			l->f = q;
 			l->cap = c;
 		}
-		fr[i] = res[i];
-		fi[i] = l->n;
+		fr[i] = (int32_t)res[i];
+		fi[i] = (int32_t)l->n;
 		l->f[l->n++] = id;
 		reload(f, res[i]);
 	}
@@ -397,7 +404,7 @@ static void detach(cs_flownet *f, int64_t id)
 		f->nbott[w->bott]--;
 	if (w->nres > 0)
 		f->nlive--;
-	int64_t *fr = f->fres + id * f->stride, *fi = f->fidx + id * f->stride;
+	int32_t *fr = f->fres + id * f->stride, *fi = f->fidx + id * f->stride;
 	for (int i = 0; i < w->nres; i++) {
 		struct reslist *l = &f->on[fr[i]];
 		f->load[fr[i]] -= w->rate;
@@ -407,10 +414,10 @@ static void detach(cs_flownet *f, int64_t id)
 		if (last != id) {
 			/* move the list's last flow into the hole and fix its index */
 			l->f[at] = last;
-			int64_t *lr = f->fres + last * f->stride, *li = f->fidx + last * f->stride;
+			int32_t *lr = f->fres + last * f->stride, *li = f->fidx + last * f->stride;
 			for (int j = 0; j < f->fl[last].nres; j++)
 				if (lr[j] == fr[i] && li[j] == l->n) {
-					li[j] = at;
+					li[j] = (int32_t)at;
 					break;
 				}
 		}
@@ -436,7 +443,10 @@ bool cs__fn_pop(cs_flownet *f, double t, int64_t *tag, int64_t *id)
 const int64_t *cs__fn_resources(const cs_flownet *f, int64_t id, int *n)
 {
 	*n = f->fl[id].nres;
-	return f->fres + id * f->stride;
+	const int32_t *fr = f->fres + id * f->stride;
+	for (int i = 0; i < *n; i++)
+		f->resbuf[i] = fr[i];
+	return f->resbuf;
 }
 
 void cs__fn_release(cs_flownet *f, int64_t id)
@@ -503,7 +513,7 @@ static void freeze(cs_flownet *f, int64_t id, double rate, double now, int64_t s
 	} else if (f->ends.pos[id] < 0) {
 		f->endstamp[id] = f->stamp;
 	}
-	const int64_t *fr = f->fres + id * f->stride;
+	const int32_t *fr = f->fres + id * f->stride;
 	for (int i = 0; i < w->nres; i++) {
 		int64_t r = fr[i];
 		f->load[r] += rate - was;
@@ -591,7 +601,7 @@ static void grow_component(cs_flownet *f, int64_t *nr, int64_t *nf)
 			/* inside the update, a flow counts for no bottleneck */
 			if (f->fl[id].bott >= 0)
 				f->nbott[f->fl[id].bott]--;
-			const int64_t *fr = f->fres + id * f->stride;
+			const int32_t *fr = f->fres + id * f->stride;
 			for (int k = 0; k < f->fl[id].nres; k++)
 				take_res(f, fr[k], false, nr);
 		}
@@ -690,7 +700,7 @@ static bool absorb(cs_flownet *f, int64_t r, double s, int64_t *nr, int64_t *nf)
 		f->frozen[id] = false;
 		if (g->bott >= 0)
 			f->nbott[g->bott]--;
-		const int64_t *fr = f->fres + id * f->stride;
+		const int32_t *fr = f->fres + id * f->stride;
 		for (int k = 0; k < g->nres; k++) {
 			const int64_t q = fr[k];
 			if (f->rstamp[q] != st) {
@@ -752,7 +762,7 @@ static bool absorb_up(cs_flownet *f, int64_t r, double s, double level, int64_t 
 		const int64_t id = l->f[j];
 		if (f->fstamp[id] == st || f->fl[id].bott != r)
 			continue;
-		const int64_t *fr = f->fres + id * f->stride;
+		const int32_t *fr = f->fres + id * f->stride;
 		for (int k = 0; k < f->fl[id].nres; k++)
 			if (fr[k] != r) {
 				if (f->rstamp[fr[k]] == st)
@@ -765,7 +775,7 @@ static bool absorb_up(cs_flownet *f, int64_t r, double s, double level, int64_t 
 		const int64_t id = l->f[j];
 		if (f->fstamp[id] == st || f->fl[id].bott != r)
 			continue;
-		const int64_t *fr = f->fres + id * f->stride;
+		const int32_t *fr = f->fres + id * f->stride;
 		for (int k = 0; k < f->fl[id].nres && room; k++) {
 			const int64_t q = fr[k];
 			if (q == r)
@@ -785,7 +795,7 @@ static bool absorb_up(cs_flownet *f, int64_t r, double s, double level, int64_t 
 		f->qfl[(*nf)++] = id;
 		f->frozen[id] = false;
 		f->nbott[r]--;
-		const int64_t *fr = f->fres + id * f->stride;
+		const int32_t *fr = f->fres + id * f->stride;
 		for (int k = 0; k < g->nres; k++) {
 			const int64_t q = fr[k];
 			if (q != r && f->rstamp[q] != st) {
@@ -836,7 +846,7 @@ bool cs__fn_update(cs_flownet *f, double now)
 			continue;
 		f->fstamp[id] = f->stamp;
 		f->qfl[nf++] = id;
-		const int64_t *fr = f->fres + id * f->stride;
+		const int32_t *fr = f->fres + id * f->stride;
 		for (int k = 0; k < f->fl[id].nres; k++)
 			take_res(f, fr[k], false, &nr);
 	}
@@ -862,7 +872,7 @@ restart:
 	for (int64_t i = 0; i < nf; i++) {
 		int64_t id = f->qfl[i];
 		f->frozen[id] = false;
-		const int64_t *fr = f->fres + id * f->stride;
+		const int32_t *fr = f->fres + id * f->stride;
 		for (int k = 0; k < f->fl[id].nres; k++) {
 			f->cnt[fr[k]]++;
 			f->compsum[fr[k]] += f->fl[id].rate;
@@ -902,7 +912,7 @@ restart:
 	 * rates stay the same to the bit. */
 	for (int64_t i = 0; i < nf; i++) {
 		int64_t id = f->qfl[i];
-		const int64_t *fr = f->fres + id * f->stride;
+		const int32_t *fr = f->fres + id * f->stride;
 		double u = f->fl[id].cap;
 		for (int k = 0; k < f->fl[id].nres; k++)
 			u = f->rem[fr[k]] < u ? f->rem[fr[k]] : u;

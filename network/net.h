@@ -189,7 +189,8 @@ int cs__net_global_links(const cs_platform *p, const int64_t *links, int n, int6
 int cs__net_max_path(const cs_platform *p);
 
 /* The max-min fair flow engine (flow.c).  maxpath: the most resources a
- * flow will cross. */
+ * flow will cross; NULL when out of memory or beyond 2^31 - 1 resources
+ * (a flow's are held in 32 bits). */
 typedef struct cs_flownet cs_flownet;
 cs_flownet *cs__fn_new(int64_t nres, const double *capacity, int maxpath);
 void cs__fn_free(cs_flownet *f);
@@ -220,6 +221,7 @@ int64_t cs__fn_flows_on(const cs_flownet *f, int64_t res);
 /* From now on resource `res`'s capacity follows `rule` by the flows on it
  * (copied); false when out of memory. */
 bool cs__fn_set_rule(cs_flownet *f, int64_t res, const struct cs__load_rule *rule);
+/* A flow's resources, in the flownet's buffer: valid until the next call. */
 const int64_t *cs__fn_resources(const cs_flownet *f, int64_t id, int *n);
 void cs__fn_release(cs_flownet *f, int64_t id);
 
