@@ -6,8 +6,9 @@
  * OPTIONS: --order plain|staggered (the platform's by default), --lockstep,
  * --simgrid (time with SimGrid), --k-rule minigraphics|icet (radix-k's
  * factors of N).  Prints the engine's seconds, the wall
- * seconds, flows, recomputations, the makespan, and the process's peak
- * resident memory. */
+ * seconds, flows, recomputations, the flows those refilled (visits,
+ * cs_timing_visits), the makespan, and the process's peak resident
+ * memory. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -65,7 +66,7 @@ int main(int argc, char **argv)
 	const int32_t nmax = atoi(a[1]);
 	const int64_t px = atoll(a[2]);
 	double t_engine = 0, t0 = now();
-	int64_t flows = 0, recomputes = 0;
+	int64_t flows = 0, recomputes = 0, visits = 0;
 	double makespan = 0;
 	for (int32_t n = sweep ? 1 : nmax; n <= nmax; n++) {
 		struct cs_plan_params pp = {.algorithm = a[0], .ranks = n, .width = px, .height = 1,
@@ -84,6 +85,7 @@ int main(int argc, char **argv)
 		t_engine += now() - e0;
 		flows += cs_timing_flows(t);
 		recomputes += cs_timing_recomputes(t);
+		visits += cs_timing_visits(t);
 		makespan = cs_timing_makespan(t);
 		cs_timing_free(t);
 		cs_schedule_free(s);
@@ -91,12 +93,12 @@ int main(int argc, char **argv)
 	struct rusage ru;
 	getrusage(RUSAGE_SELF, &ru);
 	printf("%s%s %s%s N=%s%s P=%s%s: engine %.2f s, wall %.2f s, %lld flows, %lld recomputations, "
-	       "last makespan %.9f s, peak RSS %.0f MiB\n",
+	       "%lld visits, last makespan %.9f s, peak RSS %.0f MiB\n",
 	       o.engine == CS_ENGINE_SIMGRID ? "SimGrid " : "", a[3], a[0],
 	       strcmp(a[0], "radix-k") == 0 ? (rule == CS_K_RULE_ICET ? " (icet)" : " (minigraphics)") : "",
 	       sweep ? "1.." : "", a[1],
 	       a[2], o.lockstep ? " lockstep" : "", t_engine, now() - t0, (long long)flows,
-	       (long long)recomputes, makespan, (double)ru.ru_maxrss / 1024);
+	       (long long)recomputes, (long long)visits, makespan, (double)ru.ru_maxrss / 1024);
 	cs_platform_free(p);
 	return 0;
 }

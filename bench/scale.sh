@@ -36,7 +36,10 @@
 #             bench/results/scale-PLATFORM-SIZE-NAME.*; SUMMARY_ONLY=1
 #             redraws the plot and the winners from the rows there; ALGS
 #             (a list) compares those algorithms only; SET=KEY=VALUE
-#             passes --set KEY=VALUE to compare (files -KEY-VALUE)
+#             passes --set KEY=VALUE to compare (files -KEY-VALUE); VISITS
+#             the engine's budget for each timing (compare --max-visits;
+#             default 0, none: REPRODUCTION.md's rows were timed whole, but
+#             frontier's N = 2049 at 2048^2, ranked at compare's own 2^30)
 # Each command runs once, pinned to one core (CORE, default 0), for at most
 # LIMIT seconds (default 600), its wall time and maximum RSS from GNU time.
 # Output: TSV lines on stdout, the commands with them.
@@ -223,7 +226,7 @@ if [ "$what" = ranking ] || [ "$what" = all ]; then
 				part=$(mktemp)
 				line=$(run "compare $pf $side N=$n" "$cs" compare -n "$n" -p "${side}x$side" \
 					--platform "$pf" ${SCENE:+--scene "$SCENE"} ${ALGS:+-a "$ALGS"} ${SET:+--set "$SET"} \
-				--format tsv -o "$part")
+				--max-visits "${VISITS:-0}" --format tsv -o "$part")
 				echo "$line"
 				if [ -s "$part" ]; then
 					if [ -s "$base.tsv" ]; then tail -n +2 "$part" >>"$base.tsv"; else cat "$part" >"$base.tsv"; fi

@@ -407,9 +407,12 @@ void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all)
 			        i + 1, c->algorithm, k, (int)c->stages, c->nsendrecv, c->messages,
 			        (double)c->psendrecv / (double)pixels, (double)c->pblend / (double)pixels,
 			        c->predicted.t_comp);
-			if (sim && c->untimed)
+			if (sim && c->untimed && c->messages > CS_CHOOSE_TIME_LIMIT)
 				fprintf(f, "  not timed (more than %lld messages), lower bound %.6g",
 				        (long long)CS_CHOOSE_TIME_LIMIT, c->bound);
+			else if (sim && c->untimed)
+				fprintf(f, "  not timed (the engine stopped at its budget), lower bound %.6g",
+				        c->bound);
 			else if (sim)
 				fprintf(f, "  %13.6g", c->simulated);
 			fputc('\n', f);
@@ -525,7 +528,8 @@ int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
 			return rc;
 		}
 		struct cs_time_options to = {.bytes_per_pixel = net->bytes_per_pixel,
-		                             .engine = pa->engine};
+		                             .engine = pa->engine,
+		                             .max_visits = CS_TIME_VISITS_LIMIT};
 		cs_layers *layers = NULL;
 		struct cs_sim_options so;
 		if (pa->scene && ((rc = scene_sim_options(pa->scene, &so)) ||

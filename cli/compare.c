@@ -36,7 +36,11 @@ static const char *compare_help =
 	"more than 16777216 is not planned either (its size is the estimate).  Rows\n"
 	"are timed from the lowest bound up, and one whose bound is above the fastest\n"
 	"time already found is not timed (`not timed, lower bound B s, above the\n"
-	"fastest's time`): it cannot be the fastest.  --all times every row.  The\n"
+	"fastest's time`): it cannot be the fastest.  --all times every row.  A\n"
+	"timing that reaches the flow engine's budget, 2^30 flow visits (radix-k's\n"
+	"683-way round at N = 2049 on frontier), stops and the row keeps its bound\n"
+	"(`not timed, ..., the engine stopped at its budget`); --force times it,\n"
+	"--max-visits V sets the budget (0: none).  The\n"
 	"tsv's last column, binding, names the term that gives the bound (the busiest\n"
 	"NIC, link, cut or core, or a rank's stages one after another).\n"
 	PLATFORM_HELP MODEL_HELP;
@@ -60,6 +64,7 @@ struct row {
 	 * lower bound on its time, stands in */
 	bool unplanned, untimed;
 	bool pruned; /* untimed because its bound is above another row's time */
+	bool stopped; /* untimed because its timing reached the engine's budget */
 	bool bounded; /* a bound found: not for a schedule too large to plan on images */
 	double bound;
 	char binding[sizeof ((struct cs_time_bound *)0)->binding]; /* the bound's term, in words */
@@ -92,7 +97,9 @@ static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const int32
 	                  .pixels_moved = t->pixels_moved, .messages = (size_t)x.messages,
 	                  .t_comp = x.planned ? x.predicted.t_comp : -1,
 	                  .simulated = x.timed ? x.t_sim : -1, .unplanned = !x.planned,
-	                  .untimed = pf && (!x.planned || x.messages > CS_CHOOSE_TIME_LIMIT)};
+	                  .untimed = pf && (!x.planned || x.messages > CS_CHOOSE_TIME_LIMIT ||
+	                                    x.stopped),
+	                  .stopped = x.stopped};
 	for (int32_t st = 0; st < t->stages; st++)
 		r->max_partners = x.max_partners[st] > r->max_partners ? x.max_partners[st] : r->max_partners;
 	if (pf) {
@@ -106,8 +113,8 @@ static int measure(const char *alg, int32_t n, int64_t w, int64_t h, const int32
 /* The engine's time of a row measured bound_only: planned again (the
  * schedules of one N are not all held at once: at N = 65536 they are
  * hundreds of MiB each). */
-static int time_row(const struct row *r, int64_t w, int64_t h, const int32_t *order,
-                    const cs_platform *pf, const struct cs_time_options *to, double *simulated)
+static int time_row(struct row *r, int64_t w, int64_t h, const int32_t *order,
+                    const cs_platform *pf, const struct cs_time_options *to)
 {
 	struct cs_plan_params pp = {.algorithm = r->algorithm, .ranks = r->n, .width = w, .height = h,
 	                            .order = order};
@@ -118,9 +125,14 @@ static int time_row(const struct row *r, int64_t w, int64_t h, const int32_t *or
 	cs_timing *tm;
 	enum cs_status st = cs_time_schedule(s, pf, to, &tm, &err);
 	cs_schedule_free(s);
+	if (st == CS_ELIMIT && to->max_visits > 0) {
+		/* the engine's budget: its bound stands for it */
+		r->untimed = r->stopped = true;
+		return 0;
+	}
 	if (st != CS_OK)
 		return fail_err(&err);
-	*simulated = cs_timing_makespan(tm);
+	r->simulated = cs_timing_makespan(tm);
 	cs_timing_free(tm);
 	return 0;
 }
@@ -170,7 +182,9 @@ static void print_rows(FILE *f, const struct row *r, size_t nr, int64_t p, doubl
 				        (int)x->n, x->algorithm, (int)x->stages, x->nsendrecv,
 				        (double)x->psendrecv / (double)p, (double)x->pblend / (double)p,
 				        x->messages, bytes / 1e6, x->t_comp, b,
-				        x->pruned ? ", above the fastest's time" : "");
+				        x->pruned    ? ", above the fastest's time"
+				        : x->stopped ? ", the engine stopped at its budget"
+				                     : "");
 			continue;
 		}
 		if (tsv) {
@@ -304,13 +318,15 @@ int cmd_compare(int argc, char **argv)
 		{"algorithm", required_argument, NULL, 'a'}, {"ranks", required_argument, NULL, 'n'},
 		{"pixels", required_argument, NULL, 'p'},    {"format", required_argument, NULL, 'f'},
 		{"output", required_argument, NULL, 'o'},    {"plot", required_argument, NULL, 'P'},
-		{"all", no_argument, NULL, 'A'},
+		{"all", no_argument, NULL, 'A'},             {"force", no_argument, NULL, 'F'},
+		{"max-visits", required_argument, NULL, 'V'},
 		MODEL_OPTIONS,                               {"help", no_argument, NULL, 'h'},
 		PLATFORM_OPTIONS,                            SCENE_OPTIONS,
 		{NULL, 0, NULL, 0}};
 	const char *algs = NULL, *ranks = NULL, *pixels = NULL, *format = "table", *output = NULL,
 	           *plot_file = NULL;
-	bool all = false;
+	bool all = false, force = false;
+	int64_t visits = CS_TIME_VISITS_LIMIT;
 	struct platform_args pa = {0};
 	struct cs_net net = cs_net_default();
 	struct scene_args sc = scene_args_default();
@@ -326,6 +342,12 @@ int cmd_compare(int argc, char **argv)
 		case 'o': output = optarg; break;
 		case 'P': plot_file = optarg; break;
 		case 'A': all = true; break;
+		case 'F': force = true; break;
+		case 'V':
+			if (!parse_i64(optarg, 0, INT64_MAX, &visits))
+				return fail("--max-visits: '%s' is not a count of flow visits (0: no budget)",
+				            optarg);
+			break;
 		case 'L':
 		case 'B':
 		case 'R':
@@ -359,7 +381,8 @@ int cmd_compare(int argc, char **argv)
 	if ((rc = open_platform(&pa, &pf)))
 		return rc;
 	const struct cs_time_options to = {.bytes_per_pixel = sc.any ? 0 : net.bytes_per_pixel,
-	                                   .engine = pa.engine};
+	                                   .engine = pa.engine,
+	                                   .max_visits = force ? 0 : visits};
 	rc = compare(ranks, pixels, algs, format, output, plot_file, &net, pf, &to,
 	             sc.any ? &sc : NULL, all);
 	cs_platform_free(pf);
@@ -443,8 +466,9 @@ static int compare(const char *ranks, const char *pixels, const char *algs, cons
 					x->untimed = x->pruned = true;
 					continue;
 				}
-				rc = time_row(x, w, h, order, pf, &tn, &x->simulated);
-				fastest = fmin(fastest, x->simulated);
+				rc = time_row(x, w, h, order, pf, &tn);
+				if (!x->stopped)
+					fastest = fmin(fastest, x->simulated);
 			}
 		}
 		cs_layers_free(layers);

@@ -29,8 +29,9 @@ static const char *sweep_help =
 	"With --platform P each schedule is also timed on the modeled machine P\n"
 	"(`compsched time`, free running, 16 bytes per pixel): columns t_sim and\n"
 	"t_bound, its lower bound.  A schedule of more than 4194304 messages is not\n"
-	"timed (t_sim -), one of more than 16777216 not planned either: its columns\n"
-	"but messages (estimated) and t_bound are -.\n"
+	"timed (t_sim -), nor one whose timing reaches the flow engine's budget of\n"
+	"2^30 flow visits; one of more than 16777216 messages is not planned either:\n"
+	"its columns but messages (estimated) and t_bound are -.\n"
 	PLATFORM_HELP
 	"With --platform, --scene NAME or --images DIR (and the options below) times\n"
 	"each schedule at what it sends for those images (`compsched traffic`),\n"
@@ -134,7 +135,7 @@ static int sweep(const char *algs, const char *ranks, const char *pixels, const 
 	int32_t lo, hi;
 	int64_t w, h;
 	int rc = parse_rank_range(ranks, &lo, &hi);
-	struct cs_time_options to = {.engine = engine};
+	struct cs_time_options to = {.engine = engine, .max_visits = CS_TIME_VISITS_LIMIT};
 	struct cs_sim_options so;
 	if (!rc)
 		rc = parse_pixels(pixels, &w, &h);

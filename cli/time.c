@@ -50,7 +50,11 @@ static const char *time_help_images =
 	"                      schedule: -a plans in the order the file records)\n"
 	"  --force             time a schedule of more than 10000000 messages one flow\n"
 	"                      at a time (without it, such a schedule gets its lower\n"
-	"                      bound and the engine's estimated time, one line)\n"
+	"                      bound and the engine's estimated time, one line), and\n"
+	"                      past the engine's budget of 2^30 flow visits (without\n"
+	"                      it, a timing that reaches it stops and gets its bound)\n"
+	"  --max-visits V      the flow engine's budget, in flow visits (default\n"
+	"                      1073741824, 2^30; 0: none)\n"
 	"Every timing prints its lower bound too: the busiest NIC, link, loopback,\n"
 	"cores or cut of the topology at its capacity, or the slowest rank's stages\n"
 	"(docs/network.md, \"The lower bound\").\n";
@@ -77,9 +81,11 @@ static void print_bound(const char *what, const struct cs_time_bound *b, double 
  * is not counted either, and a dense bound would not bound their time:
  * the bounds are then those of no byte moved (latencies and overheads),
  * which hold for any images. */
+/* `stopped`: the engine's message when a timing stopped at its budget
+ * (else the schedule was too large to start). */
 static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int64_t messages,
                       const cs_platform *p, const struct cs_time_options *to, bool outputs,
-                      bool sparse)
+                      bool sparse, const char *stopped)
 {
 	struct cs_err err;
 	struct cs_time_bound bf, bl;
@@ -99,10 +105,13 @@ static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int
 	printf("%s, %d ranks, %" PRId64 " pixels (%" PRId64 "x%" PRId64 ") on %s\n",
 	       s ? cs_schedule_algorithm(s) : pp->algorithm, (int)(s ? cs_schedule_ranks(s) : pp->ranks),
 	       w * h, w, h, desc);
-	printf("not timed: %" PRId64 " messages, about %.3g %s of the flow engine at %g s a message "
-	       "(--force times it one flow at a time)\n", messages,
-	       est >= 3600 ? est / 3600 : est >= 60 ? est / 60 : est,
-	       est >= 3600 ? "h" : est >= 60 ? "min" : "s", ENGINE_SECONDS_PER_MESSAGE);
+	if (stopped)
+		printf("not timed: %s (--force times it whole)\n", stopped);
+	else
+		printf("not timed: %" PRId64 " messages, about %.3g %s of the flow engine at %g s a "
+		       "message (--force times it one flow at a time)\n", messages,
+		       est >= 3600 ? est / 3600 : est >= 60 ? est / 60 : est,
+		       est >= 3600 ? "h" : est >= 60 ? "min" : "s", ENGINE_SECONDS_PER_MESSAGE);
 	if (sparse)
 		printf("the images' traffic is not counted either: the bounds below are of no byte "
 		       "moved, true of any images\n");
@@ -136,7 +145,7 @@ static int write_report(const char *path, const cs_timing *t, int32_t n)
 int cmd_time(int argc, char **argv)
 {
 	enum { O_LOCKSTEP = 256, O_GATHER, O_BPP, O_REPORT, O_ORDER, O_FORCE, O_TRACE, O_GANTT,
-	       O_TRAFFIC, O_SINGLE };
+	       O_TRAFFIC, O_SINGLE, O_VISITS };
 	static const struct option opts[] = {
 		PLATFORM_OPTIONS,
 		SCENE_OPTIONS,
@@ -150,6 +159,7 @@ int cmd_time(int argc, char **argv)
 		{"gantt", required_argument, NULL, O_GANTT},
 		{"order", required_argument, NULL, O_ORDER},
 		{"force", no_argument, NULL, O_FORCE},
+		{"max-visits", required_argument, NULL, O_VISITS},
 		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0},
 	};
@@ -162,6 +172,7 @@ int cmd_time(int argc, char **argv)
 	struct platform_args pa = {0};
 	struct cs_time_options to = {0};
 	bool force = false, single = false;
+	int64_t visits = CS_TIME_VISITS_LIMIT;
 	int c, rc = 0;
 	optind = 1;
 	opterr = 0;
@@ -190,6 +201,12 @@ int cmd_time(int argc, char **argv)
 			gantt = optarg;
 			break;
 		case O_FORCE: force = true; break;
+		case O_VISITS:
+			if (!parse_i64(optarg, 0, INT64_MAX, &visits)) {
+				rc = fail("--max-visits: '%s' is not a count of flow visits (0: no budget)", optarg);
+				goto out;
+			}
+			break;
 		case O_TRAFFIC: traffic = optarg; break;
 		SCENE_CASES:
 			if ((rc = scene_opt(c, optarg, &sc)))
@@ -271,7 +288,7 @@ int cmd_time(int argc, char **argv)
 			rc = fail_err(&err);
 		else if (z.messages > TIME_MAX_MESSAGES)
 			rc = bound_only(NULL, &pp, z.messages, p, &to, report || trace || gantt,
-			                sc.any || traffic);
+			                sc.any || traffic, NULL);
 		free(ord);
 		if (rc || z.messages > TIME_MAX_MESSAGES)
 			goto done;
@@ -292,7 +309,7 @@ int cmd_time(int argc, char **argv)
 			m += (int64_t)nm;
 		}
 		if (m > TIME_MAX_MESSAGES) {
-			rc = bound_only(s, NULL, m, p, &to, report || trace || gantt, sc.any || traffic);
+			rc = bound_only(s, NULL, m, p, &to, report || trace || gantt, sc.any || traffic, NULL);
 			goto done;
 		}
 	}
@@ -301,13 +318,22 @@ int cmd_time(int argc, char **argv)
 	if (!rc && sc.any)
 		rc = traffic_of(&sc, s, &tfc);
 	to.traffic = tfc;
+	to.max_visits = force ? 0 : visits;
 	struct cs_time_options fo = to, lo = to;
 	fo.lockstep = false;
 	lo.lockstep = true;
 	/* the messages' times of the run the trace shows */
 	(to.lockstep ? &lo : &fo)->messages = trace != NULL;
-	if (!rc && (((!single || !to.lockstep) && cs_time_schedule(s, p, &fo, &free_run, &err) != CS_OK) ||
-	            ((!single || to.lockstep) && cs_time_schedule(s, p, &lo, &lock, &err) != CS_OK)))
+	enum cs_status ts = CS_OK;
+	if (!rc && (!single || !to.lockstep))
+		ts = cs_time_schedule(s, p, &fo, &free_run, &err);
+	if (!rc && ts == CS_OK && (!single || to.lockstep))
+		ts = cs_time_schedule(s, p, &lo, &lock, &err);
+	if (!rc && ts == CS_ELIMIT && to.max_visits > 0) {
+		rc = bound_only(s, NULL, 0, p, &to, report || trace || gantt, false, err.msg);
+		goto done;
+	}
+	if (!rc && ts != CS_OK)
 		rc = fail_err(&err);
 	if (!rc && cs_cost_create(s, &cost, &err) != CS_OK)
 		rc = fail_err(&err);

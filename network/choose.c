@@ -50,6 +50,12 @@ static enum cs_status score(void *ctx, const cs_schedule *s, struct cs_candidate
 	const struct scorer *k = ctx;
 	cs_timing *t;
 	enum cs_status st = cs_time_schedule(s, k->p, &k->o, &t, err);
+	if (st == CS_ELIMIT && k->o.max_visits > 0) {
+		/* past the engine's budget: its bound stands, as for a schedule
+		 * of too many messages to time */
+		c->untimed = true;
+		return CS_OK;
+	}
 	if (st != CS_OK)
 		return st;
 	c->simulated = cs_timing_makespan(t);

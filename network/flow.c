@@ -189,7 +189,7 @@ struct cs_flownet {
 	int64_t *nbott;
 	double *bshare;
 	double *maxin; /* by resource: the highest rate of the update's flows on it */
-	int64_t recomputes;
+	int64_t recomputes, visits;
 	double whole;              /* see cs__fn_set_whole */
 	struct cs__load_rule *rule; /* by resource, NULL until one is set */
 	bool *ruled;
@@ -460,6 +460,8 @@ double cs__fn_next(const cs_flownet *f)
 }
 
 int64_t cs__fn_recomputes(const cs_flownet *f) { return f->recomputes; }
+
+int64_t cs__fn_visits(const cs_flownet *f) { return f->visits; }
 
 double cs__fn_rate(const cs_flownet *f, int64_t id) { return f->fl[id].rate; }
 
@@ -862,6 +864,7 @@ bool cs__fn_update(cs_flownet *f, double now)
 	 * without). */
 restart:
 	f->refills++;
+	f->visits += nf;
 	/* capacity left to the update's flows on each of its resources */
 	for (int64_t i = 0; i < nr; i++) {
 		f->cnt[f->qres[i]] = 0;

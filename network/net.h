@@ -207,6 +207,8 @@ double cs__fn_next(const cs_flownet *f);
  * come back; its resources stay readable until cs__fn_release(id). */
 bool cs__fn_pop(cs_flownet *f, double t, int64_t *tag, int64_t *id);
 int64_t cs__fn_recomputes(const cs_flownet *f);
+/* Flows refilled so far, summed over every filling of every update. */
+int64_t cs__fn_visits(const cs_flownet *f);
 /* A running flow's current rate (for the tests' check against a filling
  * from scratch). */
 double cs__fn_rate(const cs_flownet *f, int64_t id);

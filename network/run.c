@@ -627,6 +627,11 @@ void cs__run_loop(struct sim *S, const struct cs__engine *e)
 		}
 		if (!isfinite(tn))
 			break;
+		if (S->o.max_visits > 0 && S->o.engine == CS_ENGINE_FLOW &&
+		    cs__fn_visits(S->fn) > S->o.max_visits) {
+			S->stopped = true;
+			break;
+		}
 		S->now = tn > S->now ? tn : S->now;
 		/* a flow due within rounding of now ends now */
 		const double due = S->now + S->now * 1e-12;
@@ -972,6 +977,16 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 		cs_timing_free(t);
 		return cs__fail(err, CS_ENOMEM, "out of memory timing the schedule");
 	}
+	if (S.stopped) {
+		const double at = S.now;
+		const int64_t v = cs__fn_visits(S.fn);
+		sim_free(&S);
+		cs_timing_free(t);
+		return cs__fail(err, CS_ELIMIT,
+		                "the flow engine stopped at its budget, %lld flow visits, %.6g s into the "
+		                "schedule (max_visits %lld)",
+		                (long long)v, at, (long long)S.o.max_visits);
+	}
 	for (int32_t r = 0; r < S.n; r++)
 		if (S.rs[r].stage <= S.ns) {
 			int32_t stuck = S.rs[r].stage;
@@ -982,6 +997,7 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 			                "that is not sent (validate it first)", (int)r, (int)stuck);
 		}
 	t->recomputes = S.o.engine == CS_ENGINE_SIMGRID ? 0 : cs__fn_recomputes(S.fn);
+	t->visits = S.o.engine == CS_ENGINE_SIMGRID ? 0 : cs__fn_visits(S.fn);
 	summarise(&S);
 	sim_free(&S);
 	*out = t;
@@ -1003,6 +1019,7 @@ double cs_timing_makespan(const cs_timing *t) { return t->makespan; }
 int32_t cs_timing_stages(const cs_timing *t) { return t->nstages; }
 int64_t cs_timing_flows(const cs_timing *t) { return t->flows; }
 int64_t cs_timing_recomputes(const cs_timing *t) { return t->recomputes; }
+int64_t cs_timing_visits(const cs_timing *t) { return t->visits; }
 int64_t cs_timing_unshared(const cs_timing *t) { return t->unshared; }
 
 const struct cs_stage_time *cs_timing_stage(const cs_timing *t, int32_t stage)

@@ -50,7 +50,7 @@ struct cs_timing {
 	double makespan;
 	struct cs_stage_time *stages;
 	struct cs_rank_time *ranks; /* nstages x nranks */
-	int64_t flows, recomputes, unshared;
+	int64_t flows, recomputes, unshared, visits;
 	struct cs_message_time *msgs; /* nmsgs when asked for (cs_time_options.messages) */
 	int64_t nmsgs;
 	/* for resource names */
@@ -107,6 +107,7 @@ struct sim {
 	double *res_bytes; /* ns x nres */
 	cs_timing *t;
 	bool oom;
+	bool stopped; /* at the flow engine's budget (max_visits) */
 };
 
 /* The messages, their NIC queues and the blend records' waits of S's

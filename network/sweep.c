@@ -58,7 +58,14 @@ enum cs_status cs_sweep_row(const struct cs_plan_params *params, const struct cs
 	row->bounded = p != NULL;
 	if (p && time && row->messages <= CS_CHOOSE_TIME_LIMIT) {
 		cs_timing *t;
-		if ((st = cs_time_schedule(s, p, o, &t, err)) != CS_OK)
+		st = cs_time_schedule(s, p, o, &t, err);
+		if (st == CS_ELIMIT && o->max_visits > 0) {
+			/* the engine's budget: the bound answers for it */
+			row->stopped = true;
+			st = CS_OK;
+			goto out;
+		}
+		if (st != CS_OK)
 			goto out;
 		row->t_sim = cs_timing_makespan(t);
 		row->timed = true;

@@ -240,6 +240,11 @@ enum cs_status cs__plan_auto_scored(const struct cs_plan_params *params, const s
 			cs_schedule_free(s);
 			break;
 		}
+		if (c->untimed) {
+			/* the scorer could not time it (the flow engine's budget) */
+			cs_schedule_free(s);
+			continue;
+		}
 		if (bound)
 			timed[ntimed++] = order[oi];
 		/* the winner: the least time, the table's order on a tie */

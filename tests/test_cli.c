@@ -1211,6 +1211,42 @@ START_TEST(compare_prunes)
 }
 END_TEST
 
+/* The flow engine's budget in the tools: `time` past it prints the bounds
+ * and where the engine stopped, `compare` keeps the row's bound and marks
+ * it, --force and --max-visits 0 lift it. */
+START_TEST(engine_budget)
+{
+	struct run t = run(ARGS("time", "-a", "radix-k", "-n", "64", "-p", "4096x1", "--platform",
+	                        "dragonfly", "--max-visits", "500"),
+	                   NULL);
+	ck_assert_msg(t.status == 0, "%s", t.err);
+	REQUIRE(strstr(t.out, "not timed: the flow engine stopped at its budget") &&
+	            strstr(t.out, "lower bound (free running)") && !strstr(t.out, "makespan:"),
+	        "%s", t.out);
+	done(&t);
+	t = run(ARGS("time", "-a", "radix-k", "-n", "64", "-p", "4096x1", "--platform", "dragonfly",
+	             "--max-visits", "500", "--force"),
+	        NULL);
+	ck_assert_msg(t.status == 0 && strstr(t.out, "makespan: free running"), "%s%s", t.out, t.err);
+	done(&t);
+	struct run c = run(ARGS("compare", "-a", "radix-k,tree", "-n", "64", "-p", "4096x1",
+	                        "--platform", "dragonfly", "--max-visits", "500"),
+	                   NULL);
+	ck_assert_msg(c.status == 0, "%s", c.err);
+	const char *rk = strstr(c.out, "radix-k"), *tr = strstr(c.out, "*tree");
+	REQUIRE(rk && tr && strstr(rk, "not timed, lower bound") &&
+	            strstr(rk, "the engine stopped at its budget") < tr,
+	        "%s", c.out);
+	done(&c);
+	c = run(ARGS("compare", "-a", "radix-k,tree", "-n", "64", "-p", "4096x1", "--platform",
+	             "dragonfly", "--max-visits", "0"),
+	        NULL);
+	ck_assert_msg(c.status == 0 && strstr(c.out, "*radix-k") && !strstr(c.out, "budget"), "%s%s",
+	              c.out, c.err);
+	done(&c);
+}
+END_TEST
+
 /* docs/bad-input.md, row by row: the table users read is the one tested. */
 static void npy_variant(const char *root, const char *name, const char *from, const char *to,
                         long cut)
@@ -1639,6 +1675,7 @@ int main(void)
 	tcase_add_test(tc, time_engine_simgrid);
 	tcase_add_test(tc, on_a_platform);
 	tcase_add_test(tc, compare_prunes);
+	tcase_add_test(tc, engine_budget);
 	tcase_add_test(tc, time_and_platform);
 	tcase_add_test(tc, time_single_run);
 	tcase_add_test(tc, memory_limits);

@@ -1006,6 +1006,47 @@ START_TEST(deterministic)
 }
 END_TEST
 
+/* The engine's budget (max_visits): a timing stops with CS_ELIMIT once its
+ * updates have refilled more flows than that, a budget it stays within
+ * changes nothing, and a sweep row past it keeps its bound, untimed. */
+START_TEST(engine_budget)
+{
+	cs_platform *p = preset_ok("dragonfly");
+	cs_schedule *s = plan_ok("radix-k", 64, 4096, 1);
+	struct cs_err err;
+	cs_timing *t;
+	struct cs_time_options o = {0};
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &t, &err), CS_OK);
+	const int64_t v = cs_timing_visits(t);
+	const double ms = cs_timing_makespan(t);
+	REQUIRE(v > 64, "%lld visits", (long long)v);
+	cs_timing_free(t);
+	/* exactly its visits: within the budget, the same to the bit */
+	o.max_visits = v;
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &t, &err), CS_OK);
+	ck_assert(cs_timing_makespan(t) == ms);
+	ck_assert_int_eq(cs_timing_visits(t), v);
+	cs_timing_free(t);
+	o.max_visits = v / 2;
+	t = NULL;
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &t, &err), CS_ELIMIT);
+	ck_assert_ptr_null(t);
+	REQUIRE(strstr(err.msg, "budget") != NULL, "%s", err.msg);
+	/* a sweep row: stopped, untimed, its bound kept */
+	const struct cs_net net = cs_net_default();
+	const struct cs_plan_params pp = {.algorithm = "radix-k", .ranks = 64, .width = 4096, .height = 1};
+	struct cs_sweep_row row;
+	ck_assert_int_eq(cs_sweep_row(&pp, &net, p, &o, true, &row, NULL, &err), CS_OK);
+	ck_assert(row.stopped && !row.timed && row.bounded && row.planned);
+	ck_assert(row.bound.makespan > 0 && row.bound.makespan <= ms);
+	o.max_visits = 0;
+	ck_assert_int_eq(cs_sweep_row(&pp, &net, p, &o, true, &row, NULL, &err), CS_OK);
+	ck_assert(!row.stopped && row.timed && row.t_sim == ms);
+	cs_schedule_free(s);
+	cs_platform_free(p);
+}
+END_TEST
+
 START_TEST(plain_order_converges)
 {
 	/* Direct send on the crossbar, N = 16: the staggered order is
@@ -1624,6 +1665,7 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, one_round_bounds);
 	tcase_add_test(tc, auto_pruning_keeps_the_choice);
 	tcase_add_test(tc, deterministic);
+	tcase_add_test(tc, engine_budget);
 	tcase_add_test(tc, plain_order_converges);
 	tcase_add_test(tc, rendezvous);
 	tcase_add_test(tc, platforms);

@@ -51,7 +51,8 @@ struct cs_candidate {
 	/* cs_plan_auto_on only: the lower bound on .simulated (cs_time_bound_plan),
 	 * and why a candidate has no .simulated: its bound above the best
 	 * time found (pruned: not planned either, so no equation 10), or more
-	 * than CS_CHOOSE_TIME_LIMIT messages (untimed: planned, not timed) */
+	 * than CS_CHOOSE_TIME_LIMIT messages or a timing that reached the
+	 * options' max_visits (untimed: planned, not timed) */
 	double bound;
 	bool pruned, untimed;
 };

@@ -141,7 +141,23 @@ struct cs_time_options {
 	 * and refuses them. */
 	cs_layers *layers;
 	const struct cs_sim_options *sim;
+	/* The flow engine's budget: a timing that has refilled this many
+	 * flows in its max-min updates (cs_timing_visits counts them) stops
+	 * with CS_ELIMIT, and cs_sweep_row() and -a auto then keep the
+	 * schedule's bound alone.  The engine's cost is not its messages but
+	 * how far each end reaches: radix-k at N = 2049 on frontier (one round
+	 * of 1.4 million flows coupled through a group's global links) ran
+	 * past 40 minutes where 2-3 swap at 65536 takes seconds.  0: no limit
+	 * (CS_TIME_VISITS_LIMIT is the tools' default); SimGrid ignores it. */
+	int64_t max_visits;
 };
+
+/* The tools' budget for the flow engine (compsched time, compare and sweep,
+ * where --force lifts it, and -a auto): 2^30 flow visits, 1 to 13 minutes
+ * at the 1.4e6 to 1.6e7 visits a second measured here, four times what
+ * radix-k at N = 262144 takes on a 256-group frontier (BENCHMARKS.md, "A
+ * budget of flow visits"). */
+#define CS_TIME_VISITS_LIMIT ((int64_t)1 << 30)
 
 /* Per stage and rank: absolute times in seconds from the start. */
 struct cs_rank_time {
@@ -242,6 +258,9 @@ CS_API enum cs_status cs_trace_write(const struct cs_trace *t, FILE *f, struct c
  * unshared_bytes kept out of the sharing (no flow; docs/network.md). */
 CS_API int64_t cs_timing_flows(const cs_timing *t);
 CS_API int64_t cs_timing_recomputes(const cs_timing *t);
+/* Flows refilled in those recomputations, summed (the engine's work;
+ * cs_time_options' max_visits bounds it); 0 with SimGrid. */
+CS_API int64_t cs_timing_visits(const cs_timing *t);
 CS_API int64_t cs_timing_unshared(const cs_timing *t);
 /* A resource's name ("link (1,2,0)+x", "nic-out 17", ...) into buf. */
 CS_API void cs_timing_resource_name(const cs_timing *t, int64_t id, char *buf, size_t cap);
@@ -283,7 +302,8 @@ CS_API enum cs_status cs_time_bound_plan(const struct cs_plan_params *params, co
  * it was not planned; bounded false when there is none: on images, o->
  * layers, an unplanned schedule has no traffic to bound, and the dense
  * bound would not bound a sparse time) and, when `time` is set and the schedule has at most
- * CS_CHOOSE_TIME_LIMIT messages, the engine's makespan under o (timed).
+ * CS_CHOOSE_TIME_LIMIT messages, the engine's makespan under o (timed; a
+ * timing that reaches o->max_visits is not an error: stopped, untimed).
  * With cost not NULL a planned row's cost is handed back (the caller frees
  * it; NULL otherwise), for cs_sweep_stats_add(). */
 #define CS_SWEEP_MAX_STAGES 64
@@ -295,6 +315,7 @@ struct cs_sweep_row {
 	struct cs_prediction predicted;  /* equation 10; planned rows */
 	double t_sim;                    /* the engine's makespan, or -1 */
 	struct cs_time_bound bound;      /* on a platform; zero without */
+	bool stopped; /* the timing reached o->max_visits: not timed, its bound stands */
 };
 CS_API enum cs_status cs_sweep_row(const struct cs_plan_params *params, const struct cs_net *net,
                                    const cs_platform *p, const struct cs_time_options *o,

@@ -608,7 +608,8 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scen
     t_comp_rank in seconds, simulated the makespan (0 without platform);
     on a platform, bound the lower bound on it, pruned the candidates not
     timed because that bound was above the best time found, untimed those
-    of too many messages to time, given their bound only).  With scene=
+    of too many messages to time or whose timing reached the flow engine's
+    budget (CS_TIME_VISITS_LIMIT flow visits), given their bound only).  With scene=
     or images= (Schedule.traffic's), on a platform, each candidate is
     timed at what it sends for those images, planned in the scene's view
     order unless order is given."""
@@ -647,7 +648,10 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scen
             o = _lib.TimeOptions(0.0 if sparse else net.bytes_per_pixel, False, False,
                                  _C["CS_ORDER_PLATFORM"], code, False, None,
                                  layers.value if sparse else None,
-                                 ctypes.cast(ctypes.byref(so), ctypes.c_void_p) if sparse else None)
+                                 ctypes.cast(ctypes.byref(so), ctypes.c_void_p) if sparse else None,
+                                 # the engine's budget, as the CLI's auto: past
+                                 # it a candidate is untimed, its bound kept
+                                 _C["CS_TIME_VISITS_LIMIT"])
             _check(lib.cs_plan_auto_on(ctypes.byref(p), ctypes.byref(net), pf, ctypes.byref(o),
                                        ctypes.byref(why), ctypes.byref(out), ctypes.byref(err)),
                    err)

@@ -108,7 +108,8 @@ class TimeOptions(ctypes.Structure):
     _fields_ = [("bytes_per_pixel", ctypes.c_double), ("lockstep", ctypes.c_bool),
                 ("gather", ctypes.c_bool), ("order", ctypes.c_int), ("engine", ctypes.c_int),
                 ("messages", ctypes.c_bool), ("traffic", ctypes.c_void_p),
-                ("layers", ctypes.c_void_p), ("sim", ctypes.c_void_p)]
+                ("layers", ctypes.c_void_p), ("sim", ctypes.c_void_p),
+                ("max_visits", ctypes.c_int64)]
 
 
 class ResourceLoad(ctypes.Structure):
@@ -162,6 +163,7 @@ CONSTANTS = {
     "CS_ENGINE_FLOW": 0, "CS_ENGINE_SIMGRID": 1,
     "CS_SWEEP_MAX_STAGES": 64,
     "CS_LAYERS_KEEP_DEFAULT": 1 << 30,
+    "CS_TIME_VISITS_LIMIT": 1 << 30,
 }
 RADIX_K_MAX_FACTORS = CONSTANTS["CS_RADIX_K_MAX_FACTORS"]
 CHOOSE_MAX = CONSTANTS["CS_CHOOSE_MAX"]
@@ -179,7 +181,8 @@ class SweepRow(ctypes.Structure):
     _fields_ = [("planned", ctypes.c_bool), ("timed", ctypes.c_bool), ("bounded", ctypes.c_bool),
                 ("messages", ctypes.c_int64), ("totals", CostTotals),
                 ("max_partners", ctypes.c_int32 * CONSTANTS["CS_SWEEP_MAX_STAGES"]),
-                ("predicted", Prediction), ("t_sim", ctypes.c_double), ("bound", TimeBound)]
+                ("predicted", Prediction), ("t_sim", ctypes.c_double), ("bound", TimeBound),
+                ("stopped", ctypes.c_bool)]
 
 
 class Candidate(ctypes.Structure):
