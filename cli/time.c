@@ -329,6 +329,13 @@ int cmd_time(int argc, char **argv)
 		ts = cs_time_schedule(s, p, &fo, &free_run, &err);
 	if (!rc && ts == CS_OK && (!single || to.lockstep))
 		ts = cs_time_schedule(s, p, &lo, &lock, &err);
+	/* the lockstep run past the budget, the free one shown: that one
+	 * stands, the other said to have stopped */
+	char lock_stopped[CS_ERR_MSG_SIZE] = "";
+	if (!rc && ts == CS_ELIMIT && to.max_visits > 0 && free_run && !to.lockstep) {
+		snprintf(lock_stopped, sizeof lock_stopped, "%s", err.msg);
+		ts = CS_OK;
+	}
 	if (!rc && ts == CS_ELIMIT && to.max_visits > 0) {
 		rc = bound_only(s, NULL, 0, p, &to, report || trace || gantt, false, err.msg);
 		goto done;
@@ -408,9 +415,12 @@ int cmd_time(int argc, char **argv)
 		}
 		printf("times in ms; exchange, blend and slowest are the largest over ranks; util is the\n"
 		       "resource's bytes over its capacity times the stage's span\n");
-		if (!single)
+		if (!single && lock)
 			printf("makespan: free running %.6f s, lockstep %.6f s\n",
 			       cs_timing_makespan(free_run), cs_timing_makespan(lock));
+		else if (!single)
+			printf("makespan: free running %.6f s, lockstep not timed: %s (--force times it)\n",
+			       cs_timing_makespan(free_run), lock_stopped);
 		else
 			printf("makespan: %s %.6f s (--single: the other run not timed)\n",
 			       to.lockstep ? "lockstep" : "free running", cs_timing_makespan(t));
@@ -432,8 +442,9 @@ int cmd_time(int argc, char **argv)
 			printf("engine: SimGrid (CM02, explicit routes), %" PRId64 " flows (%s)\n",
 			       cs_timing_flows(e), which);
 		else
-			printf("engine: flow, %" PRId64 " flows, %" PRId64 " rate recomputations (%s)\n",
-			       cs_timing_flows(e), cs_timing_recomputes(e), which);
+			printf("engine: flow, %" PRId64 " flows, %" PRId64 " rate recomputations, %" PRId64
+			       " flow visits (%s)\n",
+			       cs_timing_flows(e), cs_timing_recomputes(e), cs_timing_visits(e), which);
 		if (cs_timing_unshared(e) > 0)
 			printf("%" PRId64 " messages of at most unshared_bytes bytes were no flow, each at "
 			       "its route's least equal share (an approximation: docs/network.md)\n",

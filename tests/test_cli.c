@@ -1238,6 +1238,32 @@ START_TEST(engine_budget)
 	            strstr(rk, "the engine stopped at its budget") < tr,
 	        "%s", c.out);
 	done(&c);
+	/* a budget between the free run's visits and the lockstep run's: the
+	 * free run shown, the lockstep one said to have stopped */
+	struct run f = run(ARGS("time", "-a", "2-3-swap", "-n", "100", "-p", "65536x1", "--platform",
+	                        "xt4", "--single"),
+	                   NULL);
+	struct run l = run(ARGS("time", "-a", "2-3-swap", "-n", "100", "-p", "65536x1", "--platform",
+	                        "xt4", "--single", "--lockstep"),
+	                   NULL);
+	ck_assert_msg(f.status == 0 && l.status == 0, "%s%s", f.err, l.err);
+	const double fv = number_after(f.out, "rate recomputations, "),
+	             lv = number_after(l.out, "rate recomputations, ");
+	REQUIRE(lv > fv, "lockstep %g visits, free %g: the case needs more in lockstep", lv, fv);
+	char budget[32];
+	snprintf(budget, sizeof budget, "%.0f", (fv + lv) / 2);
+	t = run(ARGS("time", "-a", "2-3-swap", "-n", "100", "-p", "65536x1", "--platform", "xt4",
+	             "--max-visits", budget),
+	        NULL);
+	REQUIRE(t.status == 0 && strstr(t.out, "makespan: free running ") &&
+	            strstr(t.out, "lockstep not timed: the flow engine stopped at its budget"),
+	        "%s%s", t.out, t.err);
+	REQUIRE(number_after(t.out, "makespan: free running ") ==
+	            number_after(f.out, "makespan: free running "),
+	        "%s", t.out);
+	done(&t);
+	done(&f);
+	done(&l);
 	c = run(ARGS("compare", "-a", "radix-k,tree", "-n", "64", "-p", "4096x1", "--platform",
 	             "dragonfly", "--max-visits", "0"),
 	        NULL);
