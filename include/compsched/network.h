@@ -153,10 +153,10 @@ struct cs_time_options {
 };
 
 /* The tools' budget for the flow engine (compsched time, compare and sweep,
- * where --force lifts it, and -a auto): 2^30 flow visits, 1 to 13 minutes
- * at the 1.4e6 to 1.6e7 visits a second measured here, four times what
- * radix-k at N = 262144 takes on a 256-group frontier (BENCHMARKS.md, "A
- * budget of flow visits"). */
+ * where --force lifts it, and -a auto): 2^30 flow visits, 49 s to 13
+ * minutes at the 1.4e6 to 2.2e7 visits a second measured here, four times
+ * what radix-k at N = 262144 takes on a 256-group frontier (BENCHMARKS.md,
+ * "A budget of flow visits"). */
 #define CS_TIME_VISITS_LIMIT ((int64_t)1 << 30)
 
 /* Per stage and rank: absolute times in seconds from the start. */
