@@ -30,8 +30,9 @@ static const char *sweep_help =
 	"(`compsched time`, free running, 16 bytes per pixel): columns t_sim and\n"
 	"t_bound, its lower bound.  A schedule of more than 4194304 messages is not\n"
 	"timed (t_sim -), nor one whose timing reaches the flow engine's budget of\n"
-	"2^30 flow visits; one of more than 16777216 messages is not planned either:\n"
-	"its columns but messages (estimated) and t_bound are -.\n"
+	"2^30 flow visits (--max-visits V sets it, 0 or --force: none); one of more\n"
+	"than 16777216 messages is not planned either: its columns but messages\n"
+	"(estimated) and t_bound are -.\n"
 	PLATFORM_HELP
 	"With --platform, --scene NAME or --images DIR (and the options below) times\n"
 	"each schedule at what it sends for those images (`compsched traffic`),\n"
@@ -68,7 +69,7 @@ void print_sweep_stats(const char *algorithm, const struct cs_sweep_stats *u, in
 
 static int sweep(const char *algs, const char *ranks, const char *pixels, const char *format,
                  const char *output, bool summary, const cs_platform *pf, enum cs_engine engine,
-                 const struct scene_args *sc);
+                 int64_t visits, const struct scene_args *sc);
 
 int cmd_sweep(int argc, char **argv)
 {
@@ -77,9 +78,11 @@ int cmd_sweep(int argc, char **argv)
 		{"pixels", required_argument, NULL, 'p'},    {"format", required_argument, NULL, 'f'},
 		{"output", required_argument, NULL, 'o'},    {"summary", no_argument, NULL, 's'},
 		{"help", no_argument, NULL, 'h'},            PLATFORM_OPTIONS,
+		{"force", no_argument, NULL, 'F'},           {"max-visits", required_argument, NULL, 'V'},
 		SCENE_OPTIONS,                               {NULL, 0, NULL, 0}};
 	const char *algs = NULL, *ranks = NULL, *pixels = NULL, *format = "tsv", *output = NULL;
-	bool summary = false;
+	bool summary = false, force = false;
+	int64_t visits = CS_TIME_VISITS_LIMIT;
 	struct platform_args pa = {0};
 	struct scene_args sc = scene_args_default();
 	int c, rc;
@@ -93,6 +96,12 @@ int cmd_sweep(int argc, char **argv)
 		case 'f': format = optarg; break;
 		case 'o': output = optarg; break;
 		case 's': summary = true; break;
+		case 'F': force = true; break;
+		case 'V':
+			if (!parse_i64(optarg, 0, INT64_MAX, &visits))
+				return fail("--max-visits: '%s' is not a count of flow visits (0: no budget)",
+				            optarg);
+			break;
 		PLATFORM_CASES:
 			if (parse_platform_opt(c, optarg, &pa))
 				return 2;
@@ -115,7 +124,7 @@ int cmd_sweep(int argc, char **argv)
 	cs_platform *pf;
 	rc = open_platform(&pa, &pf);
 	if (!rc)
-		rc = sweep(algs, ranks, pixels, format, output, summary, pf, pa.engine,
+		rc = sweep(algs, ranks, pixels, format, output, summary, pf, pa.engine, force ? 0 : visits,
 		           sc.any ? &sc : NULL);
 	cs_platform_free(pf);
 	return rc;
@@ -123,7 +132,7 @@ int cmd_sweep(int argc, char **argv)
 
 static int sweep(const char *algs, const char *ranks, const char *pixels, const char *format,
                  const char *output, bool summary, const cs_platform *pf, enum cs_engine engine,
-                 const struct scene_args *sc)
+                 int64_t visits, const struct scene_args *sc)
 {
 	if (!algs)
 		return fail("-a ALGO[,ALGO...] is required; see `compsched algorithms`");
@@ -135,7 +144,7 @@ static int sweep(const char *algs, const char *ranks, const char *pixels, const 
 	int32_t lo, hi;
 	int64_t w, h;
 	int rc = parse_rank_range(ranks, &lo, &hi);
-	struct cs_time_options to = {.engine = engine, .max_visits = CS_TIME_VISITS_LIMIT};
+	struct cs_time_options to = {.engine = engine, .max_visits = visits};
 	struct cs_sim_options so;
 	if (!rc)
 		rc = parse_pixels(pixels, &w, &h);

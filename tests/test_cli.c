@@ -1238,6 +1238,22 @@ START_TEST(engine_budget)
 	            strstr(rk, "the engine stopped at its budget") < tr,
 	        "%s", c.out);
 	done(&c);
+	/* sweep: the row's t_sim - past the budget, its bound kept; --force
+	 * times it */
+	struct run w = run(ARGS("sweep", "-a", "radix-k", "-n", "64..64", "-p", "4096", "--platform",
+	                        "dragonfly", "--max-visits", "500"),
+	                   NULL);
+	ck_assert_msg(w.status == 0, "%s", w.err);
+	const char *row = strstr(w.out, "\nradix-k\t64\t");
+	REQUIRE(row && strstr(row, "\t-\t") && strtod(strrchr(row, '\t') + 1, NULL) > 0, "%s", w.out);
+	done(&w);
+	w = run(ARGS("sweep", "-a", "radix-k", "-n", "64..64", "-p", "4096", "--platform", "dragonfly",
+	             "--max-visits", "500", "--force"),
+	        NULL);
+	ck_assert_msg(w.status == 0, "%s", w.err);
+	row = strstr(w.out, "\nradix-k\t64\t");
+	REQUIRE(row && !strstr(row, "\t-\t"), "%s", w.out);
+	done(&w);
 	/* a budget between the free run's visits and the lockstep run's: the
 	 * free run shown, the lockstep one said to have stopped */
 	struct run f = run(ARGS("time", "-a", "2-3-swap", "-n", "100", "-p", "65536x1", "--platform",
