@@ -19,6 +19,9 @@ int fail_err(const struct cs_err *e);
 int write_failed(const char *path);
 
 bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out);
+/* --max-visits V (the flow engine's budget, 0: none) into *visits: 0, or
+ * fail()'s status. */
+int opt_max_visits(const char *s, int64_t *visits);
 bool parse_double(const char *s, double *out);
 
 /* The options both programs take, one parser each: they put what they

@@ -54,6 +54,13 @@ bool parse_i64(const char *s, int64_t min, int64_t max, int64_t *out)
 	return true;
 }
 
+int opt_max_visits(const char *s, int64_t *visits)
+{
+	if (!parse_i64(s, 0, INT64_MAX, visits))
+		return fail("--max-visits: '%s' is not a count of flow visits (0: no budget)", s);
+	return 0;
+}
+
 bool parse_double(const char *s, double *out)
 {
 	if (!s || !*s)

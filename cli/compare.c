@@ -344,9 +344,8 @@ int cmd_compare(int argc, char **argv)
 		case 'A': all = true; break;
 		case 'F': force = true; break;
 		case 'V':
-			if (!parse_i64(optarg, 0, INT64_MAX, &visits))
-				return fail("--max-visits: '%s' is not a count of flow visits (0: no budget)",
-				            optarg);
+			if ((rc = opt_max_visits(optarg, &visits)))
+				return rc;
 			break;
 		case 'L':
 		case 'B':

@@ -202,10 +202,8 @@ int cmd_time(int argc, char **argv)
 			break;
 		case O_FORCE: force = true; break;
 		case O_VISITS:
-			if (!parse_i64(optarg, 0, INT64_MAX, &visits)) {
-				rc = fail("--max-visits: '%s' is not a count of flow visits (0: no budget)", optarg);
+			if ((rc = opt_max_visits(optarg, &visits)))
 				goto out;
-			}
 			break;
 		case O_TRAFFIC: traffic = optarg; break;
 		SCENE_CASES:
