@@ -125,7 +125,7 @@ static int time_row(struct row *r, int64_t w, int64_t h, const int32_t *order,
 	cs_timing *tm;
 	enum cs_status st = cs_time_schedule(s, pf, to, &tm, &err);
 	cs_schedule_free(s);
-	if (st == CS_ELIMIT && to->max_visits > 0) {
+	if (st == CS_ESTOPPED) {
 		/* the engine's budget: its bound stands for it */
 		r->untimed = r->stopped = true;
 		return 0;

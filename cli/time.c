@@ -82,10 +82,12 @@ static void print_bound(const char *what, const struct cs_time_bound *b, double 
  * the bounds are then those of no byte moved (latencies and overheads),
  * which hold for any images. */
 /* `stopped`: the engine's message when a timing stopped at its budget
- * (else the schedule was too large to start). */
+ * (else the schedule was too large to start); `free_run`, when the
+ * stopped one was the lockstep run shown (--lockstep) and the free one
+ * ended: its makespan is printed, not hidden behind the bounds. */
 static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int64_t messages,
                       const cs_platform *p, const struct cs_time_options *to, bool outputs,
-                      bool sparse, const char *stopped)
+                      bool sparse, const char *stopped, const cs_timing *free_run)
 {
 	struct cs_err err;
 	struct cs_time_bound bf, bl;
@@ -105,7 +107,10 @@ static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int
 	printf("%s, %d ranks, %" PRId64 " pixels (%" PRId64 "x%" PRId64 ") on %s\n",
 	       s ? cs_schedule_algorithm(s) : pp->algorithm, (int)(s ? cs_schedule_ranks(s) : pp->ranks),
 	       w * h, w, h, desc);
-	if (stopped)
+	if (stopped && free_run)
+		printf("lockstep not timed: %s (--force times it whole)\nmakespan: free running %.6f s\n",
+		       stopped, cs_timing_makespan(free_run));
+	else if (stopped)
 		printf("not timed: %s (--force times it whole)\n", stopped);
 	else
 		printf("not timed: %" PRId64 " messages, about %.3g %s of the flow engine at %g s a "
@@ -115,7 +120,7 @@ static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int
 	if (sparse)
 		printf("the images' traffic is not counted either: the bounds below are of no byte "
 		       "moved, true of any images\n");
-	print_bound("(free running)", &bf, 0);
+	print_bound("(free running)", &bf, free_run ? cs_timing_makespan(free_run) : 0);
 	print_bound("(lockstep)", &bl, 0);
 	if (outputs)
 		printf("--report, --trace and --gantt are of a timing: none written\n");
@@ -286,7 +291,7 @@ int cmd_time(int argc, char **argv)
 			rc = fail_err(&err);
 		else if (z.messages > TIME_MAX_MESSAGES)
 			rc = bound_only(NULL, &pp, z.messages, p, &to, report || trace || gantt,
-			                sc.any || traffic, NULL);
+			                sc.any || traffic, NULL, NULL);
 		free(ord);
 		if (rc || z.messages > TIME_MAX_MESSAGES)
 			goto done;
@@ -307,7 +312,8 @@ int cmd_time(int argc, char **argv)
 			m += (int64_t)nm;
 		}
 		if (m > TIME_MAX_MESSAGES) {
-			rc = bound_only(s, NULL, m, p, &to, report || trace || gantt, sc.any || traffic, NULL);
+			rc = bound_only(s, NULL, m, p, &to, report || trace || gantt, sc.any || traffic, NULL,
+			                NULL);
 			goto done;
 		}
 	}
@@ -330,12 +336,13 @@ int cmd_time(int argc, char **argv)
 	/* the lockstep run past the budget, the free one shown: that one
 	 * stands, the other said to have stopped */
 	char lock_stopped[CS_ERR_MSG_SIZE] = "";
-	if (!rc && ts == CS_ELIMIT && to.max_visits > 0 && free_run && !to.lockstep) {
+	if (!rc && ts == CS_ESTOPPED && free_run && !to.lockstep) {
 		snprintf(lock_stopped, sizeof lock_stopped, "%s", err.msg);
 		ts = CS_OK;
 	}
-	if (!rc && ts == CS_ELIMIT && to.max_visits > 0) {
-		rc = bound_only(s, NULL, 0, p, &to, report || trace || gantt, false, err.msg);
+	if (!rc && ts == CS_ESTOPPED) {
+		rc = bound_only(s, NULL, 0, p, &to, report || trace || gantt, false, err.msg,
+		                to.lockstep ? free_run : NULL);
 		goto done;
 	}
 	if (!rc && ts != CS_OK)

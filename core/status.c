@@ -19,6 +19,7 @@ const char *cs_status_str(enum cs_status status)
 	case CS_ELIMIT: return "beyond limits";
 	case CS_EINTERNAL: return "internal error";
 	case CS_EDEPENDENCY: return "missing dependency";
+	case CS_ESTOPPED: return "stopped at its budget";
 	}
 	return "unknown status";
 }

@@ -50,7 +50,7 @@ static enum cs_status score(void *ctx, const cs_schedule *s, struct cs_candidate
 	const struct scorer *k = ctx;
 	cs_timing *t;
 	enum cs_status st = cs_time_schedule(s, k->p, &k->o, &t, err);
-	if (st == CS_ELIMIT && k->o.max_visits > 0) {
+	if (st == CS_ESTOPPED) {
 		/* past the engine's budget: its bound stands, as for a schedule
 		 * of too many messages to time */
 		c->untimed = true;

@@ -982,7 +982,7 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 		const int64_t v = cs__fn_visits(S.fn);
 		sim_free(&S);
 		cs_timing_free(t);
-		return cs__fail(err, CS_ELIMIT,
+		return cs__fail(err, CS_ESTOPPED,
 		                "the flow engine stopped at its budget, %lld flow visits, %.6g s into the "
 		                "schedule (max_visits %lld)",
 		                (long long)v, at, (long long)S.o.max_visits);

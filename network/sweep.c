@@ -59,7 +59,7 @@ enum cs_status cs_sweep_row(const struct cs_plan_params *params, const struct cs
 	if (p && time && row->messages <= CS_CHOOSE_TIME_LIMIT) {
 		cs_timing *t;
 		st = cs_time_schedule(s, p, o, &t, err);
-		if (st == CS_ELIMIT && o->max_visits > 0) {
+		if (st == CS_ESTOPPED) {
 			/* the engine's budget: the bound answers for it */
 			row->stopped = true;
 			st = CS_OK;

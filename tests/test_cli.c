@@ -1278,6 +1278,18 @@ START_TEST(engine_budget)
 	            number_after(f.out, "makespan: free running "),
 	        "%s", t.out);
 	done(&t);
+	/* the same with the lockstep run shown: it stops, its bounds are
+	 * printed, and the free run that ended is not hidden behind them */
+	t = run(ARGS("time", "-a", "2-3-swap", "-n", "100", "-p", "65536x1", "--platform", "xt4",
+	             "--max-visits", budget, "--lockstep"),
+	        NULL);
+	REQUIRE(t.status == 0 && strstr(t.out, "lockstep not timed: the flow engine stopped") &&
+	            strstr(t.out, "lower bound (lockstep)") && !strstr(t.out, "busiest link"),
+	        "%s%s", t.out, t.err);
+	REQUIRE(number_after(t.out, "makespan: free running ") ==
+	            number_after(f.out, "makespan: free running "),
+	        "%s", t.out);
+	done(&t);
 	done(&f);
 	done(&l);
 	c = run(ARGS("compare", "-a", "radix-k,tree", "-n", "64", "-p", "4096x1", "--platform",

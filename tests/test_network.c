@@ -1006,7 +1006,7 @@ START_TEST(deterministic)
 }
 END_TEST
 
-/* The engine's budget (max_visits): a timing stops with CS_ELIMIT once its
+/* The engine's budget (max_visits): a timing stops with CS_ESTOPPED once its
  * updates have refilled more flows than that, a budget it stays within
  * changes nothing, and a sweep row past it keeps its bound, untimed. */
 START_TEST(engine_budget)
@@ -1029,7 +1029,7 @@ START_TEST(engine_budget)
 	cs_timing_free(t);
 	o.max_visits = v / 2;
 	t = NULL;
-	ck_assert_int_eq(cs_time_schedule(s, p, &o, &t, &err), CS_ELIMIT);
+	ck_assert_int_eq(cs_time_schedule(s, p, &o, &t, &err), CS_ESTOPPED);
 	ck_assert_ptr_null(t);
 	REQUIRE(strstr(err.msg, "budget") != NULL, "%s", err.msg);
 	/* a sweep row: stopped, untimed, its bound kept */

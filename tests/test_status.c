@@ -9,7 +9,7 @@ START_TEST(names_are_distinct)
 {
 	const enum cs_status all[] = {CS_OK,      CS_EINVAL,   CS_EUNSUPPORTED, CS_ENOMEM,
 	                              CS_EIO,     CS_EPARSE,   CS_EFORMAT,      CS_EINVALID,
-	                              CS_ELIMIT,  CS_EINTERNAL, CS_EDEPENDENCY};
+	                              CS_ELIMIT,  CS_EINTERNAL, CS_EDEPENDENCY, CS_ESTOPPED};
 	const size_t n = sizeof all / sizeof all[0];
 	for (size_t i = 0; i < n; i++) {
 		const char *a = cs_status_str(all[i]);

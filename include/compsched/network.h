@@ -143,7 +143,7 @@ struct cs_time_options {
 	const struct cs_sim_options *sim;
 	/* The flow engine's budget: a timing that has refilled this many
 	 * flows in its max-min updates (cs_timing_visits counts them) stops
-	 * with CS_ELIMIT, and cs_sweep_row() and -a auto then keep the
+	 * with CS_ESTOPPED, and cs_sweep_row() and -a auto then keep the
 	 * schedule's bound alone.  The engine's cost is not its messages but
 	 * how far each end reaches: radix-k at N = 2049 on frontier (one round
 	 * of 1.4 million flows coupled through a group's global links) ran

@@ -32,6 +32,8 @@ enum cs_status {
 	CS_EINTERNAL,    /* a bug in compsched itself (please report it), never bad input */
 	CS_EDEPENDENCY,  /* a library or plugin missing at run time or from this build
 	                  * (a Graphviz renderer, the SimGrid module) */
+	CS_ESTOPPED,     /* a computation stopped at the budget its caller set
+	                  * (cs_time_options.max_visits): not an error of its input */
 };
 
 #define CS_ERR_MSG_SIZE 512
