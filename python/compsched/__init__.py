@@ -26,12 +26,16 @@ from . import _lib
 from ._lib import lib
 
 __all__ = ["Error", "Schedule", "Cost", "Timing", "Traffic", "Model", "plan", "choose", "sweep",
-           "simulate", "scene_order", "algorithms"]
+           "simulate", "scene_order", "algorithms", "STOPPED", "VISITS_LIMIT"]
 __version__ = _lib._config.VERSION
 
 _C = _lib.CONSTANTS  # the C values, checked against the library at import
+#: the tools' budget for the flow engine (CS_TIME_VISITS_LIMIT flow visits)
+VISITS_LIMIT = _C["CS_TIME_VISITS_LIMIT"]
 _FORMATS = {"rgba32f": _C["CS_RGBA32F"], "rgba16f": _C["CS_RGBA16F"], "rgba8": _C["CS_RGBA8"]}
 _EUNSUPPORTED = _C["CS_EUNSUPPORTED"]  # the algorithm cannot plan this N
+#: Error.code of a timing stopped at its max_visits budget (CS_ESTOPPED)
+STOPPED = _C["CS_ESTOPPED"]
 
 
 class Error(Exception):
@@ -324,7 +328,7 @@ class Schedule:
         return Traffic(self, t.value)
 
     def time(self, platform, engine="flow", lockstep=False, gather=False, bytes_per_pixel=None,
-             messages=False, traffic=None, **fields):
+             messages=False, traffic=None, max_visits=0, **fields):
         """The schedule on a modeled network (`compsched time`): platform a
         preset name (xt4, fat-tree, dragonfly, frontier, aurora, bgp, crossbar, here) or a platform
         file, fields overrides of its fields (ranks_per_node=4, ...);
@@ -332,20 +336,16 @@ class Schedule:
         arrows of Timing.to_trace); traffic (Schedule.traffic(), this
         schedule's) times each message at its bytes on the wire and each
         blend at its pixels, in the traffic's format (bytes_per_pixel
-        defaults to 16, or the traffic's).  Returns a Timing, which also
-        unpacks as (makespan in seconds, per-stage structured array)."""
-        if traffic is not None and not isinstance(traffic, Traffic):
-            raise TypeError("traffic: expected a Traffic (Schedule.traffic, Traffic.load)")
+        defaults to 16, or the traffic's); max_visits the flow engine's
+        budget (0, the default: none; VISITS_LIMIT is the CLI's): past it
+        the timing raises Error with .code STOPPED, and Schedule.bound
+        answers instead.  Returns a Timing, which also unpacks as
+        (makespan in seconds, per-stage structured array)."""
         err = _lib.Err()
-        code = _engine(engine)
+        o = _time_options(engine, lockstep, gather, bytes_per_pixel, messages, traffic, max_visits)
         pf = _platform(platform, fields)
         t = ctypes.c_void_p()
         try:
-            bpp = float(bytes_per_pixel) if bytes_per_pixel is not None else (
-                0.0 if traffic is not None else 16.0)
-            o = _lib.TimeOptions(bpp, bool(lockstep), bool(gather),
-                                 _C["CS_ORDER_PLATFORM"], code, bool(messages),
-                                 traffic._t if traffic is not None else None)
             _check(lib.cs_time_schedule(self._h, pf, ctypes.byref(o), ctypes.byref(t),
                                         ctypes.byref(err)), err)
             timing = Timing(self, t.value, lib.cs_platform_name(pf).decode(), lockstep)
@@ -355,6 +355,41 @@ class Schedule:
             if t:
                 lib.cs_timing_free(t)
             lib.cs_platform_free(pf)
+
+    def bound(self, platform, lockstep=False, gather=False, bytes_per_pixel=None, traffic=None,
+              **fields):
+        """A lower bound on what time() gives with the same arguments, from
+        the schedule's bytes alone, none of the engine's events (`compsched
+        time` prints it; network/bound.c): a dict of makespan (the bound,
+        seconds), ranks (the ranks' stages one after another), resource (the
+        busiest resource or cut), binding (the term that gives it, in words)
+        and messages (the flows the engine would time).  What stands for a
+        timing that stopped at its max_visits budget."""
+        err = _lib.Err()
+        o = _time_options("flow", lockstep, gather, bytes_per_pixel, False, traffic, 0)
+        pf = _platform(platform, fields)
+        b = _lib.TimeBound()
+        try:
+            _check(lib.cs_time_bound(self._h, pf, ctypes.byref(o), ctypes.byref(b),
+                                     ctypes.byref(err)), err)
+        finally:
+            lib.cs_platform_free(pf)
+        return {"makespan": b.makespan, "ranks": b.ranks, "resource": b.resource,
+                "binding": b.binding.decode(), "messages": b.messages}
+
+
+def _time_options(engine, lockstep, gather, bytes_per_pixel, messages, traffic, max_visits):
+    """Schedule.time's and Schedule.bound's struct cs_time_options."""
+    if traffic is not None and not isinstance(traffic, Traffic):
+        raise TypeError("traffic: expected a Traffic (Schedule.traffic, Traffic.load)")
+    if int(max_visits) < 0:
+        raise ValueError("max_visits: expected 0 (no budget) or a positive count")
+    bpp = float(bytes_per_pixel) if bytes_per_pixel is not None else (
+        0.0 if traffic is not None else 16.0)
+    return _lib.TimeOptions(bpp, bool(lockstep), bool(gather), _C["CS_ORDER_PLATFORM"],
+                            _engine(engine), bool(messages),
+                            traffic._t if traffic is not None else None, None, None,
+                            int(max_visits))
 
 
 class Traffic:
@@ -426,7 +461,8 @@ class Timing:
     them), .ranks (per stage and rank, the engine's times: shape (stages, N)
     of RANK_TIME_DTYPE, the rows of `compsched time --report`) and
     .messages (each message's times, MESSAGE_TIME_DTYPE, when timed with
-    messages=True; else empty).  Unpacks as (makespan, stages); a notebook
+    messages=True; else empty); .flows and .visits the flow engine's flows
+    and flows refilled (what max_visits budgets).  Unpacks as (makespan, stages); a notebook
     shows the per-stage table; to_trace() writes `compsched time --trace`'s
     file.  Holds the library's timing until it is freed with the object."""
 
@@ -436,6 +472,8 @@ class Timing:
         self.algorithm, self.n = schedule.algorithm, schedule.ranks
         self.width, self.height = schedule.width, schedule.height
         self.makespan = lib.cs_timing_makespan(t)
+        # the engine's work: what max_visits budgets (0 with SimGrid)
+        self.flows, self.visits = lib.cs_timing_flows(t), lib.cs_timing_visits(t)
         name = ctypes.create_string_buffer(128)
 
         def resource(r):
@@ -597,7 +635,7 @@ CANDIDATE_DTYPE = np.dtype([("algorithm", "U32"), ("k", "O"), ("skipped", "?"),
 
 def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scene=None,
            images=None, seed=1, coverage=1.0, format="rgba32f", blank_alpha=0.0,
-           opaque_alpha=0.0, **fields):
+           opaque_alpha=0.0, max_visits=VISITS_LIMIT, **fields):
     """The CLI's -a auto: every algorithm that takes n (radix-k once per
     factor list its rules give) ranked by equation 10 under model, or, with
     platform (a preset name or a platform file; fields override its
@@ -609,7 +647,8 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scen
     on a platform, bound the lower bound on it, pruned the candidates not
     timed because that bound was above the best time found, untimed those
     of too many messages to time or whose timing reached the flow engine's
-    budget (CS_TIME_VISITS_LIMIT flow visits), given their bound only).  With scene=
+    budget (max_visits flow visits, VISITS_LIMIT as the CLI's unless given;
+    0: none), given their bound only).  With scene=
     or images= (Schedule.traffic's), on a platform, each candidate is
     timed at what it sends for those images, planned in the scene's view
     order unless order is given."""
@@ -618,6 +657,8 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scen
     sparse = scene is not None or images is not None
     if sparse and platform is None:
         raise ValueError("choose: scene= and images= time on a platform: give platform=")
+    if int(max_visits) < 0:
+        raise ValueError("max_visits: expected 0 (no budget) or a positive count")
     if scene is not None and images is not None:
         raise ValueError("give one of scene= and images=")
     if scene is not None and order is None:
@@ -649,9 +690,9 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scen
                                  _C["CS_ORDER_PLATFORM"], code, False, None,
                                  layers.value if sparse else None,
                                  ctypes.cast(ctypes.byref(so), ctypes.c_void_p) if sparse else None,
-                                 # the engine's budget, as the CLI's auto: past
-                                 # it a candidate is untimed, its bound kept
-                                 _C["CS_TIME_VISITS_LIMIT"])
+                                 # the engine's budget: past it a candidate
+                                 # is untimed, its bound kept
+                                 int(max_visits))
             _check(lib.cs_plan_auto_on(ctypes.byref(p), ctypes.byref(net), pf, ctypes.byref(o),
                                        ctypes.byref(why), ctypes.byref(out), ctypes.byref(err)),
                    err)

@@ -282,6 +282,42 @@ def test_time_on_a_platform_is_the_cli_time():
         s.time("nowhere")
 
 
+def test_time_budget_stops_and_the_bound_stands():
+    """max_visits: a budget the timing stays within changes nothing, one
+    below its visits raises STOPPED; Schedule.bound is the CLI's bound
+    line and lies below the makespan; choose with a tight budget keeps
+    the stopped candidates untimed, their bounds kept."""
+    s = cs.plan("radix-k", 64, (4096, 1))
+    t = s.time("dragonfly")
+    assert t.visits > 64 and t.flows == len(s.messages)
+    same = s.time("dragonfly", max_visits=t.visits)
+    assert same.makespan == t.makespan and same.visits == t.visits
+    with pytest.raises(cs.Error, match="budget") as e:
+        s.time("dragonfly", max_visits=t.visits // 2)
+    assert e.value.code == cs.STOPPED and e.value.status == "stopped at its budget"
+    with pytest.raises(ValueError, match="max_visits"):
+        s.time("dragonfly", max_visits=-1)
+    b = s.bound("dragonfly")
+    assert 0 < b["makespan"] <= t.makespan and b["messages"] == t.flows and b["binding"]
+    out = run("time", "-a", "radix-k", "-n", "64", "-p", "4096x1", "--platform",
+              "dragonfly").stdout
+    m = re.search(r"lower bound \(free running\): ([\d.]+) s", out)
+    assert m, out
+    assert b["makespan"] == pytest.approx(float(m.group(1)), abs=5e-7)
+    lb = s.bound("dragonfly", lockstep=True)
+    assert 0 < lb["makespan"] <= s.time("dragonfly", lockstep=True).makespan
+    best, full = cs.choose(64, (4096, 1), platform="dragonfly", max_visits=0)
+    assert best.algorithm == "radix-k" and not full["untimed"].any()
+    # half radix-k's visits: its factorings stop, the others are timed
+    best, half = cs.choose(64, (4096, 1), platform="dragonfly", max_visits=t.visits // 2)
+    stopped = half[half["untimed"]]
+    assert best.algorithm != "radix-k" and len(stopped) > 0
+    assert (stopped["bound"] > 0).all() and (stopped["simulated"] == 0).all()
+    assert set(stopped["algorithm"]) <= {"radix-k", "direct-send"}
+    with pytest.raises(ValueError, match="max_visits"):
+        cs.choose(64, (4096, 1), platform="dragonfly", max_visits=-5)
+
+
 def test_timing_is_the_cli_report_and_trace(tmp_path):
     """Timing.ranks are `time --report`'s rows, Timing.to_trace writes
     `time --trace`'s file byte for byte, the messages are one per link."""
