@@ -355,6 +355,27 @@ int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, doub
 {
 	if (nres > f->stride || (nres == 0 && !isfinite(cap)))
 		return -1;
+	/* Room first, in every list the flow joins and for the flow itself, so
+	 * that a failure (out of memory, a list past 32 bits) leaves the
+	 * network as it was, not a flow entered on some of its resources. */
+	for (int i = 0; i < nres; i++) {
+		struct reslist *l = &f->on[res[i]];
+		int64_t need = l->n + 1; /* a route that crosses a resource twice joins it twice */
+		for (int j = 0; j < i; j++)
+			need += res[j] == res[i];
+		if (need > INT32_MAX)
+			return -1;
+		if (need > l->cap) {
+			int64_t c = l->cap ? 2 * l->cap : 4;
+			while (c < need)
+				c *= 2;
+			int64_t *q = realloc(l->f, (size_t)c * sizeof *q);
+			if (!q)
+				return -1;
+			l->f = q;
+			l->cap = c;
+		}
+	}
 	int64_t id;
 	if (f->nfree)
 		id = f->freelist[--f->nfree];
@@ -369,16 +390,6 @@ int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, doub
 	int32_t *fr = f->fres + id * f->stride, *fi = f->fidx + id * f->stride;
 	for (int i = 0; i < nres; i++) {
 		struct reslist *l = &f->on[res[i]];
-		if (l->n == INT32_MAX)
-			return -1;
-		if (l->n == l->cap) {
-			int64_t c = l->cap ? 2 * l->cap : 4;
-			int64_t *q = realloc(l->f, (size_t)c * sizeof *q);
-			if (!q)
-				return -1;
-			l->f = q;
-			l->cap = c;
-		}
 		fr[i] = (int32_t)res[i];
 		fi[i] = (int32_t)l->n;
 		l->f[l->n++] = id;
