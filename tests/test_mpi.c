@@ -350,6 +350,52 @@ static size_t tsv_rows(char *text, char *cells[][8], size_t max_rows)
 	return n;
 }
 
+/* calibrate --sizes: a row per pattern and size, in that order, each
+ * round's time and rate the same bytes (the round moves 2 x 8 bytes in
+ * pairs at 3 ranks, the odd one idle, 3 x 2 x 8 all to all); its options
+ * refused where they mean nothing. */
+START_TEST(calibrate_by_size)
+{
+	char out[] = "/tmp/cs-mpi-sizes-XXXXXX";
+	ck_assert(close(mkstemp(out)) == 0);
+	struct run r = mpirun_of("COMPSCHED_MPI", 3,
+	                         ARGS("calibrate", "--sizes", "8,5000,70000", "--rounds", "9"), out);
+	ck_assert_msg(r.status == 0, "%s", r.err);
+	free(r.err);
+	char *text = read_text(out);
+	char *cells[16][8];
+	const size_t n = tsv_rows(text, cells, 16);
+	ck_assert_uint_eq(n, 7);
+	ck_assert_str_eq(cells[0][0], "ranks");
+	ck_assert_str_eq(cells[0][3], "round_us");
+	static const char *const pattern[] = {"pairs", "all-to-all"};
+	static const double bytes[] = {8, 5000, 70000};
+	for (size_t i = 1; i < n; i++) {
+		const int a2a = i > 3;
+		const double b = bytes[(i - 1) % 3];
+		ck_assert_str_eq(cells[i][0], "3");
+		ck_assert_str_eq(cells[i][1], pattern[a2a]);
+		ck_assert(strtod(cells[i][2], NULL) == b);
+		const double us = strtod(cells[i][3], NULL), rate = strtod(cells[i][4], NULL);
+		const double moved = a2a ? 3 * 2 * b : 2 * b;
+		REQUIRE(us > 0 && rate > 0, "%s %s", cells[i][3], cells[i][4]);
+		/* printed to 3 digits (the rate) and to 0.01 us (the round) */
+		REQUIRE(fabs(moved / rate * 1e6 - us) <= 0.006 * us + 0.006, "%g B in %g us at %g B/s",
+		        moved, us, rate);
+	}
+	free(text);
+	unlink(out);
+	bad(2, ARGS("calibrate", "--sizes", "8,0"), "--sizes: '0' is not a size in 1..1073741824 bytes");
+	bad(2, ARGS("calibrate", "--sizes", "8,,9"), "--sizes: '8,,9' is not a list of 1 to 64 sizes");
+	bad(2, ARGS("calibrate", "--rounds", "5"), "--rounds goes with --sizes");
+	bad(2, ARGS("calibrate", "--sizes", "8", "-p", "64x48"), "--sizes sets the messages' sizes");
+	bad(2, ARGS("-a", "tree", "-p", "64", "--sizes", "8"), "--sizes and --rounds go with calibrate");
+	bad(1, ARGS("calibrate", "--sizes", "8"), "calibrate --sizes needs 2 ranks or more");
+	bad(3, ARGS("calibrate", "--sizes", "1073741824"),
+	    "--sizes: 1073741824 bytes to each of the 2 other ranks is more than one buffer");
+}
+END_TEST
+
 /* --report: per rank exchange, blend, gather (Figures 8 and 9), the total
  * their sum; the summary's difference ratio is that of the totals. */
 /* --trace of a 4-rank run: every rank's slices for each stage and the
@@ -790,6 +836,7 @@ int main(int argc, char **argv)
 		tcase_add_test(tc, formats_and_sparse_scenes);
 		tcase_add_test(tc, bad_input_ends_every_rank);
 		tcase_add_test(tc, calibrate_and_bench_run);
+		tcase_add_test(tc, calibrate_by_size);
 		tcase_add_test(tc, help_names_the_image_files);
 		tcase_add_test(tc, measured_trace);
 		tcase_add_test(tc, traffic_is_what_mpi_sends);

@@ -1,5 +1,6 @@
 /* compsched-mpi calibrate: the cost model's rates (cs_mpi_calibrate) and
- * the node's aggregate exchange rates a platform file takes. */
+ * the node's aggregate exchange rates a platform file takes; with --sizes,
+ * those exchanges against the message's size. */
 #include <errno.h>
 #include <inttypes.h>
 #include <limits.h>
@@ -133,4 +134,39 @@ double exchange_rate(int bytes, bool all_to_all, int rounds)
 		return -1;
 	const double moved = all_to_all ? (double)nranks * (nranks - 1) * each : (double)(nranks / 2 * 2) * bytes;
 	return moved * rounds / worst[0];
+}
+
+/* calibrate --sizes: the exchanges above with messages of each size, in
+ * pairs and all to all (a rank's all-to-all bytes are its share times the
+ * others), best of two runs of `rounds` rounds (a third of them above
+ * 60000 bytes, where a round is long enough to time).  Rank 0 prints a
+ * TSV row per pattern and size: the round's time and the bytes all ranks
+ * received a second.  Sizes either side of the transport's eager limit
+ * (Open MPI's vader: 4 KiB) show what a rendezvous costs: the same bytes,
+ * another protocol.  0, or 1 when out of memory (every rank knows).  At
+ * least 2 ranks (main.c checks). */
+int exchange_sizes(const int *sizes, int nsizes, int rounds)
+{
+	if (me == 0)
+		printf("ranks\tpattern\tbytes\tround_us\treceived_B_per_s\n");
+	for (int a2a = 0; a2a < 2; a2a++)
+		for (int j = 0; j < nsizes; j++) {
+			const int n = sizes[j] > 60000 ? (rounds + 2) / 3 : rounds;
+			/* main.c's parse refused a total past INT_MAX */
+			const int total = a2a ? sizes[j] * (nranks - 1) : sizes[j];
+			const double r1 = exchange_rate(total, a2a, n);
+			const double r2 = r1 < 0 ? r1 : exchange_rate(total, a2a, n);
+			if (r1 < 0 || r2 < 0) {
+				if (me == 0)
+					fprintf(stderr, "compsched-mpi calibrate: out of memory at %d bytes\n", sizes[j]);
+				return 1;
+			}
+			const double rate = r1 > r2 ? r1 : r2;
+			const double moved = a2a ? (double)nranks * (nranks - 1) * sizes[j]
+			                         : (double)(nranks / 2 * 2) * sizes[j];
+			if (me == 0)
+				printf("%d\t%s\t%d\t%.2f\t%.3g\n", nranks, a2a ? "all-to-all" : "pairs", sizes[j],
+				       moved / rate * 1e6, rate);
+		}
+	return fflush(stdout) == 0 ? 0 : 1;
 }

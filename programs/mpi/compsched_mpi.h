@@ -15,6 +15,9 @@
 /* This rank and the job's rank count (MPI_COMM_WORLD), set by main(). */
 extern int me, nranks;
 
+/* calibrate --sizes takes at most this many sizes */
+#define CS_MPI_MAX_SIZES 64
+
 struct args {
 	const char *mode; /* NULL: run */
 	const char *file, *algorithm, *pixels, *k, *k_rule, *scene, *images, *format, *output,
@@ -23,6 +26,9 @@ struct args {
 	double coverage, blank, opaque;
 	bool clamp, dense, calibrate, help;
 	int repeat;
+	/* calibrate --sizes: message sizes in bytes, and --rounds */
+	int sizes[CS_MPI_MAX_SIZES];
+	int nsizes, rounds;
 	struct cs_net net;
 	/* parsed: -p (when given), --k, --k-rule */
 	int64_t w, h;
@@ -96,6 +102,7 @@ int get_job(const struct args *a, const char *alg, const struct cs_net *net, str
 void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net);
 int alltoall_share(int bytes);
 double exchange_rate(int bytes, bool all_to_all, int rounds);
+int exchange_sizes(const int *sizes, int nsizes, int rounds);
 double copy_rate(size_t bpp);
 
 /* run.c */

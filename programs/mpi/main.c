@@ -44,6 +44,7 @@ enum cs_status say(struct cs_err *err, enum cs_status st, const char *fmt, ...)
 static const char *help =
 	"usage: mpirun -np N compsched-mpi SCHEDULE.json|-a ALGO -p WxH [options]\n"
 	"       mpirun -np N compsched-mpi calibrate [--format F] [-p WxH]\n"
+	"       mpirun -np N compsched-mpi calibrate --sizes LIST [--rounds R]\n"
 	"       mpirun -np N compsched-mpi bench -p WxH [-a LIST] [--repeat R] [options]\n"
 	"Execute a schedule on the N ranks of the job (N must be the schedule's rank\n"
 	"count), gather the image on rank 0, and report per stage the exchange and\n"
@@ -89,6 +90,12 @@ static const char *help =
 	"time: l_exchange, the latency a platform's loopback_latency_by_ranks takes;\n"
 	"and rank 0 copying 2^20 pixels: B_copy, a platform's copy_rate (the pack of a\n"
 	"message not sent in place).\n"
+	"calibrate --sizes LIST: only those exchanges, in pairs and all to all, with\n"
+	"messages of each size of LIST (bytes, comma separated, 1 to 2^30): a TSV of\n"
+	"the round's time (the slowest rank's, best of two runs of R rounds, 300 by\n"
+	"default, a third of that above 60000 bytes) and the bytes all ranks received\n"
+	"a second; sizes on both sides of the transport's eager limit show what its\n"
+	"rendezvous costs.\n"
 	"bench: each algorithm of LIST (default 2-3-swap,binary-swap,radix-k,direct-send)\n"
 	"and MPI_Reduce_scatter with a non-commutative over operator, same images, with\n"
 	"the calibrated model's prediction beside each.\n";
@@ -144,6 +151,31 @@ _Noreturn void die(const struct cs_err *err)
 	exit(2);
 }
 
+/* --sizes LIST: 1 to CS_MPI_MAX_SIZES message sizes in bytes. */
+static int parse_sizes(const char *list, struct args *a, struct cs_err *e)
+{
+	a->nsizes = 0;
+	for (const char *p = list;;) {
+		const char *comma = strchr(p, ',');
+		const size_t len = comma ? (size_t)(comma - p) : strlen(p);
+		char item[32];
+		int64_t v;
+		if (a->nsizes == CS_MPI_MAX_SIZES || len == 0 || len >= sizeof item)
+			return snprintf(e->msg, sizeof e->msg,
+			                "--sizes: '%s' is not a list of 1 to %d sizes in bytes", list,
+			                CS_MPI_MAX_SIZES), 2;
+		memcpy(item, p, len);
+		item[len] = '\0';
+		if (!parse_i64(item, 1, (int64_t)1 << 30, &v))
+			return snprintf(e->msg, sizeof e->msg, "--sizes: '%s' is not a size in 1..%d bytes",
+			                item, 1 << 30), 2;
+		a->sizes[a->nsizes++] = (int)v;
+		if (!comma)
+			return 0;
+		p = comma + 1;
+	}
+}
+
 /* The arguments, with the helpers compsched uses (cli.h's opt_*, which
  * print nothing): 0, or 2 with the message in e. */
 static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
@@ -163,6 +195,7 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 		{"latency", required_argument, NULL, 'L'},   {"bandwidth", required_argument, NULL, 'B'},
 		{"blend-rate", required_argument, NULL, 'b'}, {"help", no_argument, NULL, 'h'},
 		{"trace", required_argument, NULL, 'T'},     {"gantt", required_argument, NULL, 'G'},
+		{"sizes", required_argument, NULL, 'z'},     {"rounds", required_argument, NULL, 'N'},
 		{NULL, 0, NULL, 0}};
 	*a = (struct args){.seed = 1, .coverage = 1, .repeat = 1, .net = cs_net_default(),
 	                   .rule = CS_K_RULE_MINIGRAPHICS};
@@ -213,6 +246,15 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 				return 2;
 			break;
 		case 'Z': a->calibrate = true; break;
+		case 'z':
+			if (parse_sizes(optarg, a, e))
+				return 2;
+			break;
+		case 'N':
+			if (!parse_i64(optarg, 1, 1000000, &v))
+				return snprintf(msg, cap, "--rounds: '%s' is not an integer in 1..1000000", optarg), 2;
+			a->rounds = (int)v;
+			break;
 		case 'h': a->help = true; return 0;
 		case 'e':
 			if (opt_seed(optarg, &a->seed, e))
@@ -258,6 +300,20 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 		return snprintf(msg, cap, "-p, --k and --k-rule go with -a, not with a schedule file"), 2;
 	if (a->images && (a->scene || a->coverage != 1 || a->seed != 1))
 		return snprintf(msg, cap, "--images replaces --scene, --seed and --coverage"), 2;
+	const bool calib = a->mode && strcmp(a->mode, "calibrate") == 0;
+	if ((a->nsizes || a->rounds) && !calib)
+		return snprintf(msg, cap, "--sizes and --rounds go with calibrate"), 2;
+	if (a->rounds && !a->nsizes)
+		return snprintf(msg, cap, "--rounds goes with --sizes"), 2;
+	if (a->nsizes && a->pixels)
+		return snprintf(msg, cap, "--sizes sets the messages' sizes: not with -p"), 2;
+	if (a->nsizes && nranks < 2)
+		return snprintf(msg, cap, "calibrate --sizes needs 2 ranks or more"), 2;
+	for (int i = 0; i < a->nsizes; i++)
+		if ((int64_t)a->sizes[i] * (nranks - 1) > INT_MAX)
+			return snprintf(msg, cap,
+			                "--sizes: %d bytes to each of the %d other ranks is more than one "
+			                "buffer of %d bytes", a->sizes[i], nranks - 1, INT_MAX), 2;
 	if (a->pixels && opt_pixels(a->pixels, &a->w, &a->h, e))
 		return 2;
 	if (!a->mode && a->algorithm && opt_k_given(a->algorithm, a->k, false, a->k_rule, e))
@@ -300,6 +356,8 @@ int main(int argc, char **argv)
 		if (a.help) {
 			if (me == 0)
 				fputs(help, stdout);
+		} else if (a.mode && strcmp(a.mode, "calibrate") == 0 && a.nsizes) {
+			rc = exchange_sizes(a.sizes, a.nsizes, a.rounds ? a.rounds : 300);
 		} else if (a.mode && strcmp(a.mode, "calibrate") == 0) {
 			struct cs_net net = a.net;
 			bool measured;
