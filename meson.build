@@ -65,7 +65,10 @@ endif
 # .so.0.1.0), except in a wheel: a wheel holds no symbolic links, so
 # meson-python would bundle the .so.0.1.0 alone and the programs' NEEDED
 # .so.0 would be missing; there the libraries are plain libNAME.so.
-so_version = get_option('wheel') ? {} : {'version' : meson.project_version()}
+# The soname (soversion) names the ABI, apart from the project's version:
+# abi/ holds each library's by soname and abi/check fails on any change but
+# an addition until soversion moves (README, "ABI").
+so_version = get_option('wheel') ? {} : {'version' : meson.project_version(), 'soversion' : '0'}
 # The tools of a wheel land in the environment's bin, its libraries in
 # purelib/.compsched.mesonpy.libs; meson-python takes the programs from the
 # build tree, so the path between the two goes in as their build RPATH.
