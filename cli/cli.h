@@ -133,6 +133,10 @@ struct platform_args {
 	const struct scene_args *scene;
 	const char *platform;
 	enum cs_engine engine;
+	/* plan -a auto's --max-visits: the engine's budget for each candidate
+	 * (CS_TIME_VISITS_LIMIT unless given; 0: none) */
+	bool visits_given;
+	int64_t max_visits;
 	size_t nsets;
 	char keys[64][64];    /* field names, copied */
 	const char *values[64]; /* into argv */

@@ -451,11 +451,13 @@ void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all)
 		else if (tc == tb)
 			fputs(" (a tie)", f);
 	}
-	size_t pruned = 0, untimed = 0;
+	size_t pruned = 0, untimed = 0, stopped = 0;
 	double below = INFINITY;
 	for (size_t i = 0; i < w->count; i++) {
 		pruned += w->c[i].pruned;
-		untimed += w->c[i].untimed;
+		/* untimed: too many messages to time, or stopped at the budget */
+		untimed += w->c[i].untimed && w->c[i].messages > CS_CHOOSE_TIME_LIMIT;
+		stopped += w->c[i].untimed && w->c[i].messages <= CS_CHOOSE_TIME_LIMIT;
 		if (w->c[i].untimed && w->c[i].bound < b->simulated)
 			below = fmin(below, w->c[i].bound);
 	}
@@ -464,6 +466,8 @@ void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all)
 		fprintf(f, ", %zu pruned by their lower bounds", pruned);
 	if (untimed)
 		fprintf(f, ", %zu too large to time", untimed);
+	if (stopped)
+		fprintf(f, ", %zu stopped at the engine's budget", stopped);
 	if (isfinite(below))
 		fprintf(f, " (one's bound, %.6g s, is below the choice: not proven the fastest)", below);
 	fputc('\n', f);
@@ -536,7 +540,8 @@ int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
 		}
 		struct cs_time_options to = {.bytes_per_pixel = net->bytes_per_pixel,
 		                             .engine = pa->engine,
-		                             .max_visits = CS_TIME_VISITS_LIMIT};
+		                             .max_visits = pa->visits_given ? pa->max_visits
+		                                                            : CS_TIME_VISITS_LIMIT};
 		cs_layers *layers = NULL;
 		struct cs_sim_options so;
 		if (pa->scene && ((rc = scene_sim_options(pa->scene, &so)) ||

@@ -35,6 +35,9 @@ static const char *plan_help =
 	"      --platform P      with -a auto: choose by the simulated time on platform P\n"
 	"                        (`compsched time`), equation 10 shown beside it; also\n"
 	"                        --engine, --ranks-per-node, --mapping, --send-order, --set\n"
+	"      --max-visits V    with -a auto --platform: the flow engine's budget for each\n"
+	"                        candidate (default 2^30 flow visits, 0: none); one past it\n"
+	"                        keeps its lower bound, untimed (--explain says so)\n"
 	"      --scene NAME, --images DIR (and --seed, --coverage, --format, --blank-alpha,\n"
 	"                        --opaque-alpha, --dense, --window, --memory, --clamp): with\n"
 	"                        -a auto --platform, time each candidate at what it sends\n"
@@ -55,6 +58,7 @@ int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
 		{"k-rule", required_argument, NULL, 'U'},
 		MODEL_OPTIONS,                               {"explain", no_argument, NULL, 'E'},
 		{"rank", required_argument, NULL, 'W'},      PLATFORM_OPTIONS,
+		{"max-visits", required_argument, NULL, 'V'},
 		SCENE_OPTIONS,                               {NULL, 0, NULL, 0}};
 	int c, rc;
 	a->net = cs_net_default();
@@ -73,6 +77,11 @@ int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
 		case 'U': a->k_rule = optarg; break;
 		case 'E': a->explain = true; break;
 		case 'W': a->rank = optarg; break;
+		case 'V':
+			if ((rc = opt_max_visits(optarg, &a->pa.max_visits)))
+				return rc;
+			a->pa.visits_given = true;
+			break;
 		case 'L':
 		case 'B':
 		case 'R':
@@ -96,6 +105,8 @@ int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
 	}
 	if ((a->pa.nsets || a->pa.engine) && !a->pa.platform)
 		return fail("platform overrides need --platform; see --help");
+	if (a->pa.visits_given && !a->pa.platform)
+		return fail("--max-visits applies to -a auto --platform P (the engine's budget)");
 	if (a->pa.platform && (!a->algorithm || strcmp(a->algorithm, "auto") != 0))
 		return fail("--platform applies to -a auto only");
 	if (a->sc.any && !a->pa.platform)

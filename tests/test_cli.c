@@ -1292,6 +1292,28 @@ START_TEST(engine_budget)
 	done(&t);
 	done(&f);
 	done(&l);
+	/* -a auto: radix-k's factorings and direct send stop at half radix-k
+	 * 8,8's visits, the others are timed; --explain says which stopped, and
+	 * that a bound below the choice leaves it unproven */
+	struct run a = run(ARGS("plan", "-a", "auto", "-n", "64", "-p", "4096x1", "--platform",
+	                        "dragonfly", "--explain", "--max-visits", "544", "-o", "/dev/null"),
+	                   NULL);
+	ck_assert_msg(a.status == 0, "%s", a.err);
+	REQUIRE(strstr(a.err, "radix-k                  8,8") &&
+	            strstr(strstr(a.err, "radix-k                  8,8"),
+	                   "not timed (the engine stopped at its budget), lower bound") &&
+	            strstr(a.err, "auto: chose 2-3-swap") &&
+	            strstr(a.err, ", 6 stopped at the engine's budget") &&
+	            strstr(a.err, "is below the choice: not proven the fastest"),
+	        "%s", a.err);
+	done(&a);
+	a = run(ARGS("plan", "-a", "auto", "-n", "64", "-p", "4096x1", "--platform", "dragonfly",
+	             "--explain", "--max-visits", "0", "-o", "/dev/null"),
+	        NULL);
+	REQUIRE(a.status == 0 && strstr(a.err, "auto: chose radix-k (k = 32,2)") &&
+	            !strstr(a.err, "budget"),
+	        "%s%s", a.out, a.err);
+	done(&a);
 	c = run(ARGS("compare", "-a", "radix-k,tree", "-n", "64", "-p", "4096x1", "--platform",
 	             "dragonfly", "--max-visits", "0"),
 	        NULL);
