@@ -715,9 +715,13 @@ SWEEP_DTYPE = np.dtype([("algorithm", "U32"), ("ranks", "i4"), ("stages", "i4"),
                         ("psendrecv", "f8"), ("pblend", "f8"), ("rank_nsendrecv", "i8"),
                         ("rank_psendrecv", "f8"), ("rank_pblend", "f8"), ("messages", "i8"),
                         ("pixels_moved", "f8"), ("t_comp", "f8"), ("t_comp_rank", "f8")])
+# with a platform, as `compsched sweep --platform P` adds them: the engine's
+# makespan (NaN: not timed) and the lower bound (NaN: none)
+SWEEP_PLATFORM_DTYPE = np.dtype(SWEEP_DTYPE.descr + [("t_sim", "f8"), ("t_bound", "f8")])
 
 
-def sweep(algorithms, ranks, pixels, model=None, frame=None):
+def sweep(algorithms, ranks, pixels, model=None, frame=None, platform=None, engine="flow",
+          max_visits=VISITS_LIMIT, **fields):
     """One row per algorithm and N, as `compsched sweep` prints them, from
     the same measurement (cs_sweep_row): psendrecv, pblend and pixels_moved
     in units of P; times by equation 10 and 8 under model;
@@ -727,11 +731,43 @@ def sweep(algorithms, ranks, pixels, model=None, frame=None):
     has the planner's message estimate, -1 for the counts, NaN for the
     rest.
     ranks is an iterable of N (range(1, 1025)); algorithms a name or a
-    list.  Returns a structured array, or a pandas DataFrame when pandas is
-    importable and frame is not False."""
+    list.  With platform (a preset name or a platform file, fields its
+    overrides), each schedule is also timed on it free running, as `sweep
+    --platform` does: t_sim the makespan (NaN when not timed: more than
+    CS_CHOOSE_TIME_LIMIT messages, or the engine stopped at max_visits flow
+    visits, VISITS_LIMIT unless given, 0: none) and t_bound its lower bound
+    (NaN when there is none).  Returns a structured array, or a pandas
+    DataFrame when pandas is importable and frame is not False."""
     if isinstance(algorithms, str):
         algorithms = [algorithms]
     m = _model(model)._net()
+    if platform is None and (fields or engine != "flow"):
+        raise ValueError("sweep: engine and platform fields need a platform")
+    if int(max_visits) < 0:
+        raise ValueError("max_visits: expected 0 (no budget) or a positive count")
+    pf = _platform(platform, fields) if platform is not None else None
+    try:
+        o = _lib.TimeOptions(m.bytes_per_pixel, False, False, _C["CS_ORDER_PLATFORM"],
+                             _engine(engine), False, None, None, None, int(max_visits))
+        rows = _sweep_rows(algorithms, ranks, pixels, m, pf, o)
+    finally:
+        if pf is not None:
+            lib.cs_platform_free(pf)
+    out = np.array(rows, SWEEP_DTYPE if pf is None else SWEEP_PLATFORM_DTYPE)
+    if frame is not False:
+        try:
+            import pandas
+        except ImportError:
+            if frame:
+                raise
+            return out
+        return pandas.DataFrame(out)
+    return out
+
+
+def _sweep_rows(algorithms, ranks, pixels, m, pf, o):
+    """sweep()'s rows, each from one cs_sweep_row (timed on pf when given)."""
+    nan = float("nan")
     rows = []
     for a in algorithms:
         for n in ranks:
@@ -743,29 +779,22 @@ def sweep(algorithms, ranks, pixels, model=None, frame=None):
             keep = []
             p = _params(a, n, pixels, None, keep)
             r = _lib.SweepRow()
-            _check(lib.cs_sweep_row(ctypes.byref(p), ctypes.byref(m), None, None, False,
+            _check(lib.cs_sweep_row(ctypes.byref(p), ctypes.byref(m), pf,
+                                    ctypes.byref(o) if pf is not None else None, pf is not None,
                                     ctypes.byref(r), None, ctypes.byref(err)), err)
+            timing = () if pf is None else (r.t_sim if r.timed else nan,
+                                            r.bound.makespan if r.bounded else nan)
             if not r.planned:
-                nan = float("nan")
                 rows.append((a, int(n), -1, "", -1, nan, nan, -1, nan, nan, r.messages, nan,
-                             nan, nan))
+                             nan, nan) + timing)
                 continue
             t, pr, P = r.totals, r.predicted, float(p.width * p.height)
             # the CLI's column: each stage's largest partner count, in order
             most = ",".join(str(int(r.max_partners[i])) for i in range(t.stages))
             rows.append((a, int(n), t.stages, most, t.nsendrecv, t.psendrecv / P, t.pblend / P,
                          t.rank_nsendrecv, t.rank_psendrecv / P, t.rank_pblend / P, t.messages,
-                         t.pixels_moved / P, pr.t_comp, pr.t_comp_rank))
-    out = np.array(rows, SWEEP_DTYPE)
-    if frame is not False:
-        try:
-            import pandas
-        except ImportError:
-            if frame:
-                raise
-            return out
-        return pandas.DataFrame(out)
-    return out
+                         t.pixels_moved / P, pr.t_comp, pr.t_comp_rank) + timing)
+    return rows
 
 
 def _sim_options(format, blank_alpha, opaque_alpha, dense):

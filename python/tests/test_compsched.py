@@ -175,6 +175,32 @@ def test_sweep_is_the_cli_sweep():
                 assert int(row[name]) == int(cell), name
 
 
+def test_sweep_on_a_platform_is_the_cli_sweep():
+    """platform=: the CLI's t_sim and t_bound columns, row for row; a
+    budget the engine stops at leaves t_sim NaN and the bound."""
+    text = run("sweep", "-a", "2-3-swap,radix-k", "-n", "60..64", "-p", "4096",
+               "--platform", "dragonfly").stdout.splitlines()
+    head = text[0].split("\t")
+    got = cs.sweep(["2-3-swap", "radix-k"], range(60, 65), 4096, platform="dragonfly",
+                   frame=False)
+    assert list(got.dtype.names) == head and len(got) == len(text) - 1 == 10
+    for line, row in zip(text[1:], got):
+        cells = line.split("\t")
+        assert cells[0] == row["algorithm"] and int(cells[1]) == row["ranks"]
+        assert float(row["t_sim"]) == pytest.approx(float(cells[-2]), rel=1e-5)
+        assert float(row["t_bound"]) == pytest.approx(float(cells[-1]), rel=1e-5)
+        assert 0 < row["t_bound"] <= row["t_sim"]
+    one = cs.sweep("radix-k", [64], 4096, platform="dragonfly", frame=False)
+    stopped = cs.sweep("radix-k", [64], 4096, platform="dragonfly", max_visits=100,
+                       frame=False)
+    assert np.isnan(stopped["t_sim"][0]) and stopped["t_bound"][0] == one["t_bound"][0]
+    assert stopped["t_comp"][0] == one["t_comp"][0]
+    # without a platform: the CLI's columns alone
+    assert "t_sim" not in cs.sweep("radix-k", [64], 4096, frame=False).dtype.names
+    with pytest.raises(ValueError, match="platform"):
+        cs.sweep("radix-k", [64], 4096, ranks_per_node=2)
+
+
 def _images(n, h, w, seed=3):
     rng = np.random.default_rng(seed)
     out = []
