@@ -29,6 +29,9 @@
  *    its blends share the cores max-min fairly (each at most one core);
  *  - a rank leaves the stage when its sends have completed, its receives
  *    have landed and its blends are done.
+ *  - on a rank's core, its posts (and packs) come first, then its blends:
+ *    compsched-mpi blends nothing, not even data that landed before the
+ *    stage, until its sends are out.
  *
  * Sender and receiver CPU costs per message (send_overhead, recv_overhead)
  * are serial work on the rank's core, queued with its blends; so is the
@@ -576,13 +579,6 @@ static void enter(struct sim *S, int32_t r)
 			pp = &S->m[mi].rtsnext;
 		}
 	}
-	/* records with no remote source are ready now (in begin order) */
-	for (int64_t g = S->rec_rank_off[k]; g < S->rec_rank_off[k + 1]; g++)
-		if (S->missing[g] == 0)
-			job_push(S, r, J_BLEND, g);
-	for (int64_t i = S->in_off[k]; i < S->in_off[k + 1]; i++)
-		if (S->m[S->in_idx[i]].arrived)
-			landed(S, S->in_idx[i]);
 	/* then the sends, in the send order: once one waits for the core (its
 	 * post or its pack), those after it wait their turn behind it, as a
 	 * rank posts its sends one after another */
@@ -594,6 +590,16 @@ static void enter(struct sim *S, int32_t r)
 		else
 			posted(S, S->out_idx[i]);
 	}
+	/* and only then the records with no remote source (in begin order) and
+	 * those whose data landed early, behind the posts and packs on the
+	 * rank's core: compsched-mpi blends nothing before its sends are out
+	 * (mpi/compositor.c, run_stage) */
+	for (int64_t g = S->rec_rank_off[k]; g < S->rec_rank_off[k + 1]; g++)
+		if (S->missing[g] == 0)
+			job_push(S, r, J_BLEND, g);
+	for (int64_t i = S->in_off[k]; i < S->in_off[k + 1]; i++)
+		if (S->m[S->in_idx[i]].arrived)
+			landed(S, S->in_idx[i]);
 	cpu_next(S, r);
 	check_done(S, r);
 }

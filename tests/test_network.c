@@ -1047,6 +1047,56 @@ START_TEST(engine_budget)
 }
 END_TEST
 
+/* A rank posts its stage's sends before it blends anything, data that
+ * landed before it entered the stage included (compsched-mpi's order,
+ * mpi/compositor.c's run_stage): with a send overhead o and nothing packed,
+ * each message is posted at its sender's stage start plus o for it and for
+ * each send before it in the send order, whatever the rank has to blend.
+ * Slow blends make ranks enter stages late, after their partners' data. */
+START_TEST(posts_before_blends)
+{
+	cs_platform *p = preset_ok("crossbar");
+	const double o = 1e-6;
+	set_ok(p, "send_overhead", "1e-6");
+	set_ok(p, "blend_rate", "1e8");
+	set_ok(p, "send_order", "plain");
+	int64_t early = 0;
+	for (int32_t n = 5; n <= 12; n++) {
+		cs_schedule *s = plan_ok("2-3-swap", n, 4096, 1);
+		struct cs_err err;
+		cs_timing *t;
+		const struct cs_time_options to = {.messages = true};
+		ck_assert_int_eq(cs_time_schedule(s, p, &to, &t, &err), CS_OK);
+		int64_t nm;
+		const struct cs_message_time *m = cs_timing_messages(t, &nm);
+		for (int64_t i = 0; i < nm; i++) {
+			if (m[i].stage > cs_schedule_stages(s))
+				continue;
+			const struct cs_rank_time *rs = cs_timing_ranks(t, m[i].stage);
+			/* the plain order: destinations in rank order */
+			int64_t before = 0;
+			for (int64_t j = 0; j < nm; j++)
+				before += m[j].stage == m[i].stage && m[j].src == m[i].src && m[j].dst < m[i].dst;
+			const double want = rs[m[i].src].start + (double)(before + 1) * o;
+			REQUIRE(close_rel(m[i].posted, want, 1e-12), "N=%d stage %d %d->%d: posted %.12g, want %.12g",
+			        (int)n, (int)m[i].stage, (int)m[i].src, (int)m[i].dst, m[i].posted, want);
+			/* its receiver had it before it entered the stage, and has
+			 * sends of its own there */
+			if (m[i].end < rs[m[i].dst].start)
+				for (int64_t j = 0; j < nm; j++)
+					if (m[j].stage == m[i].stage && m[j].src == m[i].dst) {
+						early++;
+						break;
+					}
+		}
+		cs_timing_free(t);
+		cs_schedule_free(s);
+	}
+	REQUIRE(early > 0, "no rank had data before its stage: the case tests nothing");
+	cs_platform_free(p);
+}
+END_TEST
+
 START_TEST(plain_order_converges)
 {
 	/* Direct send on the crossbar, N = 16: the staggered order is
@@ -1666,6 +1716,7 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, auto_pruning_keeps_the_choice);
 	tcase_add_test(tc, deterministic);
 	tcase_add_test(tc, engine_budget);
+	tcase_add_test(tc, posts_before_blends);
 	tcase_add_test(tc, plain_order_converges);
 	tcase_add_test(tc, rendezvous);
 	tcase_add_test(tc, platforms);
