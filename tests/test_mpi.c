@@ -351,9 +351,9 @@ static size_t tsv_rows(char *text, char *cells[][8], size_t max_rows)
 }
 
 /* calibrate --sizes: a row per pattern and size, in that order, each
- * round's time and rate the same bytes (the round moves 2 x 8 bytes in
- * pairs at 3 ranks, the odd one idle, 3 x 2 x 8 all to all); its options
- * refused where they mean nothing. */
+ * round's time and rate the same bytes (at 3 ranks, the odd one idle, a
+ * round moves 2 x 8 bytes in pairs, 8 one way, 3 x 2 x 8 all to all); its
+ * options refused where they mean nothing. */
 START_TEST(calibrate_by_size)
 {
 	char out[] = "/tmp/cs-mpi-sizes-XXXXXX";
@@ -365,19 +365,19 @@ START_TEST(calibrate_by_size)
 	char *text = read_text(out);
 	char *cells[16][8];
 	const size_t n = tsv_rows(text, cells, 16);
-	ck_assert_uint_eq(n, 7);
+	ck_assert_uint_eq(n, 10);
 	ck_assert_str_eq(cells[0][0], "ranks");
 	ck_assert_str_eq(cells[0][3], "round_us");
-	static const char *const pattern[] = {"pairs", "all-to-all"};
+	static const char *const pattern[] = {"pairs", "one-way", "all-to-all"};
 	static const double bytes[] = {8, 5000, 70000};
 	for (size_t i = 1; i < n; i++) {
-		const int a2a = i > 3;
+		const size_t pat = (i - 1) / 3;
 		const double b = bytes[(i - 1) % 3];
 		ck_assert_str_eq(cells[i][0], "3");
-		ck_assert_str_eq(cells[i][1], pattern[a2a]);
+		ck_assert_str_eq(cells[i][1], pattern[pat]);
 		ck_assert(strtod(cells[i][2], NULL) == b);
 		const double us = strtod(cells[i][3], NULL), rate = strtod(cells[i][4], NULL);
-		const double moved = a2a ? 3 * 2 * b : 2 * b;
+		const double moved = pat == 2 ? 3 * 2 * b : pat == 1 ? b : 2 * b;
 		REQUIRE(us > 0 && rate > 0, "%s %s", cells[i][3], cells[i][4]);
 		/* printed to 3 digits (the rate) and to 0.01 us (the round) */
 		REQUIRE(fabs(moved / rate * 1e6 - us) <= 0.006 * us + 0.006, "%g B in %g us at %g B/s",

@@ -82,11 +82,17 @@ static _Noreturn void exchange_failed(const char *what)
 	exit(1);
 }
 
-double exchange_rate(int bytes, bool all_to_all, int rounds)
+/* X_ONE_WAY: the pairs' exchange in one direction only, rank 2i sending
+ * `bytes` to 2i + 1 (every pair at once), the receivers doing nothing
+ * else: an unequal exchange's large message, which the symmetric
+ * patterns never isolate (BENCHMARKS.md, the quarter-covered images). */
+double exchange_rate(int bytes, enum xpattern pattern, int rounds)
 {
 	const int warm = 2;
 	if (nranks < 2)
 		return 0;
+	const bool all_to_all = pattern == X_ALL_TO_ALL;
+	const bool sends = pattern != X_ONE_WAY || me % 2 == 0, recvs = pattern != X_ONE_WAY || me % 2 == 1;
 	/* the partners of a round and the bytes each way with each */
 	const int peers = all_to_all ? nranks - 1 : (me ^ 1) < nranks;
 	const int each = all_to_all ? alltoall_share(bytes) : bytes;
@@ -108,19 +114,20 @@ double exchange_rate(int bytes, bool all_to_all, int rounds)
 		/* a post or a wait that fails leaves requests on the buffers and
 		 * partners waiting for this rank: no way on but to end the job,
 		 * as a failure during a composite does (die) */
-		for (int k = 1; k <= peers; k++) {
+		int nq = 0;
+		for (int k = 1; recvs && k <= peers; k++) {
 			const int from = all_to_all ? (me - k + nranks) % nranks : me ^ 1;
 			if (MPI_Irecv(r + (size_t)(k - 1) * (size_t)each, each, MPI_BYTE, from, 11, MPI_COMM_WORLD,
-			              &q[k - 1]) != MPI_SUCCESS)
+			              &q[nq++]) != MPI_SUCCESS)
 				exchange_failed("MPI_Irecv");
 		}
-		for (int k = 1; k <= peers; k++) {
+		for (int k = 1; sends && k <= peers; k++) {
 			const int to = all_to_all ? (me + k) % nranks : me ^ 1;
 			if (MPI_Isend(s + (size_t)(k - 1) * (size_t)each, each, MPI_BYTE, to, 11, MPI_COMM_WORLD,
-			              &q[peers + k - 1]) != MPI_SUCCESS)
+			              &q[nq++]) != MPI_SUCCESS)
 				exchange_failed("MPI_Isend");
 		}
-		if (MPI_Waitall(2 * peers, q, MPI_STATUSES_IGNORE) != MPI_SUCCESS)
+		if (MPI_Waitall(nq, q, MPI_STATUSES_IGNORE) != MPI_SUCCESS)
 			exchange_failed("MPI_Waitall");
 	}
 	/* the slowest rank's time, and whether any rank failed */
@@ -132,12 +139,14 @@ double exchange_rate(int bytes, bool all_to_all, int rounds)
 	MPI_Allreduce(mine, worst, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
 	if (worst[1] != 0 || !(worst[0] > 0))
 		return -1;
-	const double moved = all_to_all ? (double)nranks * (nranks - 1) * each : (double)(nranks / 2 * 2) * bytes;
+	const double moved = all_to_all            ? (double)nranks * (nranks - 1) * each
+	                     : pattern == X_ONE_WAY ? (double)(nranks / 2) * bytes
+	                                            : (double)(nranks / 2 * 2) * bytes;
 	return moved * rounds / worst[0];
 }
 
 /* calibrate --sizes: the exchanges above with messages of each size, in
- * pairs and all to all (a rank's all-to-all bytes are its share times the
+ * pairs (both ways, then one way) and all to all (a rank's all-to-all bytes are its share times the
  * others), best of two runs of `rounds` rounds (a third of them above
  * 60000 bytes, where a round is long enough to time).  Rank 0 prints a
  * TSV row per pattern and size: the round's time and the bytes all ranks
@@ -149,23 +158,28 @@ int exchange_sizes(const int *sizes, int nsizes, int rounds)
 {
 	if (me == 0)
 		printf("ranks\tpattern\tbytes\tround_us\treceived_B_per_s\n");
-	for (int a2a = 0; a2a < 2; a2a++)
+	static const enum xpattern pats[] = {X_PAIRS, X_ONE_WAY, X_ALL_TO_ALL};
+	static const char *const names[] = {"pairs", "one-way", "all-to-all"};
+	for (int pi = 0; pi < 3; pi++)
 		for (int j = 0; j < nsizes; j++) {
+			const enum xpattern pat = pats[pi];
+			const bool a2a = pat == X_ALL_TO_ALL;
 			const int n = sizes[j] > 60000 ? (rounds + 2) / 3 : rounds;
 			/* main.c's parse refused a total past INT_MAX */
 			const int total = a2a ? sizes[j] * (nranks - 1) : sizes[j];
-			const double r1 = exchange_rate(total, a2a, n);
-			const double r2 = r1 < 0 ? r1 : exchange_rate(total, a2a, n);
+			const double r1 = exchange_rate(total, pat, n);
+			const double r2 = r1 < 0 ? r1 : exchange_rate(total, pat, n);
 			if (r1 < 0 || r2 < 0) {
 				if (me == 0)
 					fprintf(stderr, "compsched-mpi calibrate: out of memory at %d bytes\n", sizes[j]);
 				return 1;
 			}
 			const double rate = r1 > r2 ? r1 : r2;
-			const double moved = a2a ? (double)nranks * (nranks - 1) * sizes[j]
-			                         : (double)(nranks / 2 * 2) * sizes[j];
+			const double moved = a2a                 ? (double)nranks * (nranks - 1) * sizes[j]
+			                     : pat == X_ONE_WAY ? (double)(nranks / 2) * sizes[j]
+			                                        : (double)(nranks / 2 * 2) * sizes[j];
 			if (me == 0)
-				printf("%d\t%s\t%d\t%.2f\t%.3g\n", nranks, a2a ? "all-to-all" : "pairs", sizes[j],
+				printf("%d\t%s\t%d\t%.2f\t%.3g\n", nranks, names[pi], sizes[j],
 				       moved / rate * 1e6, rate);
 		}
 	return fflush(stdout) == 0 ? 0 : 1;

@@ -101,7 +101,9 @@ int get_job(const struct args *a, const char *alg, const struct cs_net *net, str
 /* calibrate.c */
 void calibrate(enum cs_format fmt, struct cs_net *net, bool *measured_net);
 int alltoall_share(int bytes);
-double exchange_rate(int bytes, bool all_to_all, int rounds);
+/* calibrate's exchange patterns (calibrate.c, exchange_rate) */
+enum xpattern { X_PAIRS, X_ONE_WAY, X_ALL_TO_ALL };
+double exchange_rate(int bytes, enum xpattern pattern, int rounds);
 int exchange_sizes(const int *sizes, int nsizes, int rounds);
 double copy_rate(size_t bpp);
 

@@ -90,7 +90,8 @@ static const char *help =
 	"time: l_exchange, the latency a platform's loopback_latency_by_ranks takes;\n"
 	"and rank 0 copying 2^20 pixels: B_copy, a platform's copy_rate (the pack of a\n"
 	"message not sent in place).\n"
-	"calibrate --sizes LIST: only those exchanges, in pairs and all to all, with\n"
+	"calibrate --sizes LIST: only those exchanges, in pairs (both ways, and one\n"
+	"way: rank 2i to 2i+1 alone) and all to all, with\n"
 	"messages of each size of LIST (bytes, comma separated, 1 to 2^30): a TSV of\n"
 	"the round's time (the slowest rank's, best of two runs of R rounds, 300 by\n"
 	"default, a third of that above 60000 bytes) and the bytes all ranks received\n"
@@ -374,13 +375,13 @@ int main(int argc, char **argv)
 			const double cp = copy_rate(cs_format_bytes(o.format));
 			if (me == 0)
 				printf("B_copy %.3g B/s (one core copying 2^20 pixels: a platform's copy_rate)\n", cp);
-			const double x = exchange_rate(xbytes, false, 20),
-			             y = x < 0 ? x : exchange_rate(xbytes, true, 20);
+			const double x = exchange_rate(xbytes, X_PAIRS, 20),
+			             y = x < 0 ? x : exchange_rate(xbytes, X_ALL_TO_ALL, 20);
 			/* a round of the pairs' exchange of a header alone (8 bytes,
 			 * a blank message): the latency of a message when every rank
 			 * of the node is in the exchange, which grows as the ranks
 			 * outnumber the cores (each waits its turn on one) */
-			const double z = y < 0 ? y : exchange_rate(8, false, 500);
+			const double z = y < 0 ? y : exchange_rate(8, X_PAIRS, 500);
 			if (x < 0 || y < 0 || z < 0) {
 				rc = 1;
 				if (me == 0)
