@@ -92,7 +92,8 @@ double exchange_rate(int bytes, enum xpattern pattern, int rounds)
 	if (nranks < 2)
 		return 0;
 	const bool all_to_all = pattern == X_ALL_TO_ALL;
-	const bool sends = pattern != X_ONE_WAY || me % 2 == 0, recvs = pattern != X_ONE_WAY || me % 2 == 1;
+	const bool sends = pattern != X_ONE_WAY || me % 2 == 0;
+	const bool recvs = pattern != X_ONE_WAY || me % 2 == 1;
 	/* the partners of a round and the bytes each way with each */
 	const int peers = all_to_all ? nranks - 1 : (me ^ 1) < nranks;
 	const int each = all_to_all ? alltoall_share(bytes) : bytes;
@@ -146,8 +147,9 @@ double exchange_rate(int bytes, enum xpattern pattern, int rounds)
 }
 
 /* calibrate --sizes: the exchanges above with messages of each size, in
- * pairs (both ways, then one way) and all to all (a rank's all-to-all bytes are its share times the
- * others), best of two runs of `rounds` rounds (a third of them above
+ * pairs (both ways, then one way) and all to all (a rank's all-to-all
+ * bytes are its share times the others), best of two runs of `rounds`
+ * rounds (a third of them above
  * 60000 bytes, where a round is long enough to time).  Rank 0 prints a
  * TSV row per pattern and size: the round's time and the bytes all ranks
  * received a second.  Sizes either side of the transport's eager limit
