@@ -149,10 +149,9 @@ double exchange_rate(int bytes, enum xpattern pattern, int rounds)
 /* calibrate --sizes: the exchanges above with messages of each size, in
  * pairs (both ways, then one way) and all to all (a rank's all-to-all
  * bytes are its share times the others), best of two runs of `rounds`
- * rounds (a third of them above
- * 60000 bytes, where a round is long enough to time).  Rank 0 prints a
- * TSV row per pattern and size: the round's time and the bytes all ranks
- * received a second.  Sizes either side of the transport's eager limit
+ * rounds (a third of them above 60000 bytes, where a round is long enough
+ * to time).  Rank 0 prints a TSV row per pattern and size: the round's
+ * time and the bytes all ranks received a second.  Sizes either side of the transport's eager limit
  * (Open MPI's vader: 4 KiB) show what a rendezvous costs: the same bytes,
  * another protocol.  0, or 1 when out of memory (every rank knows).  At
  * least 2 ranks (main.c checks). */
