@@ -28,7 +28,7 @@
  *    pixel / blend_rate on a core; when a node has more ranks than cores,
  *    its blends share the cores max-min fairly (each at most one core);
  *  - a rank leaves the stage when its sends have completed, its receives
- *    have landed and its blends are done.
+ *    have landed and its blends are done;
  *  - on a rank's core, its posts (and packs) come first, then its blends:
  *    compsched-mpi blends nothing, not even data that landed before the
  *    stage, until its sends are out.
