@@ -4,3 +4,6 @@ executable('bench-blend-sources', 'blend_sources.c', dependencies : [internal_de
 executable('bench-network', 'network.c', dependencies : [compsched_dep])
 executable('bench-copy', 'copy.c', dependencies : [dependency('threads')])
 executable('bench-program', 'program.c', dependencies : [compsched_dep])
+if mpi_dep.found()
+  executable('bench-mpi-progress', 'mpi_progress.c', dependencies : [mpi_dep])
+endif
