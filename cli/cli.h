@@ -97,13 +97,14 @@ int parse_model_opt(int c, const char *v, struct cs_net *net);
  * parser of one value (0, or 2 after printing what is wrong), and the
  * platform they describe (cs_platform_open() then each override in order;
  * 0 or 2). */
-enum { PO_PLATFORM = 300, PO_RPN, PO_MAPPING, PO_SENDORDER, PO_SET, PO_ENGINE };
+enum { PO_PLATFORM = 300, PO_RPN, PO_MAPPING, PO_SENDORDER, PO_SET, PO_ENGINE, PO_VISITS };
 #define PLATFORM_OPTIONS                                                        \
 	{"platform", required_argument, NULL, PO_PLATFORM},                         \
 	{"ranks-per-node", required_argument, NULL, PO_RPN},                        \
 	{"mapping", required_argument, NULL, PO_MAPPING},                           \
 	{"send-order", required_argument, NULL, PO_SENDORDER},                      \
-	{"set", required_argument, NULL, PO_SET}, {"engine", required_argument, NULL, PO_ENGINE}
+	{"set", required_argument, NULL, PO_SET}, {"engine", required_argument, NULL, PO_ENGINE}, \
+	{"max-visits", required_argument, NULL, PO_VISITS}
 #define PLATFORM_HELP                                                                   \
 	"  --platform P        a preset (xt4, fat-tree, dragonfly, frontier, aurora, bgp,\n" \
 	"                      crossbar, here; see `compsched platform`) or a platform\n"   \
@@ -125,6 +126,7 @@ enum { PO_PLATFORM = 300, PO_RPN, PO_MAPPING, PO_SENDORDER, PO_SET, PO_ENGINE };
 	case PO_RPN:                                                                \
 	case PO_MAPPING:                                                            \
 	case PO_SENDORDER:                                                          \
+	case PO_VISITS:                                                             \
 	case PO_SET
 struct scene_args;
 struct platform_args {
@@ -133,8 +135,8 @@ struct platform_args {
 	const struct scene_args *scene;
 	const char *platform;
 	enum cs_engine engine;
-	/* plan -a auto's --max-visits: the engine's budget for each candidate
-	 * (CS_TIME_VISITS_LIMIT unless given; 0: none) */
+	/* --max-visits: the engine's budget for each timing (each command's
+	 * help says what past it means); platform_visits() reads it */
 	bool visits_given;
 	int64_t max_visits;
 	size_t nsets;
@@ -142,6 +144,9 @@ struct platform_args {
 	const char *values[64]; /* into argv */
 };
 int parse_platform_opt(int c, const char *v, struct platform_args *a);
+/* The engine's budget the options give: none with force (--force), else
+ * --max-visits, else CS_TIME_VISITS_LIMIT. */
+int64_t platform_visits(const struct platform_args *a, bool force);
 /* The platform, or *p = NULL when no --platform was given (then an
  * override is an error). */
 int open_platform(const struct platform_args *a, cs_platform **p);

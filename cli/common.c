@@ -540,8 +540,7 @@ int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
 		}
 		struct cs_time_options to = {.bytes_per_pixel = net->bytes_per_pixel,
 		                             .engine = pa->engine,
-		                             .max_visits = pa->visits_given ? pa->max_visits
-		                                                            : CS_TIME_VISITS_LIMIT};
+		                             .max_visits = platform_visits(pa, false)};
 		cs_layers *layers = NULL;
 		struct cs_sim_options so;
 		if (pa->scene && ((rc = scene_sim_options(pa->scene, &so)) ||
@@ -590,12 +589,20 @@ int plan_with(const struct cs_plan_params *p, const struct cs_net *net,
 }
 
 /* --platform and its overrides (PLATFORM_OPTIONS in cli.h). */
+int64_t platform_visits(const struct platform_args *a, bool force)
+{
+	return force ? 0 : a->visits_given ? a->max_visits : CS_TIME_VISITS_LIMIT;
+}
+
 int parse_platform_opt(int c, const char *v, struct platform_args *a)
 {
 	switch (c) {
 	case PO_PLATFORM:
 		a->platform = v;
 		return 0;
+	case PO_VISITS:
+		a->visits_given = true;
+		return opt_max_visits(v, &a->max_visits);
 	case PO_ENGINE:
 		if (strcmp(v, "flow") == 0)
 			a->engine = CS_ENGINE_FLOW;

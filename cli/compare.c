@@ -319,14 +319,12 @@ int cmd_compare(int argc, char **argv)
 		{"pixels", required_argument, NULL, 'p'},    {"format", required_argument, NULL, 'f'},
 		{"output", required_argument, NULL, 'o'},    {"plot", required_argument, NULL, 'P'},
 		{"all", no_argument, NULL, 'A'},             {"force", no_argument, NULL, 'F'},
-		{"max-visits", required_argument, NULL, 'V'},
 		MODEL_OPTIONS,                               {"help", no_argument, NULL, 'h'},
 		PLATFORM_OPTIONS,                            SCENE_OPTIONS,
 		{NULL, 0, NULL, 0}};
 	const char *algs = NULL, *ranks = NULL, *pixels = NULL, *format = "table", *output = NULL,
 	           *plot_file = NULL;
 	bool all = false, force = false;
-	int64_t visits = CS_TIME_VISITS_LIMIT;
 	struct platform_args pa = {0};
 	struct cs_net net = cs_net_default();
 	struct scene_args sc = scene_args_default();
@@ -343,10 +341,6 @@ int cmd_compare(int argc, char **argv)
 		case 'P': plot_file = optarg; break;
 		case 'A': all = true; break;
 		case 'F': force = true; break;
-		case 'V':
-			if ((rc = opt_max_visits(optarg, &visits)))
-				return rc;
-			break;
 		case 'L':
 		case 'B':
 		case 'R':
@@ -381,7 +375,7 @@ int cmd_compare(int argc, char **argv)
 		return rc;
 	const struct cs_time_options to = {.bytes_per_pixel = sc.any ? 0 : net.bytes_per_pixel,
 	                                   .engine = pa.engine,
-	                                   .max_visits = force ? 0 : visits};
+	                                   .max_visits = platform_visits(&pa, force)};
 	rc = compare(ranks, pixels, algs, format, output, plot_file, &net, pf, &to,
 	             sc.any ? &sc : NULL, all);
 	cs_platform_free(pf);

@@ -58,7 +58,6 @@ int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
 		{"k-rule", required_argument, NULL, 'U'},
 		MODEL_OPTIONS,                               {"explain", no_argument, NULL, 'E'},
 		{"rank", required_argument, NULL, 'W'},      PLATFORM_OPTIONS,
-		{"max-visits", required_argument, NULL, 'V'},
 		SCENE_OPTIONS,                               {NULL, 0, NULL, 0}};
 	int c, rc;
 	a->net = cs_net_default();
@@ -77,11 +76,6 @@ int get_plan_opts(int argc, char **argv, struct plan_args *a, const char *help,
 		case 'U': a->k_rule = optarg; break;
 		case 'E': a->explain = true; break;
 		case 'W': a->rank = optarg; break;
-		case 'V':
-			if ((rc = opt_max_visits(optarg, &a->pa.max_visits)))
-				return rc;
-			a->pa.visits_given = true;
-			break;
 		case 'L':
 		case 'B':
 		case 'R':

@@ -78,11 +78,10 @@ int cmd_sweep(int argc, char **argv)
 		{"pixels", required_argument, NULL, 'p'},    {"format", required_argument, NULL, 'f'},
 		{"output", required_argument, NULL, 'o'},    {"summary", no_argument, NULL, 's'},
 		{"help", no_argument, NULL, 'h'},            PLATFORM_OPTIONS,
-		{"force", no_argument, NULL, 'F'},           {"max-visits", required_argument, NULL, 'V'},
+		{"force", no_argument, NULL, 'F'},
 		SCENE_OPTIONS,                               {NULL, 0, NULL, 0}};
 	const char *algs = NULL, *ranks = NULL, *pixels = NULL, *format = "tsv", *output = NULL;
 	bool summary = false, force = false;
-	int64_t visits = CS_TIME_VISITS_LIMIT;
 	struct platform_args pa = {0};
 	struct scene_args sc = scene_args_default();
 	int c, rc;
@@ -97,10 +96,6 @@ int cmd_sweep(int argc, char **argv)
 		case 'o': output = optarg; break;
 		case 's': summary = true; break;
 		case 'F': force = true; break;
-		case 'V':
-			if ((rc = opt_max_visits(optarg, &visits)))
-				return rc;
-			break;
 		PLATFORM_CASES:
 			if (parse_platform_opt(c, optarg, &pa))
 				return 2;
@@ -123,7 +118,7 @@ int cmd_sweep(int argc, char **argv)
 	cs_platform *pf;
 	rc = open_platform(&pa, &pf);
 	if (!rc)
-		rc = sweep(algs, ranks, pixels, format, output, summary, pf, pa.engine, force ? 0 : visits,
+		rc = sweep(algs, ranks, pixels, format, output, summary, pf, pa.engine, platform_visits(&pa, force),
 		           sc.any ? &sc : NULL);
 	cs_platform_free(pf);
 	return rc;

@@ -150,7 +150,7 @@ static int write_report(const char *path, const cs_timing *t, int32_t n)
 int cmd_time(int argc, char **argv)
 {
 	enum { O_LOCKSTEP = 256, O_GATHER, O_BPP, O_REPORT, O_ORDER, O_FORCE, O_TRACE, O_GANTT,
-	       O_TRAFFIC, O_SINGLE, O_VISITS };
+	       O_TRAFFIC, O_SINGLE };
 	static const struct option opts[] = {
 		PLATFORM_OPTIONS,
 		SCENE_OPTIONS,
@@ -164,7 +164,6 @@ int cmd_time(int argc, char **argv)
 		{"gantt", required_argument, NULL, O_GANTT},
 		{"order", required_argument, NULL, O_ORDER},
 		{"force", no_argument, NULL, O_FORCE},
-		{"max-visits", required_argument, NULL, O_VISITS},
 		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0},
 	};
@@ -177,7 +176,6 @@ int cmd_time(int argc, char **argv)
 	struct platform_args pa = {0};
 	struct cs_time_options to = {0};
 	bool force = false, single = false;
-	int64_t visits = CS_TIME_VISITS_LIMIT;
 	int c, rc = 0;
 	optind = 1;
 	opterr = 0;
@@ -206,10 +204,6 @@ int cmd_time(int argc, char **argv)
 			gantt = optarg;
 			break;
 		case O_FORCE: force = true; break;
-		case O_VISITS:
-			if ((rc = opt_max_visits(optarg, &visits)))
-				goto out;
-			break;
 		case O_TRAFFIC: traffic = optarg; break;
 		SCENE_CASES:
 			if ((rc = scene_opt(c, optarg, &sc)))
@@ -322,7 +316,7 @@ int cmd_time(int argc, char **argv)
 	if (!rc && sc.any)
 		rc = traffic_of(&sc, s, &tfc);
 	to.traffic = tfc;
-	to.max_visits = force ? 0 : visits;
+	to.max_visits = platform_visits(&pa, force);
 	struct cs_time_options fo = to, lo = to;
 	fo.lockstep = false;
 	lo.lockstep = true;
