@@ -82,6 +82,14 @@ static _Noreturn void exchange_failed(const char *what)
 	exit(1);
 }
 
+/* The bytes a round of `pattern` receives in all, `each` a message. */
+static double round_bytes(enum xpattern pattern, int each)
+{
+	return pattern == X_ALL_TO_ALL ? (double)nranks * (nranks - 1) * each
+	       : pattern == X_ONE_WAY  ? (double)(nranks / 2) * each
+	                               : (double)(nranks / 2 * 2) * each;
+}
+
 /* X_ONE_WAY: the pairs' exchange in one direction only, rank 2i sending
  * `bytes` to 2i + 1 (every pair at once), the receivers doing nothing
  * else: an unequal exchange's large message, which the symmetric
@@ -140,10 +148,7 @@ double exchange_rate(int bytes, enum xpattern pattern, int rounds)
 	MPI_Allreduce(mine, worst, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
 	if (worst[1] != 0 || !(worst[0] > 0))
 		return -1;
-	const double moved = all_to_all            ? (double)nranks * (nranks - 1) * each
-	                     : pattern == X_ONE_WAY ? (double)(nranks / 2) * bytes
-	                                            : (double)(nranks / 2 * 2) * bytes;
-	return moved * rounds / worst[0];
+	return round_bytes(pattern, each) * rounds / worst[0];
 }
 
 /* calibrate --sizes: the exchanges above with messages of each size, in
@@ -176,9 +181,7 @@ int exchange_sizes(const int *sizes, int nsizes, int rounds)
 				return 1;
 			}
 			const double rate = r1 > r2 ? r1 : r2;
-			const double moved = a2a                 ? (double)nranks * (nranks - 1) * sizes[j]
-			                     : pat == X_ONE_WAY ? (double)(nranks / 2) * sizes[j]
-			                                        : (double)(nranks / 2 * 2) * sizes[j];
+			const double moved = round_bytes(pat, sizes[j]);
 			if (me == 0)
 				printf("%d\t%s\t%d\t%.2f\t%.3g\n", nranks, names[pi], sizes[j],
 				       moved / rate * 1e6, rate);

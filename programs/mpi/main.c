@@ -250,11 +250,6 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 			if (parse_sizes(optarg, a, e))
 				return 2;
 			break;
-		case 'N':
-			if (!parse_i64(optarg, 1, 1000000, &v))
-				return snprintf(msg, cap, "--rounds: '%s' is not an integer in 1..1000000", optarg), 2;
-			a->rounds = (int)v;
-			break;
 		case 'h': a->help = true; return 0;
 		case 'e':
 			if (opt_seed(optarg, &a->seed, e))
@@ -273,9 +268,11 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 				return 2;
 			break;
 		case 'R':
+		case 'N':
 			if (!parse_i64(optarg, 1, 1000000, &v))
-				return snprintf(msg, cap, "--repeat: '%s' is not an integer in 1..1000000", optarg), 2;
-			a->repeat = (int)v;
+				return snprintf(msg, cap, "--%s: '%s' is not an integer in 1..1000000",
+				                c == 'R' ? "repeat" : "rounds", optarg), 2;
+			*(c == 'R' ? &a->repeat : &a->rounds) = (int)v;
 			break;
 		case 'L':
 		case 'B':
