@@ -378,18 +378,23 @@ class Schedule:
                 "binding": b.binding.decode(), "messages": b.messages}
 
 
-def _time_options(engine, lockstep, gather, bytes_per_pixel, messages, traffic, max_visits):
-    """Schedule.time's and Schedule.bound's struct cs_time_options."""
-    if traffic is not None and not isinstance(traffic, Traffic):
-        raise TypeError("traffic: expected a Traffic (Schedule.traffic, Traffic.load)")
+def _budget(max_visits):
+    """A max_visits argument checked: the flow engine's budget, 0 for none."""
     if int(max_visits) < 0:
         raise ValueError("max_visits: expected 0 (no budget) or a positive count")
+    return int(max_visits)
+
+
+def _time_options(engine, lockstep, gather, bytes_per_pixel, messages, traffic, max_visits):
+    """The struct cs_time_options of Schedule.time, Schedule.bound and sweep."""
+    if traffic is not None and not isinstance(traffic, Traffic):
+        raise TypeError("traffic: expected a Traffic (Schedule.traffic, Traffic.load)")
     bpp = float(bytes_per_pixel) if bytes_per_pixel is not None else (
         0.0 if traffic is not None else 16.0)
     return _lib.TimeOptions(bpp, bool(lockstep), bool(gather), _C["CS_ORDER_PLATFORM"],
                             _engine(engine), bool(messages),
                             traffic._t if traffic is not None else None, None, None,
-                            int(max_visits))
+                            _budget(max_visits))
 
 
 class Traffic:
@@ -657,8 +662,7 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scen
     sparse = scene is not None or images is not None
     if sparse and platform is None:
         raise ValueError("choose: scene= and images= time on a platform: give platform=")
-    if int(max_visits) < 0:
-        raise ValueError("max_visits: expected 0 (no budget) or a positive count")
+    max_visits = _budget(max_visits)
     if scene is not None and images is not None:
         raise ValueError("give one of scene= and images=")
     if scene is not None and order is None:
@@ -692,7 +696,7 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scen
                                  ctypes.cast(ctypes.byref(so), ctypes.c_void_p) if sparse else None,
                                  # the engine's budget: past it a candidate
                                  # is untimed, its bound kept
-                                 int(max_visits))
+                                 max_visits)
             _check(lib.cs_plan_auto_on(ctypes.byref(p), ctypes.byref(net), pf, ctypes.byref(o),
                                        ctypes.byref(why), ctypes.byref(out), ctypes.byref(err)),
                    err)
@@ -743,12 +747,9 @@ def sweep(algorithms, ranks, pixels, model=None, frame=None, platform=None, engi
     m = _model(model)._net()
     if platform is None and (fields or engine != "flow"):
         raise ValueError("sweep: engine and platform fields need a platform")
-    if int(max_visits) < 0:
-        raise ValueError("max_visits: expected 0 (no budget) or a positive count")
+    o = _time_options(engine, False, False, m.bytes_per_pixel, False, None, max_visits)
     pf = _platform(platform, fields) if platform is not None else None
     try:
-        o = _lib.TimeOptions(m.bytes_per_pixel, False, False, _C["CS_ORDER_PLATFORM"],
-                             _engine(engine), False, None, None, None, int(max_visits))
         rows = _sweep_rows(algorithms, ranks, pixels, m, pf, o)
     finally:
         if pf is not None:
