@@ -50,6 +50,11 @@ lib_deps = [m_dep]
 # interposed inside the library: calls among them bind locally and may be
 # inlined, as they could when the private tier was hidden.
 lib_args = ['-DCS_BUILDING_LIBRARY'] + cc.get_supported_arguments('-fno-semantic-interposition')
+# The SimGrid module has one C++ file (simgrid/sg_comm.cpp: SimGrid's C API
+# cannot pause a communication).
+if simgrid_dep.found() and not add_languages('cpp', native : false, required : get_option('simgrid'))
+  simgrid_dep = disabler()
+endif
 if simgrid_dep.found()
   # A module the library loads when asked for SimGrid, never a link
   # dependency: libsimgrid defines SMPI's MPI_* symbols (simgrid/engine.c).

@@ -50,6 +50,7 @@ struct flow {
 	int64_t tag;
 	int64_t bott; /* the resource it is frozen at, FN_CAPPED, or FN_NONE before its first update */
 	int nres;
+	bool paused; /* off its resources, its remaining amount kept (cs__fn_suspend) */
 };
 
 enum { FN_NONE = -1, FN_CAPPED = -2 };
@@ -350,32 +351,54 @@ static inline void reload(cs_flownet *f, int64_t r)
 	}
 }
 
-int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, double amount,
-                   double cap, int64_t tag)
+/* Room in every list of res for one more flow, so that a failure (out of
+ * memory, a list past 32 bits) leaves the network as it was, not a flow
+ * entered on some of its resources. */
+static bool make_room(cs_flownet *f, const int64_t *res, int nres)
 {
-	if (nres > f->stride || (nres == 0 && !isfinite(cap)))
-		return -1;
-	/* Room first, in every list the flow joins and for the flow itself, so
-	 * that a failure (out of memory, a list past 32 bits) leaves the
-	 * network as it was, not a flow entered on some of its resources. */
 	for (int i = 0; i < nres; i++) {
 		struct reslist *l = &f->on[res[i]];
 		int64_t need = l->n + 1; /* a route that crosses a resource twice joins it twice */
 		for (int j = 0; j < i; j++)
 			need += res[j] == res[i];
 		if (need > INT32_MAX)
-			return -1;
+			return false;
 		if (need > l->cap) {
 			int64_t c = l->cap ? 2 * l->cap : 4;
 			while (c < need)
 				c *= 2;
 			int64_t *q = realloc(l->f, (size_t)c * sizeof *q);
 			if (!q)
-				return -1;
+				return false;
 			l->f = q;
 			l->cap = c;
 		}
 	}
+	return true;
+}
+
+/* Flow id onto the lists of its resources (fres), for the next update. */
+static void attach(cs_flownet *f, int64_t id)
+{
+	const int32_t *fr = f->fres + id * f->stride;
+	int32_t *fi = f->fidx + id * f->stride;
+	for (int i = 0; i < f->fl[id].nres; i++) {
+		struct reslist *l = &f->on[fr[i]];
+		fi[i] = (int32_t)l->n;
+		l->f[l->n++] = id;
+		reload(f, fr[i]);
+	}
+	f->fresh[f->nfresh++] = id;
+	f->nlive++;
+}
+
+int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, double amount,
+                   double cap, int64_t tag)
+{
+	if (nres > f->stride || (nres == 0 && !isfinite(cap)))
+		return -1;
+	if (!make_room(f, res, nres))
+		return -1;
 	int64_t id;
 	if (f->nfree)
 		id = f->freelist[--f->nfree];
@@ -387,19 +410,12 @@ int64_t cs__fn_add(cs_flownet *f, double now, const int64_t *res, int nres, doub
 	struct flow *w = &f->fl[id];
 	*w = (struct flow){.rem = amount, .t0 = now, .rate = 0, .cap = cap, .tag = tag,
 	                   .bott = FN_NONE, .nres = nres};
-	int32_t *fr = f->fres + id * f->stride, *fi = f->fidx + id * f->stride;
-	for (int i = 0; i < nres; i++) {
-		struct reslist *l = &f->on[res[i]];
+	int32_t *fr = f->fres + id * f->stride;
+	for (int i = 0; i < nres; i++)
 		fr[i] = (int32_t)res[i];
-		fi[i] = (int32_t)l->n;
-		l->f[l->n++] = id;
-		reload(f, res[i]);
-	}
 	if (nres > 0) {
-		f->fresh[f->nfresh++] = id;
-		f->nlive++;
-	}
-	if (nres == 0) {
+		attach(f, id);
+	} else {
 		/* no shared resource: the cap alone sets the rate */
 		w->rate = cap;
 		w->bott = FN_CAPPED;
@@ -436,6 +452,39 @@ static void detach(cs_flownet *f, int64_t id)
 		reload(f, fr[i]);
 	}
 	heap_remove(&f->ends, id);
+}
+
+/* The flow leaves its resources with what it has moved counted, as if
+ * ended, and keeps its slot, its route and what is left. */
+void cs__fn_suspend(cs_flownet *f, double now, int64_t id)
+{
+	struct flow *w = &f->fl[id];
+	if (w->paused || w->nres == 0)
+		return;
+	w->rem -= w->rate * (now - w->t0);
+	if (w->rem < 0)
+		w->rem = 0;
+	w->t0 = now;
+	detach(f, id);
+	w->rate = 0;
+	w->bott = FN_NONE;
+	w->paused = true;
+}
+
+bool cs__fn_resume(cs_flownet *f, double now, int64_t id)
+{
+	struct flow *w = &f->fl[id];
+	if (!w->paused)
+		return true;
+	const int32_t *fr = f->fres + id * f->stride;
+	for (int i = 0; i < w->nres; i++)
+		f->resbuf[i] = fr[i];
+	if (!make_room(f, f->resbuf, w->nres))
+		return false;
+	w->paused = false;
+	w->t0 = now;
+	attach(f, id);
+	return true;
 }
 
 bool cs__fn_pop(cs_flownet *f, double t, int64_t *tag, int64_t *id)
@@ -855,7 +904,8 @@ bool cs__fn_update(cs_flownet *f, double now)
 	f->dmark++;
 	for (int64_t i = 0; i < f->nfresh; i++) {
 		const int64_t id = f->fresh[i];
-		if (f->fstamp[id] == f->stamp)
+		/* a flow added and suspended before this update is on no resource */
+		if (f->fstamp[id] == f->stamp || f->fl[id].paused)
 			continue;
 		f->fstamp[id] = f->stamp;
 		f->qfl[nf++] = id;
@@ -1062,8 +1112,12 @@ static void eng_release(void *self, int64_t id) { cs__fn_release(self, id); }
 
 static int64_t eng_flows_on(void *self, int64_t res) { return cs__fn_flows_on(self, res); }
 
+static void eng_suspend(void *self, double now, int64_t id) { cs__fn_suspend(self, now, id); }
+
+static bool eng_resume(void *self, double now, int64_t id) { return cs__fn_resume(self, now, id); }
+
 struct cs__engine cs__fn_engine(cs_flownet *f)
 {
-	return (struct cs__engine){f, eng_add, eng_advance, eng_pop, eng_resources, eng_release,
-	                           eng_flows_on};
+	return (struct cs__engine){f,           eng_add,      eng_advance, eng_pop,   eng_resources,
+	                           eng_release, eng_flows_on, eng_suspend, eng_resume};
 }

@@ -78,6 +78,10 @@ struct cs_platform {
 	char map_path[256];
 	int32_t *map;                     /* CS_MAP_FILE: slot of each rank (node = slot / R) */
 	int32_t nmap;
+	/* loopback_progress = calls: a rendezvous message inside a node moves
+	 * only while its sender is inside MPI (run.c); async (false): also
+	 * while it computes.  Last, so that the layout before it is as it was. */
+	bool progress_in_calls;
 };
 
 /* Node and NIC (a topology endpoint) of every rank under the platform's
@@ -226,6 +230,12 @@ bool cs__fn_set_rule(cs_flownet *f, int64_t res, const struct cs__load_rule *rul
 /* A flow's resources, in the flownet's buffer: valid until the next call. */
 const int64_t *cs__fn_resources(const cs_flownet *f, int64_t id, int *n);
 void cs__fn_release(cs_flownet *f, int64_t id);
+/* A running flow off its resources from now, what it has left kept (its
+ * share goes to the others at the next update), and back on them: resume
+ * is false when out of memory, the flow still suspended.  Either is a no-op
+ * when the flow already is so. */
+void cs__fn_suspend(cs_flownet *f, double now, int64_t id);
+bool cs__fn_resume(cs_flownet *f, double now, int64_t id);
 
 /* What the rank programs (run.c) need of whatever times their flows: the
  * built-in max-min engine above, or SimGrid (simgrid/engine.c).  A flow is
@@ -247,6 +257,11 @@ struct cs__engine {
 	/* Flows running on a resource now (routing = ugal's load; NULL in an
 	 * engine that cannot tell). */
 	int64_t (*flows_on)(void *self, int64_t res);
+	/* A running flow paused from now and resumed (loopback_progress =
+	 * calls: a message whose sender computes); resume is false when out of
+	 * memory. */
+	void (*suspend)(void *self, double now, int64_t id);
+	bool (*resume)(void *self, double now, int64_t id);
 };
 struct cs__engine cs__fn_engine(cs_flownet *f);
 

@@ -79,6 +79,10 @@ static const struct text_field {
 	{"loopback_per_rank", "yes or no", "no",
 	 "a rank's messages inside its node also share its part of the loopback, 2 x its rate / "
 	 "the node's ranks (a shared-memory transport's copies)"},
+	{"loopback_progress", "async or calls", "async",
+	 "calls: a rendezvous message inside a node moves only while its sender is inside MPI, not "
+	 "blending or packing (a shared-memory transport that copies in its sender's MPI calls); "
+	 "async: it moves while its sender computes"},
 	{"send_order", "plain or staggered", "plain",
 	 "a rank's sends in rank order, or rank+1, rank+2, ..."},
 	{"routing", "minimal, valiant or ugal", "minimal",
@@ -563,6 +567,14 @@ static enum cs_status set_field(cs_platform *p, const char *key, const char *v, 
 			return cs__fail(err, CS_EINVAL, "%sloopback_per_rank: '%s': expected yes or no", at, v);
 		return CS_OK;
 	}
+	if (strcmp(key, "loopback_progress") == 0) {
+		if (strcmp(v, "async") == 0 || strcmp(v, "calls") == 0)
+			p->progress_in_calls = v[0] == 'c';
+		else
+			return cs__fail(err, CS_EINVAL, "%sloopback_progress: '%s': expected async or calls",
+			                at, v);
+		return CS_OK;
+	}
 	if (strcmp(key, "send_order") == 0) {
 		if (strcmp(v, "plain") == 0)
 			p->order = CS_ORDER_PLAIN;
@@ -850,6 +862,7 @@ enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *e
 		fprintf(f, "\n");
 	}
 	fprintf(f, "loopback_per_rank = %s\n", p->loopback_per_rank ? "yes" : "no");
+	fprintf(f, "loopback_progress = %s\n", p->progress_in_calls ? "calls" : "async");
 	if (p->bind) {
 		fprintf(f, "nic_binding =");
 		for (int32_t i = 0; i < p->nbind; i++)

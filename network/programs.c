@@ -123,6 +123,7 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 			if (packs && cs__wire_packed(runs, in_place))
 				m->pack = bytes;
 			m->rendezvous = m->bytes > S->p->eager_limit;
+			m->paced = intra && m->rendezvous && S->p->progress_in_calls;
 			if (intra) {
 				m->latency = S->loop_latency[S->node[m->src]];
 			} else {

@@ -33,6 +33,17 @@
  *    compsched-mpi blends nothing, not even data that landed before the
  *    stage, until its sends are out.
  *
+ * With loopback_progress = calls, a rendezvous message inside a node moves
+ * only while its sender is inside MPI: its flow is suspended while the
+ * sender's core blends or packs, and resumed when the core is idle (the
+ * rank waits in MPI) or posts.  Open MPI's shared-memory transport without
+ * a single-copy mechanism pipelines such a message in fragments its sender
+ * copies in during its MPI calls: on this machine, 100 us of computing by
+ * the sender turns a 60 to 108 us exchange into 161 to 260 us
+ * (BENCHMARKS.md, bench-mpi-progress).  The receiver's side (copying out
+ * in its own calls) is not modelled: compsched-mpi's receiver of a large
+ * message waits in MPI_Waitany for it.
+ *
  * Sender and receiver CPU costs per message (send_overhead, recv_overhead)
  * are serial work on the rank's core, queued with its blends; so is the
  * copy that packs a message compsched-mpi does not send in place (its
@@ -174,6 +185,34 @@ static void job_push(struct sim *S, int32_t r, int kind, int64_t id)
 static void cpu_next(struct sim *S, int32_t r);
 static void job_done(struct sim *S, int32_t r, int kind, int64_t id);
 
+/* The rank's core starts (true) or ends work outside MPI: blending, or
+ * packing a message before its post; with loopback_progress = calls its
+ * paced flows in flight (all of its current stage) stop or go on. */
+static void set_outside(struct sim *S, int32_t r, bool v)
+{
+	struct rankstate *q = &S->rs[r];
+	if (!S->fid || q->outside == v)
+		return;
+	q->outside = v;
+	if (q->npaced == 0)
+		return;
+	const size_t k = (size_t)(q->stage - 1) * (size_t)S->n + (size_t)r;
+	for (int64_t i = S->out_off[k]; i < S->out_off[k + 1]; i++) {
+		const int64_t id = S->fid[S->out_idx[i]];
+		if (id < 0)
+			continue;
+		if (v)
+			S->eng.suspend(S->eng.self, S->now, id);
+		else if (!S->eng.resume(S->eng.self, S->now, id))
+			S->oom = true;
+	}
+}
+
+static bool outside_mpi(const struct sim *S, const struct job *j)
+{
+	return j->kind == J_BLEND || (j->kind == J_POST && S->m[j->id].pack > 0);
+}
+
 /* Start the rank's next job if its core is free. */
 static void cpu_next(struct sim *S, int32_t r)
 {
@@ -198,6 +237,7 @@ static void cpu_next(struct sim *S, int32_t r)
 			continue;
 		}
 		q->cpu_busy = true;
+		set_outside(S, r, outside_mpi(S, &jb));
 		if (S->shared_cpu[S->node[r]]) {
 			int64_t cpu = cs__res_cpu(&S->lay, S->node[r]);
 			if (S->eng.add(S->eng.self, S->now, &cpu, 1, w, 1.0, -1 - (int64_t)r) < 0)
@@ -222,6 +262,8 @@ static void cpu_finished(struct sim *S, int32_t r)
 	q->cpu_busy = false;
 	job_done(S, r, jb.kind, jb.id);
 	cpu_next(S, r);
+	if (!q->cpu_busy)
+		set_outside(S, r, false); /* waiting in MPI */
 }
 
 /* ---- stages ------------------------------------------------------------ */
@@ -549,8 +591,16 @@ static void start_flow(struct sim *S, int64_t mi)
 		ev_push(S, S->now + m->bytes / c, E_UNSHARED, mi);
 		S->t->unshared++;
 	} else {
-		if (S->eng.add(S->eng.self, S->now, res, nr, m->bytes, INFINITY, mi) < 0)
+		const int64_t id = S->eng.add(S->eng.self, S->now, res, nr, m->bytes, INFINITY, mi);
+		if (id < 0) {
 			S->oom = true;
+		} else if (m->paced) {
+			struct rankstate *q = &S->rs[m->src];
+			S->fid[mi] = id;
+			q->npaced++;
+			if (q->outside)
+				S->eng.suspend(S->eng.self, S->now, id);
+		}
 		S->t->flows++;
 	}
 	if (S->t->msgs)
@@ -654,6 +704,12 @@ void cs__run_loop(struct sim *S, const struct cs__engine *e)
 				return;
 			}
 			*x = (struct ended){tag, fid};
+			/* ended: no longer one to suspend, whatever runs before its
+			 * flow_done below */
+			if (tag >= 0 && S->m[tag].paced) {
+				S->fid[tag] = -1;
+				S->rs[S->m[tag].src].npaced--;
+			}
 		}
 		struct ended *xs = S->ended.data;
 		if (S->ended.len > 1)
@@ -750,6 +806,7 @@ static void sim_free(struct sim *S)
 	free(S->rule);
 	free(S->ruled);
 	cs__fn_free(S->fn);
+	free(S->fid);
 	free(S->m);
 	free(S->out_off);
 	free(S->out_idx);
@@ -946,6 +1003,13 @@ static enum cs_status time_schedule(const cs_schedule *s, const cs_platform *p,
 	for (int64_t i = 0; i < S.nendpoints; i++)
 		S.txq_head[i] = S.txq_tail[i] = S.rxq_head[i] = S.rxq_tail[i] = -1;
 	st = cs__run_build(&S, err);
+	if (st == CS_OK && p->progress_in_calls) {
+		S.fid = malloc((size_t)(S.nm ? S.nm : 1) * sizeof *S.fid);
+		if (!S.fid)
+			st = cs__fail(err, CS_ENOMEM, "out of memory timing the schedule");
+		for (int64_t i = 0; S.fid && i < S.nm; i++)
+			S.fid[i] = -1;
+	}
 	if (st == CS_OK && S.o.messages) {
 		t->msgs = malloc((size_t)(S.nm ? S.nm : 1) * sizeof *t->msgs);
 		if (!t->msgs)

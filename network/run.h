@@ -21,6 +21,8 @@ struct msg {
 	int32_t src, dst, stage;
 	bool rendezvous, arrived, intra;
 	bool adaptive;   /* routing = ugal between groups: its route picked at the NIC */
+	bool paced;      /* loopback_progress = calls: a rendezvous message inside a node, whose
+	                  * flow moves only while its sender is inside MPI */
 	int32_t via;     /* the intermediate group it was routed through, -1: the topology's route */
 	double bytes, latency; /* latency: of its route (the minimal one for an adaptive message's
 	                        * rendezvous requests) */
@@ -40,6 +42,8 @@ struct rankstate {
 	bool entered;
 	int64_t sends, recvs, blends; /* outstanding in the current stage */
 	bool cpu_busy;
+	bool outside;         /* its core blends or packs: outside MPI (loopback_progress = calls) */
+	int32_t npaced;       /* its paced messages whose flows run */
 	int64_t jhead, jtail; /* CPU job queue */
 	int64_t rts;          /* pending rendezvous requests for later stages */
 };
@@ -72,6 +76,7 @@ struct sim {
 	double *loop_latency; /* by node: a message's latency inside it */
 	int32_t *routed;  /* by link: adaptive messages routed over it whose flows have not started */
 	cs_flownet *fn;
+	int64_t *fid; /* by message, with loopback_progress = calls: its running paced flow, or -1 */
 	struct cs__engine eng; /* what times the flows: fn's, or SimGrid's */
 	double *capacity;      /* nres */
 	/* nres, with loopback_alltoall_by_ranks (else NULL): the capacity of

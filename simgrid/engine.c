@@ -59,6 +59,7 @@
 
 #include <xbt/dynar.h>
 
+#include "sg_comm.h"
 #include "net.h"
 
 #define STRIDE (CS_NET_MAX_HOPS + 2)
@@ -67,7 +68,9 @@
 struct sg_flow {
 	int64_t tag;
 	int nres;
+	bool paused;
 	double amount;
+	cs__sg_comm *comm; /* a message's, once its actor has started it */
 	int64_t res[STRIDE];
 };
 
@@ -146,6 +149,22 @@ static int64_t rank_host(int64_t res)
 	return G.endpoints + G.nodes + res - (2 * G.endpoints + 2 * G.nodes);
 }
 
+/* A message's transfer, paused at once if it was paused before its actor
+ * ran (eng_suspend), and waited on. */
+static void transfer(int64_t id, sg_host_t from, sg_host_t to, double amount)
+{
+	cs__sg_comm *c = cs__sg_comm_start(from, to, amount);
+	/* the array may have moved since this actor started */
+	struct sg_flow *f = (struct sg_flow *)G.flows.data + id;
+	f->comm = c;
+	if (f->paused)
+		cs__sg_comm_suspend(c);
+	cs__sg_comm_wait(c);
+	f = (struct sg_flow *)G.flows.data + id;
+	f->comm = NULL;
+	cs__sg_comm_free(c);
+}
+
 static void flow_actor(int argc, char **argv)
 {
 	(void)argc;
@@ -158,12 +177,12 @@ static void flow_actor(int argc, char **argv)
 		sg_actor_execute(f.amount * FLOPS_PER_CORE); /* a blend, on its node's host */
 	} else if (r0 >= 2 * E && f.nres == 3) {
 		/* loopback_per_rank: rank to rank, through their copies */
-		sg_host_sendto(G.host[rank_host(f.res[1])], G.host[rank_host(f.res[2])], f.amount);
+		transfer(id, G.host[rank_host(f.res[1])], G.host[rank_host(f.res[2])], f.amount);
 	} else if (r0 >= 2 * E) {
-		sg_host_sendto(G.host[E + r0 - 2 * E], G.host[E + r0 - 2 * E], f.amount);
+		transfer(id, G.host[E + r0 - 2 * E], G.host[E + r0 - 2 * E], f.amount);
 	} else {
 		/* nic-out of r0 to nic-in (E + b) of b */
-		sg_host_sendto(G.host[r0], G.host[f.res[f.nres - 1] - E], f.amount);
+		transfer(id, G.host[r0], G.host[f.res[f.nres - 1] - E], f.amount);
 	}
 	reload(&f, -1);
 	flow_ended(id);
@@ -265,13 +284,42 @@ static void eng_release(void *self, int64_t id)
 		*p = id;
 }
 
+/* A message whose sender computes (loopback_progress = calls): its
+ * transfer suspended, or (its actor not yet run) started suspended. */
+static void eng_suspend(void *self, double now, int64_t id)
+{
+	(void)self;
+	(void)now;
+	struct sg_flow *f = (struct sg_flow *)G.flows.data + id;
+	if (f->paused)
+		return;
+	f->paused = true;
+	reload(f, -1);
+	if (f->comm)
+		cs__sg_comm_suspend(f->comm);
+}
+
+static bool eng_resume(void *self, double now, int64_t id)
+{
+	(void)self;
+	(void)now;
+	struct sg_flow *f = (struct sg_flow *)G.flows.data + id;
+	if (!f->paused)
+		return true;
+	f->paused = false;
+	reload(f, +1);
+	if (f->comm)
+		cs__sg_comm_resume(f->comm);
+	return true;
+}
+
 static void driver(int argc, char **argv)
 {
 	(void)argc;
 	(void)argv;
 	G.wake = sg_sem_init(0);
-	const struct cs__engine e = {NULL, eng_add, eng_advance, eng_pop, eng_resources, eng_release,
-	                             NULL};
+	const struct cs__engine e = {NULL,        eng_add, eng_advance, eng_pop,   eng_resources,
+	                             eng_release, NULL,    eng_suspend, eng_resume};
 	G.body(G.ctx, &e);
 }
 

@@ -1681,6 +1681,7 @@ static const struct {
 	{"bound.h", " simulator "},
 	{"traffic.h", " simulator "},
 	{"net.h", " network simgrid "},
+	{"sg_comm.h", " simgrid "},
 	{"run.h", " network "},
 	{"private.h", " mpi-lib "},
 	{"compsched_mpi.h", " mpi-program "},

@@ -232,8 +232,10 @@ START_TEST(exports_are_the_declared_api)
 }
 END_TEST
 
-/* The sonames a library may need, by prefix ("libmpi.so." matches any
- * Open MPI soname); a sanitizer's runtime is always allowed. */
+/* The sonames a library needs, by prefix ("libmpi.so." matches any Open
+ * MPI soname), and those it may: a sanitizer's runtime, and for the
+ * SimGrid module the C++ runtime of its one C++ file (simgrid/sg_comm.cpp;
+ * libsimgrid needs it anyway). */
 START_TEST(needs_only_its_dependencies)
 {
 	static const char *const compsched[] = {"libc.so.", "libm.so.", NULL};
@@ -241,7 +243,8 @@ START_TEST(needs_only_its_dependencies)
 	                                      "libcgraph.so.", "libgvc.so.",       NULL};
 	static const char *const mpi[] = {"libc.so.", "libcompsched.so.", "libmpi.so.", NULL};
 	static const char *const simgrid[] = {"libc.so.", "libsimgrid.so.", NULL};
-	static const char *const sanitizers[] = {"libasan.so.", "libubsan.so.", NULL};
+	static const char *const may[] = {"libasan.so.", "libubsan.so.", "libstdc++.so.", "libgcc_s.so."};
+	const size_t nmay = strcmp(which, "simgrid") == 0 ? 4 : 2;
 	const char *const *want = strcmp(which, "compsched") == 0 ? compsched
 	                          : strcmp(which, "diagram") == 0 ? diagram
 	                          : strcmp(which, "mpi") == 0     ? mpi
@@ -261,8 +264,8 @@ START_TEST(needs_only_its_dependencies)
 			if (strncmp(so, want[i], strlen(want[i])) == 0) {
 				seen[i] = ok = true;
 			}
-		for (size_t i = 0; sanitizers[i]; i++)
-			ok = ok || strncmp(so, sanitizers[i], strlen(sanitizers[i])) == 0;
+		for (size_t i = 0; i < nmay; i++)
+			ok = ok || strncmp(so, may[i], strlen(may[i])) == 0;
 		ck_assert_msg(ok, "%s needs %.*s", path, (int)(e - so), so);
 	}
 	/* each for a reason (libm: sqrt, exp, ...); libc may go unnamed where

@@ -105,6 +105,51 @@ START_TEST(max_min_by_hand)
 }
 END_TEST
 
+START_TEST(suspend_by_hand)
+{
+	/* Two flows of 1 on one resource of capacity 1: 1/2 each.  Flow 0
+	 * suspended at t = 1 (1/2 left each): flow 1 alone at 1 ends at 1.5;
+	 * flow 0 resumed at 2 ends at 2.5, its half left kept. */
+	const double cap[1] = {1};
+	cs_flownet *f = cs__fn_new(1, cap, 1);
+	const int64_t r[1] = {0};
+	const int64_t a = cs__fn_add(f, 0, r, 1, 1.0, INFINITY, 0);
+	ck_assert_int_ge(cs__fn_add(f, 0, r, 1, 1.0, INFINITY, 1), 0);
+	ck_assert(cs__fn_update(f, 0));
+	REQUIRE_CLOSE(cs__fn_next(f), 2.0, 1e-15);
+	cs__fn_suspend(f, 1.0, a);
+	cs__fn_suspend(f, 1.0, a); /* a no-op the second time */
+	ck_assert_int_eq(cs__fn_flows_on(f, 0), 1);
+	ck_assert(cs__fn_update(f, 1.0));
+	REQUIRE_CLOSE(cs__fn_next(f), 1.5, 1e-15);
+	int64_t tag, id;
+	ck_assert(cs__fn_pop(f, 1.5, &tag, &id));
+	ck_assert_int_eq(tag, 1);
+	cs__fn_release(f, id);
+	ck_assert(cs__fn_update(f, 1.5));
+	ck_assert(!isfinite(cs__fn_next(f))); /* nothing runs */
+	ck_assert(cs__fn_resume(f, 2.0, a));
+	ck_assert(cs__fn_resume(f, 2.0, a));
+	ck_assert(cs__fn_update(f, 2.0));
+	REQUIRE_CLOSE(cs__fn_next(f), 2.5, 1e-15);
+	ck_assert(cs__fn_pop(f, 2.5, &tag, &id));
+	ck_assert_int_eq(tag, 0);
+	cs__fn_release(f, id);
+	cs__fn_free(f);
+	/* suspended before its first update, and resumed at once: as if never
+	 * suspended */
+	f = cs__fn_new(1, cap, 1);
+	const int64_t b = cs__fn_add(f, 0, r, 1, 1.0, INFINITY, 0);
+	cs__fn_suspend(f, 0, b);
+	ck_assert(cs__fn_update(f, 0));
+	ck_assert(!isfinite(cs__fn_next(f)));
+	ck_assert(cs__fn_resume(f, 0, b));
+	ck_assert(cs__fn_update(f, 0));
+	REQUIRE_CLOSE(cs__fn_next(f), 1.0, 1e-15);
+	cs__fn_free(f);
+}
+END_TEST
+
 /* Max-min rates from scratch by progressive filling over every flow: the
  * definition the engine's local updates must reproduce.  A resource with a
  * load rule (rule non-NULL, ruled[r]) has its capacity at the flows on it. */
@@ -1097,6 +1142,71 @@ START_TEST(posts_before_blends)
 }
 END_TEST
 
+/* Binary swap of two ranks on `here` with unequal halves (a traffic file):
+ * rank 0 sends 6.3 MB, rank 1 1 MB.  Rank 0's receive lands first and it
+ * blends while its own send is out; with loopback_progress = calls that
+ * send stops for exactly the blend, since nothing else is in flight then. */
+static cs_timing *unequal_pair(const char *progress, enum cs_engine engine)
+{
+	cs_schedule *s = plan_ok("binary-swap", 2, 1024, 768);
+	char path[] = "/tmp/cs-progress-XXXXXX";
+	const int fd = mkstemp(path);
+	ck_assert_int_ge(fd, 0);
+	FILE *f = fdopen(fd, "w");
+	ck_assert_ptr_nonnull(f);
+	fprintf(f, "# compsched traffic 1\n"
+	           "# ranks 2, stages 1, links 2, blends 2, bytes_per_pixel 16\n"
+	           "kind\tstage\trank\tpeer\tbegin\tend\truns\tpixels\tbytes\n"
+	           "link\t1\t0\t1\t393216\t786432\t1\t393216\t6291472\n"
+	           "link\t1\t1\t0\t0\t393216\t1\t62500\t1000016\n"
+	           "blend\t1\t0\t-1\t0\t393216\t-1\t455716\t7291456\n"
+	           "blend\t1\t1\t-1\t393216\t786432\t-1\t786432\t12582912\n");
+	ck_assert_int_eq(fclose(f), 0);
+	cs_traffic *tr = NULL;
+	struct cs_err err;
+	ck_assert_msg(cs_traffic_read(s, path, &tr, &err) == CS_OK, "%s", err.msg);
+	unlink(path);
+	cs_platform *p = preset_ok("here");
+	set_ok(p, "loopback_progress", progress);
+	const struct cs_time_options o = {.engine = engine, .messages = true, .traffic = tr};
+	cs_timing *t = NULL;
+	ck_assert_msg(cs_time_schedule(s, p, &o, &t, &err) == CS_OK, "%s", err.msg);
+	cs_platform_free(p);
+	cs_traffic_free(tr);
+	cs_schedule_free(s);
+	return t;
+}
+
+/* The large message's end under calls, against under async. */
+static void unequal_pair_ends(enum cs_engine engine, double *async_end, double *calls_end,
+                              double *blend)
+{
+	cs_timing *t[2] = {unequal_pair("async", engine), unequal_pair("calls", engine)};
+	for (int k = 0; k < 2; k++) {
+		int64_t nm;
+		const struct cs_message_time *m = cs_timing_messages(t[k], &nm);
+		ck_assert_int_eq(nm, 2);
+		const struct cs_message_time *big = m[0].src == 0 ? &m[0] : &m[1];
+		const struct cs_message_time *small = m[0].src == 0 ? &m[1] : &m[0];
+		ck_assert_double_eq(big->bytes, 6291472);
+		ck_assert(small->end < big->end);
+		*(k ? calls_end : async_end) = big->end;
+		if (k)
+			*blend = cs_timing_ranks(t[k], 1)[0].blend_busy;
+		cs_timing_free(t[k]);
+	}
+}
+
+START_TEST(progress_in_calls)
+{
+	double async_end, calls_end, blend;
+	unequal_pair_ends(CS_ENGINE_FLOW, &async_end, &calls_end, &blend);
+	/* rank 0's record: 455716 pixels x 16 bytes at here's blend_rate */
+	REQUIRE_CLOSE(blend, 455716.0 * 16 / 2.94e10, 1e-12);
+	REQUIRE_CLOSE(calls_end - async_end, blend, 1e-9);
+}
+END_TEST
+
 START_TEST(plain_order_converges)
 {
 	/* Direct send on the crossbar, N = 16: the staggered order is
@@ -1333,6 +1443,7 @@ START_TEST(platforms)
 		{"send_order", "random", "send_order: 'random'"},
 		{"colour", "blue", "'colour': unknown field"},
 		{"loopback_per_rank", "maybe", "loopback_per_rank: 'maybe': expected yes or no"},
+		{"loopback_progress", "yes", "loopback_progress: 'yes': expected async or calls"},
 		{"loopback_latency_by_ranks", "2:2", "loopback_latency_by_ranks: entry 1: the latency"},
 		{"loopback_latency_by_ranks", "2:-1e-6", "loopback_latency_by_ranks: entry 1: the latency"},
 		{"loopback_latency_by_ranks", "1:1e-6", "loopback_latency_by_ranks: entry 1: expected RANKS:SECONDS"},
@@ -1576,6 +1687,25 @@ START_TEST(simgrid_agrees)
 }
 END_TEST
 
+/* SimGrid pauses the transfer as the flow engine pauses the flow. */
+START_TEST(simgrid_pauses)
+{
+	double a0, c0, b0, a1, c1, b1;
+	unequal_pair_ends(CS_ENGINE_FLOW, &a0, &c0, &b0);
+	unequal_pair_ends(CS_ENGINE_SIMGRID, &a1, &c1, &b1);
+	REQUIRE_CLOSE(a1, a0, 1e-9);
+	REQUIRE_CLOSE(c1, c0, 1e-9);
+	REQUIRE_CLOSE(c1 - a1, b1, 1e-6);
+	/* and every schedule on `here` paced, at the ranks where messages
+	 * pause (the flows' shares change at each pause and resume) */
+	static const char *const calls[] = {"loopback_progress=calls", NULL};
+	const int32_t step = sweep_stride() > 1 ? 3 : 1;
+	for (size_t ai = 0; ai < cs_algorithm_count(); ai++)
+		for (int32_t n = 2; n <= 8; n += step)
+			agree_with(cs_algorithm_name(ai), n, "here", calls, false);
+}
+END_TEST
+
 #ifdef CS_TEST_SIMGRID
 /* The routes against SimGrid's own clusters: every ordered pair of nodes
  * of SimGrid's TORUS takes a route as long as network/topology.c's
@@ -1692,6 +1822,7 @@ int main(int argc, char **argv)
 		tcase_add_test(tc, simgrid_routes);
 #endif
 		tcase_add_test(tc, simgrid_agrees);
+		tcase_add_test(tc, simgrid_pauses);
 		suite_add_tcase(s, tc);
 		return run_suite(s);
 	}
@@ -1717,6 +1848,8 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, deterministic);
 	tcase_add_test(tc, engine_budget);
 	tcase_add_test(tc, posts_before_blends);
+	tcase_add_test(tc, suspend_by_hand);
+	tcase_add_test(tc, progress_in_calls);
 	tcase_add_test(tc, plain_order_converges);
 	tcase_add_test(tc, rendezvous);
 	tcase_add_test(tc, platforms);
