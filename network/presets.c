@@ -377,7 +377,14 @@ static const struct preset {
 	  * B_copy at R = 2, best of 7), the median of five runs on 2026-12-22,
 	  * 2.87e10 B/s (2.71e10 to 2.91e10; three runs an hour earlier gave
 	  * 3.60e10 to 3.79e10): compsched-mpi packs a message of more than 16
-	  * runs at about this rate before it posts it (kernel.h). */
+	  * runs at about this rate before it posts it (kernel.h).
+	  *
+	  * loopback_progress = calls: a message above vader's eager limit
+	  * moves only while its sender is inside MPI (bench-mpi-progress on
+	  * 2026-12-24, best of 30 rounds, twice: two ranks exchanging 2.64 MB
+	  * against 0.51 MB in 60 and 108 us a round take 161 and 260 us when
+	  * each computes 100 us after its receive, 659 and 660 us at 300 us;
+	  * bench/results/mpi-progress-2026-12-24.txt, BENCHMARKS.md). */
 	 "name = here\n"
 	 "topology = crossbar\n"
 	 "ranks_per_node = 1048576\n"
@@ -392,6 +399,7 @@ static const struct preset {
 	 "loopback_by_ranks = 2:1.9e10 3:1.61e10 4:1.26e10 5:7.14e9 6:8.24e9 7:6.31e9 8:6.99e9\n"
 	 "loopback_alltoall_by_ranks = 3:1.338e10 4:1.27e10 5:9.796e9 6:1.062e10 7:7.812e9 8:9.073e9\n"
 	 "loopback_per_rank = yes\n"
+	 "loopback_progress = calls\n"
 	 "loopback_latency_by_ranks = 2:5.1e-7 3:5.43e-6 4:5.71e-6 5:1.22e-5 6:1.27e-5 7:1.71e-5 8:1.81e-5\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"
