@@ -117,6 +117,14 @@ static int bound_only(const cs_schedule *s, const struct cs_plan_params *pp, int
 		       "message (--force times it one flow at a time)\n", messages,
 		       est >= 3600 ? est / 3600 : est >= 60 ? est / 60 : est,
 		       est >= 3600 ? "h" : est >= 60 ? "min" : "s", ENGINE_SECONDS_PER_MESSAGE);
+	/* where every message is shared, the small ones are most of the
+	 * engine's visits on sparse images (docs/network.md) */
+	char unshared[32];
+	if (stopped && cs_platform_get(p, "unshared_bytes", unshared, sizeof unshared, &err) == CS_OK &&
+	    strcmp(unshared, "0") == 0)
+		printf("every message is shared here: --set unshared_bytes=B times those of at most B "
+		       "bytes without sharing, an approximation (docs/network.md, \"Messages too small "
+		       "to share\")\n");
 	if (sparse)
 		printf("the images' traffic is not counted either: the bounds below are of no byte "
 		       "moved, true of any images\n");

@@ -344,7 +344,9 @@ static enum cs_status set_by_ranks(struct cs__by_ranks *t, const char *key, bool
 {
 	struct cs__by_ranks x = {.n = 0};
 	const char *unit = rate ? "BYTES_PER_S" : "SECONDS";
-	for (const char *s = v;;) {
+	/* "none", the field's default as the field list and cs_platform_get
+	 * name it, is the empty table */
+	for (const char *s = strcmp(v, "none") == 0 ? "" : v;;) {
 		while (*s == ' ' || *s == '\t' || *s == ',')
 			s++;
 		if (!*s)
@@ -793,6 +795,66 @@ void cs_platform_free(cs_platform *p)
 	free(p->map);
 	free(p->bind);
 	free(p);
+}
+
+enum cs_status cs_platform_get(const cs_platform *p, const char *key, char *buf, size_t cap,
+                               struct cs_err *err)
+{
+	struct cs_platform_field pf = {0};
+	bool known = false;
+	for (size_t i = 0; !known && cs_platform_field(i, &pf); i++)
+		known = strcmp(pf.key, key) == 0;
+	if (!known)
+		return cs__fail(err, CS_EINVAL, "'%s': unknown field (see docs/network.md)", key);
+	/* the writer's text, so that a value reads as it is written */
+	char *text = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&text, &len);
+	if (!f)
+		return cs__fail(err, CS_ENOMEM, "out of memory reading %s", key);
+	const enum cs_status st = cs_platform_write(p, f, err);
+	if (fclose(f) != 0 || st != CS_OK) {
+		free(text);
+		return st != CS_OK ? st : cs__fail(err, CS_ENOMEM, "out of memory reading %s", key);
+	}
+	const size_t kl = strlen(key);
+	const char *v = NULL;
+	size_t vl = 0;
+	for (const char *line = text; *line;) {
+		const char *end = strchr(line, '\n');
+		const size_t ll = end ? (size_t)(end - line) : strlen(line);
+		if (ll >= kl + 3 && strncmp(line, key, kl) == 0 && strncmp(line + kl, " = ", 3) == 0) {
+			v = line + kl + 3;
+			vl = ll - kl - 3;
+			break;
+		}
+		line += ll + (end != NULL);
+	}
+	/* the fields of one topology, which the writer leaves out of others */
+	static const struct {
+		const char *key;
+		enum cs_topo topo;
+	} only[] = {{"oversubscription", CS_TOPO_FAT_TREE}, {"global_bandwidth", CS_TOPO_DRAGONFLY},
+	            {"global_links", CS_TOPO_DRAGONFLY},    {"routing", CS_TOPO_DRAGONFLY},
+	            {"torus_block", CS_TOPO_TORUS}};
+	for (size_t i = 0; !v && i < sizeof only / sizeof *only; i++)
+		if (strcmp(key, only[i].key) == 0 && p->topo != only[i].topo) {
+			free(text);
+			return cs__fail(err, CS_EINVAL, "%s does not apply to this platform's topology", key);
+		}
+	if (!v) {
+		v = pf.fallback;
+		vl = strlen(v);
+	}
+	if (vl + 1 > cap) {
+		free(text);
+		return cs__fail(err, CS_ELIMIT, "%s: its value takes %zu bytes, the buffer %zu", key, vl + 1,
+		                cap);
+	}
+	memcpy(buf, v, vl);
+	buf[vl] = '\0';
+	free(text);
+	return CS_OK;
 }
 
 const char *cs_platform_name(const cs_platform *p) { return p->name; }

@@ -1221,8 +1221,17 @@ START_TEST(engine_budget)
 	                   NULL);
 	ck_assert_msg(t.status == 0, "%s", t.err);
 	REQUIRE(strstr(t.out, "not timed: the flow engine stopped at its budget") &&
-	            strstr(t.out, "lower bound (free running)") && !strstr(t.out, "makespan:"),
+	            strstr(t.out, "lower bound (free running)") && !strstr(t.out, "makespan:") &&
+	            strstr(t.out, "every message is shared here: --set unshared_bytes=B"),
 	        "%s", t.out);
+	done(&t);
+	/* with unshared_bytes set, no such hint */
+	t = run(ARGS("time", "-a", "radix-k", "-n", "64", "-p", "4096x1", "--platform", "dragonfly",
+	             "--max-visits", "500", "--set", "unshared_bytes=8"),
+	        NULL);
+	REQUIRE(t.status == 0 && strstr(t.out, "not timed: the flow engine stopped") &&
+	            !strstr(t.out, "every message is shared"),
+	        "%s%s", t.out, t.err);
 	done(&t);
 	t = run(ARGS("time", "-a", "radix-k", "-n", "64", "-p", "4096x1", "--platform", "dragonfly",
 	             "--max-visits", "500", "--force"),

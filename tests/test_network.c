@@ -1390,6 +1390,18 @@ START_TEST(loopback_per_rank)
 }
 END_TEST
 
+/* The platform's text form (cs_platform_write), malloc'd. */
+static char *platform_text(const cs_platform *p)
+{
+	char *text = NULL;
+	size_t n;
+	FILE *f = open_memstream(&text, &n);
+	ck_assert_ptr_nonnull(f);
+	ck_assert_int_eq(cs_platform_write(p, f, NULL), CS_OK);
+	ck_assert_int_eq(fclose(f), 0);
+	return text;
+}
+
 START_TEST(platforms)
 {
 	struct cs_err err;
@@ -1411,18 +1423,59 @@ START_TEST(platforms)
 	ck_assert_int_eq(cs_platform_set(p, "link_speed", "1", &err), CS_EINVAL);
 	ck_assert_ptr_nonnull(strstr(err.msg, "unknown field"));
 	cs_platform_free(p);
+	/* every field of every preset reads back (cs_platform_get) as a value
+	 * that, set again, leaves the platform's text as it was; or it is
+	 * another topology's */
+	for (size_t i = 0; i < cs_platform_preset_count(); i++) {
+		p = preset_ok(cs_platform_preset_name(i));
+		char *a = platform_text(p);
+		size_t got = 0;
+		for (size_t k = 0; cs_platform_field(k, &pf_field); k++) {
+			char v[4096];
+			const enum cs_status st = cs_platform_get(p, pf_field.key, v, sizeof v, &err);
+			if (st == CS_EINVAL) {
+				ck_assert_msg(strstr(err.msg, "does not apply to this platform's topology"), "%s",
+				              err.msg);
+				continue;
+			}
+			ck_assert_msg(st == CS_OK, "%s: %s", pf_field.key, err.msg);
+			ck_assert_msg(cs_platform_set(p, pf_field.key, v, &err) == CS_OK,
+			              "%s %s = '%s': %s", cs_platform_preset_name(i), pf_field.key, v, err.msg);
+			got++;
+		}
+		ck_assert_uint_ge(got, nf - 5);
+		char *b = platform_text(p);
+		ck_assert_str_eq(a, b);
+		free(a);
+		free(b);
+		cs_platform_free(p);
+	}
+	char v[80];
+	p = preset_ok("here");
+	ck_assert_int_eq(cs_platform_get(p, "loopback_progress", v, sizeof v, &err), CS_OK);
+	ck_assert_str_eq(v, "calls");
+	ck_assert_int_eq(cs_platform_get(p, "topology", v, sizeof v, &err), CS_OK);
+	ck_assert_str_eq(v, "crossbar");
+	ck_assert_int_eq(cs_platform_get(p, "unshared_bytes", v, sizeof v, &err), CS_OK);
+	ck_assert_str_eq(v, "0");
+	ck_assert_int_eq(cs_platform_get(p, "torus_block", v, sizeof v, &err), CS_EINVAL);
+	ck_assert_int_eq(cs_platform_get(p, "link_speed", v, sizeof v, &err), CS_EINVAL);
+	ck_assert_ptr_nonnull(strstr(err.msg, "'link_speed': unknown field"));
+	ck_assert_int_eq(cs_platform_get(p, "loopback_progress", v, 5, &err), CS_ELIMIT);
+	ck_assert_ptr_nonnull(strstr(err.msg, "takes 6 bytes, the buffer 5"));
+	cs_platform_free(p);
+	p = preset_ok("xt4");
+	ck_assert_int_eq(cs_platform_get(p, "torus_block", v, sizeof v, &err), CS_OK);
+	ck_assert_str_eq(v, "none");
+	ck_assert_int_eq(cs_platform_get(p, "loopback_by_ranks", v, sizeof v, &err), CS_OK);
+	ck_assert_str_eq(v, "none");
+	cs_platform_free(p);
 	/* every preset writes a text that parses back to the same text */
 	for (size_t i = 0; i < cs_platform_preset_count(); i++) {
 		p = preset_ok(cs_platform_preset_name(i));
-		char *a = NULL, *b = NULL;
-		size_t na, nb;
-		FILE *f = open_memstream(&a, &na);
-		ck_assert_int_eq(cs_platform_write(p, f, NULL), CS_OK);
-		fclose(f);
+		char *a = platform_text(p);
 		ck_assert_msg(cs_platform_parse(a, "written", &q, &err) == CS_OK, "%s", err.msg);
-		f = open_memstream(&b, &nb);
-		ck_assert_int_eq(cs_platform_write(q, f, NULL), CS_OK);
-		fclose(f);
+		char *b = platform_text(q);
 		ck_assert_str_eq(a, b);
 		free(a);
 		free(b);
@@ -1492,7 +1545,6 @@ START_TEST(platforms)
 	int fd = mkstemp(path);
 	ck_assert_int_eq(write(fd, "0 1 1 3\n", 8), 8);
 	close(fd);
-	char v[64];
 	snprintf(v, sizeof v, "file:%s", path);
 	set_ok(p, "mapping", v);
 	s = plan_ok("binary-swap", 4, 64, 64);

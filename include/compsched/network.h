@@ -84,6 +84,15 @@ CS_API enum cs_status cs_platform_set(cs_platform *p, const char *key, const cha
 /* The platform in its text form, every field written: parsing the output
  * gives the same platform. */
 CS_API enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *err);
+/* One field's value as the text form writes it ("1.96e10", "dragonfly 4 2
+ * 8", "calls") into the caller's buf of cap bytes, NUL-terminated; a field
+ * the text form leaves out (an empty table, a whole machine's torus_block)
+ * reads as its default.  CS_EINVAL for a key that is no field, or one of
+ * another topology (routing or global_bandwidth off a dragonfly,
+ * oversubscription off a fat tree, torus_block off a torus); CS_ELIMIT
+ * when cap is too small (err says how large). */
+CS_API enum cs_status cs_platform_get(const cs_platform *p, const char *key, char *buf, size_t cap,
+                                      struct cs_err *err);
 CS_API const char *cs_platform_name(const cs_platform *p);
 /* Equation 10's parameters on this platform: l_sendrecv = latency (no
  * hops), B_sendrecv = the smaller NIC direction, B_blend = blend_rate. */

@@ -26,7 +26,7 @@ from . import _lib
 from ._lib import lib
 
 __all__ = ["Error", "Schedule", "Cost", "Timing", "Traffic", "Model", "plan", "choose", "sweep",
-           "simulate", "scene_order", "algorithms", "STOPPED", "VISITS_LIMIT"]
+           "simulate", "scene_order", "algorithms", "platform_fields", "STOPPED", "VISITS_LIMIT"]
 __version__ = _lib._config.VERSION
 
 _C = _lib.CONSTANTS  # the C values, checked against the library at import
@@ -90,6 +90,28 @@ def _model(model):
 
 
 _ENGINES = {"flow": _C["CS_ENGINE_FLOW"], "simgrid": _C["CS_ENGINE_SIMGRID"]}
+
+
+def platform_fields(platform, **fields):
+    """Every field of a platform (a preset name or a platform file, fields
+    overriding its own as `--set` does) as the text form writes it: a dict
+    of strings, in the field list's order (`compsched platform --fields`),
+    without the fields of other topologies (routing off a dragonfly)."""
+    pf = _platform(platform, fields)
+    try:
+        out, f, err = {}, _lib.PlatformField(), _lib.Err()
+        buf = ctypes.create_string_buffer(4096)
+        for i in range(lib.cs_platform_field_count()):
+            if not lib.cs_platform_field(i, ctypes.byref(f)):
+                raise Error(_C["CS_ENOMEM"], "out of memory listing the platform's fields")
+            st = lib.cs_platform_get(pf, f.key, buf, len(buf), ctypes.byref(err))
+            if st == _C["CS_EINVAL"] and b"does not apply" in err.msg:
+                continue
+            _check(st, err)
+            out[f.key.decode()] = buf.value.decode()
+        return out
+    finally:
+        lib.cs_platform_free(pf)
 
 
 def _engine(engine):

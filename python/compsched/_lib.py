@@ -158,6 +158,7 @@ CONSTANTS = {
     "CS_CHOOSE_MAX": 96,
     "CS_EINVAL": 1,
     "CS_EUNSUPPORTED": 2,
+    "CS_ENOMEM": 3,
     "CS_ESTOPPED": 11,
     "CS_RGBA32F": 0, "CS_RGBA16F": 1, "CS_RGBA8": 2,
     "CS_ORDER_PLATFORM": 0,
@@ -168,6 +169,12 @@ CONSTANTS = {
 }
 RADIX_K_MAX_FACTORS = CONSTANTS["CS_RADIX_K_MAX_FACTORS"]
 CHOOSE_MAX = CONSTANTS["CS_CHOOSE_MAX"]
+
+
+class PlatformField(ctypes.Structure):
+    _c_name_ = "cs_platform_field"
+    _fields_ = [("key", ctypes.c_char_p), ("values", ctypes.c_char * 96),
+                ("fallback", ctypes.c_char * 32), ("what", ctypes.c_char_p)]
 
 
 class TimeBound(ctypes.Structure):
@@ -291,6 +298,9 @@ for _name, _res, _args in [
     ("cs_platform_open", ctypes.c_int, [ctypes.c_char_p, P(vp), ERR]),
     ("cs_platform_free", None, [vp]),
     ("cs_platform_set", ctypes.c_int, [vp, ctypes.c_char_p, ctypes.c_char_p, ERR]),
+    ("cs_platform_get", ctypes.c_int, [vp, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_size_t, ERR]),
+    ("cs_platform_field_count", ctypes.c_size_t, []),
+    ("cs_platform_field", ctypes.c_bool, [ctypes.c_size_t, P(PlatformField)]),
     ("cs_time_schedule", ctypes.c_int, [vp, vp, P(TimeOptions), P(vp), ERR]),
     ("cs_time_bound", ctypes.c_int, [vp, vp, P(TimeOptions), P(TimeBound), ERR]),
     ("cs_timing_free", None, [vp]),

@@ -308,6 +308,25 @@ def test_time_on_a_platform_is_the_cli_time():
         s.time("nowhere")
 
 
+def test_platform_fields_are_the_cli_platform_text():
+    """platform_fields: every field `compsched platform NAME` writes, with
+    the same value, and the defaults of those it leaves out; overrides as
+    --set applies them."""
+    for name in ("here", "xt4", "frontier"):
+        text = run("platform", name).stdout
+        written = dict(line.split(" = ", 1) for line in text.splitlines() if " = " in line)
+        got = cs.platform_fields(name)
+        assert {k: got[k] for k in written} == written
+        assert set(got) - set(written) <= {"torus_block", "loopback_by_ranks",
+                                           "loopback_alltoall_by_ranks", "loopback_latency_by_ranks"}
+    here = cs.platform_fields("here")
+    assert here["loopback_progress"] == "calls" and "routing" not in here
+    assert cs.platform_fields("here", loopback_progress="async")["loopback_progress"] == "async"
+    assert cs.platform_fields("xt4")["torus_block"] == "none"
+    with pytest.raises(cs.Error, match="loopback_progress: 'maybe': expected async or calls"):
+        cs.platform_fields("here", loopback_progress="maybe")
+
+
 def test_time_budget_stops_and_the_bound_stands():
     """max_visits: a budget the timing stays within changes nothing, one
     below its visits raises STOPPED; Schedule.bound is the CLI's bound
