@@ -322,6 +322,24 @@ START_TEST(calibrate_and_bench_run)
 	const char *c = strstr(text, "B_copy ");
 	ck_assert_msg(c && strstr(c, "a platform's copy_rate"), "%s", text);
 	ck_assert_msg(strtod(c + 7, NULL) > 0, "%s", text);
+	/* and whether the transport moves a message while its sender computes:
+	 * the verdict is the measurement's (under half the computing hidden:
+	 * calls), whichever this machine's transport gives */
+	const char *g = strstr(text, "\nprogress ");
+	ck_assert_msg(g, "%s", text);
+	char verdict[8], field[8];
+	int bytes, hidden;
+	double alone, computing, spin;
+	ck_assert_msg(sscanf(g, "\nprogress %7s (%d bytes one way in pairs, %lf us a round; %lf us with "
+	                        "each sender computing %lf us after posting: %d%% of it hidden; a "
+	                        "platform's loopback_progress = %7[a-z])",
+	                     verdict, &bytes, &alone, &computing, &spin, &hidden, field) == 7,
+	              "%s", g);
+	ck_assert_int_eq(bytes, 24576);
+	ck_assert_str_eq(verdict, field);
+	ck_assert_str_eq(verdict, hidden < 50 ? "calls" : "async");
+	ck_assert(hidden >= 0 && hidden <= 100);
+	ck_assert(alone > 0 && spin == alone && computing > 0);
 	free(text);
 	unlink(out);
 	r = mpirun(2, ARGS("calibrate", "-p", "0x48"));

@@ -151,6 +151,62 @@ double exchange_rate(int bytes, enum xpattern pattern, int rounds)
 	return round_bytes(pattern, each) * rounds / worst[0];
 }
 
+/* The best of `rounds` rounds (after 2) of X_ONE_WAY's pattern, the
+ * slowest rank's time, each sender computing `spin` seconds (calling no
+ * MPI) right after it posts its send. */
+static double one_way_best(char *s, char *r, int bytes, double spin, int rounds)
+{
+	const bool sends = me % 2 == 0 && me + 1 < nranks, recvs = me % 2 == 1;
+	double best = INFINITY;
+	for (int i = 0; i < 2 + rounds; i++) {
+		MPI_Barrier(MPI_COMM_WORLD);
+		const double t0 = MPI_Wtime();
+		MPI_Request q = MPI_REQUEST_NULL;
+		if (sends && MPI_Isend(s, bytes, MPI_BYTE, me + 1, 12, MPI_COMM_WORLD, &q) != MPI_SUCCESS)
+			exchange_failed("MPI_Isend");
+		if (recvs && MPI_Irecv(r, bytes, MPI_BYTE, me - 1, 12, MPI_COMM_WORLD, &q) != MPI_SUCCESS)
+			exchange_failed("MPI_Irecv");
+		if (sends)
+			for (const double t1 = MPI_Wtime(); MPI_Wtime() - t1 < spin;)
+				; /* MPI_Wtime reads a clock: no progress */
+		if (MPI_Wait(&q, MPI_STATUS_IGNORE) != MPI_SUCCESS)
+			exchange_failed("MPI_Wait");
+		const double mine = MPI_Wtime() - t0;
+		double worst;
+		MPI_Allreduce(&mine, &worst, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+		if (i >= 2 && worst < best)
+			best = worst;
+	}
+	return best;
+}
+
+/* Whether the transport moves a message while its sender computes (a
+ * platform's loopback_progress, docs/network.md): ranks 2i send `bytes`
+ * to 2i + 1, every pair at once, alone (*alone, seconds a round) and with
+ * each sender computing for as long as that right after it posts, as
+ * compsched-mpi blends while its send is out (*computing).  Moved on its
+ * own, the message takes about as long as the computing; moved only in
+ * MPI calls, the two add up.  *overlap: the part of the computing the
+ * transfer hid, 0 to 1.  At least 2 ranks; false when out of memory
+ * (every rank knows). */
+bool progress_overlap(int bytes, int rounds, double *alone, double *computing, double *overlap)
+{
+	char *s = malloc((size_t)bytes), *r = malloc((size_t)bytes);
+	int ok = s && r, all = 0;
+	MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+	if (all) {
+		memset(s, 1, (size_t)bytes);
+		memset(r, 0, (size_t)bytes);
+		*alone = one_way_best(s, r, bytes, 0, rounds);
+		*computing = one_way_best(s, r, bytes, *alone, rounds);
+		const double hid = (*alone + *alone - *computing) / *alone;
+		*overlap = hid < 0 ? 0 : hid > 1 ? 1 : hid;
+	}
+	free(s);
+	free(r);
+	return all;
+}
+
 /* calibrate --sizes: the exchanges above with messages of each size, in
  * pairs (both ways, then one way) and all to all (a rank's all-to-all
  * bytes are its share times the others), best of two runs of `rounds`

@@ -105,6 +105,7 @@ int alltoall_share(int bytes);
 enum xpattern { X_PAIRS, X_ONE_WAY, X_ALL_TO_ALL };
 double exchange_rate(int bytes, enum xpattern pattern, int rounds);
 int exchange_sizes(const int *sizes, int nsizes, int rounds);
+bool progress_overlap(int bytes, int rounds, double *alone, double *computing, double *overlap);
 double copy_rate(size_t bpp);
 
 /* run.c */

@@ -79,7 +79,11 @@ static const char *help =
 	"  --repeat R          execute R times and report the fastest (1)\n"
 	"  --calibrate         measure l_sendrecv, B_sendrecv, B_blend first and predict\n"
 	"                      with them (else the MODEL options or their defaults)\n"
-	"  --latency S, --bandwidth B, --blend-rate B   the model's machine\n"
+	"  --latency S, --bandwidth B, --blend-rate B   the model's machine\n";
+
+/* The modes' paragraphs: apart from the options, as no C compiler need take
+ * a literal past 4095 characters. */
+static const char *help_modes =
 	"calibrate: ping-pong between ranks 0 and 1 (the others wait), a blend\n"
 	"micro-benchmark, and with 2 ranks or more every pair of ranks 2i, 2i+1\n"
 	"exchanging 4 MiB (with -p, half the image) at once: B_exchange, the\n"
@@ -89,7 +93,11 @@ static const char *help =
 	"then the pairs' exchange of 8 bytes (a blank message's header), a round's\n"
 	"time: l_exchange, the latency a platform's loopback_latency_by_ranks takes;\n"
 	"and rank 0 copying 2^20 pixels: B_copy, a platform's copy_rate (the pack of a\n"
-	"message not sent in place).\n"
+	"message not sent in place); then ranks 2i sending the exchange's bytes to\n"
+	"2i+1, alone and with each sender computing as long right after its post:\n"
+	"progress calls when the transfer hid less than half of the computing (the\n"
+	"message moved only in its sender's MPI calls), async otherwise, a platform's\n"
+	"loopback_progress.\n"
 	"calibrate --sizes LIST: only those exchanges, in pairs (both ways, then one\n"
 	"way: rank 2i to 2i+1 alone) and all to all, with messages of each size of\n"
 	"LIST (bytes, comma separated, 1 to 2^30): a TSV of the round's time (the\n"
@@ -351,8 +359,10 @@ int main(int argc, char **argv)
 	}
 	if ((rc = agree(rc, msg)) == 0) {
 		if (a.help) {
-			if (me == 0)
+			if (me == 0) {
 				fputs(help, stdout);
+				fputs(help_modes, stdout);
+			}
 		} else if (a.mode && strcmp(a.mode, "calibrate") == 0 && a.nsizes) {
 			rc = exchange_sizes(a.sizes, a.nsizes, a.rounds ? a.rounds : 300);
 		} else if (a.mode && strcmp(a.mode, "calibrate") == 0) {
@@ -393,6 +403,21 @@ int main(int argc, char **argv)
 				printf("l_exchange %.3g s (%d ranks in pairs, 8 bytes each way at once, a round: a "
 				       "platform's loopback_latency_by_ranks entry %d:%.3g)\n",
 				       round, nranks, nranks, round);
+			}
+			double alone = 0, computing = 0, overlap = 0;
+			if (rc == 0 && x > 0 && !progress_overlap(xbytes, 20, &alone, &computing, &overlap)) {
+				rc = 1;
+				if (me == 0)
+					fprintf(stderr, "compsched-mpi calibrate: out of memory measuring progress\n");
+			} else if (rc == 0 && x > 0 && me == 0) {
+				/* the transfer hid less than half the computing: it waited
+				 * for the sender's MPI calls */
+				const char *verdict = overlap < 0.5 ? "calls" : "async";
+				printf("progress %s (%d bytes one way in pairs, %.0f us a round; %.0f us with each "
+				       "sender computing %.0f us after posting: %.0f%% of it hidden; a platform's "
+				       "loopback_progress = %s)\n",
+				       verdict, xbytes, alone * 1e6, computing * 1e6, alone * 1e6, overlap * 100,
+				       verdict);
 			}
 		} else if (a.mode) {
 			rc = bench_mode(&a, &o);
