@@ -411,13 +411,13 @@ int main(int argc, char **argv)
 					fprintf(stderr, "compsched-mpi calibrate: out of memory measuring progress\n");
 			} else if (rc == 0 && x > 0 && me == 0) {
 				/* the transfer hid less than half the computing: it waited
-				 * for the sender's MPI calls */
-				const char *verdict = overlap < 0.5 ? "calls" : "async";
+				 * for the sender's MPI calls (judged on the percentage shown) */
+				const int hidden = (int)lround(overlap * 100);
+				const char *verdict = hidden < 50 ? "calls" : "async";
 				printf("progress %s (%d bytes one way in pairs, %.0f us a round; %.0f us with each "
-				       "sender computing %.0f us after posting: %.0f%% of it hidden; a platform's "
+				       "sender computing %.0f us after posting: %d%% of it hidden; a platform's "
 				       "loopback_progress = %s)\n",
-				       verdict, xbytes, alone * 1e6, computing * 1e6, alone * 1e6, overlap * 100,
-				       verdict);
+				       verdict, xbytes, alone * 1e6, computing * 1e6, alone * 1e6, hidden, verdict);
 			}
 		} else if (a.mode) {
 			rc = bench_mode(&a, &o);
