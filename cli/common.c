@@ -426,7 +426,12 @@ void print_choice(FILE *f, const struct cs_choice *w, int64_t pixels, bool all)
 		}
 	}
 	format_factors(b, k, sizeof k);
-	if (sim)
+	if (sim && b->untimed)
+		fprintf(f, "auto: chose %s%s%s%s by the least lower bound, %.6g s, none of the candidates "
+		           "timed (equation 10: %.6g s)",
+		        b->algorithm, b->nk ? " (k = " : "", b->nk ? k : "", b->nk ? ")" : "", b->bound,
+		        b->predicted.t_comp);
+	else if (sim)
 		fprintf(f, "auto: chose %s%s%s%s: simulated %.6g s on the platform (equation 10: %.6g s)",
 		        b->algorithm, b->nk ? " (k = " : "", b->nk ? k : "", b->nk ? ")" : "",
 		        b->simulated, b->predicted.t_comp);

@@ -144,12 +144,15 @@ static void record(cs_schedule *best, const struct cs_net *net, bool simulated,
 {
 	struct cs_parameters *p = &best->params;
 	p->chosen = true;
-	snprintf(p->by, sizeof p->by, "%s", simulated ? "platform" : "equation 10");
+	/* nothing timed: the least lower bound chose (cs__plan_auto_scored) */
+	const bool by_bound = simulated && w->c[0].untimed;
+	snprintf(p->by, sizeof p->by, "%s",
+	         by_bound ? "lower bound" : simulated ? "platform" : "equation 10");
 	p->latency = net->latency;
 	p->bandwidth = net->bandwidth;
 	p->blend_rate = net->blend_rate;
 	p->bytes_per_pixel = net->bytes_per_pixel;
-	p->time = simulated ? w->c[0].simulated : w->c[0].predicted.t_comp;
+	p->time = by_bound ? w->c[0].bound : simulated ? w->c[0].simulated : w->c[0].predicted.t_comp;
 	if (w->count > 1 && rank_class(&w->c[1]) == 0) {
 		const struct cs_candidate *c = &w->c[1];
 		snprintf(p->runner_up, sizeof p->runner_up, "%s", c->algorithm);
@@ -257,10 +260,20 @@ enum cs_status cs__plan_auto_scored(const struct cs_plan_params *params, const s
 			cs_schedule_free(s);
 		}
 	}
+	/* With bounds and nothing timed (every candidate too large for the
+	 * engine or stopped at its budget): the least bound, said so in the
+	 * file's "by", rather than no answer. */
+	if (st == CS_OK && !best && bound) {
+		size_t least = w->count;
+		for (size_t i = 0; i < w->count; i++)
+			if (w->c[i].untimed && (least == w->count || w->c[i].bound < w->c[least].bound))
+				least = i;
+		if (least < w->count && (st = evaluate(params, net, &w->c[least], &best, err)) == CS_OK)
+			best_i = least;
+	}
 	if (st == CS_OK && !best)
-		st = cs__fail(err, CS_ELIMIT, "no algorithm can plan %d ranks within %lld messages%s",
-		              (int)params->ranks, (long long)CS_CHOOSE_MESSAGE_LIMIT,
-		              bound ? " and be timed" : "");
+		st = cs__fail(err, CS_ELIMIT, "no algorithm can plan %d ranks within %lld messages",
+		              (int)params->ranks, (long long)CS_CHOOSE_MESSAGE_LIMIT);
 	if (st == CS_OK) {
 		/* fastest first, stably: ties keep the table's order */
 		for (size_t i = 1; i < w->count; i++) {

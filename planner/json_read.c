@@ -446,9 +446,10 @@ static int param_field(struct reader *r, const struct frame *f, const struct fie
 	}
 	switch (fd->slot) {
 	case A_BY:
-		if (strcmp(name, "equation 10") != 0 && strcmp(name, "platform") != 0)
-			return bad(r, true, ": expected \"equation 10\" or \"platform\"");
-		memcpy(p->by, name, len + 1); /* one of the two names: it fits */
+		if (strcmp(name, "equation 10") != 0 && strcmp(name, "platform") != 0 &&
+		    strcmp(name, "lower bound") != 0)
+			return bad(r, true, ": expected \"equation 10\", \"platform\" or \"lower bound\"");
+		memcpy(p->by, name, len + 1); /* one of the three names: it fits */
 		return 1;
 	case A_ENGINE:
 		if (strcmp(name, "flow") != 0 && strcmp(name, "simgrid") != 0)
@@ -602,7 +603,7 @@ static int on_close(struct reader *r)
 	case K_AUTO:
 		if ((gone = first_missing(f, (1u << A_BY) | (1u << A_TIME))))
 			return missing(r, gone);
-		if (strcmp(r->params.by, "platform") == 0 &&
+		if (strcmp(r->params.by, "equation 10") != 0 &&
 		    (gone = first_missing(f, (1u << A_PLATFORM) | (1u << A_ENGINE))))
 			return missing(r, gone);
 		if ((f->seen & ((1u << A_RUNNER_K) | (1u << A_RUNNER_TIME))) &&

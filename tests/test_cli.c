@@ -1316,6 +1316,28 @@ START_TEST(engine_budget)
 	            strstr(a.err, "is below the choice: not proven the fastest"),
 	        "%s", a.err);
 	done(&a);
+	/* every candidate stopped: the least lower bound chooses, and the file
+	 * says so (radix-k 8,8's bound, 6.38976 us, is the least) */
+	char out[] = "/tmp/cs-auto-XXXXXX";
+	ck_assert(close(mkstemp(out)) == 0);
+	a = run(ARGS("plan", "-a", "auto", "-n", "64", "-p", "4096x1", "--platform", "dragonfly",
+	             "--max-visits", "10", "-o", out),
+	        NULL);
+	REQUIRE(a.status == 0 &&
+	            strstr(a.err, "auto: chose radix-k (k = 8,8) by the least lower bound, 6.38976e-06 "
+	                          "s, none of the candidates timed") &&
+	            strstr(a.err, "14 stopped at the engine's budget"),
+	        "%s%s", a.out, a.err);
+	done(&a);
+	char *text = read_text(out);
+	REQUIRE(strstr(text, "\"auto\": {\"by\": \"lower bound\", \"platform\": \"dragonfly\"") &&
+	            strstr(text, "\"time\": 6.38976e-06") && !strstr(text, "runner_up"),
+	        "%.400s", strstr(text, "\"parameters\""));
+	free(text);
+	struct run v = run(ARGS("validate", out), NULL);
+	ck_assert_msg(v.status == 0, "%s", v.err);
+	done(&v);
+	unlink(out);
 	a = run(ARGS("plan", "-a", "auto", "-n", "64", "-p", "4096x1", "--platform", "dragonfly",
 	             "--explain", "--max-visits", "0", "-o", "/dev/null"),
 	        NULL);

@@ -675,7 +675,8 @@ def choose(n, pixels, order=None, model=None, platform=None, engine="flow", scen
     timed because that bound was above the best time found, untimed those
     of too many messages to time or whose timing reached the flow engine's
     budget (max_visits flow visits, VISITS_LIMIT as the CLI's unless given;
-    0: none), given their bound only).  With scene=
+    0: none), given their bound only; when none is timed, the least bound
+    chooses, and the schedule's parameters say "by": "lower bound").  With scene=
     or images= (Schedule.traffic's), on a platform, each candidate is
     timed at what it sends for those images, planned in the scene's view
     order unless order is given."""

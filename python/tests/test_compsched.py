@@ -359,6 +359,11 @@ def test_time_budget_stops_and_the_bound_stands():
     assert best.algorithm != "radix-k" and len(stopped) > 0
     assert (stopped["bound"] > 0).all() and (stopped["simulated"] == 0).all()
     assert set(stopped["algorithm"]) <= {"radix-k", "direct-send"}
+    # every candidate stopped: the least bound chooses, as the CLI's auto
+    best, none = cs.choose(64, (4096, 1), platform="dragonfly", max_visits=10)
+    assert none["untimed"].all() and none["bound"][0] == none["bound"].min()
+    assert best.algorithm == none["algorithm"][0] == "radix-k"
+    assert json.loads(best.to_json())["parameters"]["auto"]["by"] == "lower bound"
     with pytest.raises(ValueError, match="max_visits"):
         cs.choose(64, (4096, 1), platform="dragonfly", max_visits=-5)
 
