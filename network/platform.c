@@ -797,6 +797,22 @@ void cs_platform_free(cs_platform *p)
 	free(p);
 }
 
+/* A field of one topology (the writer leaves it out of the others, and
+ * cs_platform_get refuses it there). */
+static bool other_topology(const cs_platform *p, const char *key)
+{
+	static const struct {
+		const char *key;
+		enum cs_topo topo;
+	} only[] = {{"oversubscription", CS_TOPO_FAT_TREE}, {"global_bandwidth", CS_TOPO_DRAGONFLY},
+	            {"global_links", CS_TOPO_DRAGONFLY},    {"routing", CS_TOPO_DRAGONFLY},
+	            {"torus_block", CS_TOPO_TORUS}};
+	for (size_t i = 0; i < sizeof only / sizeof *only; i++)
+		if (strcmp(key, only[i].key) == 0)
+			return p->topo != only[i].topo;
+	return false;
+}
+
 enum cs_status cs_platform_get(const cs_platform *p, const char *key, char *buf, size_t cap,
                                struct cs_err *err)
 {
@@ -830,18 +846,10 @@ enum cs_status cs_platform_get(const cs_platform *p, const char *key, char *buf,
 		}
 		line += ll + (end != NULL);
 	}
-	/* the fields of one topology, which the writer leaves out of others */
-	static const struct {
-		const char *key;
-		enum cs_topo topo;
-	} only[] = {{"oversubscription", CS_TOPO_FAT_TREE}, {"global_bandwidth", CS_TOPO_DRAGONFLY},
-	            {"global_links", CS_TOPO_DRAGONFLY},    {"routing", CS_TOPO_DRAGONFLY},
-	            {"torus_block", CS_TOPO_TORUS}};
-	for (size_t i = 0; !v && i < sizeof only / sizeof *only; i++)
-		if (strcmp(key, only[i].key) == 0 && p->topo != only[i].topo) {
-			free(text);
-			return cs__fail(err, CS_EINVAL, "%s does not apply to this platform's topology", key);
-		}
+	if (!v && other_topology(p, key)) {
+		free(text);
+		return cs__fail(err, CS_EINVAL, "%s does not apply to this platform's topology", key);
+	}
 	if (!v) {
 		v = pf.fallback;
 		vl = strlen(v);
@@ -893,10 +901,7 @@ enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *e
 	}
 	for (size_t i = 0; i < sizeof fields / sizeof fields[0]; i++) {
 		const struct field *fd = &fields[i];
-		if (strcmp(fd->key, "oversubscription") == 0 && p->topo != CS_TOPO_FAT_TREE)
-			continue;
-		if ((strcmp(fd->key, "global_bandwidth") == 0 || strcmp(fd->key, "global_links") == 0) &&
-		    p->topo != CS_TOPO_DRAGONFLY)
+		if (other_topology(p, fd->key))
 			continue;
 		if (fd->type == F_INT)
 			fprintf(f, "%s = %d\n", fd->key, (int)*(const int32_t *)(const void *)((const char *)p + fd->off));
@@ -933,7 +938,7 @@ enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *e
 	} else {
 		fprintf(f, "nic_binding = round-robin\n");
 	}
-	if (p->topo == CS_TOPO_DRAGONFLY)
+	if (!other_topology(p, "routing"))
 		fprintf(f, "routing = %s\n", p->routing == CS_ROUTE_VALIANT ? "valiant"
 		                              : p->routing == CS_ROUTE_UGAL  ? "ugal"
 		                                                             : "minimal");
