@@ -289,6 +289,11 @@ struct cs__sg_machine {
 	int32_t cores_per_node;
 	const int64_t *pair_off;    /* hosts + 1: host a's destinations */
 	const int64_t *pair_dst;
+	/* hosts: whether host h sends, receives or blends; only those are
+	 * written (a Full zone's table is hosts^2: fat-tree 16 3's 8,192
+	 * hosts made SimGrid clear 512 MiB, 4 s, for a run on 2 ranks) */
+	const bool *used;
+	int64_t driver; /* a used host, where the rank programs' actor runs */
 	/* The resources of a message from host a to host b (a node's
 	 * loopback when a == b is a node; when both are ranks, their copies
 	 * and their node's loopback) into res; returns their count. */
@@ -306,6 +311,16 @@ typedef enum cs_status (*cs__sg_run_fn)(const struct cs__sg_machine *m,
 typedef enum cs_status (*cs__sg_routes_fn)(const char *topology, const char *params,
                                           int64_t nnodes, int maxhops, int32_t *hops,
                                           int64_t *path, struct cs_err *err);
+/* The interface a module was built with (its cs_simgrid_interface()): the
+ * structs' sizes and a revision raised whenever the calls or the structs
+ * change otherwise.  A library loads only a module of its own interface: a
+ * build tree's library otherwise took the module an older `meson install`
+ * had left, whose cs__sg_machine lacked a field, and crashed in it. */
+#define CS__SG_REVISION 1
+#define CS__SG_INTERFACE                                                      \
+	((uint64_t)sizeof(struct cs__sg_machine) << 40 | (uint64_t)sizeof(struct cs__engine) << 24 | \
+	 (uint64_t)CS__SG_REVISION)
+typedef uint64_t (*cs__sg_interface_fn)(void);
 
 /* The plumbing (network/sg.c, with -Dsimgrid): a symbol of the module
  * (NULL, err set, when it cannot be loaded); a child process with a pipe

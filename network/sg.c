@@ -15,25 +15,38 @@
 #include "net.h"
 
 /* $CS_SIMGRID_MODULE, else where `meson install` puts it, else where the
- * build tree has it (for the programs run from there). */
+ * build tree has it (for the programs run from there): the first of them
+ * built with this library's interface (CS__SG_INTERFACE), so that a build
+ * tree's programs pass over an older installed module. */
 void *cs__sg_symbol(const char *name, struct cs_err *err)
 {
 	const char *env = getenv("CS_SIMGRID_MODULE");
 	const char *const paths[] = {env && *env ? env : NULL, CS_SIMGRID_MODULE_INSTALLED,
 	                             CS_SIMGRID_MODULE_BUILD};
-	const char *why = "not found";
+	char why[512] = "not found";
 	for (size_t i = 0; i < sizeof paths / sizeof *paths; i++) {
 		if (!paths[i])
 			continue;
 		void *h = dlopen(paths[i], RTLD_NOW | RTLD_LOCAL);
 		if (!h) {
-			why = dlerror();
+			snprintf(why, sizeof why, "%s", dlerror());
+			continue;
+		}
+		cs__sg_interface_fn interface = NULL;
+		*(void **)&interface = dlsym(h, "cs_simgrid_interface");
+		const uint64_t got = interface ? interface() : 0;
+		if (got != CS__SG_INTERFACE) {
+			snprintf(why, sizeof why,
+			         "%.300s: built for another compsched (interface %#llx, this library's %#llx); "
+			         "CS_SIMGRID_MODULE names the one to load",
+			         paths[i], (unsigned long long)got, (unsigned long long)CS__SG_INTERFACE);
+			dlclose(h);
 			continue;
 		}
 		void *f = dlsym(h, name);
 		if (f)
 			return f;
-		why = "a module without its entry";
+		snprintf(why, sizeof why, "%.300s: a module without its entry", paths[i]);
 	}
 	cs__fail(err, CS_EDEPENDENCY, "--engine simgrid: cannot load compsched-simgrid.so (%s)", why);
 	return NULL;

@@ -79,9 +79,11 @@ enum cs_status cs__run_simgrid(struct sim *S, struct cs_err *err)
 	const int64_t R = S->p->loopback_per_rank ? S->n : 0, H = S->nendpoints + S->nnodes + R;
 	int64_t *pr = malloc((size_t)(S->nm ? S->nm : 1) * 2 * sizeof *pr);
 	int64_t *off = calloc((size_t)H + 1, sizeof *off);
-	if (!pr || !off) {
+	bool *used = calloc((size_t)H, sizeof *used);
+	if (!pr || !off || !used) {
 		free(pr);
 		free(off);
+		free(used);
 		return cs__fail(err, CS_ENOMEM, "out of memory writing the SimGrid platform");
 	}
 	/* the host pairs that exchange messages, each once, by source: NIC to
@@ -104,15 +106,19 @@ enum cs_status cs__run_simgrid(struct sim *S, struct cs_err *err)
 		}
 	for (int64_t i = 0; i < np; i++) {
 		off[pr[2 * i] + 1]++;
+		used[pr[2 * i]] = used[pr[2 * i + 1]] = true;
 		pr[i] = pr[2 * i + 1]; /* in place: i <= 2i + 1 */
 	}
+	/* the nodes' hosts blend (and host the driver: rank 0's node) */
+	for (int64_t r = 0; r < S->n; r++)
+		used[S->nendpoints + S->node[r]] = true;
 	for (int64_t a = 0; a < H; a++)
 		off[a + 1] += off[a];
 	struct cs__sg_machine mc = {
 		.endpoints = S->nendpoints, .nodes = S->nnodes, .ranks = R, .nres = S->nres,
 		.capacity = S->capacity, .rule = S->rule, .ruled = S->ruled,
-		.cores_per_node = S->p->cores_per_node, .pair_off = off, .pair_dst = pr,
-		.route = sg_route, .ctx = S,
+		.cores_per_node = S->p->cores_per_node, .pair_off = off, .pair_dst = pr, .used = used,
+		.route = sg_route, .ctx = S, .driver = S->nendpoints + S->node[0],
 	};
 	int fd;
 	const int pid = cs__sg_spawn(&fd, err);
@@ -123,6 +129,7 @@ enum cs_status cs__run_simgrid(struct sim *S, struct cs_err *err)
 	}
 	free(pr);
 	free(off);
+	free(used);
 	if (pid < 0)
 		return err->status;
 	struct sg_result r;

@@ -332,8 +332,9 @@ static bool write_machine(FILE *f, const void *ctx)
 	           "<platform version=\"4.1\">\n<zone id=\"machine\" routing=\"Full\">\n");
 	const int64_t E = m->endpoints, M = m->nodes;
 	for (int64_t h = 0; h < E + M + m->ranks; h++)
-		fprintf(f, "<host id=\"h%lld\" speed=\"%.17gf\" core=\"%d\"/>\n", (long long)h,
-		        FLOPS_PER_CORE, h >= E && h < E + M ? (int)m->cores_per_node : 1);
+		if (m->used[h])
+			fprintf(f, "<host id=\"h%lld\" speed=\"%.17gf\" core=\"%d\"/>\n", (long long)h,
+			        FLOPS_PER_CORE, h >= E && h < E + M ? (int)m->cores_per_node : 1);
 	for (int64_t r = 0; r < m->nres; r++) {
 		if (r >= 2 * E + M && r < 2 * E + 2 * M)
 			continue; /* the cores are the hosts' */
@@ -377,7 +378,8 @@ static const char *const sg_args[] = {
 #endif
 };
 
-/* Hosts PREFIX0 .. PREFIX(count-1) of the loaded platform, in a new array. */
+/* Hosts PREFIX0 .. PREFIX(count-1) of the loaded platform, in a new array
+ * (NULL for one the platform does not have). */
 static sg_host_t *hosts(const char *prefix, int64_t count)
 {
 	sg_host_t *h = malloc((size_t)(count ? count : 1) * sizeof *h);
@@ -465,6 +467,11 @@ enum cs_status cs_simgrid_cluster_routes(const char *topology, const char *param
 }
 
 /* The module's one entry (cs__sg_run_fn): looked up by name. */
+/* The interface this module was built with, which the library checks
+ * before it calls anything else (network/net.h, CS__SG_INTERFACE). */
+__attribute__((visibility("default"))) uint64_t cs_simgrid_interface(void);
+uint64_t cs_simgrid_interface(void) { return CS__SG_INTERFACE; }
+
 __attribute__((visibility("default"))) enum cs_status
 cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const struct cs__engine *e),
                void *ctx, struct cs_err *err);
@@ -492,7 +499,7 @@ cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const str
 	}
 	G.body = body;
 	G.ctx = ctx;
-	sg_actor_create("ranks", G.host[0], driver, 0, NULL);
+	sg_actor_create("ranks", G.host[m->driver], driver, 0, NULL);
 	simgrid_run();
 	/* SimGrid cannot be started twice in a process, but the arrays are
 	 * this run's: freed here, not left to the process's exit */

@@ -15,6 +15,8 @@ if simgrid_dep.found()
   # this build's module, not one an earlier `meson install` left in the
   # prefix (the sanitizer build must not load an uninstrumented one)
   test_env.set('CS_SIMGRID_MODULE', simgrid_module.full_path())
+  fake_simgrid = shared_module('fake-simgrid', 'fake_simgrid.c')
+  test_env.set('CS_FAKE_SIMGRID_MODULE', fake_simgrid.full_path())
 endif
 
 test_deps = [compsched_dep, check_dep, cjson_dep]

@@ -194,7 +194,9 @@ START_TEST(exports_are_the_declared_api)
 	} else if (strcmp(which, "mpi") == 0) {
 		declared(&want, "include/compsched/mpi.h", "CS_MPI_API");
 	} else {
-		/* the module's two entries, looked up by name (network/sg.c, run.c) */
+		/* the module's entries, looked up by name (network/sg.c, sg_run.c),
+		 * and the interface stamp the library checks first */
+		add(&want, "cs_simgrid_interface", strlen("cs_simgrid_interface"));
 		add(&want, "cs_simgrid_run", strlen("cs_simgrid_run"));
 		add(&want, "cs_simgrid_cluster_routes", strlen("cs_simgrid_cluster_routes"));
 	}

@@ -2,6 +2,8 @@
  * routes, platforms and their checks, and schedules on the crossbar
  * against equation 8.  Links the static library for the engine's internal
  * interface (net.h). */
+#define _GNU_SOURCE /* dladdr */
+#include <dlfcn.h>
 #include <math.h>
 #include <unistd.h>
 
@@ -1837,6 +1839,32 @@ START_TEST(simgrid_routes)
 	routes_agree("fat-tree 8 2", NULL);
 }
 END_TEST
+
+/* A module of another interface (one an older `meson install` left) is
+ * passed over for the next place, not called: the entry found is not the
+ * fake's, though the fake has it. */
+START_TEST(simgrid_module_interface)
+{
+	const char *fake = getenv("CS_FAKE_SIMGRID_MODULE"), *mine = getenv("CS_SIMGRID_MODULE");
+	REQUIRE(fake && mine, "the test environment names the modules (tests/meson.build)");
+	char keep[4096];
+	snprintf(keep, sizeof keep, "%s", mine);
+	void *h = dlopen(fake, RTLD_NOW | RTLD_LOCAL);
+	ck_assert_ptr_nonnull(h);
+	void *theirs = dlsym(h, "cs_simgrid_run");
+	ck_assert_ptr_nonnull(theirs);
+	setenv("CS_SIMGRID_MODULE", fake, 1);
+	struct cs_err err;
+	void *f = cs__sg_symbol("cs_simgrid_run", &err);
+	setenv("CS_SIMGRID_MODULE", keep, 1);
+	ck_assert_msg(f != NULL, "%s", err.msg);
+	ck_assert_ptr_ne(f, theirs);
+	Dl_info where;
+	ck_assert(dladdr(f, &where) != 0);
+	ck_assert_str_ne(where.dli_fname, fake);
+	dlclose(h);
+}
+END_TEST
 #endif
 
 /* A build without SimGrid names what it lacks (run only there). */
@@ -1872,6 +1900,7 @@ int main(int argc, char **argv)
 	if (sg) {
 #ifdef CS_TEST_SIMGRID
 		tcase_add_test(tc, simgrid_routes);
+		tcase_add_test(tc, simgrid_module_interface);
 #endif
 		tcase_add_test(tc, simgrid_agrees);
 		tcase_add_test(tc, simgrid_pauses);
