@@ -32,6 +32,14 @@
 #   bench/here.sh [BUILD_DIR]          (default build-bench, a release build)
 #   bench/here.sh --summary FILE...    the summary of saved runs' output, their
 #                                      rounds pooled
+#   bench/here.sh --model FILE [BUILD_DIR]
+#                                      both model columns computed again by
+#                                      the current code (and SET) against a
+#                                      saved run's measurements and its
+#                                      rounds' calibrations (its `#` lines),
+#                                      nothing measured: a model change
+#                                      judged on the same runs, without the
+#                                      spread between runs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . bench/here_lib.sh
@@ -61,6 +69,15 @@ if [ "${1:-}" = --summary ]; then
 	summary "$@"
 	exit
 fi
+saved=
+if [ "${1:-}" = --model ]; then
+	saved=${2:?bench/here.sh --model FILE [BUILD_DIR]}
+	shift 2
+	# the scene the saved run measured (its `# scene` line)
+	read -r _ _ SCENE COVERAGE < <(grep -m1 '^# scene ' "$saved" || echo "# scene '' 1")
+	[ "$SCENE" = "''" ] && SCENE=
+	grep -q '^# round ' "$saved" || { echo "$saved: no '# round' calibration lines (a run before c705e58)" >&2; exit 2; }
+fi
 dir=${1:-build-bench}
 px=1024x768
 scene=()
@@ -70,11 +87,46 @@ for kv in ${SET:-}; do model+=(--set "$kv"); done
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 here_header
+[ -n "$saved" ] && echo "# the model against $saved's measurements"
+echo "# scene ${SCENE:-''} ${COVERAGE:-1}"
 printf 'round\tN\talgorithm\tmeasured_s\there_s\tratio\tcalibrated_s\tratio\n'
 simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
 	"$dir/cli/compsched" time -a "$1" -n "$2" -p $px --platform here "${scene[@]}" "${@:3}" "${model[@]}" |
 		sed -n 's/^makespan: free running \([0-9.e+-]*\) s.*/\1/p'
 }
+# row ROUND N ALG MEASURED: the table's row, the model on the round's
+# calibration (lat blend copy xchg a2a xlat, set by the caller)
+row() {
+	local sim cal
+	sim=$(simulate "$3" "$2")
+	cal=$(simulate "$3" "$2" --set "latency=$lat" --set "loopback_latency=$lat" \
+		--set "blend_rate=$blend" --set "copy_rate=$copy" --set "loopback_by_ranks=$2:$xchg" \
+		--set "loopback_alltoall_by_ranks=$2:$a2a" --set "loopback_latency_by_ranks=$2:$xlat")
+	awk -v r="$1" -v n="$2" -v a="$3" -v m="$4" -v s="$sim" -v c="$cal" \
+		'BEGIN {printf "%d\t%d\t%s\t%.6f\t%.6f\t%.2f\t%.6f\t%.2f\n", r, n, a, m, s, s / m, c, c / m}'
+}
+if [ -n "$saved" ]; then
+	# each `# round` line holds the calibration of the rows after it
+	while IFS= read -r line; do
+		case $line in
+		'# round '*)
+			echo "$line"
+			for kv in ${line#*: }; do
+				v=${kv#*=}
+				case $kv in
+				latency=*) lat=$v ;; blend_rate=*) blend=$v ;; copy_rate=*) copy=$v ;;
+				loopback_by_ranks=*) xchg=${v#*:} ;; loopback_alltoall_by_ranks=*) a2a=${v#*:} ;;
+				loopback_latency_by_ranks=*) xlat=${v#*:} ;;
+				esac
+			done ;;
+		[0-9]*)
+			IFS=$'\t' read -r r n alg measured _ <<<"$line"
+			row "$r" "$n" "$alg" "$measured" ;;
+		esac
+	done < <(sed -n '/^# round /p; /^[0-9][0-9]*	/p' "$saved") | tee "$out"
+	summary "$out"
+	exit
+fi
 for round in $(seq 1 "${ROUNDS:-3}"); do
 	read -r lat _ blend _ _ _ copy < <(here_calibrate_median "$dir" 2 $px "${CALIBRATIONS:-3}")
 	for n in ${NS:-4 6 7 8}; do
@@ -86,14 +138,7 @@ for round in $(seq 1 "${ROUNDS:-3}"); do
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
 			"${scene[@]}" --repeat "${REPEAT:-20}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
 			$2 ~ /^[0-9.]+$/ {print $1, $2}' |
-		while read -r alg measured; do
-			sim=$(simulate "$alg" "$n")
-			cal=$(simulate "$alg" "$n" --set "latency=$lat" --set "loopback_latency=$lat" \
-				--set "blend_rate=$blend" --set "copy_rate=$copy" --set "loopback_by_ranks=$n:$xchg" \
-				--set "loopback_alltoall_by_ranks=$n:$a2a" --set "loopback_latency_by_ranks=$n:$xlat")
-			awk -v r="$round" -v n="$n" -v a="$alg" -v m="$measured" -v s="$sim" -v c="$cal" \
-				'BEGIN {printf "%d\t%d\t%s\t%.6f\t%.6f\t%.2f\t%.6f\t%.2f\n", r, n, a, m, s, s / m, c, c / m}'
-		done
+		while read -r alg measured; do row "$round" "$n" "$alg" "$measured"; done
 	done
 done | tee "$out"
 summary "$out"
