@@ -407,6 +407,8 @@ START_TEST(calibrate_by_size)
 	bad(2, ARGS("calibrate", "--sizes", "8,,9"), "--sizes: '8,,9' is not a list of 1 to 64 sizes");
 	bad(2, ARGS("calibrate", "--rounds", "5"), "--rounds goes with --sizes");
 	bad(2, ARGS("calibrate", "--sizes", "8", "-p", "64x48"), "--sizes sets the messages' sizes");
+	bad(2, ARGS("calibrate", "--sizes", "8", "--format", "rgba8"),
+	    "--sizes sets the messages' sizes in bytes: not with --format");
 	bad(2, ARGS("-a", "tree", "-p", "64", "--sizes", "8"), "--sizes and --rounds go with calibrate");
 	bad(1, ARGS("calibrate", "--sizes", "8"), "calibrate --sizes needs 2 ranks or more");
 	bad(3, ARGS("calibrate", "--sizes", "1073741824"),

@@ -312,6 +312,10 @@ static int parse(int argc, char **argv, struct args *a, struct cs_err *e)
 		return snprintf(msg, cap, "--rounds goes with --sizes"), 2;
 	if (a->nsizes && a->pixels)
 		return snprintf(msg, cap, "--sizes sets the messages' sizes: not with -p"), 2;
+	/* the sizes are bytes and no pixel is blended: a format would change
+	 * nothing, and the user should not think it did */
+	if (a->nsizes && a->format)
+		return snprintf(msg, cap, "--sizes sets the messages' sizes in bytes: not with --format"), 2;
 	if (a->nsizes && nranks < 2)
 		return snprintf(msg, cap, "calibrate --sizes needs 2 ranks or more"), 2;
 	for (int i = 0; i < a->nsizes; i++)
