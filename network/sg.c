@@ -24,12 +24,15 @@ void *cs__sg_symbol(const char *name, struct cs_err *err)
 	const char *const paths[] = {env && *env ? env : NULL, CS_SIMGRID_MODULE_INSTALLED,
 	                             CS_SIMGRID_MODULE_BUILD};
 	char why[512] = "not found";
+	bool stale = false; /* the reason to give: a module of another build outranks a missing one */
 	for (size_t i = 0; i < sizeof paths / sizeof *paths; i++) {
 		if (!paths[i])
 			continue;
 		void *h = dlopen(paths[i], RTLD_NOW | RTLD_LOCAL);
 		if (!h) {
-			snprintf(why, sizeof why, "%s", dlerror());
+			const char *e = dlerror();
+			if (!stale)
+				snprintf(why, sizeof why, "%s", e);
 			continue;
 		}
 		cs__sg_interface_fn interface = NULL;
@@ -40,6 +43,7 @@ void *cs__sg_symbol(const char *name, struct cs_err *err)
 			         "%.300s: built for another compsched (interface %#llx, this library's %#llx); "
 			         "CS_SIMGRID_MODULE names the one to load",
 			         paths[i], (unsigned long long)got, (unsigned long long)CS__SG_INTERFACE);
+			stale = true;
 			dlclose(h);
 			continue;
 		}

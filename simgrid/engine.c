@@ -466,12 +466,12 @@ enum cs_status cs_simgrid_cluster_routes(const char *topology, const char *param
 	return CS_OK;
 }
 
-/* The module's one entry (cs__sg_run_fn): looked up by name. */
 /* The interface this module was built with, which the library checks
  * before it calls anything else (network/net.h, CS__SG_INTERFACE). */
 __attribute__((visibility("default"))) uint64_t cs_simgrid_interface(void);
 uint64_t cs_simgrid_interface(void) { return CS__SG_INTERFACE; }
 
+/* The module's one entry (cs__sg_run_fn): looked up by name. */
 __attribute__((visibility("default"))) enum cs_status
 cs_simgrid_run(const struct cs__sg_machine *m, void (*body)(void *ctx, const struct cs__engine *e),
                void *ctx, struct cs_err *err);
