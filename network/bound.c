@@ -246,11 +246,11 @@ static void add_message(struct acc *A, int32_t stage, int32_t src, int32_t dst, 
 	cross_cuts(A, stage, a, b, bytes);
 }
 
-/* A blend record that `pixels` pixels enter (its length times its sources,
- * dense). */
-static void add_blend(struct acc *A, int32_t stage, int32_t rank, double pixels)
+/* A blend record of k sources that `pixels` pixels enter (its length
+ * times its sources, dense). */
+static void add_blend(struct acc *A, int32_t stage, int32_t rank, double pixels, uint32_t k)
 {
-	const double work = pixels * A->bpp / A->p->blend_rate;
+	const double work = cs__blend_seconds(A->p, pixels, k, A->bpp);
 	A->cpu[(size_t)(stage - 1) * (size_t)A->n + (size_t)rank] += work;
 	A->n_cpu[(size_t)(stage - 1) * (size_t)A->nnodes + (size_t)A->node[rank]] += work;
 }
@@ -330,7 +330,7 @@ static void add_round(struct acc *A, int32_t stage, uint32_t k, const int32_t *o
 			A->sc_set_px[set[i]] += lpx;
 		}
 		if (px > 0)
-			add_blend(A, stage, r, (double)(parts[j].end - parts[j].begin) * (double)k);
+			add_blend(A, stage, r, (double)(parts[j].end - parts[j].begin) * (double)k, k);
 	}
 	A->messages += parts_sent * (int64_t)(k - 1);
 	for (uint32_t j = 0; j < k; j++) {
@@ -383,7 +383,7 @@ static void sink_message(void *ctx, int32_t stage, int32_t src, int32_t dst, int
 static void sink_blend(void *ctx, int32_t stage, int32_t rank, int64_t begin, int64_t end,
                        uint32_t nsources)
 {
-	add_blend(ctx, stage, rank, (double)(end - begin) * (double)nsources);
+	add_blend(ctx, stage, rank, (double)(end - begin) * (double)nsources, nsources);
 }
 
 /* ---- setup and the bound ------------------------------------------------ */
@@ -724,7 +724,8 @@ static enum cs_status time_bound(const cs_schedule *s, const cs_platform *platfo
 		for (size_t i = 0; st == CS_OK && i < nb; i++)
 			add_blend(&A, sg, bl[i].rank,
 			          recs ? (double)recs[tb0 + i].pixels
-			               : (double)(bl[i].end - bl[i].begin) * (double)bl[i].nsources);
+			               : (double)(bl[i].end - bl[i].begin) * (double)bl[i].nsources,
+			          bl[i].nsources);
 		tb0 += nb;
 	}
 	if (st == CS_OK && gather) {

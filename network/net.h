@@ -82,7 +82,30 @@ struct cs_platform {
 	 * only while its sender is inside MPI (run.c); async (false): also
 	 * while it computes.  Last, so that the layout before it is as it was. */
 	bool progress_in_calls;
+	/* blend_cost = joins: a record of k > 2 sources costs 2 (k - 1) / k
+	 * times its input bytes at blend_rate (cs__blend_seconds); input
+	 * (false): its input bytes alone. */
+	bool blend_joins;
 };
+
+/* Core seconds a blend record takes that `pixels` pixels of its k sources
+ * enter, bpp bytes each.  blend_rate is measured on records of two dense
+ * sources (compsched-mpi calibrate's B_blend), which cost what their input
+ * bytes do.  The kernel folds k sources as a tree of k - 1 two-source
+ * joins (kernel.h, cs__blend), each costing about what a two-source record
+ * costs per output pixel: a record of k dense sources took 1.49, 1.58 and
+ * 1.77 times its input bytes' blend_rate time at k = 3, 4 and 8 on the
+ * machine here, against 2 (k - 1) / k = 1.33, 1.5 and 1.75, and in runs the
+ * same ratios (BENCHMARKS.md, "what a blend record costs"); on the bricks
+ * the compositor's four-source records cost the same per input byte
+ * whatever their overlap ("What a record costs on the bricks"), so the
+ * factor goes by the sources, not by the overs. */
+static inline double cs__blend_seconds(const struct cs_platform *p, double pixels, uint32_t k,
+                                       double bpp)
+{
+	const double w = pixels * bpp / p->blend_rate;
+	return p->blend_joins && k > 2 ? w * 2.0 * (double)(k - 1) / (double)k : w;
+}
 
 /* Node and NIC (a topology endpoint) of every rank under the platform's
  * mapping and NIC binding, into node[N] and nic[N], with the machine's

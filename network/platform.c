@@ -83,6 +83,9 @@ static const struct text_field {
 	 "calls: a rendezvous message inside a node moves only while its sender is inside MPI, not "
 	 "blending or packing (a shared-memory transport that copies in its sender's MPI calls); "
 	 "async: it moves while its sender computes"},
+	{"blend_cost", "input or joins", "input",
+	 "input: a blend record costs its input bytes at blend_rate; joins: a record of k > 2 "
+	 "sources 2 (k - 1) / k times that (the kernel's k - 1 two-source joins)"},
 	{"send_order", "plain or staggered", "plain",
 	 "a rank's sends in rank order, or rank+1, rank+2, ..."},
 	{"routing", "minimal, valiant or ugal", "minimal",
@@ -577,6 +580,13 @@ static enum cs_status set_field(cs_platform *p, const char *key, const char *v, 
 			                at, v);
 		return CS_OK;
 	}
+	if (strcmp(key, "blend_cost") == 0) {
+		if (strcmp(v, "input") == 0 || strcmp(v, "joins") == 0)
+			p->blend_joins = v[0] == 'j';
+		else
+			return cs__fail(err, CS_EINVAL, "%sblend_cost: '%s': expected input or joins", at, v);
+		return CS_OK;
+	}
 	if (strcmp(key, "send_order") == 0) {
 		if (strcmp(v, "plain") == 0)
 			p->order = CS_ORDER_PLAIN;
@@ -930,6 +940,7 @@ enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *e
 	}
 	fprintf(f, "loopback_per_rank = %s\n", p->loopback_per_rank ? "yes" : "no");
 	fprintf(f, "loopback_progress = %s\n", p->progress_in_calls ? "calls" : "async");
+	fprintf(f, "blend_cost = %s\n", p->blend_joins ? "joins" : "input");
 	if (p->bind) {
 		fprintf(f, "nic_binding =");
 		for (int32_t i = 0; i < p->nbind; i++)

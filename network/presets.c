@@ -384,7 +384,16 @@ static const struct preset {
 	  * 2026-12-24, best of 30 rounds, twice: two ranks exchanging 2.64 MB
 	  * against 0.51 MB in 60 and 108 us a round take 161 and 260 us when
 	  * each computes 100 us after its receive, 659 and 660 us at 300 us;
-	  * bench/results/mpi-progress-2026-12-24.txt, BENCHMARKS.md). */
+	  * bench/results/mpi-progress-2026-12-24.txt, BENCHMARKS.md).
+	  *
+	  * blend_cost = joins: blend_rate is calibrate's two dense sources; a
+	  * record of k dense sources took 1.49, 1.58 and 1.77 times its input
+	  * bytes at that rate for k = 3, 4 and 8 (bench-blend-sources,
+	  * 2026-12-24, bench/results/blend-sources-2026-12-24.tsv), the
+	  * kernel's k - 1 joins 2 (k - 1) / k = 1.33, 1.5 and 1.75; and the
+	  * compositor's records of four sparse sources on the bricks cost the
+	  * same per input byte whatever their overlap (BENCHMARKS.md, "What a
+	  * record costs on the bricks", 2026-12-25). */
 	 "name = here\n"
 	 "topology = crossbar\n"
 	 "ranks_per_node = 1048576\n"
@@ -400,6 +409,7 @@ static const struct preset {
 	 "loopback_alltoall_by_ranks = 3:1.338e10 4:1.27e10 5:9.796e9 6:1.062e10 7:7.812e9 8:9.073e9\n"
 	 "loopback_per_rank = yes\n"
 	 "loopback_progress = calls\n"
+	 "blend_cost = joins\n"
 	 "loopback_latency_by_ranks = 2:5.1e-7 3:5.43e-6 4:5.71e-6 5:1.22e-5 6:1.27e-5 7:1.71e-5 8:1.81e-5\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"

@@ -25,7 +25,9 @@
  *  - a blend record runs when its last remote source has landed, one at a
  *    time per rank, in the order they became ready (begin order among
  *    records ready together); blending costs len x sources x bytes per
- *    pixel / blend_rate on a core; when a node has more ranks than cores,
+ *    pixel / blend_rate on a core (with blend_cost = joins, 2 (k - 1) / k
+ *    times that for k > 2 sources: net.h's cs__blend_seconds); when a
+ *    node has more ranks than cores,
  *    its blends share the cores max-min fairly (each at most one core);
  *  - a rank leaves the stage when its sends have completed, its receives
  *    have landed and its blends are done;
@@ -148,9 +150,9 @@ static double job_work(const struct sim *S, const struct job *j)
 		return S->p->recv_overhead;
 	default: {
 		const struct cs_blend *b = S->rec[j->id];
-		if (S->rec_px)
-			return (double)S->rec_px[j->id] * S->bpp / S->p->blend_rate;
-		return (double)(b->end - b->begin) * (double)b->nsources * S->bpp / S->p->blend_rate;
+		const double px = S->rec_px ? (double)S->rec_px[j->id]
+		                            : (double)(b->end - b->begin) * (double)b->nsources;
+		return cs__blend_seconds(S->p, px, b->nsources, S->bpp);
 	}
 	}
 }

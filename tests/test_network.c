@@ -1209,6 +1209,83 @@ START_TEST(progress_in_calls)
 }
 END_TEST
 
+/* blend_cost = joins: a record of k sources costs 2 (k - 1) / k of its
+ * input bytes at blend_rate for k > 2 and exactly its input bytes for two
+ * (net.h's cs__blend_seconds), dense and on a scene's traffic alike; input
+ * is the default, and the two give the same timing where no record has
+ * more than two sources. */
+static void blend_busy(const cs_schedule *s, const char *cost, const cs_traffic *tr, double *busy)
+{
+	cs_platform *p = preset_ok("crossbar");
+	set_ok(p, "blend_cost", cost);
+	struct cs_err err;
+	const struct cs_time_options o = {.traffic = tr};
+	cs_timing *t = NULL;
+	ck_assert_msg(cs_time_schedule(s, p, &o, &t, &err) == CS_OK, "%s", err.msg);
+	for (int32_t st = 1, i = 0; st <= cs_timing_stages(t); st++)
+		for (int32_t r = 0; r < cs_schedule_ranks(s); r++)
+			busy[i++] = cs_timing_ranks(t, st)[r].blend_busy;
+	busy[cs_timing_stages(t) * cs_schedule_ranks(s)] = cs_timing_makespan(t);
+	cs_timing_free(t);
+	cs_platform_free(p);
+}
+
+START_TEST(blend_cost_joins)
+{
+	static const struct {
+		const char *alg;
+		int32_t n;
+		double factor;
+	} cases[] = {{"direct-send", 4, 1.5}, {"direct-send", 3, 4.0 / 3}, {"direct-send", 8, 1.75},
+	             {"binary-swap", 4, 1}, {"binary-swap", 8, 1}};
+	for (size_t c = 0; c < sizeof cases / sizeof *cases; c++) {
+		cs_schedule *s = plan_ok(cases[c].alg, cases[c].n, 4000, 1);
+		const int32_t m = cs_schedule_stages(s) * cases[c].n;
+		double in[64], joins[64];
+		blend_busy(s, "input", NULL, in);
+		blend_busy(s, "joins", NULL, joins);
+		for (int32_t i = 0; i < m; i++)
+			REQUIRE_CLOSE(joins[i], in[i] * cases[c].factor, 1e-15);
+		if (cases[c].factor == 1)
+			ck_assert_double_eq(joins[m], in[m]); /* bit for bit */
+		else
+			REQUIRE(joins[m] > in[m], "%s N=%d: makespan %g, input %g", cases[c].alg,
+			        (int)cases[c].n, joins[m], in[m]);
+		cs_schedule_free(s);
+	}
+	/* on a sparse scene's traffic: each record at its entering pixels */
+	struct cs_err err;
+	cs_schedule *s = plan_ok("direct-send", 4, 64, 48);
+	struct cs_scene_params sp = {"bricks", 4, 64, 48, 1, 1.0, cs_schedule_order(s)};
+	cs_layers *L = NULL;
+	cs_traffic *tr = NULL;
+	ck_assert_msg(cs_layers_scene(&sp, &L, &err) == CS_OK, "%s", err.msg);
+	ck_assert_msg(cs_traffic_compute(s, L, NULL, &tr, &err) == CS_OK, "%s", err.msg);
+	double in[8], joins[8];
+	blend_busy(s, "input", tr, in);
+	blend_busy(s, "joins", tr, joins);
+	size_t nb;
+	const struct cs_blend_traffic *bt = cs_traffic_blends(tr, &nb);
+	ck_assert_uint_eq(nb, 4);
+	for (size_t i = 0; i < nb; i++) {
+		REQUIRE_CLOSE(in[bt[i].rank], (double)bt[i].pixels * 16 / 1.2e9, 1e-15);
+		REQUIRE_CLOSE(joins[bt[i].rank], in[bt[i].rank] * 1.5, 1e-15);
+	}
+	cs_traffic_free(tr);
+	cs_layers_free(L);
+	cs_schedule_free(s);
+	/* the text form */
+	cs_platform *p = preset_ok("here");
+	char v[16];
+	ck_assert_int_eq(cs_platform_get(p, "blend_cost", v, sizeof v, &err), CS_OK);
+	ck_assert_str_eq(v, "joins");
+	set_ok(p, "blend_cost", "input");
+	ck_assert_int_eq(cs_platform_get(p, "blend_cost", v, sizeof v, &err), CS_OK);
+	ck_assert_str_eq(v, "input");
+	cs_platform_free(p);
+}
+END_TEST
+
 START_TEST(plain_order_converges)
 {
 	/* Direct send on the crossbar, N = 16: the staggered order is
@@ -1499,6 +1576,7 @@ START_TEST(platforms)
 		{"colour", "blue", "'colour': unknown field"},
 		{"loopback_per_rank", "maybe", "loopback_per_rank: 'maybe': expected yes or no"},
 		{"loopback_progress", "yes", "loopback_progress: 'yes': expected async or calls"},
+		{"blend_cost", "overs", "blend_cost: 'overs': expected input or joins"},
 		{"loopback_latency_by_ranks", "2:2", "loopback_latency_by_ranks: entry 1: the latency"},
 		{"loopback_latency_by_ranks", "2:-1e-6", "loopback_latency_by_ranks: entry 1: the latency"},
 		{"loopback_latency_by_ranks", "1:1e-6", "loopback_latency_by_ranks: entry 1: expected RANKS:SECONDS"},
@@ -1931,6 +2009,7 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, posts_before_blends);
 	tcase_add_test(tc, suspend_by_hand);
 	tcase_add_test(tc, progress_in_calls);
+	tcase_add_test(tc, blend_cost_joins);
 	tcase_add_test(tc, plain_order_converges);
 	tcase_add_test(tc, rendezvous);
 	tcase_add_test(tc, platforms);

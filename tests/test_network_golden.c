@@ -44,10 +44,10 @@ static bool in_sample(const char *alg, int32_t n)
 
 /* The preset as the table was written from it: `here` has since taken
  * loopback_per_rank = yes, a loopback_latency_by_ranks table, a copy_rate,
- * a loopback_alltoall_by_ranks table and loopback_progress = calls (model
- * changes, not the engine's: test_network's loopback_per_rank,
- * loopback_by_ranks, loopback_alltoall_by_ranks and progress_in_calls,
- * test_traffic's packed_messages_cost_their_copy check them), so the
+ * a loopback_alltoall_by_ranks table, loopback_progress = calls and
+ * blend_cost = joins (model changes, not the engine's: test_network's
+ * loopback_per_rank, loopback_by_ranks, loopback_alltoall_by_ranks,
+ * progress_in_calls and blend_cost_joins, test_traffic's packed_messages_cost_their_copy check them), so the
  * engine is checked on here without them. */
 static cs_platform *golden_preset(const char *name)
 {
@@ -59,6 +59,7 @@ static cs_platform *golden_preset(const char *name)
 	REQUIRE(cs_platform_set(p, "copy_rate", "0", &err) == CS_OK, "%s", err.msg);
 	REQUIRE(cs_platform_set(p, "loopback_alltoall_by_ranks", "", &err) == CS_OK, "%s", err.msg);
 	REQUIRE(cs_platform_set(p, "loopback_progress", "async", &err) == CS_OK, "%s", err.msg);
+	REQUIRE(cs_platform_set(p, "blend_cost", "input", &err) == CS_OK, "%s", err.msg);
 	return p;
 }
 
