@@ -3,7 +3,8 @@
  * records, so that equation 10 can be evaluated with this machine's rates.
  * The sizes: 8 bytes for the latency (1000 round trips), 4 MiB for the
  * bandwidth (20 round trips, the latency subtracted), two dense sources of
- * 2^20 pixels for the blend (best of 7). */
+ * 2^20 pixels for the blend (best of 7; cs_mpi_blend_rate, which measures
+ * records of more sources alike). */
 #include <math.h>
 #include <stdlib.h>
 
@@ -31,31 +32,38 @@ static int ping_pong(MPI_Comm comm, int me, char *buf, int bytes, int other, int
 	return rc;
 }
 
-/* Bytes of input blended per second by two-source records of dense
- * pixels; 0 when out of memory. */
-static double blend_rate(enum cs_format fmt)
+double cs_mpi_blend_rate(enum cs_format fmt, uint32_t sources)
 {
-	const size_t n = 1 << 20, bpp = cs_format_bytes(fmt);
-	uint8_t *a = malloc(n * bpp), *b = malloc(n * bpp), *o = malloc(n * bpp);
+	if (sources < 2 || sources > CS_MPI_BLEND_RATE_MAX_SOURCES ||
+	    (fmt != CS_RGBA32F && fmt != CS_RGBA16F && fmt != CS_RGBA8))
+		return 0;
+	const size_t n = 1 << 20, bpp = cs_format_bytes(fmt), k = sources;
+	uint8_t *in[CS_MPI_BLEND_RATE_MAX_SOURCES] = {0};
+	uint8_t *o = malloc(n * bpp);
 	float *f = malloc(n * 16);
+	bool ok = o && f;
+	for (size_t j = 0; j < k && ok; j++)
+		ok = (in[j] = malloc(n * bpp)) != NULL;
 	struct cs_blend_scratch sc = {0};
 	struct cs_runs out = {0};
 	const struct cs_run all = {0, (uint32_t)n};
 	double best = INFINITY;
-	if (a && b && o && f && cs__blend_scratch_reserve(&sc, 2)) {
+	if (ok && cs__blend_scratch_reserve(&sc, k)) {
 		for (size_t i = 0; i < n; i++) {
 			const float al = (float)(i % 97) / 200.0f;
 			f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = al * 0.5f;
 			f[4 * i + 3] = al;
 		}
-		cs__encode(fmt, a, f, n);
-		cs__encode(fmt, b, f, n);
-		const struct cs_source src[2] = {{&all, 1, a, false}, {&all, 1, b, false}};
+		struct cs_source src[CS_MPI_BLEND_RATE_MAX_SOURCES];
+		for (size_t j = 0; j < k; j++) {
+			cs__encode(fmt, in[j], f, n);
+			src[j] = (struct cs_source){&all, 1, in[j], false};
+		}
 		for (int rep = 0; rep < 7; rep++) {
 			struct cs_blend_count cnt = {0, 0};
 			out.n = 0;
 			const double t0 = MPI_Wtime();
-			if (cs__blend(fmt, src, 2, 0, (uint32_t)n, o, &out, 2.0f, &sc, &cnt) != CS_OK) {
+			if (cs__blend(fmt, src, k, 0, (uint32_t)n, o, &out, 2.0f, &sc, &cnt) != CS_OK) {
 				best = INFINITY;
 				break;
 			}
@@ -63,13 +71,13 @@ static double blend_rate(enum cs_format fmt)
 			best = t < best ? t : best;
 		}
 	}
-	free(a);
-	free(b);
+	for (size_t j = 0; j < k; j++)
+		free(in[j]);
 	free(o);
 	free(f);
 	cs__runs_free(&out);
 	cs__blend_scratch_free(&sc);
-	return isfinite(best) && best > 0 ? 2.0 * (double)n * (double)bpp / best : 0;
+	return isfinite(best) && best > 0 ? (double)k * (double)n * (double)bpp / best : 0;
 }
 
 enum cs_status cs_mpi_calibrate(MPI_Comm comm, enum cs_format format, struct cs_net *net,
@@ -118,7 +126,7 @@ enum cs_status cs_mpi_calibrate(MPI_Comm comm, enum cs_format format, struct cs_
 		MPI_Allreduce(&ok, &both, 1, MPI_INT, MPI_MIN, comm);
 	}
 	if (me == 0 && v[3] == 0) {
-		v[2] = blend_rate(format);
+		v[2] = cs_mpi_blend_rate(format, 2);
 		if (v[2] == 0)
 			v[3] = 1;
 	}

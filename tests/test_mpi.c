@@ -322,6 +322,18 @@ START_TEST(calibrate_and_bench_run)
 	const char *c = strstr(text, "B_copy ");
 	ck_assert_msg(c && strstr(c, "a platform's copy_rate"), "%s", text);
 	ck_assert_msg(strtod(c + 7, NULL) > 0, "%s", text);
+	/* and four dense sources against two: the verdict is the ratio's */
+	const char *j = strstr(text, "\nblend_cost ");
+	ck_assert_msg(j, "%s", text);
+	char cost[8];
+	double b4, ratio;
+	ck_assert_msg(sscanf(j, "\nblend_cost %7s (4 dense sources: %lf B/s of input, %lf times two "
+	                        "sources' time per input byte; a platform's blend_cost = joins "
+	                        "charges 1.5, input 1)",
+	                     cost, &b4, &ratio) == 3,
+	              "%s", j);
+	ck_assert(b4 > 0 && ratio > 0);
+	ck_assert_str_eq(cost, ratio > 1.25 ? "joins" : "input");
 	/* and whether the transport moves a message while its sender computes:
 	 * the verdict is the measurement's (under half the computing hidden:
 	 * calls), whichever this machine's transport gives */

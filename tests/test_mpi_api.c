@@ -396,6 +396,15 @@ START_TEST(calibrate_gives_every_rank_the_figures)
 	memcpy(r, v, sizeof v);
 	MPI_Bcast(r, 3, MPI_DOUBLE, 0, MPI_COMM_WORLD);
 	EXPECT_T(memcmp(r, v, sizeof v) == 0);
+	/* a record of more sources, local; and the sources and formats it
+	 * refuses */
+	if (me == 0) {
+		const double b4 = cs_mpi_blend_rate(CS_RGBA16F, 4);
+		EXPECT_T(b4 > 0 && isfinite(b4));
+		EXPECT_T(cs_mpi_blend_rate(CS_RGBA32F, 1) == 0);
+		EXPECT_T(cs_mpi_blend_rate(CS_RGBA32F, CS_MPI_BLEND_RATE_MAX_SOURCES + 1) == 0);
+		EXPECT_T(cs_mpi_blend_rate((enum cs_format)99, 2) == 0);
+	}
 }
 END_TEST
 

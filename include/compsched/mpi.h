@@ -190,6 +190,17 @@ CS_MPI_API enum cs_status cs_mpi_calibrate(MPI_Comm comm, enum cs_format format,
                                            struct cs_net *net, bool *measured_net,
                                            struct cs_err *err);
 
+/* Bytes of input per second this rank's core blends in records of
+ * `sources` dense sources of 2^20 pixels in the format (the compositor's
+ * kernel, best of 7; cs_mpi_calibrate's B_blend is sources = 2).  Local,
+ * not collective.  The kernel folds k sources in k - 1 two-source joins,
+ * so the rate per input byte falls with k, and a platform's blend_cost =
+ * joins charges 2 (k - 1) / k times the two-source cost (docs/network.md).
+ * 0 when out of memory, for sources outside 2..CS_MPI_BLEND_RATE_MAX_SOURCES
+ * or an unknown format. */
+#define CS_MPI_BLEND_RATE_MAX_SOURCES 16
+CS_MPI_API double cs_mpi_blend_rate(enum cs_format format, uint32_t sources);
+
 #ifdef __cplusplus
 }
 #endif

@@ -56,6 +56,16 @@ double copy_rate(size_t bpp)
 	return rate;
 }
 
+/* Rank 0's cs_mpi_blend_rate of records of `sources` dense sources while
+ * the others wait, as calibrate's B_blend is measured; every rank gets it
+ * (0 when out of memory). */
+double blend_rate_of(enum cs_format fmt, uint32_t sources)
+{
+	double rate = me == 0 ? cs_mpi_blend_rate(fmt, sources) : 0;
+	MPI_Bcast(&rate, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+	return rate;
+}
+
 /* The bytes a rank sends each other rank in calibrate's all-to-all: its
  * `bytes` split among the others, at least one. */
 int alltoall_share(int bytes)

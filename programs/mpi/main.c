@@ -92,6 +92,8 @@ static const char *help_modes =
 	"send does: B_alltoall, a platform's loopback_alltoall_by_ranks;\n"
 	"then the pairs' exchange of 8 bytes (a blank message's header), a round's\n"
 	"time: l_exchange, the latency a platform's loopback_latency_by_ranks takes;\n"
+	"then rank 0 blending records of four dense sources: joins when their time per\n"
+	"input byte is nearer 1.5 times two sources' than 1, a platform's blend_cost;\n"
 	"and rank 0 copying 2^20 pixels: B_copy, a platform's copy_rate (the pack of a\n"
 	"message not sent in place); then ranks 2i sending the exchange's bytes to\n"
 	"2i+1, alone and with each sender computing as long right after its post:\n"
@@ -381,6 +383,22 @@ int main(int argc, char **argv)
 				printf("B_blend %.3g B/s (%s)\n", net.blend_rate, cs_format_name(o.format));
 				printf("as options: --latency %.3g --bandwidth %.3g --blend-rate %.3g\n",
 				       net.latency, net.bandwidth, net.blend_rate);
+			}
+			/* four dense sources against calibrate's two: the kernel's three
+			 * joins for four inputs cost 2 (k - 1) / k = 1.5 times the two
+			 * sources' time per input byte, which blend_cost = joins charges
+			 * (judged halfway between it and input's 1) */
+			const double b4 = blend_rate_of(o.format, 4);
+			if (b4 == 0) {
+				rc = 1; /* every rank has rank 0's figure */
+				if (me == 0)
+					fprintf(stderr, "compsched-mpi calibrate: out of memory blending four sources\n");
+			} else if (me == 0 && net.blend_rate > 0) {
+				const double ratio = net.blend_rate / b4;
+				const char *verdict = ratio > 1.25 ? "joins" : "input";
+				printf("blend_cost %s (4 dense sources: %.3g B/s of input, %.2f times two sources' "
+				       "time per input byte; a platform's blend_cost = joins charges 1.5, input 1)\n",
+				       verdict, b4, ratio);
 			}
 			const double cp = copy_rate(cs_format_bytes(o.format));
 			if (me == 0)
