@@ -5,7 +5,10 @@
  * every other source packed as its message would be: runs, then pixels).
  * Per record: the pixels entering it and its overs (the kernel's counts),
  * its runs, and the best time of REPEATS with the sources in cache (the
- * record run again at once) and cold (64 MiB touched before each run), so
+ * record run again at once), cold (64 MiB touched before each run), with
+ * only the own image and the output cold (64 MiB touched, then the
+ * received sources read again, as the receiver's copy out of the transport
+ * leaves them), and with only the output cold (every source read again), so
  * that the compositor's measured blend (compsched-mpi --report) can be
  * set against the kernel's own cost of the very same record.
  * Usage: bench-blend-records ALGO N WxH [SCENE [REPEATS]] */
@@ -104,7 +107,7 @@ int main(int argc, char **argv)
 	memset(cold, 1, cold_bytes);
 	size_t nb;
 	const struct cs_blend *bb = cs_schedule_blends(s, 1, &nb);
-	printf("rank\tsources\tbegin\tend\truns\tin_pixels\tover_ops\thot_us\tcold_us\thot_in_B_per_s\tcold_in_B_per_s\n");
+	printf("rank\tsources\tbegin\tend\truns\tin_pixels\tover_ops\thot_us\tcold_us\thot_in_B_per_s\tcold_in_B_per_s\town_runs\town_cold_us\tout_cold_us\n");
 	for (size_t i = 0; i < nb; i++) {
 		const struct cs_blend *B = &bb[i];
 		struct layer_part parts[64];
@@ -129,13 +132,32 @@ int main(int argc, char **argv)
 		struct cs_runs orun = {0};
 		if (!cs__blend_scratch_reserve(&sc, B->nsources))
 			return 1;
-		double best[2] = {INFINITY, INFINITY};
+		double best[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
 		struct cs_blend_count cnt = {0, 0};
-		for (int mode = 0; mode < 2; mode++)
+		size_t own_runs = 0;
+		for (uint32_t j = 0; j < B->nsources; j++)
+			own_runs += B->sources[j] == B->rank ? parts[j].nruns : 0;
+		for (int mode = 0; mode < 4; mode++)
 			for (int r = 0; r < reps; r++) {
-				if (mode == 1)
+				if (mode >= 1)
 					for (size_t x = 0; x < cold_bytes; x += 64)
 						cold[x]++;
+				volatile float warm = 0;
+				for (uint32_t j = 0; mode >= 2 && j < B->nsources; j++) {
+					const bool own = B->sources[j] == B->rank;
+					if (own && mode == 2)
+						continue;
+					for (size_t q = 0; q < parts[j].nruns; q++) {
+						const struct cs_run *u = &parts[j].runs[q];
+						for (uint32_t x = u->b; own && x < u->e; x += 4)
+							warm += ((const float *)(const void *)img)[4 * (size_t)x];
+					}
+					size_t px = 0;
+					for (size_t q = 0; q < parts[j].nruns; q++)
+						px += parts[j].runs[q].e - parts[j].runs[q].b;
+					for (size_t q = 0; !own && q < 4 * px; q += 16)
+						warm += parts[j].packed[q];
+				}
 				orun.n = 0;
 				cnt = (struct cs_blend_count){0, 0};
 				const double t0 = now();
@@ -145,10 +167,11 @@ int main(int argc, char **argv)
 				const double t = now() - t0;
 				best[mode] = t < best[mode] ? t : best[mode];
 			}
-		printf("%d\t%u\t%lld\t%lld\t%zu\t%lld\t%lld\t%.2f\t%.2f\t%.3g\t%.3g\n", (int)B->rank,
+		printf("%d\t%u\t%lld\t%lld\t%zu\t%lld\t%lld\t%.2f\t%.2f\t%.3g\t%.3g\t%zu\t%.2f\t%.2f\n", (int)B->rank,
 		       B->nsources, (long long)B->begin, (long long)B->end, runs, (long long)cnt.in_pixels,
 		       (long long)cnt.over_ops, best[0] * 1e6, best[1] * 1e6,
-		       (double)cnt.in_pixels * 16 / best[0], (double)cnt.in_pixels * 16 / best[1]);
+		       (double)cnt.in_pixels * 16 / best[0], (double)cnt.in_pixels * 16 / best[1], own_runs,
+		       best[2] * 1e6, best[3] * 1e6);
 		for (uint32_t j = 0; j < B->nsources; j++) {
 			free(parts[j].runs);
 			free(parts[j].packed);
