@@ -240,6 +240,18 @@ static enum cs_status set_topology(cs_platform *p, const char *v, const char *at
 	                "dragonfly GROUPS ROUTERS NODES", at, v);
 }
 
+/* A field of two words, `first` or `second` (named in that order when v
+ * is neither): *flag is whether v is `on`, one of the two. */
+static enum cs_status set_either(bool *flag, const char *key, const char *v, const char *first,
+                                 const char *second, const char *on, const char *at,
+                                 struct cs_err *err)
+{
+	if (strcmp(v, first) != 0 && strcmp(v, second) != 0)
+		return cs__fail(err, CS_EINVAL, "%s%s: '%s': expected %s or %s", at, key, v, first, second);
+	*flag = strcmp(v, on) == 0;
+	return CS_OK;
+}
+
 /* "AxBxC": a job gets a torus of whole A x B x C blocks of the machine's
  * (Blue Gene's midplanes); "none" (or 0x0x0) for the machine's own. */
 static enum cs_status set_block(cs_platform *p, const char *v, const char *at,
@@ -565,28 +577,12 @@ static enum cs_status set_field(cs_platform *p, const char *key, const char *v, 
 			                at, v);
 		return CS_OK;
 	}
-	if (strcmp(key, "loopback_per_rank") == 0) {
-		if (strcmp(v, "yes") == 0 || strcmp(v, "no") == 0)
-			p->loopback_per_rank = v[0] == 'y';
-		else
-			return cs__fail(err, CS_EINVAL, "%sloopback_per_rank: '%s': expected yes or no", at, v);
-		return CS_OK;
-	}
-	if (strcmp(key, "loopback_progress") == 0) {
-		if (strcmp(v, "async") == 0 || strcmp(v, "calls") == 0)
-			p->progress_in_calls = v[0] == 'c';
-		else
-			return cs__fail(err, CS_EINVAL, "%sloopback_progress: '%s': expected async or calls",
-			                at, v);
-		return CS_OK;
-	}
-	if (strcmp(key, "blend_cost") == 0) {
-		if (strcmp(v, "input") == 0 || strcmp(v, "joins") == 0)
-			p->blend_joins = v[0] == 'j';
-		else
-			return cs__fail(err, CS_EINVAL, "%sblend_cost: '%s': expected input or joins", at, v);
-		return CS_OK;
-	}
+	if (strcmp(key, "loopback_per_rank") == 0)
+		return set_either(&p->loopback_per_rank, key, v, "yes", "no", "yes", at, err);
+	if (strcmp(key, "loopback_progress") == 0)
+		return set_either(&p->progress_in_calls, key, v, "async", "calls", "calls", at, err);
+	if (strcmp(key, "blend_cost") == 0)
+		return set_either(&p->blend_joins, key, v, "input", "joins", "joins", at, err);
 	if (strcmp(key, "send_order") == 0) {
 		if (strcmp(v, "plain") == 0)
 			p->order = CS_ORDER_PLAIN;
