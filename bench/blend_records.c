@@ -23,6 +23,7 @@
 #include <compsched/simulate.h>
 
 #include "kernel.h"
+#include "layers.h"
 
 static double now(void)
 {
@@ -31,11 +32,13 @@ static double now(void)
 	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* rank r's image within [b, e): its runs (offsets from 0) and, packed,
- * its active pixels; a dense copy of the range too for the own source */
+/* rank r's image within [b, e), as the simulator reads it
+ * (cs__layers_read_sparse): its runs (offsets from 0), its `active` pixels
+ * packed, and a dense copy of the range (blank pixels zero) for the own
+ * source */
 struct layer_part {
 	struct cs_run *runs;
-	size_t nruns;
+	size_t nruns, active;
 	float *packed, *dense;
 };
 
@@ -43,30 +46,24 @@ static int part_of(cs_layers *L, int32_t r, int64_t b, int64_t e, struct layer_p
 {
 	struct cs_err err = {0};
 	const size_t n = (size_t)(e - b);
-	p->dense = malloc(n * 16);
+	struct cs_runs runs = {0};
+	p->dense = calloc(n, 16);
 	p->packed = malloc(n * 16);
-	p->runs = malloc((n / 2 + 1) * sizeof *p->runs);
-	p->nruns = 0;
-	if (!p->dense || !p->packed || !p->runs)
+	if (!p->dense || !p->packed)
 		return 1;
-	if (cs_layers_read(L, r, b, e, p->dense, &err) != CS_OK) {
+	if (cs__layers_read_sparse(L, r, b, e, p->dense, &runs, &err) != CS_OK) {
 		fprintf(stderr, "bench-blend-records: %s\n", err.msg);
 		return 1;
 	}
-	size_t m = 0;
-	for (size_t x = 0; x < n;) {
-		if (p->dense[4 * x + 3] == 0) {
-			x++;
-			continue;
-		}
-		size_t y = x;
-		while (y < n && p->dense[4 * y + 3] != 0)
-			y++;
-		p->runs[p->nruns++] = (struct cs_run){(uint32_t)(b + (int64_t)x), (uint32_t)(b + (int64_t)y)};
-		memcpy(p->packed + 4 * m, p->dense + 4 * x, (y - x) * 16);
-		m += y - x;
-		x = y;
+	p->active = 0;
+	for (size_t i = 0; i < runs.n; i++) {
+		struct cs_run *u = &runs.v[i];
+		memcpy(p->packed + 4 * p->active, p->dense + 4 * (size_t)u->b, (size_t)(u->e - u->b) * 16);
+		p->active += u->e - u->b;
+		*u = (struct cs_run){u->b + (uint32_t)b, u->e + (uint32_t)b};
 	}
+	p->runs = runs.v;
+	p->nruns = runs.n;
 	return 0;
 }
 
@@ -143,20 +140,18 @@ int main(int argc, char **argv)
 					for (size_t x = 0; x < cold_bytes; x += 64)
 						cold[x]++;
 				volatile float warm = 0;
+				/* a line (four pixels) at a time: the own source where
+				 * it lies in the image, the others packed */
 				for (uint32_t j = 0; mode >= 2 && j < B->nsources; j++) {
-					const bool own = B->sources[j] == B->rank;
-					if (own && mode == 2)
-						continue;
-					for (size_t q = 0; q < parts[j].nruns; q++) {
-						const struct cs_run *u = &parts[j].runs[q];
-						for (uint32_t x = u->b; own && x < u->e; x += 4)
-							warm += ((const float *)(const void *)img)[4 * (size_t)x];
+					if (B->sources[j] != B->rank) {
+						for (size_t q = 0; q < 4 * parts[j].active; q += 16)
+							warm += parts[j].packed[q];
+					} else if (mode == 3) {
+						const float *f = (const float *)(const void *)img;
+						for (size_t q = 0; q < parts[j].nruns; q++)
+							for (uint32_t x = parts[j].runs[q].b; x < parts[j].runs[q].e; x += 4)
+								warm += f[4 * (size_t)x];
 					}
-					size_t px = 0;
-					for (size_t q = 0; q < parts[j].nruns; q++)
-						px += parts[j].runs[q].e - parts[j].runs[q].b;
-					for (size_t q = 0; !own && q < 4 * px; q += 16)
-						warm += parts[j].packed[q];
 				}
 				orun.n = 0;
 				cnt = (struct cs_blend_count){0, 0};
