@@ -7,4 +7,5 @@ executable('bench-copy', 'copy.c', dependencies : [dependency('threads')])
 executable('bench-program', 'program.c', dependencies : [compsched_dep])
 if mpi_dep.found()
   executable('bench-mpi-progress', 'mpi_progress.c', dependencies : [mpi_dep])
+  executable('bench-mpi-compute', 'mpi_compute.c', dependencies : [mpi_dep])
 endif

@@ -248,9 +248,10 @@ static void add_message(struct acc *A, int32_t stage, int32_t src, int32_t dst, 
 
 /* A blend record of k sources that `pixels` pixels enter (its length
  * times its sources, dense). */
-static void add_blend(struct acc *A, int32_t stage, int32_t rank, double pixels, uint32_t k)
+static void add_blend(struct acc *A, int32_t stage, int32_t rank, double pixels, uint32_t k,
+                      double runs)
 {
-	const double work = cs__blend_seconds(A->p, pixels, k, A->bpp);
+	const double work = cs__blend_seconds(A->p, pixels, k, A->bpp, runs);
 	A->cpu[(size_t)(stage - 1) * (size_t)A->n + (size_t)rank] += work;
 	A->n_cpu[(size_t)(stage - 1) * (size_t)A->nnodes + (size_t)A->node[rank]] += work;
 }
@@ -330,7 +331,7 @@ static void add_round(struct acc *A, int32_t stage, uint32_t k, const int32_t *o
 			A->sc_set_px[set[i]] += lpx;
 		}
 		if (px > 0)
-			add_blend(A, stage, r, (double)(parts[j].end - parts[j].begin) * (double)k, k);
+			add_blend(A, stage, r, (double)(parts[j].end - parts[j].begin) * (double)k, k, k);
 	}
 	A->messages += parts_sent * (int64_t)(k - 1);
 	for (uint32_t j = 0; j < k; j++) {
@@ -383,7 +384,7 @@ static void sink_message(void *ctx, int32_t stage, int32_t src, int32_t dst, int
 static void sink_blend(void *ctx, int32_t stage, int32_t rank, int64_t begin, int64_t end,
                        uint32_t nsources)
 {
-	add_blend(ctx, stage, rank, (double)(end - begin) * (double)nsources, nsources);
+	add_blend(ctx, stage, rank, (double)(end - begin) * (double)nsources, nsources, nsources);
 }
 
 /* ---- setup and the bound ------------------------------------------------ */
@@ -695,6 +696,7 @@ static enum cs_status time_bound(const cs_schedule *s, const cs_platform *platfo
 	size_t ntl = 0, ntb = 0, tl = 0, tb0 = 0;
 	const struct cs_link_traffic *links = o && o->traffic ? cs_traffic_links(o->traffic, &ntl) : NULL;
 	const struct cs_blend_traffic *recs = o && o->traffic ? cs_traffic_blends(o->traffic, &ntb) : NULL;
+	const int64_t *rruns = recs ? cs_traffic_blend_runs(o->traffic, &ntb) : NULL;
 	for (int32_t sg = 1; st == CS_OK && sg <= stages; sg++) {
 		size_t nm, nb;
 		const struct cs_message *m = cs_schedule_messages(s, sg, &nm);
@@ -725,7 +727,8 @@ static enum cs_status time_bound(const cs_schedule *s, const cs_platform *platfo
 			add_blend(&A, sg, bl[i].rank,
 			          recs ? (double)recs[tb0 + i].pixels
 			               : (double)(bl[i].end - bl[i].begin) * (double)bl[i].nsources,
-			          bl[i].nsources);
+			          bl[i].nsources,
+			          !recs ? bl[i].nsources : rruns[tb0 + i] > 0 ? (double)rruns[tb0 + i] : 0);
 		tb0 += nb;
 	}
 	if (st == CS_OK && gather) {

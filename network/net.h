@@ -86,6 +86,13 @@ struct cs_platform {
 	 * times its input bytes at blend_rate (cs__blend_seconds); input
 	 * (false): its input bytes alone. */
 	bool blend_joins;
+	/* loopback_progress = both: with progress_in_calls, such a message
+	 * also moves only while its receiver is inside MPI (the copy out is
+	 * the receiver's work in its calls, as the copy in is the sender's) */
+	bool progress_receiver;
+	/* seconds a blend record costs per run of its sources in its range,
+	 * besides its bytes (cs__blend_seconds); 0: nothing */
+	double blend_run_cost;
 };
 
 /* Core seconds a blend record takes that `pixels` pixels of its k sources
@@ -99,12 +106,18 @@ struct cs_platform {
  * same ratios (BENCHMARKS.md, "what a blend record costs"); on the bricks
  * the compositor's four-source records cost the same per input byte
  * whatever their overlap ("What a record costs on the bricks"), so the
- * factor goes by the sources, not by the overs. */
+ * factor goes by the sources, not by the overs.  `runs`: the runs of its
+ * sources in its range (a traffic's, or k for dense sources), each
+ * charged blend_run_cost: the kernel writes its output where the record's
+ * pixels are, lines no prefetcher has fetched at each run's start (the
+ * output is the rank's held image, cold), which blend_rate, measured
+ * streaming dense sources, does not see (BENCHMARKS.md, "A record's runs"). */
 static inline double cs__blend_seconds(const struct cs_platform *p, double pixels, uint32_t k,
-                                       double bpp)
+                                       double bpp, double runs)
 {
 	const double w = pixels * bpp / p->blend_rate;
-	return p->blend_joins && k > 2 ? w * 2.0 * (double)(k - 1) / (double)k : w;
+	return (p->blend_joins && k > 2 ? w * 2.0 * (double)(k - 1) / (double)k : w) +
+	       runs * p->blend_run_cost;
 }
 
 /* Node and NIC (a topology endpoint) of every rank under the platform's

@@ -46,6 +46,9 @@ static const struct field {
 	I(tx_inflight, 0, 1 << 20, "messages a NIC sends at once (0: unlimited)"),
 	I(rx_inflight, 0, 1 << 20, "messages a NIC receives at once (0: unlimited)"),
 	D(blend_rate, 0, true, 1e18, "bytes of input pixels a core blends per second"),
+	D(blend_run_cost, 0, false, 1,
+	  "seconds a blend record takes per run of its sources in its range, besides its bytes at "
+	  "blend_rate (the cache misses at each run's start; 0: none)"),
 	D(copy_rate, 0, false, 1e18,
 	  "bytes a core copies per second packing a message that is not sent in place (more than "
 	  "16 runs, or a range its sender blends into in the stage; 0: packing costs nothing)"),
@@ -79,10 +82,11 @@ static const struct text_field {
 	{"loopback_per_rank", "yes or no", "no",
 	 "a rank's messages inside its node also share its part of the loopback, 2 x its rate / "
 	 "the node's ranks (a shared-memory transport's copies)"},
-	{"loopback_progress", "async or calls", "async",
+	{"loopback_progress", "async, calls or both", "async",
 	 "calls: a rendezvous message inside a node moves only while its sender is inside MPI, not "
 	 "blending or packing (a shared-memory transport that copies in its sender's MPI calls); "
-	 "async: it moves while its sender computes"},
+	 "both: only while its sender and its receiver are (the copy out is the receiver's, in its "
+	 "calls); async: it moves while they compute"},
 	{"blend_cost", "input or joins", "input",
 	 "input: a blend record costs its input bytes at blend_rate; joins: a record of k > 2 "
 	 "sources 2 (k - 1) / k times that (the kernel's k - 1 two-source joins)"},
@@ -579,8 +583,18 @@ static enum cs_status set_field(cs_platform *p, const char *key, const char *v, 
 	}
 	if (strcmp(key, "loopback_per_rank") == 0)
 		return set_either(&p->loopback_per_rank, key, v, "yes", "no", "yes", at, err);
-	if (strcmp(key, "loopback_progress") == 0)
-		return set_either(&p->progress_in_calls, key, v, "async", "calls", "calls", at, err);
+	if (strcmp(key, "loopback_progress") == 0) {
+		if (strcmp(v, "both") == 0) {
+			p->progress_in_calls = p->progress_receiver = true;
+			return CS_OK;
+		}
+		if (strcmp(v, "async") != 0 && strcmp(v, "calls") != 0)
+			return cs__fail(err, CS_EINVAL, "%s%s: '%s': expected async, calls or both", at, key,
+			                v);
+		p->progress_receiver = false;
+		p->progress_in_calls = strcmp(v, "calls") == 0;
+		return CS_OK;
+	}
 	if (strcmp(key, "blend_cost") == 0)
 		return set_either(&p->blend_joins, key, v, "input", "joins", "joins", at, err);
 	if (strcmp(key, "send_order") == 0) {
@@ -935,7 +949,8 @@ enum cs_status cs_platform_write(const cs_platform *p, FILE *f, struct cs_err *e
 		fprintf(f, "\n");
 	}
 	fprintf(f, "loopback_per_rank = %s\n", p->loopback_per_rank ? "yes" : "no");
-	fprintf(f, "loopback_progress = %s\n", p->progress_in_calls ? "calls" : "async");
+	fprintf(f, "loopback_progress = %s\n",
+	        !p->progress_in_calls ? "async" : p->progress_receiver ? "both" : "calls");
 	fprintf(f, "blend_cost = %s\n", p->blend_joins ? "joins" : "input");
 	if (p->bind) {
 		fprintf(f, "nic_binding =");

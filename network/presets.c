@@ -379,12 +379,26 @@ static const struct preset {
 	  * 3.60e10 to 3.79e10): compsched-mpi packs a message of more than 16
 	  * runs at about this rate before it posts it (kernel.h).
 	  *
-	  * loopback_progress = calls: a message above vader's eager limit
+	  * loopback_progress = both: a message above vader's eager limit
 	  * moves only while its sender is inside MPI (bench-mpi-progress on
 	  * 2026-12-24, best of 30 rounds, twice: two ranks exchanging 2.64 MB
 	  * against 0.51 MB in 60 and 108 us a round take 161 and 260 us when
 	  * each computes 100 us after its receive, 659 and 660 us at 300 us;
-	  * bench/results/mpi-progress-2026-12-24.txt, BENCHMARKS.md).
+	  * bench/results/mpi-progress-2026-12-24.txt, BENCHMARKS.md), and only
+	  * while its receiver is: a 1 MiB message between two ranks alone
+	  * takes 45 us (median of 200 rounds), 271 us when the sender computes
+	  * 200 us after its post and 271 us when the receiver does
+	  * (bench-mpi-compute, 2026-12-25, bench/results/mpi-compute-2026-12-25.txt).
+	  *
+	  * blend_run_cost: the kernel writes a record's output into the held
+	  * image at the record's pixels, cold since the composite before, and
+	  * each run of a source starts on lines no prefetcher has fetched: the
+	  * 81 stage-1 records of 2-3 swap, binary swap, radix-k and direct
+	  * send at N = 4 to 8 on the bricks take 40.9 and 44.1 ns more a run
+	  * with their output range cold than in cache (least squares through
+	  * the origin, two runs of bench/record_runs.sh on 2026-12-25,
+	  * bench/results/record-runs-2026-12-25.txt), what calibrate's B_blend,
+	  * streaming dense buffers, does not see; 4.3e-8, their mean rounded.
 	  *
 	  * blend_cost = joins: blend_rate is calibrate's two dense sources; a
 	  * record of k dense sources took 1.49, 1.58 and 1.77 times its input
@@ -408,8 +422,9 @@ static const struct preset {
 	 "loopback_by_ranks = 2:1.9e10 3:1.61e10 4:1.26e10 5:7.14e9 6:8.24e9 7:6.31e9 8:6.99e9\n"
 	 "loopback_alltoall_by_ranks = 3:1.338e10 4:1.27e10 5:9.796e9 6:1.062e10 7:7.812e9 8:9.073e9\n"
 	 "loopback_per_rank = yes\n"
-	 "loopback_progress = calls\n"
+	 "loopback_progress = both\n"
 	 "blend_cost = joins\n"
+	 "blend_run_cost = 4.3e-8\n"
 	 "loopback_latency_by_ranks = 2:5.1e-7 3:5.43e-6 4:5.71e-6 5:1.22e-5 6:1.27e-5 7:1.71e-5 8:1.81e-5\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"

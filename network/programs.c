@@ -212,7 +212,9 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 	if (tb && ntb != (size_t)nrec)
 		return cs__fail(err, CS_EINVAL, "the traffic is not this schedule's: %zu blend records, "
 		                "the schedule has %lld", ntb, (long long)nrec);
-	if (tb && !(S->rec_px = malloc((size_t)(nrec ? nrec : 1) * sizeof *S->rec_px)))
+	const int64_t *truns = tb ? cs_traffic_blend_runs(S->o.traffic, &ntb) : NULL;
+	if (tb && (!(S->rec_px = malloc((size_t)(nrec ? nrec : 1) * sizeof *S->rec_px)) ||
+	           !(S->rec_runs = malloc((size_t)(nrec ? nrec : 1) * sizeof *S->rec_runs))))
 		return cs__fail(err, CS_ENOMEM, "out of memory timing");
 	int64_t g = 0;
 	for (int32_t st = 1; st <= stages; st++) {
@@ -233,6 +235,7 @@ enum cs_status cs__run_build(struct sim *S, struct cs_err *err)
 					                (long long)(g + (int64_t)r0.blends[i] + 1), (int)st, (int)y->rank,
 					                (long long)y->begin, (long long)y->end);
 				S->rec_px[g + (int64_t)i] = x->pixels;
+				S->rec_runs[g + (int64_t)i] = truns[g + (int64_t)r0.blends[i]];
 			}
 			S->rec_rank_off[(size_t)(st - 1) * (size_t)n + (size_t)b[r0.blends[i]].rank + 1]++;
 		}

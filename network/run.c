@@ -42,9 +42,12 @@
  * a single-copy mechanism pipelines such a message in fragments its sender
  * copies in during its MPI calls: on this machine, 100 us of computing by
  * the sender turns a 60 to 108 us exchange into 161 to 260 us
- * (BENCHMARKS.md, bench-mpi-progress).  The receiver's side (copying out
- * in its own calls) is not modelled: compsched-mpi's receiver of a large
- * message waits in MPI_Waitany for it.
+ * (BENCHMARKS.md, bench-mpi-progress).  With loopback_progress = both the
+ * receiver's side too: the copy out of the segment is the receiver's, in
+ * its own calls, so the flow also stops while its receiver blends or
+ * packs (a rank that blends a record of one message while another is in
+ * flight to it); bench-mpi-compute measures the two sides alike, a 1 MiB
+ * message of 45 us taking 271 us when either end computes 200 us.
  *
  * Sender and receiver CPU costs per message (send_overhead, recv_overhead)
  * are serial work on the rank's core, queued with its blends; so is the
@@ -152,7 +155,10 @@ static double job_work(const struct sim *S, const struct job *j)
 		const struct cs_blend *b = S->rec[j->id];
 		const double px = S->rec_px ? (double)S->rec_px[j->id]
 		                            : (double)(b->end - b->begin) * (double)b->nsources;
-		return cs__blend_seconds(S->p, px, b->nsources, S->bpp);
+		/* dense, each source is one run; a traffic read from a file
+		 * without the count (-1) charges none */
+		const int64_t runs = S->rec_runs ? S->rec_runs[j->id] : (int64_t)b->nsources;
+		return cs__blend_seconds(S->p, px, b->nsources, S->bpp, runs > 0 ? (double)runs : 0);
 	}
 	}
 }
@@ -187,27 +193,49 @@ static void job_push(struct sim *S, int32_t r, int kind, int64_t id)
 static void cpu_next(struct sim *S, int32_t r);
 static void job_done(struct sim *S, int32_t r, int kind, int64_t id);
 
-/* The rank's core starts (true) or ends work outside MPI: blending, or
- * packing a message before its post; with loopback_progress = calls its
- * paced flows in flight (all of its current stage) stop or go on. */
-static void set_outside(struct sim *S, int32_t r, bool v)
+/* Whether rank r's copies stop a paced message: it is outside MPI, and it
+ * is the message's sender or, with loopback_progress = both, its
+ * receiver. */
+static bool holds(const struct sim *S, int32_t r, bool sender)
 {
-	struct rankstate *q = &S->rs[r];
-	if (!S->fid || q->outside == v)
-		return;
-	q->outside = v;
-	if (q->npaced == 0)
-		return;
-	const size_t k = (size_t)(q->stage - 1) * (size_t)S->n + (size_t)r;
-	for (int64_t i = S->out_off[k]; i < S->out_off[k + 1]; i++) {
-		const int64_t id = S->fid[S->out_idx[i]];
-		if (id < 0)
+	return S->rs[r].outside && (sender || S->p->progress_receiver);
+}
+
+/* The paced flows a rank sends (sender) or receives in its current stage
+ * (k: its slot of the stage) stop (v) or go on, those whose other end lets them. */
+static void pace(struct sim *S, size_t k, bool sender, bool v)
+{
+	const int64_t *off = sender ? S->out_off : S->in_off, *idx = sender ? S->out_idx : S->in_idx;
+	for (int64_t i = off[k]; i < off[k + 1]; i++) {
+		const struct msg *m = &S->m[idx[i]];
+		const int64_t id = S->fid[idx[i]];
+		if (id < 0 || holds(S, sender ? m->dst : m->src, !sender))
 			continue;
 		if (v)
 			S->eng.suspend(S->eng.self, S->now, id);
 		else if (!S->eng.resume(S->eng.self, S->now, id))
 			S->oom = true;
 	}
+}
+
+/* The rank's core starts (true) or ends work outside MPI: blending, or
+ * packing a message before its post; with loopback_progress = calls its
+ * paced flows in flight (all of its current stage) stop or go on, and
+ * with both also those it receives (a paced message runs while neither
+ * end holds it).  Both ends of a running paced flow are in its stage: a
+ * rendezvous flow starts once its receive is posted, and neither leaves
+ * the stage before it lands. */
+static void set_outside(struct sim *S, int32_t r, bool v)
+{
+	struct rankstate *q = &S->rs[r];
+	if (!S->fid || q->outside == v)
+		return;
+	q->outside = v;
+	const size_t k = (size_t)(q->stage - 1) * (size_t)S->n + (size_t)r;
+	if (q->npaced > 0)
+		pace(S, k, true, v);
+	if (q->npaced_in > 0 && S->p->progress_receiver)
+		pace(S, k, false, v);
 }
 
 static bool outside_mpi(const struct sim *S, const struct job *j)
@@ -600,7 +628,8 @@ static void start_flow(struct sim *S, int64_t mi)
 			struct rankstate *q = &S->rs[m->src];
 			S->fid[mi] = id;
 			q->npaced++;
-			if (q->outside)
+			S->rs[m->dst].npaced_in++;
+			if (holds(S, m->src, true) || holds(S, m->dst, false))
 				S->eng.suspend(S->eng.self, S->now, id);
 		}
 		S->t->flows++;
@@ -711,6 +740,7 @@ void cs__run_loop(struct sim *S, const struct cs__engine *e)
 			if (tag >= 0 && S->m[tag].paced) {
 				S->fid[tag] = -1;
 				S->rs[S->m[tag].src].npaced--;
+				S->rs[S->m[tag].dst].npaced_in--;
 			}
 		}
 		struct ended *xs = S->ended.data;
@@ -816,6 +846,7 @@ static void sim_free(struct sim *S)
 	free(S->in_idx);
 	free(S->rec);
 	free(S->rec_px);
+	free(S->rec_runs);
 	free(S->rec_rank_off);
 	free(S->missing);
 	free(S->wait_off);

@@ -21,8 +21,9 @@ struct msg {
 	int32_t src, dst, stage;
 	bool rendezvous, arrived, intra;
 	bool adaptive;   /* routing = ugal between groups: its route picked at the NIC */
-	bool paced;      /* loopback_progress = calls: a rendezvous message inside a node, whose
-	                  * flow moves only while its sender is inside MPI */
+	bool paced;      /* loopback_progress = calls or both: a rendezvous message inside a
+	                  * node, whose flow moves only while its sender (both: and its
+	                  * receiver) is inside MPI */
 	int32_t via;     /* the intermediate group it was routed through, -1: the topology's route */
 	double bytes, latency; /* latency: of its route (the minimal one for an adaptive message's
 	                        * rendezvous requests) */
@@ -44,6 +45,7 @@ struct rankstate {
 	bool cpu_busy;
 	bool outside;         /* its core blends or packs: outside MPI (loopback_progress = calls) */
 	int32_t npaced;       /* its paced messages whose flows run */
+	int32_t npaced_in;    /* those it receives (loopback_progress = both) */
 	int64_t jhead, jtail; /* CPU job queue */
 	int64_t rts;          /* pending rendezvous requests for later stages */
 };
@@ -93,6 +95,7 @@ struct sim {
 	/* blend records: global id = rec_off[stage-1] + k, per rank by begin */
 	const struct cs_blend **rec;
 	int64_t *rec_px; /* by record: the pixels entering it (a traffic's), or NULL: dense */
+	int64_t *rec_runs; /* by record with rec_px: its sources' runs in its range (-1: unknown) */
 	int64_t *rec_rank_off; /* (ns * n + 1) */
 	int32_t *missing;
 	int64_t *wait_off, *wait_rec; /* records waiting on each message */

@@ -157,6 +157,7 @@ struct sim {
 	struct cs_runs wire_runs;  /* the stage's messages' runs */
 	struct slot *slot;         /* per message of the stage */
 	struct cs_source *src;     /* per blend source */
+	bool *src_cont; /* per blend source, counting traffic: its first run is the window before's */
 	struct cs_blend_scratch blend;
 	float *layer;              /* W x 4: one partial image as read */
 	struct cs_runs layer_runs;
@@ -204,6 +205,7 @@ static void sim_free(struct sim *m)
 	cs__runs_free(&m->wire_runs);
 	free(m->slot);
 	free(m->src);
+	free(m->src_cont);
 	cs__blend_scratch_free(&m->blend);
 	free(m->layer);
 	cs__runs_free(&m->layer_runs);
@@ -264,6 +266,24 @@ static bool record_dense(const struct cs_source *src, size_t k, uint32_t b, uint
 			return true;
 	}
 	return false;
+}
+
+/* The runs of k sources that meet [b, e) of a window, each clipped to it:
+ * what a record's blend walks (the traffic's blend_runs), less those that
+ * go on a run the window before ended with (cont[j]: the windows split
+ * runs the compositor holds whole). */
+static int64_t record_runs(const struct cs_source *src, const bool *cont, size_t k, uint32_t b,
+                           uint32_t e)
+{
+	int64_t n = 0;
+	for (size_t j = 0; j < k; j++) {
+		size_t i = cs__runs_seek(src[j].runs, src[j].nruns, b);
+		if (cont[j] && i < src[j].nruns && src[j].runs[i].b == b)
+			i++;
+		for (; i < src[j].nruns && src[j].runs[i].b < e; i++)
+			n++;
+	}
+	return n;
 }
 
 /* A record's result, blended at `from` (offset origin there), appended to
@@ -595,8 +615,14 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 			const uint32_t lb = (uint32_t)(b - w0), le = (uint32_t)(e - w0);
 			for (uint32_t k = 0; k < bl->nsources; k++) {
 				const int32_t q = bl->sources[k];
+				/* a record going on from the window before: does this
+				 * source's first run go on its last one? */
+				const bool on = m->tr && b > bl->begin;
 				if (q == rank) {
 					m->src[k] = own_source(m, rank, lb);
+					if (m->tr)
+						m->src_cont[k] = on && m->tr->own_open[(size_t)(stage - 1) * (size_t)m->n +
+						                                       (size_t)rank] == m->win;
 					continue;
 				}
 				size_t f = find_msg(x, rank, q, b);
@@ -629,12 +655,18 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 					l++;
 				}
 				const struct slot *last = &m->slot[x->mi[l]];
+				if (m->tr)
+					m->src_cont[k] =
+						on && m->tr->cont[m->tr->msg_off[stage - 1] + x->mi[f]] == m->win + 1;
 				m->src[k] = (struct cs_source){m->wire_runs.v + first->run_off,
 				                               last->run_off + last->nruns - first->run_off,
 				                               m->runs_only ? NULL
 				                                            : m->cur->data.v + first->data_off,
 				                               true};
 			}
+			if (m->tr)
+				m->tr->blend_runs[m->tr->blend_off[stage - 1] + rp.blends[ri]] +=
+					record_runs(m->src, m->src_cont, bl->nsources, lb, le);
 			struct cs_blend_count cnt = {0, 0};
 			enum cs_status st;
 			if (m->runs_only) {
@@ -670,6 +702,13 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 			rk[rank].over_ops += cnt.over_ops;
 			ss->blend_pixels += cnt.in_pixels;
 			ss->over_ops += cnt.over_ops;
+		}
+		if (m->tr && m->hold_gen[rank] == m->gen && m->hold[rank].nruns) {
+			/* whether its held runs reach the window's end, for its record
+			 * that goes on in the next window */
+			const struct hold *h = &m->hold[rank];
+			if (m->cur->runs.v[h->run_off + h->nruns - 1].e == (uint32_t)(w1 - w0))
+				m->tr->own_open[(size_t)(stage - 1) * (size_t)m->n + (size_t)rank] = m->win + 1;
 		}
 		if (m->out_runs.n) {
 			if (!pool_adopt(m, np, m->gen + 1, rank, m->out_runs.v, m->out_runs.n, data0))
@@ -1001,7 +1040,8 @@ static enum cs_status run(const cs_schedule *s, cs_layers *layers, const struct 
 	m.next = &m.pools[1];
 	m.slot = calloc(max_m, sizeof *m.slot);
 	m.src = malloc(max_src * sizeof *m.src);
-	if (!m.slot || !m.src) {
+	m.src_cont = calloc(max_src, sizeof *m.src_cont);
+	if (!m.slot || !m.src || !m.src_cont) {
 		st = cs__fail(err, CS_ENOMEM, "out of memory");
 		goto done;
 	}

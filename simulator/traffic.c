@@ -21,11 +21,14 @@ void cs_traffic_free(cs_traffic *t)
 	free(t->order);
 	free(t->link);
 	free(t->blend);
+	free(t->blend_runs);
 	free(t->link_off);
 	free(t->blend_off);
 	free(t->msg_off);
 	free(t->msg_link);
 	free(t->open);
+	free(t->cont);
+	free(t->own_open);
 	free(t);
 }
 
@@ -65,11 +68,14 @@ enum cs_status cs__traffic_layout(const cs_schedule *s, size_t bpp, bool countin
 	/* at most a link a message; trimmed below */
 	t->link = malloc((nmsg ? nmsg : 1) * sizeof *t->link);
 	t->blend = malloc((t->nblends ? t->nblends : 1) * sizeof *t->blend);
+	t->blend_runs = calloc(t->nblends ? t->nblends : 1, sizeof *t->blend_runs);
 	if (counting) {
 		t->msg_link = malloc((nmsg ? nmsg : 1) * sizeof *t->msg_link);
 		t->open = calloc(nmsg ? nmsg : 1, sizeof *t->open);
+		t->cont = calloc(nmsg ? nmsg : 1, sizeof *t->cont);
+		t->own_open = calloc((size_t)t->stages * (size_t)t->ranks + 1, sizeof *t->own_open);
 	}
-	if (!t->link || !t->blend || (counting && (!t->msg_link || !t->open)))
+	if (!t->link || !t->blend || !t->blend_runs || (counting && (!t->msg_link || !t->open || !t->cont || !t->own_open)))
 		goto oom;
 	for (int32_t st = 1; st <= t->stages; st++) {
 		size_t nm, nb;
@@ -111,8 +117,11 @@ void cs__traffic_finish(cs_traffic *t)
 		t->link[i].bytes = cs__wire_bytes(t->link[i].runs, t->link[i].pixels, t->bpp);
 	free(t->msg_link);
 	free(t->open);
+	free(t->cont);
+	free(t->own_open);
 	t->msg_link = NULL;
 	t->open = NULL;
+	t->cont = t->own_open = NULL;
 }
 
 const struct cs_link_traffic *cs_traffic_links(const cs_traffic *t, size_t *count)
@@ -125,6 +134,12 @@ const struct cs_blend_traffic *cs_traffic_blends(const cs_traffic *t, size_t *co
 {
 	*count = t->nblends;
 	return t->blend;
+}
+
+const int64_t *cs_traffic_blend_runs(const cs_traffic *t, size_t *count)
+{
+	*count = t->nblends;
+	return t->blend_runs;
 }
 
 size_t cs_traffic_bytes_per_pixel(const cs_traffic *t) { return t->bpp; }
@@ -188,7 +203,8 @@ bool cs_traffic_write(const cs_traffic *t, const char *source, FILE *f)
 		fputc('\n', f);
 	}
 	fprintf(f, "# a link is one message on the wire: 8 bytes of run count, 8 a run, the "
-	           "active pixels; a blend row counts the pixels entering the record\n");
+	           "active pixels; a blend row counts the pixels entering the record and its "
+	           "sources' runs in its range\n");
 	fprintf(f, "%s\n", header);
 	/* rows by hand, not printf: at N = 65536 they are two million, and
 	 * printf's parsing was most of writing them */
@@ -201,8 +217,8 @@ bool cs_traffic_write(const cs_traffic *t, const char *source, FILE *f)
 	}
 	for (size_t i = 0; i < t->nblends; i++) {
 		const struct cs_blend_traffic *B = &t->blend[i];
-		const int64_t v[8] = {B->stage, B->rank, -1, B->begin, B->end, -1, B->pixels,
-		                      B->pixels * (int64_t)t->bpp};
+		const int64_t v[8] = {B->stage, B->rank, -1, B->begin, B->end, t->blend_runs[i],
+		                      B->pixels, B->pixels * (int64_t)t->bpp};
 		fwrite(row, 1, put_row(row, "blend", v), f);
 	}
 	return !ferror(f);
@@ -343,16 +359,21 @@ enum cs_status cs_traffic_read(const cs_schedule *s, const char *path, cs_traffi
 				BAD("more blend rows than the schedule's %zu records", t->nblends);
 			struct cs_blend_traffic *B = &t->blend[nb];
 			if (v[0] != B->stage || v[1] != B->rank || v[2] != -1 || v[3] != B->begin ||
-			    v[4] != B->end || v[5] != -1)
+			    v[4] != B->end)
 				BAD("blend record %zu of the schedule is stage %d, rank %d, [%lld, %lld) (peer "
-				    "and runs -1)",
+				    "-1)",
 				    nb + 1, (int)B->stage, (int)B->rank, (long long)B->begin, (long long)B->end);
-			if (v[6] < 0 || v[7] < 0)
-				BAD("negative pixels or bytes");
+			/* runs -1: a file written before records counted their runs */
+			if (v[5] < -1 || v[6] < 0 || v[7] < 0)
+				BAD("negative runs, pixels or bytes");
+			if (v[5] > v[6])
+				BAD("%lld runs hold more than the record's %lld pixels", (long long)v[5],
+				    (long long)v[6]);
 			if (v[7] != v[6] * (int64_t)bpp)
 				BAD("%lld bytes are not %lld pixels of %zu bytes", (long long)v[7],
 				    (long long)v[6], bpp);
 			B->pixels = v[6];
+			t->blend_runs[nb] = v[5];
 			nb++;
 		}
 	}

@@ -24,6 +24,17 @@ struct cs_traffic {
 	 * it ended in a run reaching the window's end */
 	size_t *msg_off, *msg_link;
 	uint64_t *open;
+	/* by message, the window (index + 1) whose piece of it began with the
+	 * run the window before ended with; by stage and rank ((stage - 1) x
+	 * ranks + rank), the window (index + 1) whose held runs before the
+	 * stage's blends reached its end: a record's runs across a window's
+	 * edge are counted once (the simulator's record_runs) */
+	uint64_t *cont, *own_open;
+	/* by record, beside blend: the runs of its sources in its range
+	 * (cs_traffic_blend_runs; -1 read from a file that has none).  Last:
+	 * the struct is opaque, but libabigail reads its layout and takes a
+	 * member moved for an ABI change */
+	int64_t *blend_runs;
 };
 
 /* The links and records of s, every count zero. */
@@ -43,8 +54,10 @@ static inline void cs__traffic_piece(cs_traffic *t, int32_t stage, size_t pos, u
 	const size_t g = t->msg_off[stage - 1] + pos;
 	struct cs_link_traffic *L = &t->link[t->msg_link[g]];
 	int64_t nr = (int64_t)nruns;
-	if (nruns && b == w0 && b > mb && runs[0].b == 0 && t->open[g] == win)
+	if (nruns && b == w0 && b > mb && runs[0].b == 0 && t->open[g] == win) {
 		nr--;
+		t->cont[g] = win + 1;
+	}
 	if (nruns && e == w1 && e < me && (int64_t)runs[nruns - 1].e == w1 - w0)
 		t->open[g] = win + 1;
 	L->runs += nr;

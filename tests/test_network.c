@@ -1144,6 +1144,25 @@ START_TEST(posts_before_blends)
 }
 END_TEST
 
+/* Schedule s on `here` with loopback_progress `progress`, timed with the
+ * traffic file at path (which it removes), its messages' times kept. */
+static cs_timing *here_timing(const cs_schedule *s, const char *path, const char *progress,
+                              enum cs_engine engine)
+{
+	cs_traffic *tr = NULL;
+	struct cs_err err;
+	ck_assert_msg(cs_traffic_read(s, path, &tr, &err) == CS_OK, "%s", err.msg);
+	unlink(path);
+	cs_platform *p = preset_ok("here");
+	set_ok(p, "loopback_progress", progress);
+	const struct cs_time_options o = {.engine = engine, .messages = true, .traffic = tr};
+	cs_timing *t = NULL;
+	ck_assert_msg(cs_time_schedule(s, p, &o, &t, &err) == CS_OK, "%s", err.msg);
+	cs_platform_free(p);
+	cs_traffic_free(tr);
+	return t;
+}
+
 /* Binary swap of two ranks on `here` with unequal halves (a traffic file):
  * rank 0 sends 6.3 MB, rank 1 1 MB.  Rank 0's receive lands first and it
  * blends while its own send is out; with loopback_progress = calls that
@@ -1164,17 +1183,7 @@ static cs_timing *unequal_pair(const char *progress, enum cs_engine engine)
 	           "blend\t1\t0\t-1\t0\t393216\t-1\t455716\t7291456\n"
 	           "blend\t1\t1\t-1\t393216\t786432\t-1\t786432\t12582912\n");
 	ck_assert_int_eq(fclose(f), 0);
-	cs_traffic *tr = NULL;
-	struct cs_err err;
-	ck_assert_msg(cs_traffic_read(s, path, &tr, &err) == CS_OK, "%s", err.msg);
-	unlink(path);
-	cs_platform *p = preset_ok("here");
-	set_ok(p, "loopback_progress", progress);
-	const struct cs_time_options o = {.engine = engine, .messages = true, .traffic = tr};
-	cs_timing *t = NULL;
-	ck_assert_msg(cs_time_schedule(s, p, &o, &t, &err) == CS_OK, "%s", err.msg);
-	cs_platform_free(p);
-	cs_traffic_free(tr);
+	cs_timing *t = here_timing(s, path, progress, engine);
 	cs_schedule_free(s);
 	return t;
 }
@@ -1206,6 +1215,156 @@ START_TEST(progress_in_calls)
 	/* rank 0's record: 455716 pixels x 16 bytes at here's blend_rate */
 	REQUIRE_CLOSE(blend, 455716.0 * 16 / 2.94e10, 1e-12);
 	REQUIRE_CLOSE(calls_end - async_end, blend, 1e-9);
+}
+END_TEST
+
+/* A field's text form after setting it to `value` (NULL: as it is). */
+static void field_is(cs_platform *p, const char *key, const char *value, const char *want)
+{
+	struct cs_err err;
+	char v[32];
+	if (value)
+		set_ok(p, key, value);
+	ck_assert_int_eq(cs_platform_get(p, key, v, sizeof v, &err), CS_OK);
+	ck_assert_str_eq(v, want);
+}
+
+/* 2-3 swap of five ranks on `here`, every link blank (its 8-byte count)
+ * but the two stage-2 messages to rank 0: 80,000 pixels from rank 2 and
+ * 10,000 from rank 3, each the only source of one of rank 0's records
+ * there.  The small one lands first and rank 0 blends its record while the
+ * large one is in flight, alone: with loopback_progress = both it stops
+ * for exactly that blend, with calls (its sender does not compute) not at
+ * all.  The large message's end and rank 0's first record's cost. */
+static void receiver_blends(const char *progress, enum cs_engine engine, double *end, double *blend)
+{
+	cs_schedule *s = plan_ok("2-3-swap", 5, 60000, 10);
+	char path[] = "/tmp/cs-receiver-XXXXXX";
+	const int fd = mkstemp(path);
+	ck_assert_int_ge(fd, 0);
+	FILE *f = fdopen(fd, "w");
+	ck_assert_ptr_nonnull(f);
+	fprintf(f, "# compsched traffic 1\n"
+	           "# ranks 5, stages 2, links 16, blends 13, bytes_per_pixel 16\n"
+	           "kind\tstage\trank\tpeer\tbegin\tend\truns\tpixels\tbytes\n");
+	size_t nb[2];
+	for (int32_t st = 1; st <= 2; st++) {
+		size_t nm;
+		const struct cs_message *m = cs_schedule_messages(s, st, &nm);
+		const struct cs_rank_stage r0 = cs_schedule_rank(s, st, 0);
+		for (size_t i = 0; i < nm; i++) {
+			const struct cs_message *x = &m[r0.sends[i]];
+			const int64_t px = st == 2 && x->dst == 0 ? (x->src == 2 ? 80000 : 10000) : 0;
+			fprintf(f, "link\t%d\t%d\t%d\t%lld\t%lld\t%d\t%lld\t%lld\n", (int)st, (int)x->src,
+			        (int)x->dst, (long long)x->begin, (long long)x->end, px > 0, (long long)px,
+			        (long long)(8 + (px > 0) * 8 + px * 16));
+		}
+		cs_schedule_blends(s, st, &nb[st - 1]);
+	}
+	for (int32_t st = 1; st <= 2; st++) {
+		const struct cs_blend *b = cs_schedule_blends(s, st, &nb[st - 1]);
+		for (size_t i = 0; i < nb[st - 1]; i++) {
+			const int64_t px = st == 2 && b[i].rank == 0 ? (b[i].sources[1] == 2 ? 80000 : 10000) : 0;
+			fprintf(f, "blend\t%d\t%d\t-1\t%lld\t%lld\t%d\t%lld\t%lld\n", (int)st, (int)b[i].rank,
+			        (long long)b[i].begin, (long long)b[i].end, px > 0, (long long)px,
+			        (long long)(px * 16));
+		}
+	}
+	ck_assert_int_eq(fclose(f), 0);
+	cs_timing *t = here_timing(s, path, progress, engine);
+	int64_t nm;
+	const struct cs_message_time *m = cs_timing_messages(t, &nm);
+	const struct cs_message_time *big = NULL, *small = NULL;
+	for (int64_t i = 0; i < nm; i++)
+		if (m[i].stage == 2 && m[i].dst == 0 && m[i].src == 2)
+			big = &m[i];
+		else if (m[i].stage == 2 && m[i].dst == 0 && m[i].src == 3)
+			small = &m[i];
+	ck_assert(big && small && small->end < big->end);
+	*end = big->end;
+	struct cs_err err;
+	char v[32];
+	cs_platform *p = preset_ok("here");
+	ck_assert_int_eq(cs_platform_get(p, "blend_rate", v, sizeof v, &err), CS_OK);
+	const double rate = strtod(v, NULL);
+	ck_assert_int_eq(cs_platform_get(p, "blend_run_cost", v, sizeof v, &err), CS_OK);
+	*blend = 10000.0 * 16 / rate + strtod(v, NULL);
+	cs_timing_free(t);
+	cs_platform_free(p);
+	cs_schedule_free(s);
+}
+
+START_TEST(progress_both)
+{
+	double calls, both, blend, b2;
+	receiver_blends("calls", CS_ENGINE_FLOW, &calls, &blend);
+	receiver_blends("both", CS_ENGINE_FLOW, &both, &b2);
+	REQUIRE(blend > 0, "no blend while the large message is in flight");
+	REQUIRE_CLOSE(both - calls, blend, 1e-9);
+	/* the text form */
+	cs_platform *p = preset_ok("xt4");
+	field_is(p, "loopback_progress", NULL, "async");
+	field_is(p, "loopback_progress", "both", "both");
+	field_is(p, "loopback_progress", "calls", "calls");
+	cs_platform_free(p);
+}
+END_TEST
+
+/* blend_run_cost: a record costs that much more a run of its sources in
+ * its range, dense (each source one run: k) and on a scene's traffic (its
+ * count, cs_traffic_blend_runs), in the engine and in the bound alike. */
+START_TEST(blend_run_cost)
+{
+	struct cs_err err;
+	for (int pass = 0; pass < 2; pass++) {
+		cs_schedule *s = plan_ok(pass ? "2-3-swap" : "direct-send", pass ? 7 : 4, 64, 48);
+		const int32_t n = cs_schedule_ranks(s), ns = cs_schedule_stages(s);
+		struct cs_scene_params sp = {"bricks", n, 64, 48, 1, 1.0, cs_schedule_order(s)};
+		cs_layers *L = NULL;
+		cs_traffic *tr = NULL;
+		ck_assert_msg(cs_layers_scene(&sp, &L, &err) == CS_OK, "%s", err.msg);
+		ck_assert_msg(cs_traffic_compute(s, L, NULL, &tr, &err) == CS_OK, "%s", err.msg);
+		size_t nb, nr;
+		const struct cs_blend_traffic *bt = cs_traffic_blends(tr, &nb);
+		const int64_t *runs = cs_traffic_blend_runs(tr, &nr);
+		ck_assert_uint_eq(nb, nr);
+		for (int scene = 0; scene < 2; scene++) {
+			double busy[2][64], bound[2];
+			for (int c = 0; c < 2; c++) {
+				cs_platform *p = preset_ok("crossbar");
+				set_ok(p, "blend_run_cost", c ? "1e-6" : "0");
+				const struct cs_time_options o = {.traffic = scene ? tr : NULL};
+				cs_timing *t = NULL;
+				ck_assert_msg(cs_time_schedule(s, p, &o, &t, &err) == CS_OK, "%s", err.msg);
+				for (int32_t st = 1, i = 0; st <= ns; st++)
+					for (int32_t r = 0; r < n; r++)
+						busy[c][i++] = cs_timing_ranks(t, st)[r].blend_busy;
+				struct cs_time_bound bd;
+				ck_assert_msg(cs_time_bound(s, p, &o, &bd, &err) == CS_OK, "%s", err.msg);
+				bound[c] = bd.ranks;
+				ck_assert(bd.makespan <= cs_timing_makespan(t) * (1 + 1e-12));
+				cs_timing_free(t);
+				cs_platform_free(p);
+			}
+			double want[64] = {0};
+			for (int32_t st = 1, g = 0; st <= ns; st++) {
+				size_t k;
+				const struct cs_blend *b = cs_schedule_blends(s, st, &k);
+				for (size_t i = 0; i < k; i++, g++) {
+					ck_assert(bt[g].stage == st && bt[g].rank == b[i].rank);
+					want[(st - 1) * n + b[i].rank] +=
+						1e-6 * (double)(scene ? runs[g] : (int64_t)b[i].nsources);
+				}
+			}
+			for (int32_t i = 0; i < ns * n; i++)
+				REQUIRE_CLOSE(busy[1][i] - busy[0][i], want[i], 1e-9);
+			REQUIRE(bound[1] > bound[0], "%s, scene %d: the ranks' bound %g, without the runs %g",
+			        cs_schedule_algorithm(s), scene, bound[1], bound[0]);
+		}
+		cs_traffic_free(tr);
+		cs_layers_free(L);
+		cs_schedule_free(s);
+	}
 }
 END_TEST
 
@@ -1276,12 +1435,8 @@ START_TEST(blend_cost_joins)
 	cs_schedule_free(s);
 	/* the text form */
 	cs_platform *p = preset_ok("here");
-	char v[16];
-	ck_assert_int_eq(cs_platform_get(p, "blend_cost", v, sizeof v, &err), CS_OK);
-	ck_assert_str_eq(v, "joins");
-	set_ok(p, "blend_cost", "input");
-	ck_assert_int_eq(cs_platform_get(p, "blend_cost", v, sizeof v, &err), CS_OK);
-	ck_assert_str_eq(v, "input");
+	field_is(p, "blend_cost", NULL, "joins");
+	field_is(p, "blend_cost", "input", "input");
 	cs_platform_free(p);
 }
 END_TEST
@@ -1532,7 +1687,9 @@ START_TEST(platforms)
 	char v[80];
 	p = preset_ok("here");
 	ck_assert_int_eq(cs_platform_get(p, "loopback_progress", v, sizeof v, &err), CS_OK);
-	ck_assert_str_eq(v, "calls");
+	ck_assert_str_eq(v, "both");
+	ck_assert_int_eq(cs_platform_get(p, "blend_run_cost", v, sizeof v, &err), CS_OK);
+	ck_assert_str_eq(v, "4.3e-08");
 	ck_assert_int_eq(cs_platform_get(p, "topology", v, sizeof v, &err), CS_OK);
 	ck_assert_str_eq(v, "crossbar");
 	ck_assert_int_eq(cs_platform_get(p, "unshared_bytes", v, sizeof v, &err), CS_OK);
@@ -1540,8 +1697,8 @@ START_TEST(platforms)
 	ck_assert_int_eq(cs_platform_get(p, "torus_block", v, sizeof v, &err), CS_EINVAL);
 	ck_assert_int_eq(cs_platform_get(p, "link_speed", v, sizeof v, &err), CS_EINVAL);
 	ck_assert_ptr_nonnull(strstr(err.msg, "'link_speed': unknown field"));
-	ck_assert_int_eq(cs_platform_get(p, "loopback_progress", v, 5, &err), CS_ELIMIT);
-	ck_assert_ptr_nonnull(strstr(err.msg, "takes 6 bytes, the buffer 5"));
+	ck_assert_int_eq(cs_platform_get(p, "loopback_progress", v, 4, &err), CS_ELIMIT);
+	ck_assert_ptr_nonnull(strstr(err.msg, "takes 5 bytes, the buffer 4"));
 	cs_platform_free(p);
 	p = preset_ok("xt4");
 	ck_assert_int_eq(cs_platform_get(p, "torus_block", v, sizeof v, &err), CS_OK);
@@ -1575,7 +1732,8 @@ START_TEST(platforms)
 		{"send_order", "random", "send_order: 'random'"},
 		{"colour", "blue", "'colour': unknown field"},
 		{"loopback_per_rank", "maybe", "loopback_per_rank: 'maybe': expected yes or no"},
-		{"loopback_progress", "yes", "loopback_progress: 'yes': expected async or calls"},
+		{"loopback_progress", "yes", "loopback_progress: 'yes': expected async, calls or both"},
+		{"blend_run_cost", "-1e-9", "blend_run_cost: '-1e-9' is not a number >= 0"},
 		{"blend_cost", "overs", "blend_cost: 'overs': expected input or joins"},
 		{"loopback_latency_by_ranks", "2:2", "loopback_latency_by_ranks: entry 1: the latency"},
 		{"loopback_latency_by_ranks", "2:-1e-6", "loopback_latency_by_ranks: entry 1: the latency"},
@@ -1828,13 +1986,21 @@ START_TEST(simgrid_pauses)
 	REQUIRE_CLOSE(a1, a0, 1e-9);
 	REQUIRE_CLOSE(c1, c0, 1e-9);
 	REQUIRE_CLOSE(c1 - a1, b1, 1e-6);
+	/* and the receiver's side: the same pause under SimGrid */
+	double r_calls, r_both, r_blend;
+	receiver_blends("calls", CS_ENGINE_SIMGRID, &r_calls, &r_blend);
+	receiver_blends("both", CS_ENGINE_SIMGRID, &r_both, &r_blend);
+	REQUIRE_CLOSE(r_both - r_calls, r_blend, 1e-6);
 	/* and every schedule on `here` paced, at the ranks where messages
 	 * pause (the flows' shares change at each pause and resume) */
 	static const char *const calls[] = {"loopback_progress=calls", NULL};
+	static const char *const both[] = {"loopback_progress=both", NULL};
 	const int32_t step = sweep_stride() > 1 ? 3 : 1;
 	for (size_t ai = 0; ai < cs_algorithm_count(); ai++)
-		for (int32_t n = 2; n <= 8; n += step)
+		for (int32_t n = 2; n <= 8; n += step) {
 			agree_with(cs_algorithm_name(ai), n, "here", calls, false);
+			agree_with(cs_algorithm_name(ai), n, "here", both, false);
+		}
 }
 END_TEST
 
@@ -2010,6 +2176,8 @@ int main(int argc, char **argv)
 	tcase_add_test(tc, suspend_by_hand);
 	tcase_add_test(tc, progress_in_calls);
 	tcase_add_test(tc, blend_cost_joins);
+	tcase_add_test(tc, progress_both);
+	tcase_add_test(tc, blend_run_cost);
 	tcase_add_test(tc, plain_order_converges);
 	tcase_add_test(tc, rendezvous);
 	tcase_add_test(tc, platforms);

@@ -44,11 +44,13 @@ static bool in_sample(const char *alg, int32_t n)
 
 /* The preset as the table was written from it: `here` has since taken
  * loopback_per_rank = yes, a loopback_latency_by_ranks table, a copy_rate,
- * a loopback_alltoall_by_ranks table, loopback_progress = calls and
- * blend_cost = joins (model changes, not the engine's: test_network's
- * loopback_per_rank, loopback_by_ranks, loopback_alltoall_by_ranks,
- * progress_in_calls and blend_cost_joins, test_traffic's packed_messages_cost_their_copy check them), so the
- * engine is checked on here without them. */
+ * a loopback_alltoall_by_ranks table, loopback_progress = calls, then
+ * both, blend_cost = joins and a blend_run_cost (model changes, not the
+ * engine's: test_network's loopback_per_rank, loopback_by_ranks,
+ * loopback_alltoall_by_ranks, progress_in_calls, progress_both,
+ * blend_cost_joins and blend_run_cost, test_traffic's
+ * packed_messages_cost_their_copy check them), so the engine is checked on
+ * here without them. */
 static cs_platform *golden_preset(const char *name)
 {
 	struct cs_err err;
@@ -60,6 +62,7 @@ static cs_platform *golden_preset(const char *name)
 	REQUIRE(cs_platform_set(p, "loopback_alltoall_by_ranks", "", &err) == CS_OK, "%s", err.msg);
 	REQUIRE(cs_platform_set(p, "loopback_progress", "async", &err) == CS_OK, "%s", err.msg);
 	REQUIRE(cs_platform_set(p, "blend_cost", "input", &err) == CS_OK, "%s", err.msg);
+	REQUIRE(cs_platform_set(p, "blend_run_cost", "0", &err) == CS_OK, "%s", err.msg);
 	return p;
 }
 

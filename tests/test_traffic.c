@@ -31,7 +31,8 @@ static cs_traffic *traffic(const cs_schedule *s, cs_layers *l, const struct cs_s
 
 /* Every pixel active: each link is its messages' pixels, one run a message
  * (a range clips the sender's one run), 8 bytes of count; each record
- * blends its length times its sources. */
+ * blends its length times its sources, in a run from its own held range
+ * and one from each message of another source that meets it. */
 static void check_dense(const cs_schedule *s, const cs_traffic *t, size_t bpp)
 {
 	const char *alg = cs_schedule_algorithm(s);
@@ -39,6 +40,7 @@ static void check_dense(const cs_schedule *s, const cs_traffic *t, size_t bpp)
 	size_t nl, nb, k = 0;
 	const struct cs_link_traffic *L = cs_traffic_links(t, &nl);
 	const struct cs_blend_traffic *B = cs_traffic_blends(t, &nb);
+	const int64_t *R = cs_traffic_blend_runs(t, &nb);
 	int64_t links = 0, recs = 0, dense = 0, headers = 0;
 	bool *seen = malloc((size_t)n * (size_t)n * sizeof *seen);
 	ck_assert_ptr_nonnull(seen);
@@ -57,6 +59,20 @@ static void check_dense(const cs_schedule *s, const cs_traffic *t, size_t bpp)
 			        "%s N=%d stage %d: record of rank %d blends %lld pixels, dense %lld", alg,
 			        (int)n, (int)st, (int)b[i].rank, (long long)B[k].pixels,
 			        (long long)((b[i].end - b[i].begin) * (int64_t)b[i].nsources));
+			int64_t runs = 0;
+			for (uint32_t j = 0; j < b[i].nsources; j++) {
+				const int32_t q = b[i].sources[j];
+				if (q == b[i].rank) {
+					runs++;
+					continue;
+				}
+				for (size_t x = 0; x < nm; x++)
+					runs += m[x].src == q && m[x].dst == b[i].rank && m[x].begin < b[i].end &&
+					        m[x].end > b[i].begin;
+			}
+			REQUIRE(R[k] == runs, "%s N=%d stage %d: record of rank %d at [%lld, %lld): %lld runs, "
+			        "dense %lld", alg, (int)n, (int)st, (int)b[i].rank, (long long)b[i].begin,
+			        (long long)b[i].end, (long long)R[k], (long long)runs);
 		}
 		recs += (int64_t)nr;
 	}
@@ -120,6 +136,7 @@ static void same_traffic(const cs_traffic *a, const cs_traffic *b, const char *w
 	size_t na, nb, ma, mb;
 	const struct cs_link_traffic *la = cs_traffic_links(a, &na), *lb = cs_traffic_links(b, &nb);
 	const struct cs_blend_traffic *ba = cs_traffic_blends(a, &ma), *bb = cs_traffic_blends(b, &mb);
+	const int64_t *ra = cs_traffic_blend_runs(a, &ma), *rb = cs_traffic_blend_runs(b, &mb);
 	REQUIRE(na == nb && ma == mb, "%s: counts differ", what);
 	for (size_t i = 0; i < na; i++)
 		REQUIRE(la[i].stage == lb[i].stage && la[i].src == lb[i].src && la[i].dst == lb[i].dst &&
@@ -132,8 +149,10 @@ static void same_traffic(const cs_traffic *a, const cs_traffic *b, const char *w
 	for (size_t i = 0; i < ma; i++)
 		REQUIRE(ba[i].stage == bb[i].stage && ba[i].rank == bb[i].rank &&
 		            ba[i].begin == bb[i].begin && ba[i].end == bb[i].end &&
-		            ba[i].pixels == bb[i].pixels,
-		        "%s: record %zu differs", what, i);
+		            ba[i].pixels == bb[i].pixels && ra[i] == rb[i],
+		        "%s: record %zu differs (%lld pixels in %lld runs against %lld in %lld)", what, i,
+		        (long long)ba[i].pixels, (long long)ra[i], (long long)bb[i].pixels,
+		        (long long)rb[i]);
 }
 
 /* The windows are the simulator's business: any size gives the traffic of
@@ -169,6 +188,56 @@ START_TEST(windows_do_not_change_it)
 				cs_traffic_free(whole);
 				cs_layers_free(l);
 			}
+			cs_schedule_free(s);
+		}
+}
+END_TEST
+
+/* A record's runs on a sparse scene, counted from the images themselves:
+ * direct send's one stage blends every rank's own image with the others'
+ * messages of its range, so a record's runs are each layer's runs of
+ * active pixels in the range, whatever the window. */
+START_TEST(record_runs_are_the_images_runs)
+{
+	static const char *scenes[] = {"bricks", "thin", "mixed"};
+	struct cs_err err;
+	for (size_t c = 0; c < 3; c++)
+		for (int32_t n = 3; n <= 9; n += 3) {
+			cs_schedule *s = plan_ok("direct-send", n, 96, 80);
+			cs_layers *l = scene(s, scenes[c], 0.4);
+			float *px = malloc(96 * 80 * 4 * sizeof *px);
+			ck_assert_ptr_nonnull(px);
+			size_t nb;
+			const struct cs_blend *b = cs_schedule_blends(s, 1, &nb);
+			int64_t want[16] = {0}, total = 0;
+			for (size_t i = 0; i < nb; i++) {
+				for (uint32_t j = 0; j < b[i].nsources; j++) {
+					ck_assert_int_eq(cs_layers_read(l, b[i].sources[j], b[i].begin, b[i].end, px,
+					                                &err), CS_OK);
+					for (int64_t x = 0; x < b[i].end - b[i].begin; x++)
+						want[i] += px[4 * x + 3] > 0 && (x == 0 || !(px[4 * x - 1] > 0));
+				}
+				total += want[i];
+			}
+			REQUIRE(total > 0, "%s N=%d: no run to count", scenes[c], (int)n);
+			const int64_t windows[] = {0, 1, 61, 500};
+			for (size_t k = 0; k < 4; k++) {
+				struct cs_sim_options o = cs_sim_options_default();
+				o.window = windows[k];
+				cs_traffic *t = traffic(s, l, &o);
+				size_t nr;
+				const int64_t *R = cs_traffic_blend_runs(t, &nr);
+				const struct cs_blend_traffic *B = cs_traffic_blends(t, &nr);
+				ck_assert_uint_eq(nr, nb);
+				for (size_t i = 0; i < nb; i++)
+					REQUIRE(B[i].rank == b[i].rank && R[i] == want[i],
+					        "%s N=%d window %lld: rank %d's record, %lld runs; the images have %lld",
+					        scenes[c], (int)n, (long long)windows[k], (int)b[i].rank,
+					        (long long)R[i], (long long)want[i]);
+				cs_traffic_free(t);
+			}
+			free(px);
+			cs_layers_free(l);
 			cs_schedule_free(s);
 		}
 }
@@ -307,10 +376,14 @@ START_TEST(blank_images_send_headers_and_blend_nothing)
 		const struct cs_blend_traffic *B = cs_traffic_blends(t, &nb);
 		for (size_t i = 0; i < nl; i++)
 			REQUIRE(L[i].runs == 0 && L[i].pixels == 0 && L[i].bytes == 8, "%s link %zu", algs[a], i);
-		for (size_t i = 0; i < nb; i++)
+		const int64_t *R = cs_traffic_blend_runs(t, &nb);
+		for (size_t i = 0; i < nb; i++) {
 			REQUIRE_I(B[i].pixels, ==, 0);
+			REQUIRE_I(R[i], ==, 0);
+		}
 		struct cs_time_options o = {.traffic = t, .messages = true};
 		cs_timing *tm = NULL;
+		set_ok(p, "blend_run_cost", "1e-6"); /* no run: still free */
 		ck_assert_msg(cs_time_schedule(s, p, &o, &tm, &err) == CS_OK, "%s", err.msg);
 		int64_t nm;
 		const struct cs_message_time *mt = cs_timing_messages(tm, &nm);
@@ -685,6 +758,44 @@ START_TEST(another_schedules_file_is_refused)
 	refused(s, text, row, neg, 0, "negative");
 	refused(s, text, row, big, 0, "on the wire");
 	refused(s, text, row, malformed, 0, "field 4 is not an integer");
+	/* a record's runs: -1 (a file from before they were counted) reads,
+	 * below that or above its pixels does not */
+	size_t nb;
+	const struct cs_blend_traffic *B = cs_traffic_blends(t, &nb);
+	const int64_t *R = cs_traffic_blend_runs(t, &nb);
+	size_t bi = 0;
+	while (bi < nb && !(R[bi] > 0))
+		bi++;
+	ck_assert_uint_lt(bi, nb);
+	char brow[160], bneg[160], bmany[160], bold[160];
+#define BROW(buf, runs)                                                                       \
+	snprintf(buf, sizeof buf, "blend\t%d\t%d\t-1\t%lld\t%lld\t%lld\t%lld\t%lld\n", (int)B[bi].stage, \
+	         (int)B[bi].rank, (long long)B[bi].begin, (long long)B[bi].end, (long long)(runs),     \
+	         (long long)B[bi].pixels, (long long)B[bi].pixels * 16)
+	BROW(brow, R[bi]);
+	BROW(bneg, -2);
+	BROW(bmany, B[bi].pixels + 1);
+	BROW(bold, -1);
+#undef BROW
+	refused(s, text, brow, bneg, 0, "negative runs");
+	refused(s, text, brow, bmany, 0, "runs hold more than the record's");
+	{
+		char *old = malloc(strlen(text) + 1);
+		const char *at = strstr(text, brow);
+		ck_assert_ptr_nonnull(at);
+		snprintf(old, strlen(text) + 1, "%.*s%s%s", (int)(at - text), text, bold, at + strlen(brow));
+		char opath[] = "/tmp/cs-traffic-old-XXXXXX";
+		const int fd = mkstemp(opath);
+		ck_assert(write(fd, old, strlen(old)) == (ssize_t)strlen(old));
+		close(fd);
+		cs_traffic *o2 = NULL;
+		ck_assert_msg(cs_traffic_read(s, opath, &o2, &err) == CS_OK, "%s", err.msg);
+		size_t n2;
+		ck_assert_int_eq(cs_traffic_blend_runs(o2, &n2)[bi], -1);
+		cs_traffic_free(o2);
+		unlink(opath);
+		free(old);
+	}
 	refused(s, text, "kind\tstage", "kind\tstep", 0, "the header");
 	refused(s, text, "# compsched traffic 1", "# something else", 1, "not a compsched traffic file");
 	refused(s, text, "links 28", "links 29", 2, "links");
@@ -714,6 +825,7 @@ int main(void)
 	tcase_add_test(tc, dense_is_the_schedules_bytes_plus_headers);
 	tcase_add_test(tc, windows_do_not_change_it);
 	tcase_add_test(tc, kept_bricks_send_the_same);
+	tcase_add_test(tc, record_runs_are_the_images_runs);
 	tcase_add_test(tc, pixels_are_what_simulate_moves);
 	tcase_add_test(tc, blank_images_send_headers_and_blend_nothing);
 	tcase_add_test(tc, file_times_as_the_scene);

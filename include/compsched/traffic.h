@@ -71,6 +71,12 @@ CS_API void cs_traffic_free(cs_traffic *t);
 
 CS_API const struct cs_link_traffic *cs_traffic_links(const cs_traffic *t, size_t *count);
 CS_API const struct cs_blend_traffic *cs_traffic_blends(const cs_traffic *t, size_t *count);
+/* Beside cs_traffic_blends, record by record: the runs of active pixels
+ * its sources bring into its range (each source's runs clipped to it;
+ * what a platform's blend_run_cost charges), -1 where a traffic file
+ * written before this count was read.  Owned by t; *count is the
+ * records'. */
+CS_API const int64_t *cs_traffic_blend_runs(const cs_traffic *t, size_t *count);
 /* The storage format's bytes per pixel the traffic was counted in. */
 CS_API size_t cs_traffic_bytes_per_pixel(const cs_traffic *t);
 /* All links' bytes, and the schedule's dense bytes (every pixel of every

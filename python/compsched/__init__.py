@@ -155,14 +155,17 @@ RANK_TIME_DTYPE = np.dtype([("start", "f8"), ("send_end", "f8"), ("recv_end", "f
                             ("blend_start", "f8"), ("blend_end", "f8"), ("blend_busy", "f8"),
                             ("end", "f8")])
 P_DOUBLE = ctypes.POINTER(ctypes.c_double)
-# struct cs_link_traffic and struct cs_blend_traffic (traffic.h)
+# struct cs_link_traffic and struct cs_blend_traffic (traffic.h); a record's
+# runs (cs_traffic_blend_runs, beside the struct) follow its pixels
 LINK_TRAFFIC_DTYPE = np.dtype({"names": ["stage", "src", "dst", "begin", "end", "runs", "pixels",
                                          "bytes"],
                                "formats": ["i4", "i4", "i4", "i8", "i8", "i8", "i8", "i8"],
                                "offsets": [0, 4, 8, 16, 24, 32, 40, 48], "itemsize": 56})
-BLEND_TRAFFIC_DTYPE = np.dtype({"names": ["stage", "rank", "begin", "end", "pixels"],
+_BLEND_STRUCT_DTYPE = np.dtype({"names": ["stage", "rank", "begin", "end", "pixels"],
                                 "formats": ["i4", "i4", "i8", "i8", "i8"],
                                 "offsets": [0, 4, 8, 16, 24], "itemsize": 32})
+BLEND_TRAFFIC_DTYPE = np.dtype([("stage", "i4"), ("rank", "i4"), ("begin", "i8"), ("end", "i8"),
+                                ("pixels", "i8"), ("runs", "i8")])
 # struct cs_message_time (network.h)
 MESSAGE_TIME_DTYPE = np.dtype({"names": ["stage", "src", "dst", "bytes", "posted", "start", "end",
                                          "usable"],
@@ -427,7 +430,8 @@ class Traffic:
     (active pixels sent) and bytes (on the wire: 8 + 8 runs + pixels x
     bytes per pixel, as compsched-mpi sends them).  .blends: a row per blend
     record of BLEND_TRAFFIC_DTYPE: stage, rank, begin, end, pixels (entering
-    it).  .bytes, .dense_bytes (every pixel active, no header),
+    it) and runs (its sources' runs in its range: what a platform's
+    blend_run_cost charges; -1 read from a file written before the count).  .bytes, .dense_bytes (every pixel active, no header),
     .bytes_per_pixel.  save() writes `compsched traffic`'s TSV, load() reads
     one for a schedule; Schedule.time(platform, traffic=...) times it."""
 
@@ -438,9 +442,13 @@ class Traffic:
         self.links = np.frombuffer(ctypes.string_at(links, n.value * LINK_TRAFFIC_DTYPE.itemsize),
                                    LINK_TRAFFIC_DTYPE).copy()
         blends = lib.cs_traffic_blends(t, ctypes.byref(n))
-        self.blends = np.frombuffer(ctypes.string_at(blends,
-                                                     n.value * BLEND_TRAFFIC_DTYPE.itemsize),
-                                    BLEND_TRAFFIC_DTYPE).copy()
+        raw = np.frombuffer(ctypes.string_at(blends, n.value * _BLEND_STRUCT_DTYPE.itemsize),
+                            _BLEND_STRUCT_DTYPE)
+        self.blends = np.zeros(n.value, BLEND_TRAFFIC_DTYPE)
+        for name in _BLEND_STRUCT_DTYPE.names:
+            self.blends[name] = raw[name]
+        runs = lib.cs_traffic_blend_runs(t, ctypes.byref(n))
+        self.blends["runs"] = np.frombuffer(ctypes.string_at(runs, n.value * 8), np.int64)
         self.bytes = lib.cs_traffic_total_bytes(t)
         self.dense_bytes = lib.cs_traffic_dense_bytes(t)
         self.bytes_per_pixel = lib.cs_traffic_bytes_per_pixel(t)

@@ -319,6 +319,7 @@ for _name, _res, _args in [
     ("cs_traffic_free", None, [vp]),
     ("cs_traffic_links", P(LinkTraffic), [vp, P(sz)]),
     ("cs_traffic_blends", P(BlendTraffic), [vp, P(sz)]),
+    ("cs_traffic_blend_runs", P(i64), [vp, P(sz)]),
     ("cs_traffic_bytes_per_pixel", sz, [vp]),
     ("cs_traffic_total_bytes", i64, [vp]),
     ("cs_traffic_dense_bytes", i64, [vp]),

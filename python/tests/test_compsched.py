@@ -323,7 +323,7 @@ def test_platform_fields_are_the_cli_platform_text():
     assert here["loopback_progress"] == "calls" and "routing" not in here
     assert cs.platform_fields("here", loopback_progress="async")["loopback_progress"] == "async"
     assert cs.platform_fields("xt4")["torus_block"] == "none"
-    with pytest.raises(cs.Error, match="loopback_progress: 'maybe': expected async or calls"):
+    with pytest.raises(cs.Error, match="loopback_progress: 'maybe': expected async, calls or both"):
         cs.platform_fields("here", loopback_progress="maybe")
 
 
@@ -419,6 +419,9 @@ def test_traffic_is_the_cli_traffic_and_times_as_it(tmp_path):
     assert np.all(t.links["bytes"] == 8 + 8 * t.links["runs"] + 16 * t.links["pixels"])
     assert t.bytes == t.links["bytes"].sum() and t.bytes < t.dense_bytes
     assert len(t.blends) == len(s.blends) and np.all(t.blends["pixels"] >= 0)
+    assert t.blends.dtype == cs.BLEND_TRAFFIC_DTYPE
+    assert np.all((t.blends["runs"] >= 0) & (t.blends["runs"] <= t.blends["pixels"]))
+    assert t.blends["runs"].sum() > 0
     out = run("time", "-a", "radix-k", "-n", str(n), "-p", "320x240", "--platform", "frontier",
               "--scene", "bricks")
     want = float(re.search(r"makespan: free running ([0-9.e+-]+) s", out.stdout).group(1))
@@ -434,6 +437,7 @@ def test_traffic_is_the_cli_traffic_and_times_as_it(tmp_path):
     blank = [np.zeros((h, w, 4), np.float32)] * n
     z = s.traffic(images=blank)
     assert np.all(z.links["bytes"] == 8) and np.all(z.blends["pixels"] == 0)
+    assert np.all(z.blends["runs"] == 0)
     full = [np.full((h, w, 4), 0.5, np.float32)] * n
     d = s.traffic(images=full)
     assert d.bytes == d.dense_bytes + 8 * len(d.links) + 8 * len(s.messages)
