@@ -394,11 +394,11 @@ static const struct preset {
 	  * image at the record's pixels, cold since the composite before, and
 	  * each run of a source starts on lines no prefetcher has fetched: the
 	  * 81 stage-1 records of 2-3 swap, binary swap, radix-k and direct
-	  * send at N = 4 to 8 on the bricks take 40.9 and 44.1 ns more a run
+	  * send at N = 4 to 8 on the bricks take 43.3 to 49.9 ns more a run
 	  * with their output range cold than in cache (least squares through
-	  * the origin, two runs of bench/record_runs.sh on 2026-12-25,
-	  * bench/results/record-runs-2026-12-25.txt), what calibrate's B_blend,
-	  * streaming dense buffers, does not see; 4.3e-8, their mean rounded.
+	  * the origin; four runs of bench/record_runs.sh on 2026-12-25, median
+	  * 48.9, bench/results/record-runs-2026-12-25.txt), what calibrate's
+	  * B_blend, streaming dense buffers, does not see.
 	  *
 	  * blend_cost = joins: blend_rate is calibrate's two dense sources; a
 	  * record of k dense sources took 1.49, 1.58 and 1.77 times its input
@@ -424,7 +424,7 @@ static const struct preset {
 	 "loopback_per_rank = yes\n"
 	 "loopback_progress = both\n"
 	 "blend_cost = joins\n"
-	 "blend_run_cost = 4.3e-8\n"
+	 "blend_run_cost = 4.8e-8\n"
 	 "loopback_latency_by_ranks = 2:5.1e-7 3:5.43e-6 4:5.71e-6 5:1.22e-5 6:1.27e-5 7:1.71e-5 8:1.81e-5\n"
 	 "send_overhead = 0\n"
 	 "recv_overhead = 0\n"

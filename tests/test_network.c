@@ -1689,7 +1689,7 @@ START_TEST(platforms)
 	ck_assert_int_eq(cs_platform_get(p, "loopback_progress", v, sizeof v, &err), CS_OK);
 	ck_assert_str_eq(v, "both");
 	ck_assert_int_eq(cs_platform_get(p, "blend_run_cost", v, sizeof v, &err), CS_OK);
-	ck_assert_str_eq(v, "4.3e-08");
+	ck_assert_str_eq(v, "4.8e-08");
 	ck_assert_int_eq(cs_platform_get(p, "topology", v, sizeof v, &err), CS_OK);
 	ck_assert_str_eq(v, "crossbar");
 	ck_assert_int_eq(cs_platform_get(p, "unshared_bytes", v, sizeof v, &err), CS_OK);
