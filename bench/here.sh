@@ -88,6 +88,7 @@ out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 here_header
 [ -n "$saved" ] && echo "# the model against $saved's measurements"
+[ -n "${SET:-}" ] && echo "# SET=$SET (--set on both model runs)"
 echo "# scene ${SCENE:-''} ${COVERAGE:-1}"
 printf 'round\tN\talgorithm\tmeasured_s\there_s\tratio\tcalibrated_s\tratio\n'
 simulate() { # ALG N [--set K=V ...]: the free-running makespan in seconds
