@@ -320,7 +320,8 @@ def test_platform_fields_are_the_cli_platform_text():
         assert set(got) - set(written) <= {"torus_block", "loopback_by_ranks",
                                            "loopback_alltoall_by_ranks", "loopback_latency_by_ranks"}
     here = cs.platform_fields("here")
-    assert here["loopback_progress"] == "calls" and "routing" not in here
+    assert here["loopback_progress"] == "both" and "routing" not in here
+    assert float(here["blend_run_cost"]) > 0
     assert cs.platform_fields("here", loopback_progress="async")["loopback_progress"] == "async"
     assert cs.platform_fields("xt4")["torus_block"] == "none"
     with pytest.raises(cs.Error, match="loopback_progress: 'maybe': expected async, calls or both"):
