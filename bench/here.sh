@@ -26,6 +26,8 @@
 # SET="KEY=VALUE ..." passes --set KEY=VALUE to both model runs, after the
 # same-round calibration's (the model with fields changed: SET="
 # loopback_per_rank=no loopback_latency_by_ranks=" is the one before both).
+# ALGS="a,b,..." measures those algorithms (compsched-mpi bench -a; default
+# 2-3-swap,binary-swap,radix-k,direct-send).
 # ROUNDS runs of the whole table, then per row the range and median of the
 # measured times, the simulated ones and simulated / median (BENCHMARKS.md's
 # table), and the count of rows within 30%.
@@ -137,8 +139,10 @@ for round in $(seq 1 "${ROUNDS:-3}"); do
 		printf '# round %d, N = %d: latency=%s blend_rate=%s copy_rate=%s loopback_by_ranks=%d:%s loopback_alltoall_by_ranks=%d:%s loopback_latency_by_ranks=%d:%s\n' \
 			"$round" "$n" "$lat" "$blend" "$copy" "$n" "$xchg" "$n" "$a2a" "$n" "$xlat"
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
-			"${scene[@]}" --repeat "${REPEAT:-20}" | awk '$1 ~ /^(2-3-swap|binary-swap|radix-k|direct-send)$/ &&
-			$2 ~ /^[0-9.]+$/ {print $1, $2}' |
+			"${scene[@]}" --repeat "${REPEAT:-20}" ${ALGS:+-a "$ALGS"} |
+			awk -v algs="${ALGS:-2-3-swap,binary-swap,radix-k,direct-send}" '
+				BEGIN { n = split(algs, a, ","); for (i = 1; i <= n; i++) want[a[i]] = 1 }
+				($1 in want) && $2 ~ /^[0-9.]+$/ {print $1, $2}' |
 		while read -r alg measured; do row "$round" "$n" "$alg" "$measured"; done
 	done
 done | tee "$out"

@@ -386,8 +386,8 @@ static const struct preset {
 	  * each computes 100 us after its receive, 659 and 660 us at 300 us;
 	  * bench/results/mpi-progress-2026-12-24.txt, BENCHMARKS.md), and only
 	  * while its receiver is: a 1 MiB message between two ranks alone
-	  * takes 45 us (median of 200 rounds), 271 us when the sender computes
-	  * 200 us after its post and 271 us when the receiver does
+	  * takes 46 us (median of 200 rounds), 269 us when the sender computes
+	  * 200 us after its post and 268 us when the receiver does
 	  * (bench-mpi-compute, 2026-12-25, bench/results/mpi-compute-2026-12-25.txt).
 	  *
 	  * blend_run_cost: the kernel writes a record's output into the held

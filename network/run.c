@@ -47,7 +47,7 @@
  * its own calls, so the flow also stops while its receiver blends or
  * packs (a rank that blends a record of one message while another is in
  * flight to it); bench-mpi-compute measures the two sides alike, a 1 MiB
- * message of 45 us taking 271 us when either end computes 200 us.
+ * message of 46 us taking 268 to 269 us when either end computes 200 us.
  *
  * Sender and receiver CPU costs per message (send_overhead, recv_overhead)
  * are serial work on the rank's core, queued with its blends; so is the

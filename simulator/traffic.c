@@ -75,7 +75,8 @@ enum cs_status cs__traffic_layout(const cs_schedule *s, size_t bpp, bool countin
 		t->cont = calloc(nmsg ? nmsg : 1, sizeof *t->cont);
 		t->own_open = calloc((size_t)t->stages * (size_t)t->ranks + 1, sizeof *t->own_open);
 	}
-	if (!t->link || !t->blend || !t->blend_runs || (counting && (!t->msg_link || !t->open || !t->cont || !t->own_open)))
+	if (!t->link || !t->blend || !t->blend_runs ||
+	    (counting && (!t->msg_link || !t->open || !t->cont || !t->own_open)))
 		goto oom;
 	for (int32_t st = 1; st <= t->stages; st++) {
 		size_t nm, nb;
