@@ -613,11 +613,11 @@ static enum cs_status run_stage(struct sim *m, int32_t stage, int64_t w0, int64_
 				break;
 			const int64_t b = bl->begin > w0 ? bl->begin : w0, e = bl->end < w1 ? bl->end : w1;
 			const uint32_t lb = (uint32_t)(b - w0), le = (uint32_t)(e - w0);
+			/* a record going on from the window before: does each
+			 * source's first run go on its last one? */
+			const bool on = m->tr && b > bl->begin;
 			for (uint32_t k = 0; k < bl->nsources; k++) {
 				const int32_t q = bl->sources[k];
-				/* a record going on from the window before: does this
-				 * source's first run go on its last one? */
-				const bool on = m->tr && b > bl->begin;
 				if (q == rank) {
 					m->src[k] = own_source(m, rank, lb);
 					if (m->tr)

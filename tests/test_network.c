@@ -1144,6 +1144,16 @@ START_TEST(posts_before_blends)
 }
 END_TEST
 
+/* A new temporary file at path (a mkstemp template), open for writing. */
+static FILE *open_tmp(char *path)
+{
+	const int fd = mkstemp(path);
+	ck_assert_int_ge(fd, 0);
+	FILE *f = fdopen(fd, "w");
+	ck_assert_ptr_nonnull(f);
+	return f;
+}
+
 /* Schedule s on `here` with loopback_progress `progress`, timed with the
  * traffic file at path (which it removes), its messages' times kept. */
 static cs_timing *here_timing(const cs_schedule *s, const char *path, const char *progress,
@@ -1171,10 +1181,7 @@ static cs_timing *unequal_pair(const char *progress, enum cs_engine engine)
 {
 	cs_schedule *s = plan_ok("binary-swap", 2, 1024, 768);
 	char path[] = "/tmp/cs-progress-XXXXXX";
-	const int fd = mkstemp(path);
-	ck_assert_int_ge(fd, 0);
-	FILE *f = fdopen(fd, "w");
-	ck_assert_ptr_nonnull(f);
+	FILE *f = open_tmp(path);
 	fprintf(f, "# compsched traffic 1\n"
 	           "# ranks 2, stages 1, links 2, blends 2, bytes_per_pixel 16\n"
 	           "kind\tstage\trank\tpeer\tbegin\tend\truns\tpixels\tbytes\n"
@@ -1240,14 +1247,10 @@ static void receiver_blends(const char *progress, enum cs_engine engine, double 
 {
 	cs_schedule *s = plan_ok("2-3-swap", 5, 60000, 10);
 	char path[] = "/tmp/cs-receiver-XXXXXX";
-	const int fd = mkstemp(path);
-	ck_assert_int_ge(fd, 0);
-	FILE *f = fdopen(fd, "w");
-	ck_assert_ptr_nonnull(f);
+	FILE *f = open_tmp(path);
 	fprintf(f, "# compsched traffic 1\n"
 	           "# ranks 5, stages 2, links 16, blends 13, bytes_per_pixel 16\n"
 	           "kind\tstage\trank\tpeer\tbegin\tend\truns\tpixels\tbytes\n");
-	size_t nb[2];
 	for (int32_t st = 1; st <= 2; st++) {
 		size_t nm;
 		const struct cs_message *m = cs_schedule_messages(s, st, &nm);
@@ -1259,11 +1262,11 @@ static void receiver_blends(const char *progress, enum cs_engine engine, double 
 			        (int)x->dst, (long long)x->begin, (long long)x->end, px > 0, (long long)px,
 			        (long long)(8 + (px > 0) * 8 + px * 16));
 		}
-		cs_schedule_blends(s, st, &nb[st - 1]);
 	}
 	for (int32_t st = 1; st <= 2; st++) {
-		const struct cs_blend *b = cs_schedule_blends(s, st, &nb[st - 1]);
-		for (size_t i = 0; i < nb[st - 1]; i++) {
+		size_t nb;
+		const struct cs_blend *b = cs_schedule_blends(s, st, &nb);
+		for (size_t i = 0; i < nb; i++) {
 			const int64_t px = st == 2 && b[i].rank == 0 ? (b[i].sources[1] == 2 ? 80000 : 10000) : 0;
 			fprintf(f, "blend\t%d\t%d\t-1\t%lld\t%lld\t%d\t%lld\t%lld\n", (int)st, (int)b[i].rank,
 			        (long long)b[i].begin, (long long)b[i].end, px > 0, (long long)px,
