@@ -131,13 +131,15 @@ if [ -n "$saved" ]; then
 	exit
 fi
 for round in $(seq 1 "${ROUNDS:-3}"); do
-	read -r lat _ blend _ _ _ copy < <(here_calibrate_median "$dir" 2 $px "${CALIBRATIONS:-3}")
+	read -r lat _ blend _ _ _ copy all < <(here_calibrate_median "$dir" 2 $px "${CALIBRATIONS:-3}")
 	for n in ${NS:-4 6 7 8}; do
 		read -r _ _ _ xchg a2a xlat _ < <(here_calibrate_median "$dir" "$n" $px "${CALIBRATIONS:-3}")
 		# the calibration the row's model takes, so that a later model can
-		# be run against the same measurements (the summary skips it)
-		printf '# round %d, N = %d: latency=%s blend_rate=%s copy_rate=%s loopback_by_ranks=%d:%s loopback_alltoall_by_ranks=%d:%s loopback_latency_by_ranks=%d:%s\n' \
-			"$round" "$n" "$lat" "$blend" "$copy" "$n" "$xchg" "$n" "$a2a" "$n" "$xlat"
+		# be run against the same measurements (the summary skips it);
+		# then B_blend_all on 2 ranks, which no field takes (the two
+		# cores computing at once: BENCHMARKS.md, "Two kinds of round")
+		printf '# round %d, N = %d: latency=%s blend_rate=%s copy_rate=%s loopback_by_ranks=%d:%s loopback_alltoall_by_ranks=%d:%s loopback_latency_by_ranks=%d:%s B_blend_all=%s\n' \
+			"$round" "$n" "$lat" "$blend" "$copy" "$n" "$xchg" "$n" "$a2a" "$n" "$xlat" "$all"
 		mpirun --oversubscribe -np "$n" "$dir/programs/mpi/compsched-mpi" bench -p $px \
 			"${scene[@]}" --repeat "${REPEAT:-20}" ${ALGS:+-a "$ALGS"} |
 			awk -v algs="${ALGS:-2-3-swap,binary-swap,radix-k,direct-send}" '

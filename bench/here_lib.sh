@@ -12,15 +12,17 @@ here_header() {
 }
 
 # here_calibrate DIR R PIXELS: `compsched-mpi calibrate` on R ranks, as
-# "latency bandwidth blend exchange alltoall exchange_latency copy" (the
+# "latency bandwidth blend exchange alltoall exchange_latency copy all" (the
 # exchange figures are calibrate's B_exchange, in pairs, B_alltoall and
 # l_exchange, a round of the pairs' 8-byte exchange, empty below 2 ranks;
-# copy is B_copy, one core's memcpy)
+# copy is B_copy, one core's memcpy; all B_blend_all, every rank blending
+# at once, summed)
 here_calibrate() {
 	mpirun --oversubscribe -np "$2" "$1/programs/mpi/compsched-mpi" calibrate -p "$3" | awk '
-		/^l_sendrecv/ {l = $2} /^B_sendrecv/ {b = $2} /^B_blend/ {x = $2} /^B_exchange/ {e = $2}
+		/^l_sendrecv/ {l = $2} /^B_sendrecv/ {b = $2} /^B_blend / {x = $2} /^B_exchange/ {e = $2}
 		/^B_alltoall/ {y = $2} /^l_exchange/ {z = $2} /^B_copy/ {c = $2}
-		END {print l, b, x, e, y, z, c}'
+		/^B_blend_all/ {a = $2}
+		END {print l, b, x, e, y, z, c, a}'
 }
 
 # here_calibrate_median DIR R PIXELS K: K runs of here_calibrate (default

@@ -322,6 +322,21 @@ START_TEST(calibrate_and_bench_run)
 	const char *c = strstr(text, "B_copy ");
 	ck_assert_msg(c && strstr(c, "a platform's copy_rate"), "%s", text);
 	ck_assert_msg(strtod(c + 7, NULL) > 0, "%s", text);
+	/* and every rank blending at once: the sum of three ranks' rates, and
+	 * its ratio to rank 0's alone as printed */
+	const char *ba = strstr(text, "\nB_blend_all ");
+	ck_assert_msg(ba, "%s", text);
+	double all, times;
+	int on;
+	ck_assert_msg(sscanf(ba, "\nB_blend_all %lf B/s (every rank blending two dense sources at once, "
+	                         "summed: %lf times B_blend; 2 on two independent cores, while the %d "
+	                         "ranks",
+	                      &all, &times, &on) == 3,
+	              "%s", ba);
+	const char *b1 = strstr(text, "B_blend ");
+	ck_assert_msg(b1, "%s", text);
+	ck_assert_msg(all > 0 && on == 3 && fabs(times - all / strtod(b1 + 8, NULL)) < 0.01 * times + 0.01,
+	              "%s", ba);
 	/* and four dense sources against two: the verdict is the ratio's */
 	const char *j = strstr(text, "\nblend_cost ");
 	ck_assert_msg(j, "%s", text);

@@ -66,6 +66,22 @@ double blend_rate_of(enum cs_format fmt, uint32_t sources)
 	return rate;
 }
 
+/* Every rank's cs_mpi_blend_rate of two-source records at once, summed:
+ * the node's cores computing together.  Two cores that share nothing give
+ * twice one rank's B_blend; cores that share a cache or the memory's
+ * bandwidth may give less (BENCHMARKS.md, "Two kinds of round": on this
+ * VM not in cache).  What it means needs the ranks not to outnumber
+ * the cores (each rank's best of 7 is then one rank a core); 0 when a rank
+ * is out of memory. */
+double blend_rate_all(enum cs_format fmt)
+{
+	MPI_Barrier(MPI_COMM_WORLD);
+	double mine = cs_mpi_blend_rate(fmt, 2), sum = 0, least = 0;
+	MPI_Allreduce(&mine, &sum, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+	MPI_Allreduce(&mine, &least, 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+	return least > 0 ? sum : 0;
+}
+
 /* The bytes a rank sends each other rank in calibrate's all-to-all: its
  * `bytes` split among the others, at least one. */
 int alltoall_share(int bytes)

@@ -108,6 +108,7 @@ int exchange_sizes(const int *sizes, int nsizes, int rounds);
 bool progress_overlap(int bytes, int rounds, double *alone, double *computing, double *overlap);
 double copy_rate(size_t bpp);
 double blend_rate_of(enum cs_format fmt, uint32_t sources);
+double blend_rate_all(enum cs_format fmt);
 
 /* run.c */
 float *render(cs_layers *l, struct cs_mpi_image *out);

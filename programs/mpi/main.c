@@ -94,6 +94,8 @@ static const char *help_modes =
 	"time: l_exchange, the latency a platform's loopback_latency_by_ranks takes;\n"
 	"then rank 0 blending records of four dense sources: joins when their time per\n"
 	"input byte is nearer 1.5 times two sources' than 1, a platform's blend_cost;\n"
+	"then every rank blending at once: B_blend_all, their rates summed (twice B_blend\n"
+	"on 2 ranks if the 2 cores compute independently; no platform field takes it);\n"
 	"and rank 0 copying 2^20 pixels: B_copy, a platform's copy_rate (the pack of a\n"
 	"message not sent in place); then ranks 2i sending the exchange's bytes to\n"
 	"2i+1, alone and with each sender computing as long right after its post:\n"
@@ -399,6 +401,19 @@ int main(int argc, char **argv)
 				printf("blend_cost %s (4 dense sources: %.3g B/s of input, %.2f times two sources' "
 				       "time per input byte; a platform's blend_cost = joins charges 1.5, input 1)\n",
 				       verdict, b4, ratio);
+			}
+			/* no platform field takes it yet: the evidence for one
+			 * (docs/network.md, "What the model leaves out") */
+			const double all = blend_rate_all(o.format);
+			if (all == 0) {
+				rc = 1;
+				if (me == 0)
+					fprintf(stderr, "compsched-mpi calibrate: out of memory blending on every rank\n");
+			} else if (me == 0 && net.blend_rate > 0) {
+				printf("B_blend_all %.3g B/s (every rank blending two dense sources at once, summed: "
+				       "%.2f times B_blend; 2 on two independent cores, while the %d ranks do not "
+				       "outnumber the cores)\n",
+				       all, all / net.blend_rate, nranks);
 			}
 			const double cp = copy_rate(cs_format_bytes(o.format));
 			if (me == 0)
